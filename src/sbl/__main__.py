@@ -1,0 +1,5 @@
+"""``python -m sbl`` is the ``sbl`` command."""
+
+from sbl.cli import main
+
+main()

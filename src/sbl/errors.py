@@ -1,0 +1,25 @@
+"""The one error hierarchy of ``sbl``: every failure a user can cause is an :class:`SblError`."""
+
+from __future__ import annotations
+
+__all__ = ["ConfigError", "LogError", "ModelError", "SblError", "SceneError"]
+
+
+class SblError(Exception):
+    """Root of every error ``sbl`` raises on purpose; its message says what and where."""
+
+
+class SceneError(SblError, ValueError):
+    """A scene or percept is malformed (wrong type, NaN, negative size, unknown attribute)."""
+
+
+class ConfigError(SblError, ValueError):
+    """A configuration value is unknown, of the wrong type or out of range."""
+
+
+class ModelError(SblError, ValueError):
+    """A saved model or agent state cannot be read (bad version, unknown operator, truncated)."""
+
+
+class LogError(SblError, ValueError):
+    """A recorded run (JSON lines) is malformed."""

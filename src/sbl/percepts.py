@@ -1,0 +1,245 @@
+"""The percept model shared by the world and the learner: scenes of named percepts.
+
+A :class:`Scene` is what the robot perceives at one instant. Each percept is either a colour
+:class:`Blob` (``size`` in pixels, centre ``x``, ``y`` in image coordinates, y growing downward) or
+a scalar :class:`Sensor` reading (``value``: the range sensor, extra constant or random sensors).
+A percept absent from a scene is not visible. A :class:`Feature` names one attribute of one percept
+(or its existence); it is what conditions and predictions of rules speak about.
+
+>>> scene = Scene.from_json({"Red": {"size": 1200, "x": 31.5, "y": 12}, "range": {"value": 0.8}})
+>>> scene["Red"].size, scene.value(Feature("range", "value"))
+(1200.0, 0.8)
+>>> Scene.from_json(scene.to_json()) == scene
+True
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from collections.abc import Iterator, Mapping
+from dataclasses import dataclass
+from typing import Any, Final, Literal
+
+from sbl.errors import SceneError
+
+__all__ = [
+    "ATTRIBUTES",
+    "BLOB_ATTRIBUTES",
+    "SENSOR_ATTRIBUTES",
+    "Attribute",
+    "Blob",
+    "Feature",
+    "Percept",
+    "Scene",
+    "Sensor",
+]
+
+Attribute = Literal["exists", "size", "x", "y", "value"]
+BLOB_ATTRIBUTES: Final[tuple[Attribute, ...]] = ("size", "x", "y")
+SENSOR_ATTRIBUTES: Final[tuple[Attribute, ...]] = ("value",)
+ATTRIBUTES: Final[tuple[Attribute, ...]] = ("exists", "size", "x", "y", "value")
+
+
+def _number(raw: object, where: str) -> float:
+    # bool is an int subclass in Python, but True is no pixel count.
+    if isinstance(raw, bool) or not isinstance(raw, int | float):
+        raise SceneError(f"{where}: expected a number, got {raw!r}")
+    value = float(raw)
+    if not math.isfinite(value):
+        raise SceneError(f"{where}: expected a finite number, got {raw!r}")
+    return value
+
+
+@dataclass(frozen=True, slots=True)
+class Blob:
+    """A connected region of one colour class in the camera image."""
+
+    size: float
+    x: float
+    y: float
+
+    def __post_init__(self) -> None:
+        for attr in BLOB_ATTRIBUTES:
+            object.__setattr__(self, attr, _number(getattr(self, attr), f"blob attribute {attr!r}"))
+        if self.size < 0:
+            raise SceneError(f"blob attribute 'size': must not be negative, got {self.size}")
+
+    def get(self, attr: str) -> float | None:
+        """The attribute's value, or ``None`` where a blob has no such attribute."""
+        if attr == "size":
+            return self.size
+        if attr == "x":
+            return self.x
+        if attr == "y":
+            return self.y
+        return None
+
+    def to_json(self) -> dict[str, float]:
+        return {"size": self.size, "x": self.x, "y": self.y}
+
+
+@dataclass(frozen=True, slots=True)
+class Sensor:
+    """A scalar sensor reading: the range sensor or an extra (constant, random) sensor."""
+
+    value: float
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "value", _number(self.value, "sensor attribute 'value'"))
+
+    def get(self, attr: str) -> float | None:
+        """The attribute's value, or ``None`` where a sensor has no such attribute."""
+        return self.value if attr == "value" else None
+
+    def to_json(self) -> dict[str, float]:
+        return {"value": self.value}
+
+
+Percept = Blob | Sensor
+
+
+@dataclass(frozen=True, slots=True, order=True)
+class Feature:
+    """One attribute of one percept, or (``attr="exists"``) whether the percept is there."""
+
+    percept: str
+    attr: Attribute
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.percept, str) or not self.percept:
+            raise SceneError(f"feature percept: expected a non-empty name, got {self.percept!r}")
+        if self.attr not in ATTRIBUTES:
+            raise SceneError(
+                f"feature {self.percept!r}: unknown attribute {self.attr!r} "
+                f"(known: {', '.join(ATTRIBUTES)})"
+            )
+
+    def __str__(self) -> str:
+        return self.percept if self.attr == "exists" else f"{self.percept}.{self.attr}"
+
+
+def _percept_from_json(name: str, raw: object, where: str) -> Percept:
+    here = f"{where}: percept {name!r}"
+    if not isinstance(raw, Mapping):
+        raise SceneError(f"{here}: expected an object of attributes, got {raw!r}")
+    keys = set(raw)
+    for key in keys:
+        if key not in BLOB_ATTRIBUTES and key not in SENSOR_ATTRIBUTES:
+            raise SceneError(
+                f"{here}: unknown attribute {key!r} (a blob has size, x, y; a sensor has value)"
+            )
+    values = {key: _number(raw[key], f"{here} attribute {key!r}") for key in keys}
+    if keys == {"value"}:
+        return Sensor(values["value"])
+    if "value" in keys:
+        raise SceneError(f"{here}: attribute 'value' cannot be mixed with blob attributes")
+    missing = [attr for attr in BLOB_ATTRIBUTES if attr not in keys]
+    if missing:
+        raise SceneError(f"{here}: missing attribute {missing[0]!r}")
+    if values["size"] < 0:
+        raise SceneError(f"{here} attribute 'size': must not be negative, got {values['size']}")
+    return Blob(values["size"], values["x"], values["y"])
+
+
+class Scene(Mapping[str, Percept]):
+    """An immutable mapping from percept names to percepts, hashable and comparable.
+
+    Iteration is in sorted name order, so everything derived from a scene is deterministic.
+    """
+
+    __slots__ = ("_hash", "_percepts")
+    _percepts: dict[str, Percept]
+    _hash: int | None
+
+    def __init__(self, percepts: Mapping[str, Percept] | None = None) -> None:
+        items = dict(percepts or {})
+        for name, percept in items.items():
+            if not isinstance(name, str) or not name:
+                raise SceneError(f"scene: percept names must be non-empty strings, got {name!r}")
+            if not isinstance(percept, Blob | Sensor):
+                raise SceneError(f"scene: percept {name!r} is not a Blob or Sensor: {percept!r}")
+        object.__setattr__(self, "_percepts", dict(sorted(items.items())))
+        object.__setattr__(self, "_hash", None)
+
+    def __setattr__(self, name: str, value: object) -> None:
+        raise AttributeError("Scene is immutable")
+
+    def __getitem__(self, name: str) -> Percept:
+        return self._percepts[name]
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(self._percepts)
+
+    def __len__(self) -> int:
+        return len(self._percepts)
+
+    def __contains__(self, name: object) -> bool:
+        return name in self._percepts
+
+    def __eq__(self, other: object) -> bool:
+        if isinstance(other, Scene):
+            return self._percepts == other._percepts
+        return NotImplemented
+
+    def __hash__(self) -> int:
+        if self._hash is None:
+            object.__setattr__(self, "_hash", hash(tuple(self._percepts.items())))
+        assert self._hash is not None
+        return self._hash
+
+    def __repr__(self) -> str:
+        return f"Scene({self.to_json()!r})"
+
+    def value(self, feature: Feature) -> float | None:
+        """The feature's value here: 1.0/0.0 for existence, ``None`` if the percept is absent."""
+        percept = self._percepts.get(feature.percept)
+        if feature.attr == "exists":
+            return 1.0 if percept is not None else 0.0
+        if percept is None:
+            return None
+        return percept.get(feature.attr)
+
+    def features(self) -> Iterator[Feature]:
+        """Every feature this scene has a value for (existence first for each percept)."""
+        for name, percept in self._percepts.items():
+            yield Feature(name, "exists")
+            attrs = BLOB_ATTRIBUTES if isinstance(percept, Blob) else SENSOR_ATTRIBUTES
+            for attr in attrs:
+                yield Feature(name, attr)
+
+    def with_percept(self, name: str, percept: Percept) -> Scene:
+        """A copy with ``name`` set to ``percept``."""
+        return Scene({**self._percepts, name: percept})
+
+    def without(self, *names: str) -> Scene:
+        """A copy without the named percepts."""
+        return Scene({k: v for k, v in self._percepts.items() if k not in names})
+
+    def to_json(self) -> dict[str, dict[str, float]]:
+        """The JSON form: ``{"Red": {"size": .., "x": .., "y": ..}, "range": {"value": ..}}``."""
+        return {name: percept.to_json() for name, percept in self._percepts.items()}
+
+    def dumps(self) -> str:
+        return json.dumps(self.to_json(), allow_nan=False)
+
+    @classmethod
+    def from_json(cls, raw: Any, *, where: str = "scene") -> Scene:
+        """Validate and build a scene from JSON; errors name ``where``, percept and attribute."""
+        if not isinstance(raw, Mapping):
+            raise SceneError(f"{where}: expected an object of percepts, got {raw!r}")
+        percepts: dict[str, Percept] = {}
+        for name, value in raw.items():
+            if not isinstance(name, str) or not name:
+                raise SceneError(f"{where}: percept names must be non-empty strings, got {name!r}")
+            percepts[name] = _percept_from_json(name, value, where)
+        return cls(percepts)
+
+    @classmethod
+    def loads(cls, text: str, *, where: str = "scene") -> Scene:
+        """Parse a scene from JSON text."""
+        try:
+            raw = json.loads(text)
+        except json.JSONDecodeError as exc:
+            raise SceneError(f"{where}: not valid JSON ({exc.msg} at column {exc.colno})") from exc
+        return cls.from_json(raw, where=where)
