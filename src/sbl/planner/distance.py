@@ -1,0 +1,94 @@
+"""How far a scene is from a goal scene, in units the robot learned from its own sensors."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Collection
+from dataclasses import dataclass, field
+
+from sbl.percepts import Blob, Scene, Sensor
+
+__all__ = ["FeatureScales", "scene_distance"]
+
+
+@dataclass
+class FeatureScales:
+    """Running spans of what the robot has seen, so distances need no prior knowledge of sensors.
+
+    ``x_span`` and ``y_span`` approach the image size, ``value_span`` the range of each scalar
+    sensor. Until something is observed they default to 1, which weights nothing unfairly.
+    """
+
+    x_span: float = 1.0
+    y_span: float = 1.0
+    value_lo: dict[str, float] = field(default_factory=dict)
+    value_hi: dict[str, float] = field(default_factory=dict)
+
+    def observe(self, scene: Scene) -> None:
+        """Widen the spans to cover ``scene``."""
+        for name, percept in scene.items():
+            if isinstance(percept, Blob):
+                self.x_span = max(self.x_span, percept.x)
+                self.y_span = max(self.y_span, percept.y)
+            else:
+                self.value_lo[name] = min(self.value_lo.get(name, percept.value), percept.value)
+                self.value_hi[name] = max(self.value_hi.get(name, percept.value), percept.value)
+
+    def value_span(self, name: str) -> float:
+        span = self.value_hi.get(name, 1.0) - self.value_lo.get(name, 0.0)
+        return span if span > 1e-9 else 1.0
+
+    def to_json(self) -> dict[str, object]:
+        return {
+            "x_span": self.x_span,
+            "y_span": self.y_span,
+            "value_lo": dict(sorted(self.value_lo.items())),
+            "value_hi": dict(sorted(self.value_hi.items())),
+        }
+
+    @classmethod
+    def from_json(cls, raw: dict[str, object]) -> FeatureScales:
+        lo, hi = raw["value_lo"], raw["value_hi"]
+        assert isinstance(lo, dict) and isinstance(hi, dict)
+        x_span, y_span = raw["x_span"], raw["y_span"]
+        assert isinstance(x_span, int | float) and isinstance(y_span, int | float)
+        return cls(float(x_span), float(y_span), dict(lo), dict(hi))
+
+
+MISSING_PENALTY = 1.0
+EXTRA_PENALTY = 0.5
+
+
+def scene_distance(
+    scene: Scene,
+    goal: Scene,
+    scales: FeatureScales,
+    *,
+    percepts: Collection[str] | None = None,
+) -> float:
+    """A sum over percepts of how unlike the goal each one is, each term in [0, 1].
+
+    A percept of the goal that is not seen costs 1, a seen one the goal lacks 0.5; a blob seen in
+    both costs its normalised offset in x and y and the log ratio of its sizes; a scalar its
+    normalised difference. Only ``percepts`` count, where given (the ones the model can change).
+    """
+    names = set(goal) | set(scene)
+    if percepts is not None:
+        names &= set(percepts)
+    total = 0.0
+    for name in sorted(names):
+        want, have = goal.get(name), scene.get(name)
+        if want is None:
+            total += EXTRA_PENALTY
+        elif have is None:
+            total += MISSING_PENALTY
+        elif isinstance(want, Blob) and isinstance(have, Blob):
+            dx = abs(have.x - want.x) / scales.x_span
+            dy = abs(have.y - want.y) / scales.y_span
+            ds = abs(math.log((have.size + 1.0) / (want.size + 1.0))) / 2.0
+            total += min(1.0, dx + dy + ds)
+        elif isinstance(want, Sensor) and isinstance(have, Sensor):
+            total += min(1.0, abs(have.value - want.value) / scales.value_span(name))
+        else:
+            total += MISSING_PENALTY
+    return total
