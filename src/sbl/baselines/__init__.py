@@ -1,0 +1,132 @@
+"""The agents compared in the experiments, selectable by name.
+
+``make_agent(name, action_names, seed=..., env_config=...)`` builds a fresh agent; :data:`AGENTS`
+lists the names, each with a one-line description:
+
+* ``sbl`` -- Surprise-Based Learning (:mod:`sbl.agent`), imported only when asked for;
+* ``random`` -- uniform random actions (:mod:`sbl.baselines.random_agent`);
+* ``qlearning`` -- tabular Q-learning on discretised percepts, what SBL sees
+  (:mod:`sbl.baselines.qlearning`);
+* ``qlearning-pose`` -- the same on the true discretised pose (privileged: an upper bound for
+  model-free learning);
+* ``oracle`` -- shortest path from the true pose, replanned every step (privileged: the physical
+  limit; :mod:`sbl.baselines.oracle`).
+
+``env_config`` is the arena's :class:`~sbl.arena.config.ArenaConfig`: the percept discretisation
+needs the image size and the range sensor's reach, the pose grid the arena size, the oracle all
+of it.
+"""
+
+from __future__ import annotations
+
+import importlib
+from collections.abc import Callable, Mapping, Sequence
+from typing import Any, Final
+
+from sbl.contracts import Agent
+from sbl.errors import ConfigError
+
+__all__ = ["AGENTS", "make_agent", "parse_agents"]
+
+Factory = Callable[[Sequence[str], int, Any], Agent]
+
+
+def _sbl(action_names: Sequence[str], seed: int, env_config: Any) -> Agent:
+    # Imported by name: the SBL agent is the heaviest part and not needed by the baselines.
+    sbl_agent = importlib.import_module("sbl.agent")
+    agent: Agent = sbl_agent.SblAgent(action_names, seed=seed)
+    return agent
+
+
+def _random(action_names: Sequence[str], seed: int, env_config: Any) -> Agent:
+    from sbl.baselines.random_agent import RandomAgent
+
+    return RandomAgent(action_names, seed=seed)
+
+
+def _qlearning(action_names: Sequence[str], seed: int, env_config: Any) -> Agent:
+    from sbl.baselines.qlearning import PerceptStates, QLearningAgent, QLearningConfig
+
+    config = QLearningConfig()
+    states = PerceptStates(
+        image_width=float(env_config.camera.width),
+        image_height=float(env_config.camera.height),
+        sensor_ranges={"range": (0.0, float(env_config.range_sensor.max_range))},
+        x_bins=config.x_bins,
+        size_split=config.size_split,
+        sensor_bins=config.sensor_bins,
+    )
+    return QLearningAgent(action_names, seed=seed, states=states, config=config, name="qlearning")
+
+
+def _qlearning_pose(action_names: Sequence[str], seed: int, env_config: Any) -> Agent:
+    from sbl.baselines.qlearning import PoseStates, QLearningAgent, QLearningConfig
+
+    config = QLearningConfig()
+    size = float(env_config.arena.size)
+    states = PoseStates(size, size, cells=config.pose_cells, heading_bins=config.heading_bins)
+    return QLearningAgent(
+        action_names, seed=seed, states=states, config=config, name="qlearning-pose"
+    )
+
+
+def _oracle(action_names: Sequence[str], seed: int, env_config: Any) -> Agent:
+    from sbl.baselines.oracle import OracleAgent
+
+    return OracleAgent(action_names, seed=seed, env_config=env_config)
+
+
+_FACTORIES: Final[dict[str, Factory]] = {
+    "sbl": _sbl,
+    "random": _random,
+    "qlearning": _qlearning,
+    "qlearning-pose": _qlearning_pose,
+    "oracle": _oracle,
+}
+
+#: Every agent name, with a one-line description.
+AGENTS: Final[Mapping[str, str]] = {
+    "sbl": "Surprise-Based Learning: learns prediction rules from its surprises",
+    "random": "uniform random actions",
+    "qlearning": "tabular Q-learning on discretised percepts (what SBL sees)",
+    "qlearning-pose": "tabular Q-learning on the true discretised pose (privileged)",
+    "oracle": "shortest path from the true pose, replanned each step (privileged)",
+}
+
+
+def make_agent(name: str, action_names: Sequence[str], *, seed: int, env_config: Any) -> Agent:
+    """A fresh agent called ``name`` for an arena with ``action_names``.
+
+    >>> make_agent("random", ["forward", "left"], seed=1, env_config=None).name
+    'random'
+    >>> make_agent("greedy", ["forward"], seed=1, env_config=None)  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    sbl.errors.ConfigError: unknown agent 'greedy' (known: oracle, qlearning, ...)
+
+    Raises:
+        ConfigError: ``name`` is not in :data:`AGENTS`.
+    """
+    factory = _FACTORIES.get(name)
+    if factory is None:
+        raise ConfigError(f"unknown agent {name!r} (known: {', '.join(sorted(AGENTS))})")
+    return factory(tuple(action_names), seed, env_config)
+
+
+def parse_agents(text: str) -> tuple[str, ...]:
+    """Agent names from a comma-separated list, validated, duplicates dropped, order kept.
+
+    >>> parse_agents("sbl, qlearning,sbl")
+    ('sbl', 'qlearning')
+
+    Raises:
+        ConfigError: an unknown or empty name.
+    """
+    names: list[str] = []
+    for raw in text.split(","):
+        name = raw.strip()
+        if name not in AGENTS:
+            raise ConfigError(f"unknown agent {name!r} (known: {', '.join(sorted(AGENTS))})")
+        if name not in names:
+            names.append(name)
+    return tuple(names)

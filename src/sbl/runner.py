@@ -1,0 +1,291 @@
+"""The trial runner: one agent, one environment, one trial at a time.
+
+A **trial** resets the environment (optionally moving the start pose and the platform), tells the
+agent where it is (and, for a visible goal, what the goal looks like), then loops
+``act`` → ``env.step`` → ``observe`` until the world says the robot stands on the platform
+(``terminated``) or ``max_actions`` have been spent. Reaching the goal is always judged by the
+world, never by the agent: for a visible goal the platform region *is* the goal region.
+
+The environment is seeded on the first reset only (``seed=`` of :func:`run_trial`, passed by
+:func:`run_trials` to its first trial); later trials continue the environment's own generator, as a
+Gymnasium environment expects.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass, field
+from typing import Any, Protocol
+
+from sbl.contracts import Agent
+from sbl.errors import ConfigError
+from sbl.percepts import Scene
+
+__all__ = [
+    "LogEntry",
+    "OracleFn",
+    "StepRecord",
+    "TrialEnv",
+    "TrialResult",
+    "run_trial",
+    "run_trials",
+]
+
+Pose = tuple[float, float, float]
+#: ``oracle(start_pose, platform_xy) -> shortest number of actions or None``.
+OracleFn = Callable[[Pose, tuple[float, float]], int | None]
+
+
+class TrialEnv(Protocol):
+    """What the runner needs of an environment (the arena's :class:`ArenaEnv` has it all).
+
+    ``info`` of ``reset`` and ``step`` must carry ``"scene"`` (a :class:`Scene`), ``"pose"``
+    (x, y, heading) and ``"platform"`` (x, y) of the current platform.
+    """
+
+    @property
+    def action_names(self) -> Sequence[str]: ...
+
+    def reset(
+        self, *, seed: int | None = None, options: dict[str, Any] | None = None
+    ) -> tuple[Any, dict[str, Any]]: ...
+
+    def step(self, action: Any) -> tuple[Any, Any, bool, bool, dict[str, Any]]: ...
+
+    def scene_at(self, pose: Pose, *, noise: bool = False) -> Scene: ...
+
+
+@dataclass(frozen=True, slots=True)
+class LogEntry:
+    """One line of a recorded run: the scene, the action taken in it (None on the last line), and
+    whether the goal signal was on in that scene."""
+
+    scene: Scene
+    action: str | None
+    goal: bool
+
+    def to_json(self) -> dict[str, Any]:
+        """The ``sbl learn`` JSON-lines form: ``{"scene": …, "action": …}`` (+ ``"goal": true``)."""
+        line: dict[str, Any] = {"scene": self.scene.to_json()}
+        if self.action is not None:
+            line["action"] = self.action
+        if self.goal:
+            line["goal"] = True
+        return line
+
+
+@dataclass(frozen=True, slots=True)
+class StepRecord:
+    """What happened at one step; handed to ``on_step`` and summarised in :class:`TrialResult`."""
+
+    index: int
+    before: Scene
+    action: str
+    after: Scene
+    reward: float
+    info: Mapping[str, Any]
+    rules: int | None
+    rejected: int | None
+    surprises: int | None
+
+
+@dataclass(frozen=True, slots=True)
+class TrialResult:
+    """The outcome of one trial.
+
+    Attributes:
+        reached: the world reported the robot on the platform before the action cap.
+        actions: actions executed in this trial.
+        oracle_actions: the oracle's noise-free shortest path length from this trial's start pose
+            to the platform, or None when no oracle was given or it found no path.
+        start: the start pose (x, y, heading).
+        platform: the platform centre (x, y) of this trial.
+        poses: the trace, the start pose first (``actions + 1`` poses).
+        log: one :class:`LogEntry` per scene (``actions + 1`` entries).
+        rules: active rule count after each step, when the agent exposes a learner (else empty).
+        rejected: rejected rule count after each step, likewise.
+        surprises: surprise count after each step, likewise.
+    """
+
+    reached: bool
+    actions: int
+    oracle_actions: int | None
+    start: Pose
+    platform: tuple[float, float]
+    poses: tuple[Pose, ...]
+    log: tuple[LogEntry, ...] = field(repr=False)
+    rules: tuple[int, ...] = field(default=(), repr=False)
+    rejected: tuple[int, ...] = field(default=(), repr=False)
+    surprises: tuple[int, ...] = field(default=(), repr=False)
+
+    def log_lines(self) -> list[dict[str, Any]]:
+        """The trial as ``sbl learn`` JSON-lines records."""
+        return [entry.to_json() for entry in self.log]
+
+
+def _pose(info: Mapping[str, Any]) -> Pose:
+    x, y, heading = info["pose"]
+    return (float(x), float(y), float(heading))
+
+
+def _learner_counts(agent: Agent) -> tuple[int | None, int | None, int | None]:
+    learner = getattr(agent, "learner", None)
+    if learner is None:
+        return None, None, None
+    return len(learner.rules), int(learner.rejected), int(learner.surprises)
+
+
+def run_trial(
+    env: TrialEnv,
+    agent: Agent,
+    *,
+    max_actions: int,
+    visible: bool = False,
+    goal_pose: Pose | None = None,
+    goal_heading: float = 0.0,
+    options: dict[str, Any] | None = None,
+    seed: int | None = None,
+    oracle: OracleFn | None = None,
+    on_step: Callable[[StepRecord], None] | None = None,
+) -> TrialResult:
+    """Run one trial of ``agent`` in ``env``.
+
+    Args:
+        env: the environment (reset here, with ``seed`` and ``options``).
+        agent: the decision maker.
+        max_actions: the action cap of this trial.
+        visible: give the agent the goal scene (the view from ``goal_pose``); else the goal is
+            hidden and only the platform's reward tells the agent where it is.
+        goal_pose: the pose whose noise-free view is the visible goal; default: the platform
+            centre facing ``goal_heading`` (radians).
+        goal_heading: the heading of the default goal pose.
+        options: passed to ``env.reset`` (e.g. ``{"start": (x, y, h), "platform": (x, y)}``).
+        seed: passed to ``env.reset``; give it on an environment's first trial only.
+        oracle: shortest-path oracle for :attr:`TrialResult.oracle_actions`.
+        on_step: called after every step with its :class:`StepRecord`.
+
+    Returns:
+        The :class:`TrialResult`.
+
+    Raises:
+        ConfigError: ``max_actions`` is negative.
+    """
+    if max_actions < 0:
+        raise ConfigError(f"max_actions must be >= 0, got {max_actions}")
+    _, info = env.reset(seed=seed, options=options)
+    names = list(env.action_names)
+    index_of = {name: i for i, name in enumerate(names)}
+    scene: Scene = info["scene"]
+    start = _pose(info)
+    px, py = info["platform"]
+    platform = (float(px), float(py))
+    goal: Scene | None = None
+    if visible:
+        pose = goal_pose if goal_pose is not None else (platform[0], platform[1], goal_heading)
+        goal = env.scene_at(pose, noise=False)
+    oracle_actions = oracle(start, platform) if oracle is not None else None
+
+    agent.begin_trial(scene, info, goal)
+    poses = [start]
+    log: list[LogEntry] = []
+    rules: list[int] = []
+    rejected: list[int] = []
+    surprises: list[int] = []
+    on_goal = bool(info.get("on_platform", False))
+    reached = on_goal
+    actions = 0
+    while not reached and actions < max_actions:
+        action = agent.act(scene, info)
+        if action not in index_of:
+            raise ConfigError(f"agent {agent.name!r} chose unknown action {action!r} ({names})")
+        _, reward, terminated, truncated, after_info = env.step(index_of[action])
+        after: Scene = after_info["scene"]
+        agent.observe(scene, action, after, float(reward), after_info)
+        log.append(LogEntry(scene, action, on_goal))
+        actions += 1
+        counts = _learner_counts(agent)
+        if counts[0] is not None:
+            rules.append(counts[0])
+            rejected.append(counts[1] or 0)
+            surprises.append(counts[2] or 0)
+        if on_step is not None:
+            on_step(StepRecord(actions, scene, action, after, float(reward), after_info, *counts))
+        poses.append(_pose(after_info))
+        scene, info = after, after_info
+        on_goal = float(reward) >= 1.0 or bool(info.get("on_platform", False))
+        reached = bool(terminated)
+        if truncated and not reached:
+            break
+    log.append(LogEntry(scene, None, on_goal))
+    agent.end_trial(reached)
+    return TrialResult(
+        reached=reached,
+        actions=actions,
+        oracle_actions=oracle_actions,
+        start=start,
+        platform=platform,
+        poses=tuple(poses),
+        log=tuple(log),
+        rules=tuple(rules),
+        rejected=tuple(rejected),
+        surprises=tuple(surprises),
+    )
+
+
+def run_trials(
+    env: TrialEnv,
+    agent: Agent,
+    *,
+    trials: int,
+    max_actions: int,
+    seed: int | None = None,
+    schedule: Sequence[dict[str, Any] | None] | None = None,
+    visible: bool = False,
+    goal_heading: float = 0.0,
+    oracle: OracleFn | None = None,
+    between: Callable[[int, TrialEnv], None] | None = None,
+) -> list[TrialResult]:
+    """Run ``trials`` trials of one agent in one environment; the agent keeps what it learned.
+
+    Args:
+        env: the environment; seeded with ``seed`` on the first trial only.
+        agent: the decision maker.
+        trials: how many trials.
+        max_actions: the action cap of each trial.
+        seed: the seed of the first reset.
+        schedule: reset options per trial (start / platform relocations); ``None`` entries (or a
+            missing schedule) reset with the environment's defaults.
+        visible: visible goal (see :func:`run_trial`).
+        goal_heading: heading of the visible goal pose.
+        oracle: shortest-path oracle for :attr:`TrialResult.oracle_actions`.
+        between: called as ``between(trial_index, env)`` before each trial (e.g. to switch a
+            fault on from a given trial).
+
+    Returns:
+        One :class:`TrialResult` per trial.
+
+    Raises:
+        ConfigError: ``trials`` is negative or the schedule is shorter than ``trials``.
+    """
+    if trials < 0:
+        raise ConfigError(f"trials must be >= 0, got {trials}")
+    if schedule is not None and len(schedule) < trials:
+        raise ConfigError(f"schedule has {len(schedule)} entries for {trials} trials")
+    results = []
+    for k in range(trials):
+        if between is not None:
+            between(k, env)
+        results.append(
+            run_trial(
+                env,
+                agent,
+                max_actions=max_actions,
+                visible=visible,
+                goal_heading=goal_heading,
+                options=None if schedule is None else schedule[k],
+                seed=seed if k == 0 else None,
+                oracle=oracle,
+            )
+        )
+    return results
+
