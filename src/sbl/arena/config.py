@@ -1,0 +1,367 @@
+"""The arena's configuration: one frozen :class:`ArenaConfig`, from Python, TOML or JSON.
+
+Every value the world uses is a named field here (SPEC §11, defaults from §13). A file has one
+table a sub-config (``[arena]``, ``[camera]``, ``[robot]``, ``[noise]``, ``[range_sensor]``,
+``[start]``, ``[platform]``) plus a top-level ``actions`` list; keys left out keep their defaults.
+Every mistake is one :class:`~sbl.errors.ConfigError` line naming the file and the key.
+
+>>> config = ArenaConfig.from_mapping({"camera": {"width": 32, "height": 24}})
+>>> config.camera.width, config.arena.size, config.actions
+(32, 2.0, ('forward', 'backward', 'left', 'right'))
+>>> ArenaConfig.from_mapping({"camera": {"width": "abc"}}, source="arena.toml")
+Traceback (most recent call last):
+...
+sbl.errors.ConfigError: arena.toml: camera.width: expected an integer, got 'abc'
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import math
+import tomllib
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Final
+
+from sbl.errors import ConfigError
+
+__all__ = [
+    "ACTION_NAMES",
+    "BACKGROUND_RGB",
+    "DEFAULT_ACTIONS",
+    "NAMED_COLOURS",
+    "ArenaConfig",
+    "ArenaGeometry",
+    "CameraConfig",
+    "NoiseConfig",
+    "PlatformConfig",
+    "RangeSensorConfig",
+    "RobotConfig",
+    "StartConfig",
+    "percept_name",
+]
+
+#: Colours a wall or the floor may have; the percept of a colour is its capitalised name.
+NAMED_COLOURS: Final[Mapping[str, tuple[int, int, int]]] = {
+    "red": (220, 40, 40),
+    "green": (40, 180, 70),
+    "blue": (40, 70, 220),
+    "yellow": (235, 215, 40),
+    "white": (245, 245, 245),
+    "orange": (245, 140, 30),
+    "purple": (140, 60, 190),
+    "cyan": (40, 200, 210),
+    "magenta": (220, 50, 180),
+    "grey": (150, 150, 150),
+}
+#: The ceiling and everything above the walls: dark, and no colour class of its own.
+BACKGROUND_RGB: Final[tuple[int, int, int]] = (30, 30, 38)
+
+#: Every action the robot knows; ``actions`` in the config picks a subset, in order.
+ACTION_NAMES: Final[tuple[str, ...]] = (
+    "forward",
+    "backward",
+    "left",
+    "right",
+    "left-big",
+    "right-big",
+    "forward-big",
+    "stay",
+)
+DEFAULT_ACTIONS: Final[tuple[str, ...]] = ("forward", "backward", "left", "right")
+
+
+def percept_name(colour: str) -> str:
+    """The percept name of a colour class: ``"red"`` -> ``"Red"``."""
+    return colour.capitalize()
+
+
+@dataclass(frozen=True, slots=True)
+class ArenaGeometry:
+    """The square room."""
+
+    size: float = 2.0
+    """Side of the square arena, metres; the floor spans ``[0, size]`` in x and y."""
+    walls: tuple[str, ...] = ("red", "green", "blue", "yellow")
+    """Wall colours in the order north (y = size), east (x = size), south (y = 0), west (x = 0)."""
+    floor: str = "white"
+    """Floor colour."""
+    wall_height: float = 0.3
+    """Height of the walls, metres (how tall a wall band looks from a distance)."""
+
+
+@dataclass(frozen=True, slots=True)
+class CameraConfig:
+    """The onboard camera and the perception step that turns its image into blobs."""
+
+    width: int = 64
+    """Image width, pixels."""
+    height: int = 48
+    """Image height, pixels."""
+    fov_deg: float = 60.0
+    """Horizontal field of view, degrees."""
+    mount_height: float = 0.1
+    """Height of the lens above the floor, metres; must be below the wall height."""
+    min_blob_pixels: int = 4
+    """Connected regions smaller than this many pixels are specks, not percepts."""
+
+
+@dataclass(frozen=True, slots=True)
+class RobotConfig:
+    """The robot's body and its actions' nominal sizes."""
+
+    radius: float = 0.1
+    """Body radius, metres: the centre stays this far from every wall."""
+    step: float = 0.2
+    """Distance of ``forward`` and ``backward``, metres (``forward-big`` goes twice as far)."""
+    turn_deg: float = 30.0
+    """Angle of ``left`` and ``right``, degrees (the ``-big`` turns are twice this)."""
+
+
+@dataclass(frozen=True, slots=True)
+class NoiseConfig:
+    """Noise levels; all of it is drawn from the environment's own generator."""
+
+    slip: float = 0.05
+    """Relative standard deviation of every move's distance and every turn's angle."""
+    range: float = 0.01
+    """Standard deviation of the range sensor's reading, metres."""
+    misclassify: float = 0.0
+    """Fraction of camera pixels perceived as a wrong colour class."""
+
+
+@dataclass(frozen=True, slots=True)
+class RangeSensorConfig:
+    """The short-range distance sensor looking straight ahead from the front of the body."""
+
+    max_range: float = 1.0
+    """Readings are clipped at this distance, metres."""
+
+
+@dataclass(frozen=True, slots=True)
+class StartConfig:
+    """The pose each episode starts from, unless ``reset(options={"start": ...})`` moves it."""
+
+    x: float = 0.5
+    y: float = 0.5
+    heading_deg: float = 45.0
+    """Heading in degrees, counter-clockwise from the +x axis (east)."""
+
+
+@dataclass(frozen=True, slots=True)
+class PlatformConfig:
+    """The hidden platform: a disk sensed only when the robot's centre is on it."""
+
+    x: float = 1.5
+    y: float = 1.5
+    radius: float = 0.15
+
+
+_SECTIONS: Final[dict[str, type]] = {
+    "arena": ArenaGeometry,
+    "camera": CameraConfig,
+    "robot": RobotConfig,
+    "noise": NoiseConfig,
+    "range_sensor": RangeSensorConfig,
+    "start": StartConfig,
+    "platform": PlatformConfig,
+}
+
+
+@dataclass(frozen=True, slots=True)
+class ArenaConfig:
+    """Everything about the simulated world; validated on construction.
+
+    ``platform=None`` means no platform: reward 0 and no episode ever terminates.
+    """
+
+    arena: ArenaGeometry = field(default_factory=ArenaGeometry)
+    camera: CameraConfig = field(default_factory=CameraConfig)
+    robot: RobotConfig = field(default_factory=RobotConfig)
+    noise: NoiseConfig = field(default_factory=NoiseConfig)
+    range_sensor: RangeSensorConfig = field(default_factory=RangeSensorConfig)
+    start: StartConfig = field(default_factory=StartConfig)
+    platform: PlatformConfig | None = field(default_factory=PlatformConfig)
+    actions: tuple[str, ...] = DEFAULT_ACTIONS
+
+    def __post_init__(self) -> None:
+        _validate(self)
+
+    @property
+    def colour_names(self) -> tuple[str, ...]:
+        """The percept names of the colour classes: the four walls, then the floor."""
+        return (*(percept_name(c) for c in self.arena.walls), percept_name(self.arena.floor))
+
+    @classmethod
+    def from_mapping(cls, raw: Mapping[str, Any], *, source: str = "config") -> ArenaConfig:
+        """Build a config from parsed TOML/JSON; errors read ``source: section.key: problem``."""
+        try:
+            return _from_mapping(raw)
+        except ConfigError as exc:
+            raise ConfigError(f"{source}: {exc}") from None
+
+    @classmethod
+    def from_file(cls, path: str | Path) -> ArenaConfig:
+        """Read a ``.toml`` or ``.json`` file."""
+        where = str(path)
+        file = Path(path)
+        try:
+            text = file.read_text(encoding="utf-8")
+        except OSError as exc:
+            raise ConfigError(f"{where}: cannot read ({exc.strerror})") from None
+        raw: Any
+        if file.suffix.lower() == ".json":
+            try:
+                raw = json.loads(text)
+            except json.JSONDecodeError as exc:
+                raise ConfigError(
+                    f"{where}: not valid JSON ({exc.msg}, line {exc.lineno})"
+                ) from None
+        elif file.suffix.lower() == ".toml":
+            try:
+                raw = tomllib.loads(text)
+            except tomllib.TOMLDecodeError as exc:
+                raise ConfigError(f"{where}: not valid TOML ({exc})") from None
+        else:
+            raise ConfigError(f"{where}: expected a .toml or .json file")
+        if not isinstance(raw, Mapping):
+            raise ConfigError(f"{where}: expected a table of settings at the top level")
+        return cls.from_mapping(raw, source=where)
+
+
+def _describe(value: object) -> str:
+    return repr(value)
+
+
+def _parse_value(value: object, type_name: str, key: str) -> object:
+    if type_name == "int":
+        if isinstance(value, bool) or not isinstance(value, int):
+            raise ConfigError(f"{key}: expected an integer, got {_describe(value)}")
+        return value
+    if type_name == "float":
+        if isinstance(value, bool) or not isinstance(value, int | float):
+            raise ConfigError(f"{key}: expected a number, got {_describe(value)}")
+        if not math.isfinite(value):
+            raise ConfigError(f"{key}: expected a finite number, got {_describe(value)}")
+        return float(value)
+    if type_name == "str":
+        if not isinstance(value, str):
+            raise ConfigError(f"{key}: expected a string, got {_describe(value)}")
+        return value
+    if type_name == "tuple[str, ...]":
+        if not isinstance(value, list | tuple) or not all(isinstance(v, str) for v in value):
+            raise ConfigError(f"{key}: expected a list of strings, got {_describe(value)}")
+        return tuple(value)
+    raise AssertionError(f"no parser for field type {type_name}")  # pragma: no cover
+
+
+def _parse_section(name: str, cls: type, raw: object) -> object:
+    if not isinstance(raw, Mapping):
+        raise ConfigError(f"{name}: expected a table of settings, got {_describe(raw)}")
+    fields = {f.name: f for f in dataclasses.fields(cls)}
+    values: dict[str, object] = {}
+    for key, value in raw.items():
+        if key not in fields:
+            raise ConfigError(f"{name}.{key}: unknown key (known: {', '.join(sorted(fields))})")
+        values[key] = _parse_value(value, str(fields[key].type), f"{name}.{key}")
+    return cls(**values)
+
+
+def _from_mapping(raw: Mapping[str, Any]) -> ArenaConfig:
+    if not isinstance(raw, Mapping):
+        raise ConfigError(f"expected a table of settings, got {_describe(raw)}")
+    parts: dict[str, Any] = {}
+    for key, value in raw.items():
+        if key == "actions":
+            parts["actions"] = _parse_value(value, "tuple[str, ...]", "actions")
+        elif key == "platform" and (value is None or value is False):
+            # JSON says null, TOML (which has no null) says false: no platform at all.
+            parts["platform"] = None
+        elif key in _SECTIONS:
+            parts[key] = _parse_section(key, _SECTIONS[key], value)
+        else:
+            known = ", ".join(sorted([*_SECTIONS, "actions"]))
+            raise ConfigError(f"{key}: unknown key (known: {known})")
+    return ArenaConfig(**parts)
+
+
+def _positive(value: float, key: str) -> None:
+    if not value > 0:
+        raise ConfigError(f"{key}: must be positive, got {value}")
+
+
+def _non_negative(value: float, key: str) -> None:
+    if not value >= 0:
+        raise ConfigError(f"{key}: must not be negative, got {value}")
+
+
+def _validate(config: ArenaConfig) -> None:
+    arena, camera, robot = config.arena, config.camera, config.robot
+    _positive(arena.size, "arena.size")
+    _positive(arena.wall_height, "arena.wall_height")
+    if len(arena.walls) != 4:
+        raise ConfigError(f"arena.walls: expected 4 colours (N, E, S, W), got {len(arena.walls)}")
+    for key, colour in [*(("arena.walls", c) for c in arena.walls), ("arena.floor", arena.floor)]:
+        if colour not in NAMED_COLOURS:
+            raise ConfigError(
+                f"{key}: unknown colour {colour!r} (known: {', '.join(sorted(NAMED_COLOURS))})"
+            )
+    for index, colour in enumerate(arena.walls):
+        if colour in arena.walls[:index]:
+            raise ConfigError(f"arena.walls: two walls have the colour {colour!r}")
+    if arena.floor in arena.walls:
+        raise ConfigError(f"arena.floor: the floor has the colour of a wall ({arena.floor!r})")
+    if camera.width < 2 or camera.height < 2:
+        key = "camera.width" if camera.width < 2 else "camera.height"
+        raise ConfigError(f"{key}: must be at least 2 pixels")
+    if not 0 < camera.fov_deg < 180:
+        raise ConfigError(f"camera.fov_deg: must be between 0 and 180, got {camera.fov_deg}")
+    if not 0 < camera.mount_height < arena.wall_height:
+        raise ConfigError(
+            f"camera.mount_height: must be above 0 and below arena.wall_height, "
+            f"got {camera.mount_height}"
+        )
+    if camera.min_blob_pixels < 1:
+        raise ConfigError(
+            f"camera.min_blob_pixels: must be at least 1, got {camera.min_blob_pixels}"
+        )
+    _positive(robot.radius, "robot.radius")
+    if not robot.radius < arena.size / 2:
+        raise ConfigError(f"robot.radius: must be below half the arena size, got {robot.radius}")
+    _positive(robot.step, "robot.step")
+    _positive(robot.turn_deg, "robot.turn_deg")
+    _non_negative(config.noise.slip, "noise.slip")
+    _non_negative(config.noise.range, "noise.range")
+    if not 0 <= config.noise.misclassify <= 1:
+        raise ConfigError(
+            f"noise.misclassify: must be a fraction in [0, 1], got {config.noise.misclassify}"
+        )
+    _positive(config.range_sensor.max_range, "range_sensor.max_range")
+    low, high = robot.radius, arena.size - robot.radius
+    start = config.start
+    for key, value in (("start.x", start.x), ("start.y", start.y)):
+        if not low <= value <= high:
+            raise ConfigError(
+                f"{key}: the robot does not fit there (must be in [{low:g}, {high:g}]), got {value}"
+            )
+    platform = config.platform
+    if platform is not None:
+        _positive(platform.radius, "platform.radius")
+        for key, value in (("platform.x", platform.x), ("platform.y", platform.y)):
+            if not 0 <= value <= arena.size:
+                raise ConfigError(
+                    f"{key}: the platform is outside the arena (must be in [0, {arena.size:g}]), "
+                    f"got {value}"
+                )
+    if not config.actions:
+        raise ConfigError("actions: expected at least one action")
+    for action in config.actions:
+        if action not in ACTION_NAMES:
+            raise ConfigError(
+                f"actions: unknown action {action!r} (known: {', '.join(ACTION_NAMES)})"
+            )
+    for index, action in enumerate(config.actions):
+        if action in config.actions[:index]:
+            raise ConfigError(f"actions: {action!r} is listed twice")

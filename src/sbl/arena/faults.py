@@ -1,0 +1,133 @@
+"""Faults: sensor and actuator failures, each switched on at a chosen global step.
+
+A fault is active from the moment the environment's global step counter (steps since the last
+seeded reset, running across episodes) reaches its ``start``. Faults combine: several sensor
+faults add sensors numbered on (``const1``, ``const2`` from one fault, ``const3`` from the next),
+camera rotations add up, and ``swap-left-right`` swaps the turning actions.
+
+>>> parse_faults("random-sensors=2,rotate-camera=90@150,swap-left-right@300")
+(RandomSensors(count=2, start=0), RotateCamera(degrees=90, start=150), SwapLeftRight(start=300))
+>>> parse_faults("rotate-camera=45")
+Traceback (most recent call last):
+...
+sbl.errors.ConfigError: faults: 'rotate-camera=45': the rotation must be 90, 180 or 270 degrees
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from sbl.errors import ConfigError
+
+__all__ = [
+    "FAULT_KINDS",
+    "ConstantSensors",
+    "Fault",
+    "RandomSensors",
+    "RotateCamera",
+    "SwapLeftRight",
+    "constant_sensor_names",
+    "parse_faults",
+    "random_sensor_names",
+]
+
+
+@dataclass(frozen=True, slots=True)
+class ConstantSensors:
+    """``count`` extra sensors that always read the same value: ``constK`` reads ``K``."""
+
+    count: int
+    start: int = 0
+
+
+@dataclass(frozen=True, slots=True)
+class RandomSensors:
+    """``count`` extra sensors reading uniform noise in ``[0, 1)`` from the env's generator."""
+
+    count: int
+    start: int = 0
+
+
+@dataclass(frozen=True, slots=True)
+class RotateCamera:
+    """The camera turned by ``degrees`` (90, 180, 270) about its axis: the image is rotated."""
+
+    degrees: int
+    start: int = 0
+
+
+@dataclass(frozen=True, slots=True)
+class SwapLeftRight:
+    """The turning actions swapped: ``left`` turns right, ``right`` turns left."""
+
+    start: int = 0
+
+
+Fault = ConstantSensors | RandomSensors | RotateCamera | SwapLeftRight
+FAULT_KINDS = ("constant-sensors=N", "random-sensors=N", "rotate-camera=DEG", "swap-left-right")
+
+
+def _sensor_names(faults: tuple[Fault, ...], kind: type, prefix: str) -> list[tuple[str, int]]:
+    names: list[tuple[str, int]] = []
+    for fault in faults:
+        if isinstance(fault, kind) and isinstance(fault, ConstantSensors | RandomSensors):
+            names.extend((f"{prefix}{len(names) + 1}", fault.start) for _ in range(fault.count))
+    return names
+
+
+def constant_sensor_names(faults: tuple[Fault, ...]) -> list[tuple[str, int]]:
+    """``(name, start)`` of every constant sensor the faults add, in order."""
+    return _sensor_names(faults, ConstantSensors, "const")
+
+
+def random_sensor_names(faults: tuple[Fault, ...]) -> list[tuple[str, int]]:
+    """``(name, start)`` of every random sensor the faults add, in order."""
+    return _sensor_names(faults, RandomSensors, "rand")
+
+
+def _integer(text: str, what: str, part: str) -> int:
+    if not text.isdigit():
+        raise ConfigError(f"faults: {part!r}: {what} must be a whole number, got {text!r}")
+    return int(text)
+
+
+def _parse_one(part: str) -> Fault:
+    body, at, start_text = part.partition("@")
+    start = _integer(start_text.strip(), "the start step", part) if at else 0
+    kind, has_value, value = (s.strip() for s in body.partition("="))
+    if kind in ("constant-sensors", "random-sensors"):
+        if not has_value:
+            raise ConfigError(f"faults: {part!r}: say how many sensors, e.g. {kind}=2")
+        count = _integer(value, "the number of sensors", part)
+        if count < 1:
+            raise ConfigError(f"faults: {part!r}: the number of sensors must be at least 1")
+        return (
+            ConstantSensors(count, start)
+            if kind == "constant-sensors"
+            else RandomSensors(count, start)
+        )
+    if kind == "rotate-camera":
+        if not has_value:
+            raise ConfigError(f"faults: {part!r}: say the angle, e.g. rotate-camera=90")
+        degrees = _integer(value, "the angle", part)
+        if degrees not in (90, 180, 270):
+            raise ConfigError(f"faults: {part!r}: the rotation must be 90, 180 or 270 degrees")
+        return RotateCamera(degrees, start)
+    if kind == "swap-left-right":
+        if has_value:
+            raise ConfigError(f"faults: {part!r}: swap-left-right takes no value")
+        return SwapLeftRight(start)
+    raise ConfigError(f"faults: {part!r}: unknown fault (known: {', '.join(FAULT_KINDS)})")
+
+
+def parse_faults(text: str) -> tuple[Fault, ...]:
+    """Parse ``KIND[=VALUE][@STEP]`` items separated by commas; an empty text means no faults."""
+    parts = [part.strip() for part in text.split(",")]
+    if parts == [""]:
+        return ()
+    faults: list[Fault] = []
+    for part in parts:
+        if not part:
+            raise ConfigError(f"faults: {text!r}: an empty item between commas")
+        faults.append(_parse_one(part))
+    return tuple(faults)

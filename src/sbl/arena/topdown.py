@@ -1,0 +1,135 @@
+"""The overhead view: the arena, the platform, the robot and its trace (SPEC §11, Fig. 7).
+
+:func:`topdown_image` draws an RGB array with numpy alone (the environment's ``render``);
+:func:`draw_arena` draws one or more traces and platforms on a matplotlib ``Axes`` (imported by
+the caller, so this module never imports matplotlib).
+
+>>> from sbl.arena.config import ArenaConfig
+>>> from sbl.arena.world import Pose
+>>> topdown_image(ArenaConfig(), Pose(1.0, 1.0, 0.0), [(0.5, 0.5), (1.0, 1.0)], None).shape
+(200, 200, 3)
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from sbl.arena.config import NAMED_COLOURS, ArenaConfig
+from sbl.arena.world import Pose
+
+__all__ = ["draw_arena", "topdown_image"]
+
+_PLATFORM_RGB = (170, 170, 170)
+_ROBOT_RGB = (20, 20, 20)
+_TRACE_RGB = (90, 90, 230)
+
+
+def topdown_image(
+    config: ArenaConfig,
+    pose: Pose,
+    trace: Sequence[tuple[float, float]],
+    platform: tuple[float, float, float] | None,
+    *,
+    pixels: int = 200,
+) -> NDArray[np.uint8]:
+    """The arena from above as an RGB array (``pixels`` square; north up), walls in colour."""
+    size = config.arena.size
+    wall = max(2, pixels // 50)
+    scale = (pixels - 2 * wall) / size
+    image = np.empty((pixels, pixels, 3), dtype=np.uint8)
+    image[:] = NAMED_COLOURS[config.arena.floor]
+    north, east, south, west = (NAMED_COLOURS[c] for c in config.arena.walls)
+    image[:wall, :] = north
+    image[-wall:, :] = south
+    image[:, :wall] = west
+    image[:, -wall:] = east
+    centres = np.arange(pixels, dtype=np.float64) + 0.5
+    world_x = ((centres - wall) / scale)[None, :]
+    world_y = (size - (centres - wall) / scale)[:, None]
+    inside = (world_x >= 0) & (world_x <= size) & (world_y >= 0) & (world_y <= size)
+
+    def disk(cx: float, cy: float, radius: float) -> NDArray[np.bool_]:
+        mask: NDArray[np.bool_] = ((world_x - cx) ** 2 + (world_y - cy) ** 2 <= radius**2) & inside
+        return mask
+
+    if platform is not None:
+        image[disk(*platform)] = _PLATFORM_RGB
+    if len(trace) >= 2:
+        points = np.asarray(trace, dtype=np.float64)
+        # Sample each segment finely enough that the line has no gaps at this resolution.
+        samples = []
+        for (x0, y0), (x1, y1) in itertools.pairwise(points):
+            count = max(2, int(math.hypot(x1 - x0, y1 - y0) * scale * 2) + 1)
+            t = np.linspace(0.0, 1.0, count)
+            samples.append(np.stack([x0 + t * (x1 - x0), y0 + t * (y1 - y0)], axis=1))
+        line = np.concatenate(samples)
+        cols = np.clip((line[:, 0] * scale + wall).astype(int), 0, pixels - 1)
+        rows = np.clip(((size - line[:, 1]) * scale + wall).astype(int), 0, pixels - 1)
+        image[rows, cols] = _TRACE_RGB
+    image[disk(pose.x, pose.y, config.robot.radius)] = _ROBOT_RGB
+    # A heading tick from the centre to the rim, in the floor colour so it shows on the body.
+    t = np.linspace(0.0, config.robot.radius, max(2, int(config.robot.radius * scale) + 1))
+    cols = np.clip(
+        ((pose.x + t * math.cos(pose.heading)) * scale + wall).astype(int), 0, pixels - 1
+    )
+    rows = np.clip(
+        ((size - (pose.y + t * math.sin(pose.heading))) * scale + wall).astype(int), 0, pixels - 1
+    )
+    image[rows, cols] = NAMED_COLOURS[config.arena.floor]
+    return image
+
+
+def draw_arena(
+    ax: Any,
+    config: ArenaConfig,
+    traces: Sequence[Sequence[tuple[float, float]]] = (),
+    platforms: Sequence[tuple[float, float, float]] = (),
+    *,
+    labels: Sequence[str] | None = None,
+) -> None:
+    """Draw the arena, its platform(s) and trace(s) on a matplotlib ``Axes``.
+
+    Args:
+        ax: a matplotlib ``Axes``.
+        config: the arena (size, wall colours).
+        traces: one list of ``(x, y)`` positions per trial; each starts with a circle and ends
+            with a cross.
+        platforms: ``(x, y, radius)`` disks, drawn dashed.
+        labels: one legend label per trace.
+    """
+    from matplotlib.patches import Circle
+
+    size = config.arena.size
+    ax.set_facecolor(np.array(NAMED_COLOURS[config.arena.floor]) / 255.0)
+    north, east, south, west = (np.array(NAMED_COLOURS[c]) / 255.0 for c in config.arena.walls)
+    for (xs, ys), colour in (
+        (([0, size], [size, size]), north),
+        (([size, size], [0, size]), east),
+        (([0, size], [0, 0]), south),
+        (([0, 0], [0, size]), west),
+    ):
+        ax.plot(xs, ys, color=colour, linewidth=6, solid_capstyle="butt")
+    for x, y, radius in platforms:
+        ax.add_patch(Circle((x, y), radius, fill=False, linestyle="--", color="0.35"))
+    for index, trace in enumerate(traces):
+        if not trace:
+            continue
+        points = np.asarray(trace, dtype=np.float64)
+        label = labels[index] if labels is not None else None
+        (line,) = ax.plot(points[:, 0], points[:, 1], linewidth=1.2, label=label)
+        ax.plot(points[0, 0], points[0, 1], "o", color=line.get_color(), markersize=5)
+        ax.plot(points[-1, 0], points[-1, 1], "x", color=line.get_color(), markersize=6)
+    margin = 0.05 * size
+    ax.set_xlim(-margin, size + margin)
+    ax.set_ylim(-margin, size + margin)
+    ax.set_aspect("equal")
+    ax.set_xticks([])
+    ax.set_yticks([])
+    if labels is not None:
+        ax.legend(loc="upper right", fontsize="small")
