@@ -17,6 +17,8 @@ from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any, Protocol
 
+from sbl.arena.config import ArenaConfig
+from sbl.arena.oracle import shortest_length
 from sbl.contracts import Agent
 from sbl.errors import ConfigError
 from sbl.percepts import Scene
@@ -27,21 +29,25 @@ __all__ = [
     "StepRecord",
     "TrialEnv",
     "TrialResult",
+    "arena_oracle",
     "run_trial",
     "run_trials",
 ]
 
 Pose = tuple[float, float, float]
-#: ``oracle(start_pose, platform_xy) -> shortest number of actions or None``.
+#: ``oracle(start_pose, platform_xy) -> the shortest number of actions, or None``.
 OracleFn = Callable[[Pose, tuple[float, float]], int | None]
 
 
 class TrialEnv(Protocol):
     """What the runner needs of an environment (the arena's :class:`ArenaEnv` has it all).
 
-    ``info`` of ``reset`` and ``step`` must carry ``"scene"`` (a :class:`Scene`), ``"pose"``
-    (x, y, heading) and ``"platform"`` (x, y) of the current platform.
+    ``info`` of ``reset`` and ``step`` must carry ``"scene"`` (a :class:`Scene`) and ``"pose"``
+    (x, y, heading); :attr:`platform` is the current platform ``(x, y, radius)`` or None.
     """
+
+    @property
+    def platform(self) -> tuple[float, float, float] | None: ...
 
     @property
     def action_names(self) -> Sequence[str]: ...
@@ -52,7 +58,9 @@ class TrialEnv(Protocol):
 
     def step(self, action: Any) -> tuple[Any, Any, bool, bool, dict[str, Any]]: ...
 
-    def scene_at(self, pose: Pose, *, noise: bool = False) -> Scene: ...
+    def scene_at(
+        self, pose: Sequence[float], noise: bool = False, faults: bool = False
+    ) -> Scene: ...
 
 
 @dataclass(frozen=True, slots=True)
@@ -99,7 +107,7 @@ class TrialResult:
         oracle_actions: the oracle's noise-free shortest path length from this trial's start pose
             to the platform, or None when no oracle was given or it found no path.
         start: the start pose (x, y, heading).
-        platform: the platform centre (x, y) of this trial.
+        platform: the platform centre (x, y) of this trial, None without a platform.
         poses: the trace, the start pose first (``actions + 1`` poses).
         log: one :class:`LogEntry` per scene (``actions + 1`` entries).
         rules: active rule count after each step, when the agent exposes a learner (else empty).
@@ -111,7 +119,7 @@ class TrialResult:
     actions: int
     oracle_actions: int | None
     start: Pose
-    platform: tuple[float, float]
+    platform: tuple[float, float] | None
     poses: tuple[Pose, ...]
     log: tuple[LogEntry, ...] = field(repr=False)
     rules: tuple[int, ...] = field(default=(), repr=False)
@@ -126,6 +134,11 @@ class TrialResult:
 def _pose(info: Mapping[str, Any]) -> Pose:
     x, y, heading = info["pose"]
     return (float(x), float(y), float(heading))
+
+
+def _with_platform(info: Mapping[str, Any], platform: tuple[float, float] | None) -> dict[str, Any]:
+    # Privileged agents (the oracle) read the platform from info, as they read the pose.
+    return {**info, "platform": platform}
 
 
 def _learner_counts(agent: Agent) -> tuple[int | None, int | None, int | None]:
@@ -156,8 +169,8 @@ def run_trial(
         max_actions: the action cap of this trial.
         visible: give the agent the goal scene (the view from ``goal_pose``); else the goal is
             hidden and only the platform's reward tells the agent where it is.
-        goal_pose: the pose whose noise-free view is the visible goal; default: the platform
-            centre facing ``goal_heading`` (radians).
+        goal_pose: the pose whose noise-free view (with the faults active at the trial's start) is
+            the visible goal; default: the platform centre facing ``goal_heading`` (radians).
         goal_heading: the heading of the default goal pose.
         options: passed to ``env.reset`` (e.g. ``{"start": (x, y, h), "platform": (x, y)}``).
         seed: passed to ``env.reset``; give it on an environment's first trial only.
@@ -167,23 +180,34 @@ def run_trial(
     Returns:
         The :class:`TrialResult`.
 
+    The ``info`` the agent gets is the environment's plus ``"platform"`` (the platform centre or
+    None), for privileged agents such as the oracle.
+
     Raises:
-        ConfigError: ``max_actions`` is negative.
+        ConfigError: ``max_actions`` is negative, or a visible goal has neither pose nor platform.
     """
     if max_actions < 0:
         raise ConfigError(f"max_actions must be >= 0, got {max_actions}")
-    _, info = env.reset(seed=seed, options=options)
+    _, raw_info = env.reset(seed=seed, options=options)
     names = list(env.action_names)
     index_of = {name: i for i, name in enumerate(names)}
+    disk = env.platform
+    platform = None if disk is None else (float(disk[0]), float(disk[1]))
+    info = _with_platform(raw_info, platform)
     scene: Scene = info["scene"]
     start = _pose(info)
-    px, py = info["platform"]
-    platform = (float(px), float(py))
     goal: Scene | None = None
     if visible:
-        pose = goal_pose if goal_pose is not None else (platform[0], platform[1], goal_heading)
-        goal = env.scene_at(pose, noise=False)
-    oracle_actions = oracle(start, platform) if oracle is not None else None
+        pose = goal_pose
+        if pose is None:
+            if platform is None:
+                raise ConfigError("a visible goal needs a goal pose or a platform")
+            pose = (platform[0], platform[1], goal_heading)
+        # What the robot would see standing there now: no noise, but the faults active now.
+        goal = env.scene_at(pose, noise=False, faults=True)
+    oracle_actions = None
+    if oracle is not None and platform is not None:
+        oracle_actions = oracle(start, platform)
 
     agent.begin_trial(scene, info, goal)
     poses = [start]
@@ -198,7 +222,8 @@ def run_trial(
         action = agent.act(scene, info)
         if action not in index_of:
             raise ConfigError(f"agent {agent.name!r} chose unknown action {action!r} ({names})")
-        _, reward, terminated, truncated, after_info = env.step(index_of[action])
+        _, reward, terminated, truncated, step_info = env.step(index_of[action])
+        after_info = _with_platform(step_info, platform)
         after: Scene = after_info["scene"]
         agent.observe(scene, action, after, float(reward), after_info)
         log.append(LogEntry(scene, action, on_goal))
@@ -289,3 +314,12 @@ def run_trials(
         )
     return results
 
+
+def arena_oracle(config: ArenaConfig) -> OracleFn:
+    """The arena's noise-free shortest-path length as an :data:`OracleFn` for ``config``."""
+    radius = config.platform.radius if config.platform is not None else 0.15
+
+    def oracle(start: Pose, platform: tuple[float, float]) -> int | None:
+        return shortest_length(config, start, platform, radius)
+
+    return oracle

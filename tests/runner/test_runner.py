@@ -19,7 +19,7 @@ class Corridor:
     action_names: Sequence[str] = ("forward", "backward")
 
     def __init__(self, n: int = 6, platform: int = 4) -> None:
-        self.n, self.platform, self.cell, self.step_count = n, platform, 0, 0
+        self.n, self.goal_cell, self.cell, self.step_count = n, platform, 0, 0
         self.resets: list[int | None] = []
 
     def _scene(self, cell: int) -> Scene:
@@ -29,8 +29,7 @@ class Corridor:
         return {
             "scene": self._scene(self.cell),
             "pose": (float(self.cell), 0.0, 0.0),
-            "platform": (float(self.platform), 0.0),
-            "on_platform": self.cell == self.platform,
+            "on_platform": self.cell == self.goal_cell,
             "step": self.step_count,
         }
 
@@ -40,16 +39,20 @@ class Corridor:
         self.resets.append(seed)
         options = options or {}
         self.cell = int(options.get("start", (0, 0, 0))[0])
-        self.platform = int(options.get("platform", (self.platform, 0))[0])
+        self.goal_cell = int(options.get("platform", (self.goal_cell, 0))[0])
         return None, self._info()
 
     def step(self, action: Any) -> tuple[Any, float, bool, bool, dict[str, Any]]:
         self.cell = min(self.n - 1, max(0, self.cell + (1 if action == 0 else -1)))
         self.step_count += 1
-        on = self.cell == self.platform
+        on = self.cell == self.goal_cell
         return None, float(on), on, False, self._info()
 
-    def scene_at(self, pose: tuple[float, float, float], *, noise: bool = False) -> Scene:
+    @property
+    def platform(self) -> tuple[float, float, float]:
+        return (float(self.goal_cell), 0.0, 0.5)
+
+    def scene_at(self, pose: Sequence[float], noise: bool = False, faults: bool = False) -> Scene:
         return self._scene(int(pose[0]))
 
 

@@ -7,13 +7,14 @@ pose actually reached after every step instead of replaying one plan. It learns 
 
 from __future__ import annotations
 
-import importlib
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
+from sbl.arena.config import ArenaConfig
+from sbl.arena.oracle import next_action
 from sbl.percepts import Scene
 
 __all__ = ["OracleAgent", "OracleConfig"]
@@ -31,8 +32,8 @@ class OracleConfig:
 class OracleAgent:
     """Takes the first action of a noise-free shortest path from the true pose to the platform.
 
-    When the oracle finds no path (it should not, in an open arena), it acts at random with its own
-    generator.
+    When there is no platform or the oracle finds no path (it should not, in an open arena), it
+    acts at random with its own generator.
     """
 
     name = "oracle"
@@ -42,26 +43,24 @@ class OracleAgent:
         action_names: Sequence[str],
         *,
         seed: int,
-        env_config: Any,
+        env_config: ArenaConfig,
         config: OracleConfig | None = None,
     ) -> None:
         self.action_names = tuple(action_names)
         self.env_config = env_config
         self.config = config or OracleConfig()
         self._rng = np.random.default_rng(seed)
-        self._shortest = importlib.import_module("sbl.arena.oracle").shortest_actions
 
     def begin_trial(self, scene: Scene, info: Mapping[str, Any], goal: Scene | None) -> None:
         """Nothing to prepare: the plan is made afresh at every step."""
 
     def act(self, scene: Scene, info: Mapping[str, Any]) -> str:
         """The first action of a shortest path from ``info["pose"]`` to ``info["platform"]``."""
-        x, y = info["platform"][:2]
-        radius = max(1e-6, self.env_config.platform.radius - self.config.radius_margin)
-        path = self._shortest(self.env_config, tuple(info["pose"]), (float(x), float(y)), radius)
-        if path:
-            action = str(path[0])
-            if action in self.action_names:
+        platform = info.get("platform")
+        if platform is not None and self.env_config.platform is not None:
+            radius = max(1e-6, self.env_config.platform.radius - self.config.radius_margin)
+            action = next_action(self.env_config, info["pose"], platform, radius)
+            if action is not None and action in self.action_names:
                 return action
         return self.action_names[int(self._rng.integers(len(self.action_names)))]
 

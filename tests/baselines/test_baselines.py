@@ -1,0 +1,83 @@
+"""Every baseline implements the Agent protocol, is deterministic, and does what it claims."""
+
+from __future__ import annotations
+
+import pytest
+
+from sbl.arena import ArenaConfig, ArenaEnv
+from sbl.baselines import AGENTS, make_agent, parse_agents
+from sbl.baselines.qlearning import QLearningConfig
+from sbl.contracts import Agent
+from sbl.errors import ConfigError
+from sbl.runner import arena_oracle, run_trials
+
+SMALL = ArenaConfig.from_mapping(
+    {
+        "arena": {"size": 1.2},
+        "camera": {"width": 32, "height": 24},
+        "start": {"x": 0.3, "y": 0.3, "heading_deg": 0},
+        "platform": {"x": 0.9, "y": 0.9, "radius": 0.15},
+    }
+)
+BASELINES = [name for name in AGENTS if name != "sbl"]
+
+
+def _actions(name: str, seed: int, trials: int, max_actions: int = 300) -> list[int]:
+    env = ArenaEnv(SMALL)
+    agent = make_agent(name, env.action_names, seed=seed, env_config=SMALL)
+    results = run_trials(env, agent, trials=trials, max_actions=max_actions, seed=seed)
+    return [r.actions for r in results]
+
+
+@pytest.mark.parametrize("name", BASELINES)
+def test_each_baseline_implements_the_protocol_and_is_named(name: str) -> None:
+    agent = make_agent(name, SMALL.actions, seed=0, env_config=SMALL)
+    assert isinstance(agent, Agent)
+    assert agent.name == name
+
+
+@pytest.mark.parametrize("name", BASELINES)
+def test_each_baseline_is_deterministic_for_a_seed(name: str) -> None:
+    assert _actions(name, 5, trials=3, max_actions=60) == _actions(
+        name, 5, trials=3, max_actions=60
+    )
+
+
+def test_random_differs_between_seeds() -> None:
+    assert _actions("random", 1, trials=3) != _actions("random", 2, trials=3)
+
+
+@pytest.mark.parametrize("name", ["qlearning", "qlearning-pose"])
+def test_q_learning_needs_fewer_actions_in_later_trials(name: str) -> None:
+    early, late = 0, 0
+    for seed in (0, 1):
+        actions = _actions(name, seed, trials=40)
+        early += sum(actions[:10])
+        late += sum(actions[-10:])
+    assert late < 0.7 * early, (early, late)
+
+
+def test_oracle_reaches_the_goal_in_about_the_oracle_actions() -> None:
+    env = ArenaEnv(SMALL)
+    agent = make_agent("oracle", env.action_names, seed=0, env_config=SMALL)
+    starts = [{"start": (0.3, 0.3, 0.0)}, {"start": (1.0, 0.2, 3.0)}, {"start": (0.2, 1.0, 5.0)}]
+    results = run_trials(
+        env, agent, trials=3, max_actions=100, seed=0, schedule=starts, oracle=arena_oracle(SMALL)
+    )
+    for result in results:
+        assert result.reached
+        assert result.oracle_actions is not None
+        assert result.actions <= result.oracle_actions + 3
+
+
+def test_registry_rejects_unknown_names() -> None:
+    with pytest.raises(ConfigError, match="unknown agent"):
+        make_agent("greedy", SMALL.actions, seed=0, env_config=SMALL)
+    with pytest.raises(ConfigError, match="unknown agent ''"):
+        parse_agents("random,")
+    assert parse_agents("oracle,random") == ("oracle", "random")
+
+
+def test_q_learning_config_is_validated() -> None:
+    with pytest.raises(ConfigError, match="alpha"):
+        QLearningConfig(alpha=0.0)
