@@ -285,10 +285,10 @@ class ArenaEnv(gym.Env[Observation, np.int64]):
             scale = 1.0 + self.config.noise.slip * float(self.np_random.standard_normal())
         self._pose = apply_motion(self._pose, motion, self.config, scale)
         self._trace.append((self._pose.x, self._pose.y))
+        # The action ran at time `steps`; what the robot sees now, it sees at `steps + 1`.
+        self._steps += 1
         scene = self._perceive(self._pose, noise=True, faults=True)
         info = self._info(scene)
-        self._steps += 1
-        info["step"] = self._steps
         reward = 1.0 if info["on_platform"] else 0.0
         observation = scene_to_observation(scene, self._observation_dict)
         return observation, reward, bool(info["on_platform"]), False, info

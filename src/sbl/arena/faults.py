@@ -1,9 +1,10 @@
 """Faults: sensor and actuator failures, each switched on at a chosen global step.
 
-A fault is active from the moment the environment's global step counter (steps since the last
-seeded reset, running across episodes) reaches its ``start``. Faults combine: several sensor
-faults add sensors numbered on (``const1``, ``const2`` from one fault, ``const3`` from the next),
-camera rotations add up, and ``swap-left-right`` swaps the turning actions.
+A fault with ``start`` s begins at time s of the environment's global step counter (steps since
+the last seeded reset, running across episodes): it affects the (s+1)-th action on and every
+observation made after s steps (``start=0``: from the first reset on). Faults combine: several
+sensor faults add sensors numbered on (``const1``, ``const2`` from one fault, ``const3`` from the
+next), camera rotations add up, and ``swap-left-right`` swaps the turning actions.
 
 >>> parse_faults("random-sensors=2,rotate-camera=90@150,swap-left-right@300")
 (RandomSensors(count=2, start=0), RotateCamera(degrees=90, start=150), SwapLeftRight(start=300))
