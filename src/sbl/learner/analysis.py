@@ -1,0 +1,148 @@
+"""What changed in a step, why a rule was surprised, and what it saw instead (§IV.I–III).
+
+* :func:`observed_changes` compares the scenes before and after an action with every operator.
+* :func:`find_causes` compares a rule's base-condition-scene with the surprised-condition-scene: a
+  cause is a condition true in the base and false in the surprised scene — the presence or absence
+  of a percept, or for a value a threshold at the midpoint of the two observed values.
+* :func:`observed_consequence` is ``P_X``, the consequence newly observed for a cause.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass
+from functools import lru_cache
+
+from sbl.learner.expressions import Condition, Prediction
+from sbl.learner.operators import Op, Tolerance, changed, direction
+from sbl.percepts import BLOB_ATTRIBUTES, SENSOR_ATTRIBUTES, Attribute, Blob, Feature, Scene
+
+__all__ = ["Cause", "feature", "find_causes", "observed_changes", "observed_consequence"]
+
+
+@lru_cache(maxsize=65536)
+def feature(percept: str, attr: Attribute) -> Feature:
+    """A shared :class:`Feature` (scenes are compared every step; features are few)."""
+    return Feature(percept, attr)
+
+
+def _attrs(old: object, new: object) -> tuple[Attribute, ...]:
+    if type(old) is not type(new):
+        return ()
+    return BLOB_ATTRIBUTES if isinstance(old, Blob) else SENSOR_ATTRIBUTES
+
+
+def observed_changes(before: Scene, after: Scene, tolerance: Tolerance) -> tuple[Prediction, ...]:
+    """Every change from ``before`` to ``after``, as the prediction that describes it.
+
+    A percept appearing is ``(X,%)``, vanishing ``(X,~)``; a value beyond its dead-band ``↑``/``↓``.
+    Sorted by percept name, existence first.
+    """
+    found: list[Prediction] = []
+    for name in sorted(before.keys() | after.keys()):
+        old, new = before.get(name), after.get(name)
+        if old is None or new is None:
+            op = Op.PRESENT if old is None else Op.ABSENT
+            found.append(Prediction(feature(name, "exists"), op))
+            continue
+        for attr in _attrs(old, new):
+            a, b = old.get(attr), new.get(attr)
+            assert a is not None and b is not None
+            step = direction(tolerance.band(attr), a, b)
+            if step:
+                found.append(Prediction(feature(name, attr), Op.GT if step > 0 else Op.LT))
+    return tuple(found)
+
+
+@dataclass(frozen=True, slots=True)
+class Cause:
+    """A candidate cause ``C_X`` with what ranks it.
+
+    Attributes:
+        condition: True in the base-condition-scene, false in the surprised-condition-scene.
+        novel: Its percept is not mentioned in the surprised rule's conditions.
+        difference: How far apart the two scenes are on it, normalised by the feature's observed
+            range (1.0 for presence and absence).
+    """
+
+    condition: Condition
+    novel: bool
+    difference: float
+
+    def rank(self) -> tuple[int, int, float, str, str]:
+        """Novel before ordinary, existence before values, larger differences first, then name."""
+        feat = self.condition.feature
+        return (
+            0 if self.novel else 1,
+            0 if feat.attr == "exists" else 1,
+            -self.difference,
+            feat.percept,
+            feat.attr,
+        )
+
+
+def find_causes(
+    base: Scene,
+    surprised: Scene,
+    *,
+    mentioned: frozenset[str],
+    usable: Callable[[Feature], bool],
+    ranges: Mapping[Feature, tuple[float, float]],
+    tolerance: Tolerance,
+    limit: int,
+) -> tuple[Cause, ...]:
+    """The best ``limit`` causes of a surprise, ranked; empty when none can be found.
+
+    Args:
+        base: The surprised rule's base-condition-scene.
+        surprised: The surprised-condition-scene (the scene before the surprising action).
+        mentioned: Percepts named in the rule's conditions (their causes are "ordinary").
+        usable: Whether a feature may be a cause (relevant to the action, has ever changed).
+        ranges: The observed (min, max) of each feature, to normalise differences.
+        tolerance: Differences within the dead-band are no cause.
+        limit: The most causes returned.
+
+    Ordinary causes are returned only when no novel one exists, as the paper's analysis does.
+    """
+    found: list[Cause] = []
+    for name in sorted(base.keys() | surprised.keys()):
+        old, new = base.get(name), surprised.get(name)
+        novel = name not in mentioned
+        if old is None or new is None:
+            exists = feature(name, "exists")
+            if usable(exists):
+                op = Op.PRESENT if new is None else Op.ABSENT
+                found.append(Cause(Condition(exists, op, 0.0), novel, 1.0))
+            continue
+        for attr in _attrs(old, new):
+            feat = feature(name, attr)
+            a, b = old.get(attr), new.get(attr)
+            assert a is not None and b is not None
+            if not changed(tolerance.band(attr), a, b) or not usable(feat):
+                continue
+            low, high = ranges.get(feat, (min(a, b), max(a, b)))
+            spread = max(high - low, abs(a - b))
+            op = Op.LT if a < b else Op.GT
+            found.append(Cause(Condition(feat, op, (a + b) / 2), novel, abs(a - b) / spread))
+    novel_causes = [cause for cause in found if cause.novel]
+    chosen = novel_causes or found
+    return tuple(sorted(chosen, key=Cause.rank)[:limit])
+
+
+def observed_consequence(
+    cause: Condition, before: Scene, after: Scene, tolerance: Tolerance
+) -> Prediction:
+    """``P_X``: what the surprised step showed of the cause's percept.
+
+    For a presence/absence cause, the percept's state after the action (Fig. 3: ``(White,~)``).
+    For a value cause, the observed change of that feature (Fig. 4: ``(Red,↑)``); when it did not
+    change beyond the dead-band, ``=`` (the observed constancy, so the pair's ``b`` rule still
+    predicts something checkable); when the percept vanished, ``(X,~)``.
+    """
+    name = cause.feature.percept
+    old, new = before.value(cause.feature), after.value(cause.feature)
+    if cause.feature.attr == "exists" or old is None or new is None:
+        return Prediction(feature(name, "exists"), Op.PRESENT if name in after else Op.ABSENT)
+    step = direction(tolerance.band(cause.feature.attr), old, new)
+    op = Op.GT if step > 0 else Op.LT if step < 0 else Op.EQ
+    return Prediction(cause.feature, op)

@@ -1,0 +1,231 @@
+"""Conditions and predictions of rules: small frozen values, each with a one-line meaning.
+
+A :class:`Condition` ``(feature, op, value)`` is a test on one scene (eq. 2); a
+:class:`Prediction` ``(feature, op)`` is a test on the change from the scene before an action to
+the one after it (eq. 3). They combine with :class:`CondNot` / :class:`CondAnd` and
+:class:`PredNot` / :class:`PredAnd` / :class:`PredOr`, as eqs. 5–10 need.
+
+Printing follows the paper: ``(Red,%,0)``, ``(Red,↓,1250)`` (Red's size below 1250),
+``(Red,x↓,32)``, ``(range,↑,0.5)``; predictions ``(Red,↑)``, ``(Red,y↑)``, ``(White,%)``. In a
+prediction, the negation of a presence or absence prints as its opposite (``¬(White,~)`` is
+``(White,%)``). The ASCII form writes ``^`` for ∧, ``v`` for ∨, ``!`` for ¬, ``up``/``down`` for
+↑/↓ on sizes and values and ``x+``/``x-`` on locations.
+
+>>> from sbl.percepts import Feature
+>>> red_big = Condition(Feature("Red", "size"), Op.LT, 1250.5)
+>>> red_big.text(), red_big.text(ascii=True)
+('(Red,↓,1250)', '(Red,down,1250)')
+>>> PredNot(Prediction(Feature("White", "exists"), Op.ABSENT)).text()
+'(White,%)'
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from sbl.learner.operators import (
+    EXISTENCE_OPS,
+    Op,
+    Tolerance,
+    compare_change,
+    compare_value,
+    symbol,
+)
+from sbl.percepts import Feature, Scene
+
+__all__ = [
+    "CondAnd",
+    "CondNot",
+    "Condition",
+    "ConditionExpr",
+    "PredAnd",
+    "PredNot",
+    "PredOr",
+    "Prediction",
+    "PredictionExpr",
+    "format_number",
+]
+
+
+def format_number(value: float) -> str:
+    """A compact number: integers without ``.0``, otherwise four significant digits.
+
+    >>> format_number(1250.0), format_number(0.5), format_number(12345.6), format_number(1/3)
+    ('1250', '0.5', '12346', '0.3333')
+    """
+    if math.isfinite(value) and value == int(value):
+        return str(int(value))
+    text = f"{value:.4g}"
+    if "e" in text and abs(value) >= 1:
+        return str(round(value))
+    return text
+
+
+def _check(feature: Feature, op: Op) -> None:
+    if (feature.attr == "exists") != (op in EXISTENCE_OPS):
+        raise ValueError(f"operator {op.value!r} does not apply to feature {feature}")
+
+
+@dataclass(frozen=True, slots=True)
+class Condition:
+    """``(feature, op, value)``: the percept is present or absent, or its value compares so."""
+
+    feature: Feature
+    op: Op
+    value: float = 0.0
+
+    def __post_init__(self) -> None:
+        _check(self.feature, self.op)
+
+    def holds(self, scene: Scene, tolerance: Tolerance) -> bool:
+        """Whether the condition is true of ``scene`` (a value test of an absent percept is not)."""
+        if self.op is Op.PRESENT:
+            return self.feature.percept in scene
+        if self.op is Op.ABSENT:
+            return self.feature.percept not in scene
+        value = scene.value(self.feature)
+        band = tolerance.band(self.feature.attr)
+        return value is not None and compare_value(self.op, value, self.value, band)
+
+    def text(self, *, ascii: bool = False) -> str:
+        """``(Red,↓,1250)``; existence tests print their value as ``0``, as in the paper."""
+        op = symbol(self.op, self.feature.attr, ascii=ascii)
+        return f"({self.feature.percept},{op},{format_number(self.value)})"
+
+
+@dataclass(frozen=True, slots=True)
+class CondNot:
+    """``¬term``: true where ``term`` is false."""
+
+    term: ConditionExpr
+
+    def holds(self, scene: Scene, tolerance: Tolerance) -> bool:
+        """Whether ``term`` is false of ``scene``."""
+        return not self.term.holds(scene, tolerance)
+
+    def text(self, *, ascii: bool = False) -> str:
+        """``¬(White,%,0)``, or ``¬((A) ∧ (B))`` for a group."""
+        inner = self.term.text(ascii=ascii)
+        neg = "!" if ascii else "¬"
+        return neg + (inner if isinstance(self.term, Condition) else f"({inner})")
+
+
+@dataclass(frozen=True, slots=True)
+class CondAnd:
+    """``t1 ∧ t2 ∧ …``: true where every term is."""
+
+    terms: tuple[ConditionExpr, ...]
+
+    def holds(self, scene: Scene, tolerance: Tolerance) -> bool:
+        """Whether every term is true of ``scene``."""
+        return all(term.holds(scene, tolerance) for term in self.terms)
+
+    def text(self, *, ascii: bool = False) -> str:
+        """The terms joined by ``∧`` (``^``)."""
+        return (" ^ " if ascii else " ∧ ").join(term.text(ascii=ascii) for term in self.terms)
+
+
+ConditionExpr = Condition | CondNot | CondAnd
+
+
+@dataclass(frozen=True, slots=True)
+class Prediction:
+    """``(feature, op)``: afterwards the percept is present or absent, or its value changed so."""
+
+    feature: Feature
+    op: Op
+
+    def __post_init__(self) -> None:
+        _check(self.feature, self.op)
+
+    def holds(self, before: Scene, after: Scene, tolerance: Tolerance) -> bool:
+        """Whether ``before -> after`` shows the predicted state or change."""
+        if self.op is Op.PRESENT:
+            return self.feature.percept in after
+        if self.op is Op.ABSENT:
+            return self.feature.percept not in after
+        old, new = before.value(self.feature), after.value(self.feature)
+        band = tolerance.band(self.feature.attr)
+        return old is not None and new is not None and compare_change(self.op, old, new, band)
+
+    def text(self, *, ascii: bool = False) -> str:
+        """``(Red,↑)``, ``(Red,y↑)``, ``(White,%)``."""
+        return f"({self.feature.percept},{symbol(self.op, self.feature.attr, ascii=ascii)})"
+
+
+@dataclass(frozen=True, slots=True)
+class PredNot:
+    """``¬term``: true where ``term`` is false."""
+
+    term: PredictionExpr
+
+    def holds(self, before: Scene, after: Scene, tolerance: Tolerance) -> bool:
+        """Whether ``term`` is false of ``before -> after``."""
+        return not self.term.holds(before, after, tolerance)
+
+    def text(self, *, ascii: bool = False) -> str:
+        """``¬(Red,↑)``; the negation of a presence prints as the absence and vice versa."""
+        term = self.term
+        if isinstance(term, Prediction) and term.op in EXISTENCE_OPS:
+            opposite = Op.ABSENT if term.op is Op.PRESENT else Op.PRESENT
+            return Prediction(term.feature, opposite).text(ascii=ascii)
+        inner = term.text(ascii=ascii)
+        neg = "!" if ascii else "¬"
+        return neg + (inner if isinstance(term, Prediction | PredNot) else f"({inner})")
+
+
+def _grouped(term: PredictionExpr, ascii: bool) -> str:
+    inner = term.text(ascii=ascii)
+    return inner if isinstance(term, Prediction | PredNot) else f"({inner})"
+
+
+@dataclass(frozen=True, slots=True)
+class PredAnd:
+    """``t1 ∧ t2 ∧ …``: true where every term is."""
+
+    terms: tuple[PredictionExpr, ...]
+
+    def holds(self, before: Scene, after: Scene, tolerance: Tolerance) -> bool:
+        """Whether every term holds of ``before -> after``."""
+        return all(term.holds(before, after, tolerance) for term in self.terms)
+
+    def text(self, *, ascii: bool = False) -> str:
+        """The terms joined by ``∧`` (``^``), compound terms in parentheses."""
+        return (" ^ " if ascii else " ∧ ").join(_grouped(term, ascii) for term in self.terms)
+
+
+@dataclass(frozen=True, slots=True)
+class PredOr:
+    """``t1 ∨ t2 ∨ …``: true where some term is."""
+
+    terms: tuple[PredictionExpr, ...]
+
+    def holds(self, before: Scene, after: Scene, tolerance: Tolerance) -> bool:
+        """Whether some term holds of ``before -> after``."""
+        return any(term.holds(before, after, tolerance) for term in self.terms)
+
+    def text(self, *, ascii: bool = False) -> str:
+        """The terms joined by ``∨`` (``v``), compound terms in parentheses."""
+        return (" v " if ascii else " ∨ ").join(_grouped(term, ascii) for term in self.terms)
+
+
+PredictionExpr = Prediction | PredNot | PredAnd | PredOr
+
+
+def prediction_atoms(expr: PredictionExpr) -> tuple[Prediction, ...]:
+    """Every atom of ``expr``, left to right."""
+    if isinstance(expr, Prediction):
+        return (expr,)
+    if isinstance(expr, PredNot):
+        return prediction_atoms(expr.term)
+    return tuple(atom for term in expr.terms for atom in prediction_atoms(term))
+
+
+def condition_atoms(expr: ConditionExpr) -> tuple[Condition, ...]:
+    """Every atom of ``expr``, left to right."""
+    if isinstance(expr, Condition):
+        return (expr,)
+    if isinstance(expr, CondNot):
+        return condition_atoms(expr.term)
+    return tuple(atom for term in expr.terms for atom in condition_atoms(term))

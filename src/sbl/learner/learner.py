@@ -1,0 +1,535 @@
+"""One learning step of SBL (Fig. 2): predict, observe, detect surprises, analyse, adapt.
+
+>>> from sbl.percepts import Scene
+>>> before = Scene.from_json({"Red": {"size": 100, "x": 32, "y": 10}})
+>>> after = Scene.from_json({"Red": {"size": 150, "x": 32, "y": 14}})
+>>> learner = Learner()
+>>> report = learner.observe(before, "forward", after)
+>>> [str(rule) for rule in learner.rules]
+['(Red,%,0) → FORWARD → (Red,↑)', '(Red,%,0) → FORWARD → (Red,y↑)']
+>>> report = learner.observe(after, "forward", after)  # Red did not grow: a surprise
+>>> [cause.text() for cause in report.surprises[0].causes], len(report.pairs)
+(['(Red,↓,125)'], 2)
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Mapping
+from dataclasses import asdict, dataclass, field, fields
+from typing import Any
+
+from sbl.errors import ConfigError
+from sbl.learner.analysis import (
+    Cause,
+    feature,
+    find_causes,
+    observed_changes,
+    observed_consequence,
+)
+from sbl.learner.expressions import (
+    CondAnd,
+    Condition,
+    ConditionExpr,
+    CondNot,
+    PredAnd,
+    Prediction,
+    PredNot,
+    PredOr,
+    condition_atoms,
+    prediction_atoms,
+)
+from sbl.learner.operators import DeadBand, Op, Tolerance
+from sbl.learner.relevance import RelevanceTable
+from sbl.learner.rules import AbstractRule, Rule, fold_effects
+from sbl.percepts import Feature, Scene
+
+__all__ = ["Learner", "LearnerConfig", "StepReport", "Surprise"]
+
+
+@dataclass(frozen=True, slots=True)
+class LearnerConfig:
+    """Every threshold of the learner. Defaults follow the paper where it gives one."""
+
+    size_abs_tol: float = 2.0
+    """A blob's size changes only by more than this many pixels (absolute dead-band)."""
+    size_rel_tol: float = 0.05
+    """…and by more than this fraction of its size before (relative dead-band)."""
+    location_abs_tol: float = 1.0
+    """A blob's x or y changes only by more than this many pixels."""
+    location_rel_tol: float = 0.0
+    """…and by more than this fraction of the coordinate before (0: locations are absolute)."""
+    value_abs_tol: float = 0.01
+    """A scalar sensor (range, extra sensors) changes only by more than this."""
+    value_rel_tol: float = 0.02
+    """…and by more than this fraction of its reading before."""
+    max_consecutive_failures: int = 3
+    """A rule (and its sibling) is rejected after this many failures in a row (§IV.D: 3)."""
+    contradictions_to_irrelevant: int = 3
+    """Scenario 3: after this many contradictions (pairs failing on their first use) for one
+    (feature, action) row, the feature is irrelevant to the action ("many")."""
+    forced_relevance_after: int = 5
+    """Scenario 4: after this many executions of an action in a row in which no relevant
+    feature changed, every feature is made relevant to it again."""
+    max_causes: int = 1
+    """The most causes taken per surprise: one complementary pair (or one refinement) each."""
+    surprise_min_probability: float = 0.0
+    """A failed prediction is a surprise when the rule's success rate before it was at least this
+    (0.0: every failure is a surprise, as in the paper's experiments)."""
+
+    def __post_init__(self) -> None:
+        for item in fields(self):
+            value = getattr(self, item.name)
+            if isinstance(value, bool) or not isinstance(value, int | float) or value < 0:
+                raise ConfigError(
+                    f"learner config {item.name}: expected a number >= 0, got {value!r}"
+                )
+        for name in ("max_consecutive_failures", "contradictions_to_irrelevant", "max_causes"):
+            if not isinstance(getattr(self, name), int) or getattr(self, name) < 1:
+                raise ConfigError(f"learner config {name}: expected an integer >= 1")
+        if not isinstance(self.forced_relevance_after, int) or self.forced_relevance_after < 1:
+            raise ConfigError("learner config forced_relevance_after: expected an integer >= 1")
+        if self.surprise_min_probability > 1:
+            raise ConfigError("learner config surprise_min_probability: expected at most 1")
+
+    @property
+    def tolerance(self) -> Tolerance:
+        """The dead-bands as the operators use them."""
+        return Tolerance(
+            size=DeadBand(self.size_abs_tol, self.size_rel_tol),
+            location=DeadBand(self.location_abs_tol, self.location_rel_tol),
+            value=DeadBand(self.value_abs_tol, self.value_rel_tol),
+        )
+
+    def to_json(self) -> dict[str, Any]:
+        """The fields as a JSON object."""
+        return asdict(self)
+
+    @classmethod
+    def from_json(cls, raw: Any, *, where: str = "config") -> LearnerConfig:
+        """Validate and build a config; unknown or ill-typed fields raise :class:`ConfigError`."""
+        if not isinstance(raw, Mapping):
+            raise ConfigError(f"{where}: expected an object, got {raw!r}")
+        known = {item.name for item in fields(cls)}
+        for key in raw:
+            if key not in known:
+                raise ConfigError(f"{where}: unknown learner config field {key!r}")
+        try:
+            return cls(**raw)
+        except ConfigError as exc:
+            raise ConfigError(f"{where}: {exc}") from exc
+
+
+@dataclass(frozen=True, slots=True)
+class Surprise:
+    """A surprise and its analysis.
+
+    Attributes:
+        rule: The id of the surprised rule.
+        rule_text: The rule as it read when surprised (it may be replaced since).
+        causes: The causes found, best first; empty when the analysis found none.
+    """
+
+    rule: int
+    rule_text: str
+    causes: tuple[Condition, ...]
+
+    @property
+    def no_cause(self) -> bool:
+        """Whether the analysis found no cause (hidden features are out of scope)."""
+        return not self.causes
+
+
+@dataclass(frozen=True, slots=True)
+class StepReport:
+    """What one :meth:`Learner.observe` did.
+
+    Attributes:
+        step: The learner's step count after this step (1 for the first).
+        action: The action executed.
+        changes: Every change observed, as the prediction that describes it.
+        predicted: Ids of the rules that matched the scene before (they all predicted).
+        succeeded: Those of them whose prediction held.
+        failed: Those whose prediction failed.
+        surprises: The failures taken as surprises, with their causes.
+        created: Ids of single rules created for unpredicted changes (eq. 4).
+        pairs: (a, b) ids of complementary pairs made (eqs. 5–6).
+        refined: (surprised, sibling) ids of pairs refined (eqs. 9–10).
+        rejected: Ids of rules forgotten.
+        irrelevant: (feature, action) rows that became irrelevant.
+        reactivated: Features made relevant again for the action (forced relevance).
+    """
+
+    step: int
+    action: str
+    changes: tuple[Prediction, ...]
+    predicted: tuple[int, ...]
+    succeeded: tuple[int, ...]
+    failed: tuple[int, ...]
+    surprises: tuple[Surprise, ...] = ()
+    created: tuple[int, ...] = ()
+    pairs: tuple[tuple[int, int], ...] = ()
+    refined: tuple[tuple[int, int], ...] = ()
+    rejected: tuple[int, ...] = ()
+    irrelevant: tuple[tuple[Feature, str], ...] = ()
+    reactivated: tuple[Feature, ...] = ()
+
+
+@dataclass(slots=True)
+class _Adaptation:
+    surprises: list[Surprise] = field(default_factory=list)
+    created: list[int] = field(default_factory=list)
+    pairs: list[tuple[int, int]] = field(default_factory=list)
+    refined: list[tuple[int, int]] = field(default_factory=list)
+    rejected: list[int] = field(default_factory=list)
+    irrelevant: list[tuple[Feature, str]] = field(default_factory=list)
+
+
+class Learner:
+    """The model of prediction rules and the learning cycle that revises it.
+
+    Attributes:
+        config: The thresholds.
+        relevance: The feature-relevance table.
+        steps: Observations so far.
+        rejected_count: Rules forgotten so far.
+        surprise_count: Surprises so far.
+    """
+
+    def __init__(self, config: LearnerConfig | None = None) -> None:
+        self.config = config or LearnerConfig()
+        self._tolerance = self.config.tolerance
+        self._rules: dict[int, Rule] = {}
+        # Rules by action, each dict in id order: matching never looks at other actions' rules.
+        self._by_action: dict[str, dict[int, Rule]] = {}
+        self._next_id = 1
+        self._ranges: dict[Feature, tuple[float, float]] = {}
+        self.relevance = RelevanceTable()
+        self.steps = 0
+        self.rejected_count = 0
+        self.surprise_count = 0
+
+    # -- reading the model -------------------------------------------------------------------
+
+    @property
+    def rules(self) -> list[Rule]:
+        """The active rules, in id order."""
+        return list(self._rules.values())
+
+    @property
+    def actions(self) -> tuple[str, ...]:
+        """Every action observed so far, sorted."""
+        return tuple(sorted(self._by_action))
+
+    @property
+    def tolerance(self) -> Tolerance:
+        """The dead-bands the rules test with."""
+        return self._tolerance
+
+    def rule(self, rule_id: int) -> Rule:
+        """The active rule with this id (``KeyError`` if there is none)."""
+        return self._rules[rule_id]
+
+    def matching(self, scene: Scene, action: str) -> list[Rule]:
+        """The rules for ``action`` whose conditions hold of ``scene``, in id order."""
+        return [rule for rule in self._by_action.get(action, {}).values() if rule.matches(scene)]
+
+    def abstracted_rules(self) -> list[AbstractRule]:
+        """Eq. 11, ``C0 → A → P_X``, once per pair (from its ``b`` rule); single rules as is."""
+        found: list[AbstractRule] = []
+        for rule in self._rules.values():
+            if rule.kind == "single":
+                found.append(AbstractRule(rule.c0, rule.action, rule.p0, rule.id))
+            elif rule.kind == "b" and rule.px is not None:
+                found.append(AbstractRule(rule.c0, rule.action, rule.px, rule.id))
+        return found
+
+    # -- one learning step -------------------------------------------------------------------
+
+    def observe(self, before: Scene, action: str, after: Scene) -> StepReport:
+        """Learn from one transition ``before -> action -> after``."""
+        tolerance = self._tolerance
+        self.steps += 1
+        by_action = self._by_action.setdefault(action, {})
+        self._note_ranges(before)
+        self._note_ranges(after)
+        changes = observed_changes(before, after, tolerance)
+        self.relevance.changed.update(change.feature for change in changes)
+
+        matching = [rule for rule in by_action.values() if rule.matches(before)]
+        succeeded: list[Rule] = []
+        failed: list[tuple[Rule, float]] = []
+        for rule in matching:
+            if rule.predicts_ok(before, after):
+                rule.successes += 1
+                rule.consecutive_failures = 0
+                fold_effects(rule.effects, rule.predicted_percepts, before, after)
+                succeeded.append(rule)
+            else:
+                probability = rule.probability
+                rule.failures += 1
+                rule.consecutive_failures += 1
+                failed.append((rule, probability))
+        for rule in succeeded:
+            self._mark_tested(rule)
+
+        done = _Adaptation()
+        for rule, probability in failed:
+            if rule.id not in self._rules:  # forgotten with an earlier rule of this step
+                continue
+            if rule.untested:
+                self._reject(rule, contradiction=True, done=done)
+            elif rule.consecutive_failures >= self.config.max_consecutive_failures:
+                self._reject(rule, contradiction=False, done=done)
+            elif probability >= self.config.surprise_min_probability:
+                self._surprise(rule, before, after, done)
+
+        self._create(matching, changes, before, action, after, done)
+        reactivated = self._force_relevance(action, changes)
+        return StepReport(
+            step=self.steps,
+            action=action,
+            changes=changes,
+            predicted=tuple(rule.id for rule in matching),
+            succeeded=tuple(rule.id for rule in succeeded),
+            failed=tuple(rule.id for rule, _ in failed),
+            surprises=tuple(done.surprises),
+            created=tuple(done.created),
+            pairs=tuple(done.pairs),
+            refined=tuple(done.refined),
+            rejected=tuple(done.rejected),
+            irrelevant=tuple(done.irrelevant),
+            reactivated=tuple(reactivated),
+        )
+
+    def _note_ranges(self, scene: Scene) -> None:
+        ranges = self._ranges
+        for name, percept in scene.items():
+            for attr, value in percept.to_json().items():
+                feat = feature(name, attr)
+                low_high = ranges.get(feat)
+                if low_high is None:
+                    ranges[feat] = (value, value)
+                elif value < low_high[0]:
+                    ranges[feat] = (value, low_high[1])
+                elif value > low_high[1]:
+                    ranges[feat] = (low_high[0], value)
+
+    def _mark_tested(self, rule: Rule) -> None:
+        if rule.untested:
+            rule.untested = False
+            sibling = self._rules.get(rule.sibling) if rule.sibling is not None else None
+            if sibling is not None:
+                sibling.untested = False
+
+    def _add(self, rule: Rule) -> None:
+        self._rules[rule.id] = rule
+        self._by_action.setdefault(rule.action, {})[rule.id] = rule
+
+    def _drop(self, rule: Rule) -> None:
+        del self._rules[rule.id]
+        del self._by_action[rule.action][rule.id]
+
+    def _new_id(self) -> int:
+        self._next_id += 1
+        return self._next_id - 1
+
+    # -- forgetting and relevance ------------------------------------------------------------
+
+    def _reject(self, rule: Rule, *, contradiction: bool, done: _Adaptation) -> None:
+        """Forget ``rule`` and its sibling; update the relevance row (scenarios 2 and 3)."""
+        doomed = [rule]
+        if rule.sibling is not None and rule.sibling in self._rules:
+            doomed.append(self._rules[rule.sibling])
+        key = rule.key
+        row = self.relevance.row(*key)
+        row.contradictions += int(contradiction)
+        survivors = [other for other in self._by_action[rule.action].values() if other.key == key]
+        survivors = [other for other in survivors if other not in doomed]
+        if row.contradictions >= self.config.contradictions_to_irrelevant:
+            doomed.extend(survivors)  # scenario 3: the whole row is forgotten
+            survivors = []
+        for gone in doomed:
+            self._drop(gone)
+            done.rejected.append(gone.id)
+        self.rejected_count += len(doomed)
+        row.rejected += len(doomed)
+        if not survivors and row.relevant:  # scenario 2 (or 3)
+            row.relevant = False
+            done.irrelevant.append(key)
+
+    def _force_relevance(self, action: str, changes: tuple[Prediction, ...]) -> list[Feature]:
+        """Scenario 4: count executions where no relevant feature changed; revive after N."""
+        relevance = self.relevance
+        if any(relevance.is_relevant(change.feature, action) for change in changes):
+            relevance.quiet[action] = 0
+            return []
+        quiet = relevance.quiet.get(action, 0) + 1
+        if quiet < self.config.forced_relevance_after:
+            relevance.quiet[action] = quiet
+            return []
+        relevance.quiet[action] = 0
+        return relevance.reactivate(action)
+
+    # -- surprises ---------------------------------------------------------------------------
+
+    def _surprise(self, rule: Rule, before: Scene, after: Scene, done: _Adaptation) -> None:
+        self.surprise_count += 1
+        relevance, action = self.relevance, rule.action
+        mentioned = frozenset(
+            atom.feature.percept
+            for condition in rule.conditions
+            for atom in condition_atoms(condition)
+        )
+        causes = find_causes(
+            rule.base_condition_scene,
+            before,
+            mentioned=mentioned,
+            usable=lambda feat: (
+                relevance.is_relevant(feat, action) and relevance.ever_changed(feat)
+            ),
+            ranges=self._ranges,
+            tolerance=self._tolerance,
+            limit=self.config.max_causes,
+        )
+        done.surprises.append(Surprise(rule.id, rule.text(), tuple(c.condition for c in causes)))
+        if not causes:
+            return
+        if rule.sibling is None:
+            self._split(rule, causes, before, after, done)
+        else:
+            self._refine(rule, causes, done)
+
+    def _split(
+        self, rule: Rule, causes: tuple[Cause, ...], before: Scene, after: Scene, done: _Adaptation
+    ) -> None:
+        """Eqs. 5–6: the single rule is replaced by one complementary pair per cause."""
+        self._drop(rule)
+        c0, p0 = rule.c0, rule.p0
+        for cause in causes:
+            px = observed_consequence(cause.condition, before, after, self._tolerance)
+            a_id, b_id = self._new_id(), self._new_id()
+            a = Rule(
+                a_id,
+                rule.action,
+                (c0, cause.condition),
+                PredOr((p0, PredNot(px))),
+                p0,
+                px,
+                "a",
+                b_id,
+                rule.base_condition_scene,
+                rule.base_consequence_scene,
+                self._tolerance,
+                untested=True,
+                effects=dict(rule.effects),
+            )
+            # A keeps the old rule's statistics; a percept new to it is measured on its base.
+            new_percepts = tuple(
+                p for p in a.predicted_percepts if p not in rule.predicted_percepts
+            )
+            fold_effects(a.effects, new_percepts, a.base_condition_scene, a.base_consequence_scene)
+            b = Rule(
+                b_id,
+                rule.action,
+                (c0, CondNot(cause.condition)),
+                PredAnd((PredNot(p0), px)),
+                p0,
+                px,
+                "b",
+                a_id,
+                before,
+                after,
+                self._tolerance,
+                untested=True,
+            )
+            fold_effects(b.effects, b.predicted_percepts, before, after)
+            self._add(a)
+            self._add(b)
+            done.pairs.append((a_id, b_id))
+
+    def _refine(self, rule: Rule, causes: tuple[Cause, ...], done: _Adaptation) -> None:
+        """Eqs. 9–10: the surprised rule gains each ``C_Y``; its sibling negates the whole φ."""
+        assert rule.sibling is not None
+        sibling = self._rules[rule.sibling]
+        phi: tuple[ConditionExpr, ...] = rule.conditions[1:]
+        for cause in causes:
+            phi = (*phi, cause.condition)
+        rule.conditions = (rule.c0, *phi)
+        sibling.conditions = (sibling.c0, CondNot(phi[0] if len(phi) == 1 else CondAnd(phi)))
+        done.refined.append((rule.id, sibling.id))
+
+    # -- creation ----------------------------------------------------------------------------
+
+    def _create(
+        self,
+        matching: list[Rule],
+        changes: tuple[Prediction, ...],
+        before: Scene,
+        action: str,
+        after: Scene,
+        done: _Adaptation,
+    ) -> None:
+        """Eq. 4: one ``C0 → A → P0`` per relevant change no matching rule spoke of."""
+        covered = {
+            atom.feature
+            for rule in matching
+            for atom in _atoms_about(rule, rule.c0.feature.percept)
+        }
+        for change in changes:
+            feat = change.feature
+            if feat in covered or not self.relevance.is_relevant(feat, action):
+                continue
+            exists = feature(feat.percept, "exists")
+            appeared = feat.attr == "exists" and change.op is Op.PRESENT
+            c0 = Condition(exists, Op.ABSENT if appeared else Op.PRESENT, 0.0)
+            if any(r.c0 == c0 and r.p0 == change for r in self._by_action[action].values()):
+                continue  # never a duplicate, even of a rule that did not match
+            rule = Rule(
+                self._new_id(),
+                action,
+                (c0,),
+                change,
+                change,
+                None,
+                "single",
+                None,
+                before,
+                after,
+                self._tolerance,
+            )
+            fold_effects(rule.effects, rule.predicted_percepts, before, after)
+            self._add(rule)
+            done.created.append(rule.id)
+
+    # -- saving ------------------------------------------------------------------------------
+
+    def to_json(self) -> dict[str, Any]:
+        """The whole learner as a JSON object (``{"format": "sbl-model", "version": 1, ...}``)."""
+        from sbl.learner import model_io
+
+        return model_io.learner_to_json(self)
+
+    @classmethod
+    def from_json(cls, obj: Any, *, where: str = "model") -> Learner:
+        """Validate and rebuild a learner; ``ModelError`` (naming ``where``) if malformed."""
+        from sbl.learner import model_io
+
+        return model_io.learner_from_json(obj, where=where)
+
+    def save(self, path: str | os.PathLike[str]) -> None:
+        """Write the model atomically, one rule per line."""
+        from sbl.learner import model_io
+
+        model_io.save(self, path)
+
+    @classmethod
+    def load(cls, path: str | os.PathLike[str]) -> Learner:
+        """Read a model written by :meth:`save`; errors name the file and line."""
+        from sbl.learner import model_io
+
+        return model_io.load(path)
+
+
+def _atoms_about(rule: Rule, percept: str) -> list[Prediction]:
+    return [atom for atom in prediction_atoms(rule.predictions) if atom.feature.percept == percept]

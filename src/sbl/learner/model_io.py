@@ -1,0 +1,432 @@
+"""Saving and loading a learner as versioned JSON (never pickle).
+
+The file is one JSON object, ``{"format": "sbl-model", "version": 1, "config": …, "state": …,
+"rules": [...]}``, written with one rule per line so that an error can name the line it is on.
+Everything a learner needs to continue exactly as before is saved: ids, counters, base scenes,
+effects, the relevance table, the observed feature ranges.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from collections.abc import Mapping
+from pathlib import Path
+from typing import TYPE_CHECKING, Any, Final
+
+from sbl.errors import ConfigError, ModelError, SceneError
+from sbl.io import atomic_write_text
+from sbl.learner.expressions import (
+    CondAnd,
+    Condition,
+    ConditionExpr,
+    CondNot,
+    PredAnd,
+    Prediction,
+    PredictionExpr,
+    PredNot,
+    PredOr,
+)
+from sbl.learner.operators import Op
+from sbl.learner.relevance import RelevanceRow
+from sbl.learner.rules import ChangeStats, Rule
+from sbl.percepts import ATTRIBUTES, Feature, Scene
+
+if TYPE_CHECKING:
+    from sbl.learner.learner import Learner
+
+__all__ = ["FORMAT", "VERSION", "learner_from_json", "learner_to_json", "load", "save"]
+
+FORMAT: Final = "sbl-model"
+VERSION: Final = 1
+_OPS: Final = {op.value: op for op in Op}
+_KINDS: Final = ("single", "a", "b")
+
+
+class _InvalidModelError(Exception):
+    """A malformed part of a model; ``needles`` are texts that locate it in the file, best first."""
+
+    def __init__(self, message: str, *needles: str) -> None:
+        super().__init__(message)
+        self.needles = needles
+
+
+# -- encoding ---------------------------------------------------------------------------------
+
+
+def _feature_json(feature: Feature) -> list[str]:
+    return [feature.percept, feature.attr]
+
+
+def _condition_json(expr: ConditionExpr) -> dict[str, Any]:
+    if isinstance(expr, Condition):
+        return {"feature": _feature_json(expr.feature), "op": expr.op.value, "value": expr.value}
+    if isinstance(expr, CondNot):
+        return {"not": _condition_json(expr.term)}
+    return {"and": [_condition_json(term) for term in expr.terms]}
+
+
+def _prediction_json(expr: PredictionExpr) -> dict[str, Any]:
+    if isinstance(expr, Prediction):
+        return {"feature": _feature_json(expr.feature), "op": expr.op.value}
+    if isinstance(expr, PredNot):
+        return {"not": _prediction_json(expr.term)}
+    tag = "and" if isinstance(expr, PredAnd) else "or"
+    return {tag: [_prediction_json(term) for term in expr.terms]}
+
+
+def rule_to_json(rule: Rule) -> dict[str, Any]:
+    """One rule as a JSON object."""
+    return {
+        "id": rule.id,
+        "action": rule.action,
+        "kind": rule.kind,
+        "sibling": rule.sibling,
+        "conditions": [_condition_json(condition) for condition in rule.conditions],
+        "predictions": _prediction_json(rule.predictions),
+        "p0": _prediction_json(rule.p0),
+        "px": None if rule.px is None else _prediction_json(rule.px),
+        "successes": rule.successes,
+        "failures": rule.failures,
+        "consecutive_failures": rule.consecutive_failures,
+        "untested": rule.untested,
+        "effects": [
+            [feat.percept, feat.attr, stats.n, stats.mean_delta, stats.mean_after]
+            for feat, stats in sorted(rule.effects.items())
+        ],
+        "base_condition_scene": rule.base_condition_scene.to_json(),
+        "base_consequence_scene": rule.base_consequence_scene.to_json(),
+    }
+
+
+def learner_to_json(learner: Learner) -> dict[str, Any]:
+    """The learner as a JSON object; equal learners give equal objects (everything sorted)."""
+    relevance = learner.relevance
+    return {
+        "format": FORMAT,
+        "version": VERSION,
+        "config": learner.config.to_json(),
+        "state": {
+            "steps": learner.steps,
+            "next_id": learner._next_id,
+            "rejected": learner.rejected_count,
+            "surprises": learner.surprise_count,
+            "actions": list(learner.actions),
+            "ranges": [
+                [f.percept, f.attr, lo, hi] for f, (lo, hi) in sorted(learner._ranges.items())
+            ],
+            "changed": [_feature_json(feat) for feat in sorted(relevance.changed)],
+            "quiet": dict(sorted(relevance.quiet.items())),
+            "relevance": [
+                [feat.percept, feat.attr, action, row.relevant, row.rejected, row.contradictions]
+                for (feat, action), row in sorted(relevance.rows.items())
+            ],
+        },
+        "rules": [rule_to_json(rule) for rule in learner.rules],
+    }
+
+
+def dumps(learner: Learner) -> str:
+    """The saved text: the JSON object with each rule on a line of its own."""
+    obj = learner_to_json(learner)
+    head = ",\n".join(
+        f"{json.dumps(key)}: {json.dumps(obj[key], allow_nan=False)}"
+        for key in ("format", "version", "config", "state")
+    )
+    rules = ",\n".join(
+        json.dumps(rule, ensure_ascii=False, allow_nan=False) for rule in obj["rules"]
+    )
+    return "{" + head + ',\n"rules": [\n' + rules + ("\n" if rules else "") + "]}\n"
+
+
+# -- decoding ---------------------------------------------------------------------------------
+
+
+def _get(raw: Mapping[str, Any], key: str, what: str) -> Any:
+    if key not in raw:
+        raise _InvalidModelError(f"{what}: missing {key!r}")
+    return raw[key]
+
+
+def _int(raw: Any, what: str) -> int:
+    if isinstance(raw, bool) or not isinstance(raw, int) or raw < 0:
+        raise _InvalidModelError(f"{what}: expected a non-negative integer, got {raw!r}")
+    return raw
+
+
+def _float(raw: Any, what: str) -> float:
+    if isinstance(raw, bool) or not isinstance(raw, int | float):
+        raise _InvalidModelError(f"{what}: expected a number, got {raw!r}")
+    return float(raw)
+
+
+def _bool(raw: Any, what: str) -> bool:
+    if not isinstance(raw, bool):
+        raise _InvalidModelError(f"{what}: expected true or false, got {raw!r}")
+    return raw
+
+
+def _str(raw: Any, what: str) -> str:
+    if not isinstance(raw, str) or not raw:
+        raise _InvalidModelError(f"{what}: expected a non-empty string, got {raw!r}")
+    return raw
+
+
+def _object(raw: Any, what: str) -> Mapping[str, Any]:
+    if not isinstance(raw, Mapping):
+        raise _InvalidModelError(f"{what}: expected an object, got {raw!r}")
+    return raw
+
+
+def _list(raw: Any, what: str) -> list[Any]:
+    if not isinstance(raw, list):
+        raise _InvalidModelError(f"{what}: expected a list, got {raw!r}")
+    return raw
+
+
+def _feature(percept: Any, attr: Any, what: str) -> Feature:
+    if attr not in ATTRIBUTES:
+        raise _InvalidModelError(f"{what}: unknown attribute {attr!r}", json.dumps(attr))
+    return Feature(_str(percept, what), attr)
+
+
+def _feature_pair(raw: Any, what: str) -> Feature:
+    pair = _list(raw, what)
+    if len(pair) != 2:
+        raise _InvalidModelError(f"{what}: expected [percept, attribute], got {raw!r}")
+    return _feature(pair[0], pair[1], what)
+
+
+def _op(raw: Any, what: str) -> Op:
+    op = _OPS.get(raw) if isinstance(raw, str) else None
+    if op is None:
+        known = ", ".join(_OPS)
+        raise _InvalidModelError(
+            f"{what}: unknown operator {raw!r} (known: {known})",
+            f'"op": {json.dumps(raw)}',
+            json.dumps(raw),
+        )
+    return op
+
+
+def _atom_parts(raw: Mapping[str, Any], what: str) -> tuple[Feature, Op]:
+    feat = _feature_pair(_get(raw, "feature", what), what)
+    op = _op(_get(raw, "op", what), what)
+    if (feat.attr == "exists") != (op in (Op.PRESENT, Op.ABSENT)):
+        raise _InvalidModelError(f"{what}: operator {op.value!r} does not apply to {feat}")
+    return feat, op
+
+
+def _condition(raw: Any, what: str) -> ConditionExpr:
+    obj = _object(raw, what)
+    if "not" in obj:
+        return CondNot(_condition(obj["not"], what))
+    if "and" in obj:
+        return CondAnd(tuple(_condition(term, what) for term in _list(obj["and"], what)))
+    feat, op = _atom_parts(obj, what)
+    return Condition(feat, op, _float(_get(obj, "value", what), what))
+
+
+def _prediction(raw: Any, what: str) -> PredictionExpr:
+    obj = _object(raw, what)
+    if "not" in obj:
+        return PredNot(_prediction(obj["not"], what))
+    if "and" in obj:
+        return PredAnd(tuple(_prediction(term, what) for term in _list(obj["and"], what)))
+    if "or" in obj:
+        return PredOr(tuple(_prediction(term, what) for term in _list(obj["or"], what)))
+    return Prediction(*_atom_parts(obj, what))
+
+
+def _atom(raw: Any, what: str) -> Prediction:
+    expr = _prediction(raw, what)
+    if not isinstance(expr, Prediction):
+        raise _InvalidModelError(f"{what}: expected a single prediction")
+    return expr
+
+
+def _scene(raw: Any, what: str) -> Scene:
+    try:
+        return Scene.from_json(raw, where=what)
+    except SceneError as exc:
+        raise _InvalidModelError(str(exc)) from exc
+
+
+def _rule(raw: Any, index: int, learner: Learner) -> Rule:
+    obj = _object(raw, f"rule #{index + 1}")
+    rule_id = _int(_get(obj, "id", f"rule #{index + 1}"), f"rule #{index + 1} id")
+    what = f"rule {rule_id}"
+    try:
+        conditions = tuple(_condition(c, what) for c in _list(_get(obj, "conditions", what), what))
+        if not conditions or not isinstance(conditions[0], Condition):
+            raise _InvalidModelError(f"{what}: the first condition must be a single condition (C0)")
+        kind = _get(obj, "kind", what)
+        if kind not in _KINDS:
+            raise _InvalidModelError(f"{what}: unknown kind {kind!r} (known: {', '.join(_KINDS)})")
+        sibling = _get(obj, "sibling", what)
+        if (sibling is None) != (kind == "single"):
+            raise _InvalidModelError(
+                f"{what}: a {kind} rule {'has no' if kind == 'single' else 'needs a'} sibling"
+            )
+        px_raw = _get(obj, "px", what)
+        effects: dict[Feature, ChangeStats] = {}
+        for item in _list(_get(obj, "effects", what), what):
+            entry = _list(item, f"{what} effects")
+            if len(entry) != 5:
+                raise _InvalidModelError(
+                    f"{what} effects: expected [percept, attr, n, mean_delta, mean_after]"
+                )
+            effects[_feature(entry[0], entry[1], f"{what} effects")] = ChangeStats(
+                _int(entry[2], f"{what} effects"),
+                _float(entry[3], f"{what} effects"),
+                _float(entry[4], f"{what} effects"),
+            )
+        return Rule(
+            id=rule_id,
+            action=_str(_get(obj, "action", what), f"{what} action"),
+            conditions=conditions,
+            predictions=_prediction(_get(obj, "predictions", what), what),
+            p0=_atom(_get(obj, "p0", what), what),
+            px=None if px_raw is None else _atom(px_raw, what),
+            kind=kind,
+            sibling=None if sibling is None else _int(sibling, f"{what} sibling"),
+            base_condition_scene=_scene(_get(obj, "base_condition_scene", what), what),
+            base_consequence_scene=_scene(_get(obj, "base_consequence_scene", what), what),
+            tolerance=learner.tolerance,
+            successes=_int(_get(obj, "successes", what), f"{what} successes"),
+            failures=_int(_get(obj, "failures", what), f"{what} failures"),
+            consecutive_failures=_int(
+                _get(obj, "consecutive_failures", what), f"{what} consecutive_failures"
+            ),
+            untested=_bool(_get(obj, "untested", what), f"{what} untested"),
+            effects=effects,
+        )
+    except _InvalidModelError as exc:
+        # Locate by the offending text if possible, else by the rule's own line.
+        raise _InvalidModelError(str(exc), *exc.needles, f'{{"id": {rule_id},') from exc
+
+
+def _decode(raw: Any) -> Learner:
+    from sbl.learner.learner import Learner, LearnerConfig
+
+    obj = _object(raw, "model")
+    if obj.get("format") != FORMAT:
+        raise _InvalidModelError(
+            f"not an sbl model (format {obj.get('format')!r}, expected {FORMAT!r})"
+        )
+    if obj.get("version") != VERSION:
+        raise _InvalidModelError(
+            f"unsupported model version {obj.get('version')!r} (this is {VERSION})"
+        )
+    try:
+        config = LearnerConfig.from_json(_get(obj, "config", "model"), where="config")
+    except ConfigError as exc:
+        raise _InvalidModelError(str(exc), '"config":') from exc
+    learner = Learner(config)
+    state = _object(_get(obj, "state", "model"), "state")
+    learner.steps = _int(_get(state, "steps", "state"), "state steps")
+    learner._next_id = _int(_get(state, "next_id", "state"), "state next_id")
+    learner.rejected_count = _int(_get(state, "rejected", "state"), "state rejected")
+    learner.surprise_count = _int(_get(state, "surprises", "state"), "state surprises")
+    for action in _list(_get(state, "actions", "state"), "state actions"):
+        learner._by_action[_str(action, "state actions")] = {}
+    for entry in _list(_get(state, "ranges", "state"), "state ranges"):
+        item = _list(entry, "state ranges")
+        if len(item) != 4:
+            raise _InvalidModelError("state ranges: expected [percept, attr, low, high]")
+        learner._ranges[_feature(item[0], item[1], "state ranges")] = (
+            _float(item[2], "state ranges"),
+            _float(item[3], "state ranges"),
+        )
+    relevance = learner.relevance
+    for entry in _list(_get(state, "changed", "state"), "state changed"):
+        relevance.changed.add(_feature_pair(entry, "state changed"))
+    for action, count in _object(_get(state, "quiet", "state"), "state quiet").items():
+        relevance.quiet[_str(action, "state quiet")] = _int(count, "state quiet")
+    for entry in _list(_get(state, "relevance", "state"), "state relevance"):
+        item = _list(entry, "state relevance")
+        if len(item) != 6:
+            raise _InvalidModelError(
+                "state relevance: expected [percept, attr, action, relevant, rej, contr]"
+            )
+        key = (_feature(item[0], item[1], "state relevance"), _str(item[2], "state relevance"))
+        relevance.rows[key] = RelevanceRow(
+            _bool(item[3], "state relevance"),
+            _int(item[4], "state relevance"),
+            _int(item[5], "state relevance"),
+        )
+    last_id = 0
+    rules = [
+        _rule(raw_rule, i, learner)
+        for i, raw_rule in enumerate(_list(_get(obj, "rules", "model"), "rules"))
+    ]
+    for rule in rules:
+        if rule.id <= last_id or rule.id >= learner._next_id:
+            raise _InvalidModelError(
+                f"rule {rule.id}: ids must increase and stay below next_id", f'{{"id": {rule.id},'
+            )
+        last_id = rule.id
+        if rule.action not in learner._by_action:
+            raise _InvalidModelError(
+                f"rule {rule.id}: action {rule.action!r} is not in state actions",
+                f'{{"id": {rule.id},',
+            )
+        learner._add(rule)
+    for rule in rules:
+        if rule.sibling is not None:
+            sibling = learner._rules.get(rule.sibling)
+            if sibling is None or sibling.sibling != rule.id:
+                raise _InvalidModelError(
+                    f"rule {rule.id}: sibling {rule.sibling} is not its pair", f'{{"id": {rule.id},'
+                )
+    return learner
+
+
+def learner_from_json(obj: Any, *, where: str = "model") -> Learner:
+    """Validate and rebuild a learner from :func:`learner_to_json`'s object.
+
+    Raises:
+        ModelError: naming ``where`` and what is wrong.
+    """
+    try:
+        return _decode(obj)
+    except _InvalidModelError as exc:
+        raise ModelError(f"{where}: {exc}") from None
+
+
+def save(learner: Learner, path: str | os.PathLike[str]) -> None:
+    """Write ``learner`` to ``path`` atomically."""
+    atomic_write_text(path, dumps(learner))
+
+
+def load(path: str | os.PathLike[str]) -> Learner:
+    """Read a learner saved by :func:`save`.
+
+    Raises:
+        ModelError: naming the file and line of a syntax error, a truncation, an unknown operator
+            or any other malformed part.
+    """
+    name = str(path)
+    try:
+        text = Path(path).read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as exc:
+        raise ModelError(f"{name}: cannot read the model ({exc})") from exc
+    try:
+        raw = json.loads(text)
+    except json.JSONDecodeError as exc:
+        raise ModelError(
+            f"{name}:{exc.lineno}: not valid JSON, truncated? ({exc.msg}, column {exc.colno})"
+        ) from None
+    try:
+        return _decode(raw)
+    except _InvalidModelError as exc:
+        raise ModelError(f"{name}{_locate(text, exc.needles)}: {exc}") from None
+
+
+def _locate(text: str, needles: tuple[str, ...]) -> str:
+    lines = text.splitlines()
+    for needle in needles:
+        for number, line in enumerate(lines, start=1):
+            if needle in line:
+                return f":{number}"
+    return ""

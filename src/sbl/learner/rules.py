@@ -1,0 +1,190 @@
+"""Prediction rules (eq. 1): conditions → action → predictions, with their counters and effects.
+
+A :class:`Rule` is a small mutable record: its expressions are frozen values, its counters grow as
+it is used, and refinement (eqs. 9–10) replaces its ``conditions`` by a new tuple. ``conditions[0]``
+is always ``C0``, the prerequisite: the presence (or absence) of the percept whose change the rule
+was created for; later conditions follow in the order they were added.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Literal
+
+from sbl.learner.expressions import (
+    Condition,
+    ConditionExpr,
+    Prediction,
+    PredictionExpr,
+    prediction_atoms,
+)
+from sbl.learner.operators import Tolerance
+from sbl.percepts import BLOB_ATTRIBUTES, SENSOR_ATTRIBUTES, Blob, Feature, Scene
+
+__all__ = ["AbstractRule", "ChangeStats", "Rule", "RuleKind", "format_rule"]
+
+RuleKind = Literal["single", "a", "b"]
+"""``single``: eq. 4; ``a``: the pair's rule that keeps the old prediction (eqs. 5, 7, 9);
+``b``: the pair's rule for the surprised situation, predicting ``P_X`` (eqs. 6, 8, 10)."""
+
+
+@dataclass(frozen=True, slots=True)
+class ChangeStats:
+    """Running means over the observations where a rule matched and its prediction held.
+
+    Attributes:
+        n: How many observations the means are over.
+        mean_delta: Mean of ``after - before``.
+        mean_after: Mean of the value after the action.
+    """
+
+    n: int
+    mean_delta: float
+    mean_after: float
+
+    def updated(self, delta: float, after: float) -> ChangeStats:
+        """These statistics with one more observation folded in."""
+        n = self.n + 1
+        return ChangeStats(
+            n,
+            self.mean_delta + (delta - self.mean_delta) / n,
+            self.mean_after + (after - self.mean_after) / n,
+        )
+
+
+def fold_effects(
+    effects: dict[Feature, ChangeStats], percepts: tuple[str, ...], before: Scene, after: Scene
+) -> None:
+    """Fold one observation of every numeric attribute of ``percepts`` into ``effects``."""
+    for name in percepts:
+        old, new = before.get(name), after.get(name)
+        if old is None or new is None or type(old) is not type(new):
+            continue
+        attrs = BLOB_ATTRIBUTES if isinstance(old, Blob) else SENSOR_ATTRIBUTES
+        for attr in attrs:
+            feature = Feature(name, attr)
+            a, b = old.get(attr), new.get(attr)
+            assert a is not None and b is not None
+            stats = effects.get(feature)
+            effects[feature] = (
+                ChangeStats(1, b - a, b) if stats is None else stats.updated(b - a, b)
+            )
+
+
+@dataclass(eq=False, slots=True)
+class Rule:
+    """``C0 ∧ … → ACTION → predictions``, with what it was learned from and how it fared.
+
+    Attributes:
+        id: Unique, increasing in creation order; never reused.
+        action: The action the rule is about.
+        conditions: The conjuncts of the condition, ``C0`` first.
+        predictions: What the rule predicts of the change ``before -> after``.
+        p0: The change the rule's lineage was created for (eq. 4); with the action it keys the
+            relevance table.
+        px: The newly observed consequence ``P_X`` of a pair (eqs. 5–6), ``None`` for a single rule.
+        kind: ``single``, or ``a`` / ``b`` of a complementary pair.
+        sibling: The id of the other rule of the pair, ``None`` for a single rule.
+        base_condition_scene: The scene before the observation the rule was made from.
+        base_consequence_scene: The scene after it.
+        tolerance: The dead-bands its tests use.
+        successes: Uses whose prediction held.
+        failures: Uses whose prediction failed.
+        consecutive_failures: Failures since the last success.
+        untested: A pair not used since it was made: its first failure is a contradiction.
+        effects: Per numeric feature of each percept its predictions name, the running mean change
+            and after-value over its successful observations, its creation included.
+    """
+
+    id: int
+    action: str
+    conditions: tuple[ConditionExpr, ...]
+    predictions: PredictionExpr
+    p0: Prediction
+    px: Prediction | None
+    kind: RuleKind
+    sibling: int | None
+    base_condition_scene: Scene
+    base_consequence_scene: Scene
+    tolerance: Tolerance = field(repr=False)
+    successes: int = 0
+    failures: int = 0
+    consecutive_failures: int = 0
+    untested: bool = False
+    effects: dict[Feature, ChangeStats] = field(default_factory=dict)
+
+    @property
+    def c0(self) -> Condition:
+        """The prerequisite ``C0``, the first condition."""
+        first = self.conditions[0]
+        assert isinstance(first, Condition)
+        return first
+
+    @property
+    def key(self) -> tuple[Feature, str]:
+        """The relevance-table row this rule belongs to: (``P0``'s feature, action)."""
+        return (self.p0.feature, self.action)
+
+    @property
+    def predicted_percepts(self) -> tuple[str, ...]:
+        """The percepts its predictions name, sorted."""
+        return tuple(sorted({atom.feature.percept for atom in prediction_atoms(self.predictions)}))
+
+    @property
+    def probability(self) -> float:
+        """The empirical P(prediction | condition, action); 1.0 before any use."""
+        used = self.successes + self.failures
+        return 1.0 if used == 0 else self.successes / used
+
+    def matches(self, scene: Scene) -> bool:
+        """Whether every condition holds of ``scene``."""
+        tolerance = self.tolerance
+        return all(condition.holds(scene, tolerance) for condition in self.conditions)
+
+    def predicts_ok(self, before: Scene, after: Scene) -> bool:
+        """Whether the prediction holds of ``before -> after``."""
+        return self.predictions.holds(before, after, self.tolerance)
+
+    def text(self, *, ascii: bool = False) -> str:
+        """The rule in the paper's notation (or ASCII)."""
+        return format_rule(self, ascii=ascii)
+
+    def __str__(self) -> str:
+        return format_rule(self)
+
+
+def format_rule(rule: Rule | AbstractRule, *, ascii: bool = False) -> str:
+    """``(Red,%,0) ∧ ¬(White,%,0) → FORWARD → ¬(Red,↑) ∧ (White,~)``.
+
+    The ASCII form is ``(Red,%,0) ^ !(White,%,0) -> FORWARD -> !(Red,up) ^ (White,~)``.
+    """
+    if isinstance(rule, AbstractRule):
+        conditions: tuple[ConditionExpr, ...] = (rule.c0,)
+        predictions: PredictionExpr = rule.prediction
+    else:
+        conditions, predictions = rule.conditions, rule.predictions
+    conj = " ^ " if ascii else " ∧ "
+    arrow = " -> " if ascii else " → "
+    left = conj.join(condition.text(ascii=ascii) for condition in conditions)
+    return f"{left}{arrow}{rule.action.upper()}{arrow}{predictions.text(ascii=ascii)}"
+
+
+@dataclass(frozen=True, slots=True)
+class AbstractRule:
+    """``C0 → ACTION → prediction`` (eq. 11): the feature transition a planner chains.
+
+    Attributes:
+        c0: The prerequisite.
+        action: The action.
+        prediction: ``P_X`` of a pair, or ``P0`` of a single rule.
+        source: The id of the rule it was abstracted from (for a pair, its ``b`` rule, whose
+            ``effects`` measure ``P_X``).
+    """
+
+    c0: Condition
+    action: str
+    prediction: Prediction
+    source: int
+
+    def __str__(self) -> str:
+        return format_rule(self)

@@ -1,0 +1,59 @@
+"""Hand-built scenes for the paper's worked examples (Figs. 3 and 4), shared by the tests."""
+
+from __future__ import annotations
+
+from itertools import pairwise
+
+from sbl.learner import Learner, StepReport
+from sbl.percepts import Scene
+
+
+def scene(**percepts: tuple[float, float, float] | float) -> Scene:
+    """``scene(Red=(size, x, y), range=0.8)``."""
+    raw: dict[str, dict[str, float]] = {}
+    for name, value in percepts.items():
+        if isinstance(value, tuple):
+            raw[name] = {"size": value[0], "x": value[1], "y": value[2]}
+        else:
+            raw[name] = {"value": value}
+    return Scene.from_json(raw)
+
+
+# Fig. 3: forward towards the red wall. (a) -> forward -> (b): Red grows and moves down, White
+# shrinks and moves up, the range reading stays. A turn then loses the floor from view, and the
+# second forward (Red not growing, White still absent) surprises F1.
+FIG3 = [
+    (scene(Red=(1000, 32, 10), White=(1500, 32, 40), range=0.8), "forward"),
+    (scene(Red=(1300, 32, 14), White=(1200, 32, 36), range=0.8), "left"),
+    (scene(Red=(1300, 40, 14), range=0.8), "forward"),
+    (scene(Red=(1300, 40, 18), range=0.8), None),
+]
+
+# Fig. 4: turning right. Step 1 makes F5 (White moves up); step 2 surprises it (White's y stays)
+# and makes F5.1 / F5.2; step 3 (White moves up again) contradicts F5.2 on its first use.
+FIG4 = [
+    (scene(White=(1500, 32, 40), Red=(800, 20, 12), range=0.8), "right"),
+    (scene(White=(1500, 32, 36), Red=(900, 20, 12), range=0.8), "right"),
+    (scene(White=(1500, 32, 36), Red=(1000, 20, 12), range=0.8), "right"),
+    (scene(White=(1500, 32, 32), Red=(1100, 20, 12), range=0.8), None),
+]
+
+
+def log_lines(steps: list[tuple[Scene, str | None]]) -> list[dict[str, object]]:
+    """The steps as JSON-lines log objects."""
+    lines: list[dict[str, object]] = []
+    for here, action in steps:
+        line: dict[str, object] = {"scene": here.to_json()}
+        if action is not None:
+            line["action"] = action
+        lines.append(line)
+    return lines
+
+
+def replay(steps: list[tuple[Scene, str | None]], learner: Learner) -> list[StepReport]:
+    """Observe every step that has an action; the reports."""
+    reports = []
+    for (before, action), (after, _) in pairwise(steps):
+        if action is not None:
+            reports.append(learner.observe(before, action, after))
+    return reports
