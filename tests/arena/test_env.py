@@ -1,0 +1,204 @@
+"""The Gymnasium environment: API checker, determinism, observations <-> scenes, the platform."""
+
+import math
+import random
+import warnings
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from gymnasium.utils.env_checker import check_env, data_equivalence
+from hypothesis import given
+from hypothesis import strategies as st
+
+import sbl.arena
+from sbl.arena.config import ArenaConfig, NoiseConfig
+from sbl.arena.env import ArenaEnv, observation_to_scene, scene_to_observation
+from sbl.arena.faults import parse_faults
+from sbl.errors import ConfigError, SceneError
+from sbl.percepts import Blob, Scene, Sensor
+
+QUIET = ArenaConfig(noise=NoiseConfig(slip=0.0, range=0.0))
+FAULTS = parse_faults(
+    "random-sensors=2@20,constant-sensors=1@10,rotate-camera=90@40,swap-left-right@60"
+)
+
+
+@pytest.mark.parametrize("faults", ["", "random-sensors=2,constant-sensors=2,rotate-camera=270"])
+@pytest.mark.parametrize("render_mode", [None, "rgb_array"])
+def test_check_env_passes_without_any_warning(faults: str, render_mode: str | None) -> None:
+    env = gym.make(sbl.arena.ENV_ID, faults=parse_faults(faults), render_mode=render_mode)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        check_env(env.unwrapped)
+    env.close()
+
+
+def test_registered_id_makes_an_arena() -> None:
+    env = gym.make("sbl/Arena-v0")
+    assert isinstance(env.unwrapped, ArenaEnv)
+    assert env.unwrapped.action_names == ("forward", "backward", "left", "right")
+
+
+def run(env: ArenaEnv, seed: int, steps: int) -> list[tuple[Any, ...]]:
+    actions = np.random.default_rng(seed + 1)
+    observation, info = env.reset(seed=seed)
+    records: list[tuple[Any, ...]] = [(observation, info)]
+    for _ in range(steps):
+        result = env.step(int(actions.integers(env.action_space.n)))
+        records.append(result)
+        if result[2]:
+            records.append(env.reset())
+    return records
+
+
+def test_one_seed_gives_identical_runs_with_faults_on() -> None:
+    config = ArenaConfig(noise=NoiseConfig(slip=0.1, range=0.02, misclassify=0.01))
+    first = run(ArenaEnv(config, faults=FAULTS), seed=5, steps=100)
+    second = run(ArenaEnv(config, faults=FAULTS), seed=5, steps=100)
+    assert len(first) == len(second)
+    for a, b in zip(first, second, strict=True):
+        assert data_equivalence(a, b, exact=True)
+    # The faults did switch on within the run, and noise made the runs non-trivial.
+    last_scene = first[-1][-1]["scene"]
+    assert {"const1", "rand1", "rand2"} <= set(last_scene)
+    other = run(ArenaEnv(config, faults=FAULTS), seed=6, steps=100)
+    assert not all(data_equivalence(a, b, exact=True) for a, b in zip(first, other, strict=False))
+
+
+def test_nothing_touches_global_random_state() -> None:
+    numpy_state = np.random.get_state()
+    python_state = random.getstate()
+    config = ArenaConfig(noise=NoiseConfig(misclassify=0.05))
+    run(ArenaEnv(config, faults=parse_faults("random-sensors=1")), seed=1, steps=30)
+    assert random.getstate() == python_state
+    after = np.random.get_state()
+    assert all(np.array_equal(x, y) for x, y in zip(numpy_state, after, strict=True))
+
+
+def test_observation_converts_losslessly_to_the_scene() -> None:
+    env = ArenaEnv(faults=parse_faults("random-sensors=1,constant-sensors=1"))
+    observation, info = env.reset(seed=3)
+    for _ in range(20):
+        scene = observation_to_scene(observation)
+        assert scene == info["scene"]
+        assert data_equivalence(scene_to_observation(scene, env.observation_space), observation)
+        assert observation in env.observation_space
+        observation, _, _, _, info = env.step(0)
+
+
+finite = st.floats(min_value=0.0, max_value=48.0, allow_nan=False)
+
+
+@given(
+    red=st.none() | st.tuples(st.floats(0, 3072), finite, finite),
+    range_value=st.none() | st.floats(0.0, 1.0),
+)
+def test_hand_made_scenes_round_trip(
+    red: tuple[float, float, float] | None, range_value: float | None
+) -> None:
+    space = ArenaEnv().observation_space
+    percepts: dict[str, Blob | Sensor] = {}
+    if red is not None:
+        percepts["Red"] = Blob(*red)
+    if range_value is not None:
+        percepts["range"] = Sensor(range_value)
+    scene = Scene(percepts)
+    observation = scene_to_observation(scene, space)
+    assert observation in space
+    assert observation_to_scene(observation) == scene
+
+
+def test_scene_to_observation_refuses_what_does_not_fit() -> None:
+    space = ArenaEnv().observation_space
+    with pytest.raises(SceneError, match="'rand1' has no place"):
+        scene_to_observation(Scene({"rand1": Sensor(0.5)}), space)
+    with pytest.raises(SceneError, match="'Red' should be a blob"):
+        scene_to_observation(Scene({"Red": Sensor(0.5)}), space)
+
+
+def test_info_keys() -> None:
+    env = ArenaEnv()
+    _, info = env.reset(seed=0)
+    assert set(info) == {"pose", "on_platform", "step", "scene"}
+    assert info["pose"] == (0.5, 0.5, math.radians(45))
+    assert info["step"] == 0
+    info = env.step(0)[4]
+    assert info["step"] == 1
+    env.reset()
+    assert env.step(0)[4]["step"] == 2  # the step counter runs across episodes
+    env.reset(seed=0)
+    assert env.global_step == 0  # a seeded reset starts a new run
+
+
+def test_platform_reward_and_termination() -> None:
+    config = ArenaConfig(noise=NoiseConfig(slip=0.0, range=0.0))
+    env = ArenaEnv(config)
+    _, info = env.reset(seed=0, options={"start": (1.0, 1.5, 0.0), "platform": (1.4, 1.5)})
+    assert not info["on_platform"]
+    assert env.platform == (1.4, 1.5, 0.15)
+    _, reward, terminated, truncated, info = env.step(0)
+    assert (reward, terminated, truncated, info["on_platform"]) == (0.0, False, False, False)
+    _, reward, terminated, truncated, info = env.step(0)
+    assert (reward, terminated, truncated, info["on_platform"]) == (1.0, True, False, True)
+    assert "platform" not in info["scene"]
+    # The new start and platform hold for the next episodes too.
+    _, info = env.reset()
+    assert info["pose"] == (1.0, 1.5, 0.0)
+
+
+def test_no_platform_never_terminates() -> None:
+    env = ArenaEnv(ArenaConfig(platform=None, start=QUIET.start))
+    env.reset(seed=0, options={"start": (1.5, 1.5, 0.0)})
+    for _ in range(10):
+        _, reward, terminated, _, info = env.step(3)
+        assert (reward, terminated, info["on_platform"]) == (0.0, False, False)
+
+
+def test_reset_options_are_checked() -> None:
+    env = ArenaEnv()
+    with pytest.raises(ConfigError, match="start: the robot does not fit"):
+        env.reset(options={"start": (0.0, 1.0, 0.0)})
+    with pytest.raises(ConfigError, match=r"platform: .* is outside the arena"):
+        env.reset(options={"platform": (3.0, 1.0)})
+    with pytest.raises(ConfigError, match="unknown option 'goal'"):
+        env.reset(options={"goal": (1.0, 1.0)})
+    env.reset(options={"platform": None})
+    assert env.platform is None
+
+
+def test_range_sensor_reads_distance_ahead_clipped() -> None:
+    env = ArenaEnv(QUIET)
+    _, info = env.reset(seed=0, options={"start": (1.0, 1.5, math.pi / 2)})
+    reading = info["scene"]["range"]
+    assert isinstance(reading, Sensor)
+    assert reading.value == pytest.approx(0.4)
+    _, info = env.reset(options={"start": (1.0, 0.2, math.pi / 2)})
+    assert info["scene"]["range"] == Sensor(1.0)
+
+
+def test_scene_at_and_camera_image() -> None:
+    env = ArenaEnv()
+    env.reset(seed=0)
+    before = env.pose
+    image = env.camera_image()
+    goal = env.scene_at((1.0, 1.7, math.pi / 2))
+    assert env.pose == before
+    assert np.array_equal(env.camera_image(), image)
+    assert goal == env.scene_at((1.0, 1.7, math.pi / 2))
+    assert set(goal) == {"Red", "White", "range"}
+    assert image.shape == (48, 64, 3)
+    assert env.render() is None
+
+
+def test_actions_from_the_config() -> None:
+    config = ArenaConfig(actions=("forward", "left-big", "stay"))
+    env = ArenaEnv(config)
+    assert env.action_names == ("forward", "left-big", "stay")
+    assert env.action_space == gym.spaces.Discrete(3)
+    env.reset(seed=0)
+    start = env.pose
+    assert env.step(2)[4]["pose"] == start
+    with pytest.raises(ValueError, match="not in"):
+        env.step(3)
