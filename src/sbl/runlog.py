@@ -1,0 +1,161 @@
+"""Recorded runs as JSON lines: one ``{"scene": …, "action": "forward"}`` object a line.
+
+Line ``i`` holds the scene perceived before action ``i``; the last line has no action. A line may
+carry ``"goal": true`` when the hidden-goal signal was on in its scene. ``sbl learn`` replays a log
+with ``observe(scene_i, action_i, scene_{i+1})`` for every line that has an action.
+
+>>> import tempfile, pathlib
+>>> from sbl.percepts import Scene
+>>> path = pathlib.Path(tempfile.mkdtemp()) / "run.jsonl"
+>>> entries = [LogEntry(Scene.from_json({"range": {"value": 1}}), "forward", False),
+...            LogEntry(Scene.from_json({"range": {"value": 0.5}}), None, True)]
+>>> _ = write_log(path, entries)
+>>> read_log(path) == entries
+True
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from collections.abc import Iterable, Mapping
+from dataclasses import dataclass
+from pathlib import Path
+from types import TracebackType
+from typing import IO, Any
+
+from sbl.errors import LogError, SceneError
+from sbl.io import atomic_write_text
+from sbl.percepts import Scene
+
+__all__ = ["LogEntry", "LogWriter", "entry_from_json", "read_log", "write_log"]
+
+_KEYS = frozenset({"scene", "action", "goal"})
+
+
+@dataclass(frozen=True, slots=True)
+class LogEntry:
+    """One line of a recorded run.
+
+    Attributes:
+        scene: What was perceived.
+        action: The action executed next, ``None`` on the last line.
+        goal: Whether the goal signal was on in this scene.
+    """
+
+    scene: Scene
+    action: str | None = None
+    goal: bool = False
+
+    def to_json(self) -> dict[str, Any]:
+        """The line's JSON object (``action`` and ``goal`` only when there is one / it is on)."""
+        obj: dict[str, Any] = {"scene": self.scene.to_json()}
+        if self.action is not None:
+            obj["action"] = self.action
+        if self.goal:
+            obj["goal"] = True
+        return obj
+
+    def dumps(self) -> str:
+        """The line's text, without the newline."""
+        return json.dumps(self.to_json(), allow_nan=False, ensure_ascii=False)
+
+
+def entry_from_json(raw: Any, *, where: str) -> LogEntry:
+    """Validate one line's object; :class:`LogError` naming ``where`` (``file:line``)."""
+    if not isinstance(raw, Mapping):
+        raise LogError(f"{where}: expected an object with 'scene', got {type(raw).__name__}")
+    unknown = sorted(set(raw) - _KEYS)
+    if unknown:
+        raise LogError(f"{where}: unknown key {unknown[0]!r} (known: action, goal, scene)")
+    if "scene" not in raw:
+        raise LogError(f"{where}: missing 'scene'")
+    try:
+        scene = Scene.from_json(raw["scene"], where=where)
+    except SceneError as exc:
+        raise LogError(str(exc)) from None
+    action = raw.get("action")
+    if action is not None and (not isinstance(action, str) or not action):
+        raise LogError(f"{where}: 'action' must be a non-empty string, got {action!r}")
+    goal = raw.get("goal", False)
+    if not isinstance(goal, bool):
+        raise LogError(f"{where}: 'goal' must be true or false, got {goal!r}")
+    return LogEntry(scene, action, goal)
+
+
+def read_log(path: str | os.PathLike[str]) -> list[LogEntry]:
+    """Read and validate a log; blank lines are skipped.
+
+    Raises:
+        LogError: ``file:line: what`` for the first malformed line, or an unreadable file.
+    """
+    name = str(path)
+    try:
+        text = Path(path).read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as exc:
+        raise LogError(f"{name}: cannot read the log ({exc})") from None
+    entries: list[LogEntry] = []
+    for number, line in enumerate(text.splitlines(), start=1):
+        if not line.strip():
+            continue
+        where = f"{name}:{number}"
+        try:
+            raw = json.loads(line)
+        except json.JSONDecodeError as exc:
+            raise LogError(f"{where}: not valid JSON ({exc.msg} at column {exc.colno})") from None
+        entries.append(entry_from_json(raw, where=where))
+    return entries
+
+
+def write_log(path: str | os.PathLike[str], entries: Iterable[LogEntry]) -> Path:
+    """Write a whole log atomically."""
+    return atomic_write_text(path, "".join(entry.dumps() + "\n" for entry in entries))
+
+
+class LogWriter:
+    """Append entries one at a time as a run goes on; each line is flushed when written.
+
+    A crash leaves every complete line readable (the last one may carry an action whose outcome
+    was never seen; :func:`read_log` accepts it, and replays ignore it).
+
+    >>> import tempfile, pathlib
+    >>> path = pathlib.Path(tempfile.mkdtemp()) / "run.jsonl"
+    >>> with LogWriter(path) as log:
+    ...     log.write(Scene.from_json({"range": {"value": 1}}), "forward")
+    ...     log.write(Scene.from_json({"range": {"value": 0.5}}))
+    >>> [entry.action for entry in read_log(path)]
+    ['forward', None]
+    """
+
+    def __init__(self, path: str | os.PathLike[str]) -> None:
+        self.path = Path(path)
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        self._handle: IO[str] | None = self.path.open("w", encoding="utf-8")
+
+    def write(self, scene: Scene, action: str | None = None, *, goal: bool = False) -> None:
+        """Append one line."""
+        self.write_entry(LogEntry(scene, action, goal))
+
+    def write_entry(self, entry: LogEntry) -> None:
+        """Append one entry."""
+        if self._handle is None:
+            raise ValueError(f"{self.path}: the log writer is closed")
+        self._handle.write(entry.dumps() + "\n")
+        self._handle.flush()
+
+    def close(self) -> None:
+        """Close the file (idempotent)."""
+        if self._handle is not None:
+            self._handle.close()
+            self._handle = None
+
+    def __enter__(self) -> LogWriter:
+        return self
+
+    def __exit__(
+        self,
+        exc_type: type[BaseException] | None,
+        exc: BaseException | None,
+        tb: TracebackType | None,
+    ) -> None:
+        self.close()
