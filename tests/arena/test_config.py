@@ -94,3 +94,10 @@ def test_bad_files(tmp_path: Path) -> None:
     other.write_text("", encoding="utf-8")
     with pytest.raises(ConfigError, match=r"expected a \.toml or \.json file"):
         ArenaConfig.from_file(other)
+
+
+def test_python_construction_checks_types() -> None:
+    with pytest.raises(ConfigError, match=r"^camera\.width: expected an integer, got 'abc'"):
+        ArenaConfig(camera=CameraConfig(width="abc"))  # type: ignore[arg-type]
+    with pytest.raises(ConfigError, match=r"^actions: expected a tuple"):
+        ArenaConfig(actions=["forward"])  # type: ignore[arg-type]

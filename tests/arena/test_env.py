@@ -202,3 +202,13 @@ def test_actions_from_the_config() -> None:
     assert env.step(2)[4]["pose"] == start
     with pytest.raises(ValueError, match="not in"):
         env.step(3)
+
+
+def test_platform_can_be_resized_and_brought_back() -> None:
+    env = ArenaEnv(ArenaConfig(platform=None))
+    env.reset(seed=0, options={"platform": (1.0, 1.0)})
+    assert env.platform == (1.0, 1.0, 0.15)
+    env.reset(options={"platform": (1.2, 1.0, 0.3)})
+    assert env.platform == (1.2, 1.0, 0.3)
+    env.reset(options={"platform": (0.5, 0.5)})
+    assert env.platform == (0.5, 0.5, 0.3)

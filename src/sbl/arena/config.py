@@ -297,7 +297,23 @@ def _non_negative(value: float, key: str) -> None:
         raise ConfigError(f"{key}: must not be negative, got {value}")
 
 
+def _check_types(config: ArenaConfig) -> None:
+    # from_mapping checks types as it reads; this catches the same mistakes made from Python.
+    for name, cls in _SECTIONS.items():
+        section = getattr(config, name)
+        if section is None and name == "platform":
+            continue
+        if not isinstance(section, cls):
+            raise ConfigError(f"{name}: expected a {cls.__name__}, got {_describe(section)}")
+        for item in dataclasses.fields(cls):
+            _parse_value(getattr(section, item.name), str(item.type), f"{name}.{item.name}")
+    if not isinstance(config.actions, tuple):
+        raise ConfigError(f"actions: expected a tuple of names, got {_describe(config.actions)}")
+    _parse_value(config.actions, "tuple[str, ...]", "actions")
+
+
 def _validate(config: ArenaConfig) -> None:
+    _check_types(config)
     arena, camera, robot = config.arena, config.camera, config.robot
     _positive(arena.size, "arena.size")
     _positive(arena.wall_height, "arena.wall_height")

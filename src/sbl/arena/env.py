@@ -12,7 +12,7 @@ from gymnasium import spaces
 from numpy.typing import NDArray
 
 from sbl.arena.camera import Camera
-from sbl.arena.config import ArenaConfig
+from sbl.arena.config import ArenaConfig, PlatformConfig
 from sbl.arena.faults import (
     ConstantSensors,
     Fault,
@@ -142,16 +142,24 @@ def _pose_option(raw: object, config: ArenaConfig) -> Pose:
     return Pose(x, y, heading % (2 * math.pi))
 
 
-def _platform_option(raw: object, config: ArenaConfig) -> tuple[float, float] | None:
+def _platform_option(
+    raw: object, config: ArenaConfig, radius: float
+) -> tuple[float, float, float] | None:
     if raw is None:
         return None
-    if not isinstance(raw, Sequence) or len(raw) != 2:
-        raise ConfigError(f"reset options: platform: expected (x, y) or None, got {raw!r}")
-    x, y = (float(v) for v in raw)
+    if not isinstance(raw, Sequence) or len(raw) not in (2, 3):
+        raise ConfigError(
+            f"reset options: platform: expected (x, y), (x, y, radius) or None, got {raw!r}"
+        )
+    x, y = float(raw[0]), float(raw[1])
+    if len(raw) == 3:
+        radius = float(raw[2])
     size = config.arena.size
     if not (0 <= x <= size and 0 <= y <= size):
         raise ConfigError(f"reset options: platform: ({x:g}, {y:g}) is outside the arena")
-    return x, y
+    if not radius > 0:
+        raise ConfigError(f"reset options: platform: the radius must be positive, got {radius}")
+    return x, y, radius
 
 
 class ArenaEnv(gym.Env[Observation, np.int64]):
@@ -192,7 +200,8 @@ class ArenaEnv(gym.Env[Observation, np.int64]):
     A seeded ``reset(seed=...)`` starts a new run: the generator is reseeded and the global step
     counter, which schedules faults, goes back to 0. An unseeded ``reset()`` starts the next
     episode of the same run. ``reset(options={"start": (x, y, heading_rad), "platform": (x, y)})``
-    moves the start and the platform for this and later episodes (``"platform": None`` removes it).
+    moves the start and the platform for this and later episodes (``"platform": (x, y, radius)``
+    also resizes it, ``"platform": None`` removes it).
 
     ## Registered Configurations
     * ``sbl/Arena-v0``: the defaults of :class:`~sbl.arena.config.ArenaConfig`; pass ``config=``,
@@ -261,9 +270,14 @@ class ArenaEnv(gym.Env[Observation, np.int64]):
         if "start" in options:
             self._start = _pose_option(options["start"], self.config)
         if "platform" in options:
-            centre = _platform_option(options["platform"], self.config)
-            radius = self.config.platform.radius if self.config.platform is not None else 0.15
-            self._platform = None if centre is None else (*centre, radius)
+            # A platform moved keeps its radius; the config's, or the default without one.
+            if self._platform is not None:
+                radius = self._platform[2]
+            elif self.config.platform is not None:
+                radius = self.config.platform.radius
+            else:
+                radius = PlatformConfig().radius
+            self._platform = _platform_option(options["platform"], self.config, radius)
         self._pose = self._start
         self._trace = [(self._pose.x, self._pose.y)]
         scene = self._perceive(self._pose, noise=True, faults=True)
