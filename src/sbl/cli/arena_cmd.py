@@ -49,7 +49,9 @@ def _side_by_side(first: NDArray[np.uint8], last: NDArray[np.uint8]) -> NDArray[
     help="Arena settings (.toml or .json); the defaults otherwise.",
 )
 @click.option("--seed", type=int, default=0, show_default=True, help="Seed of the env and walk.")
-@click.option("--steps", type=click.IntRange(min=0), default=200, show_default=True)
+@click.option(
+    "--steps", type=click.IntRange(min=0), default=200, show_default=True, help="Actions to take."
+)
 @click.option(
     "--out",
     type=click.Path(file_okay=False, path_type=Path),
