@@ -57,3 +57,41 @@ def replay(steps: list[tuple[Scene, str | None]], learner: Learner) -> list[Step
         if action is not None:
             reports.append(learner.observe(before, action, after))
     return reports
+
+
+def synthetic_walk(seed: int, steps: int, sensors: int = 0) -> list[tuple[Scene, str | None]]:
+    """An arena-like random walk: four walls seen by heading, a floor, a range reading.
+
+    Turning slides the visible walls sideways; going forward makes the wall ahead grow and the
+    floor shrink. ``sensors`` extra random sensors read uniform [0, 1].
+    """
+    import numpy as np
+
+    rng = np.random.default_rng(seed)
+    heading, distance = 0.0, 1.0
+    walls = ("Red", "Green", "Blue", "Yellow")
+    actions = ("forward", "backward", "left", "right")
+    out: list[tuple[Scene, str | None]] = []
+    for step in range(steps + 1):
+        raw: dict[str, dict[str, float]] = {}
+        for i, wall in enumerate(walls):
+            offset = (heading - 90.0 * i + 180.0) % 360.0 - 180.0
+            if abs(offset) < 40.0:
+                size = round(600.0 / max(distance, 0.2) * (1 + 0.02 * rng.standard_normal()))
+                x = round(32.0 + offset / 40.0 * 32.0 + rng.normal(0, 0.3), 1)
+                raw[wall] = {"size": size, "x": x, "y": round(24.0 - size / 200.0, 1)}
+        raw["White"] = {"size": round(800.0 * distance), "x": 32.0, "y": round(30 + distance * 4)}
+        raw["range"] = {"value": round(min(distance, 0.8), 3)}
+        for k in range(sensors):
+            raw[f"rand{k + 1}"] = {"value": float(rng.random())}
+        action = None if step == steps else actions[int(rng.integers(4))]
+        out.append((Scene.from_json(raw), action))
+        if action == "forward":
+            distance = max(0.2, distance - 0.15 * (1 + 0.05 * rng.standard_normal()))
+        elif action == "backward":
+            distance = min(1.8, distance + 0.15)
+        elif action == "left":
+            heading = (heading - 30.0) % 360.0
+        elif action == "right":
+            heading = (heading + 30.0) % 360.0
+    return out
