@@ -33,7 +33,10 @@ Factory = Callable[[Sequence[str], int, Any], Agent]
 
 def _sbl(action_names: Sequence[str], seed: int, env_config: Any) -> Agent:
     # Imported by name: the SBL agent is the heaviest part and not needed by the baselines.
-    sbl_agent = importlib.import_module("sbl.agent")
+    try:
+        sbl_agent = importlib.import_module("sbl.agent")
+    except ImportError as exc:
+        raise ConfigError(f"agent 'sbl' is not available: {exc}") from exc
     agent: Agent = sbl_agent.SblAgent(action_names, seed=seed)
     return agent
 

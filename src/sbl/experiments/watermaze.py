@@ -1,0 +1,246 @@
+"""The water maze of Fig. 6 and Fig. 7: a hidden platform, 9 trials, something moved every 3.
+
+Shared by :mod:`~sbl.experiments.fig6a` (fixed platform, the start moved every ``block`` trials),
+:mod:`~sbl.experiments.fig6b` (fixed start, the platform moved every ``block`` trials) and
+:mod:`~sbl.experiments.fig7` (fig6b's traces). The goal is hidden: the agent gets no goal scene,
+only the platform's reward when it stands on it. Unreached trials count ``max_actions``.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from sbl.experiments.common import (
+    TRIAL_COLUMNS,
+    Check,
+    Job,
+    Summary,
+    arena_config,
+    as_float,
+    build,
+    fmt,
+    fmt_ci,
+    group_by,
+    markdown_table,
+    plot_lines,
+    pose_rad,
+    seeds_for,
+    trial_row,
+)
+from sbl.runner import TrialResult, arena_oracle, run_trials
+
+__all__ = [
+    "COLUMNS",
+    "WaterMazeParams",
+    "plot_actions",
+    "run_maze",
+    "schedule",
+    "summarize_maze",
+    "trial_rows",
+]
+
+
+@dataclass(frozen=True, slots=True)
+class WaterMazeParams:
+    """Parameters of the water maze (Fig. 6a, 6b, 7)."""
+
+    trials: int = 9
+    """Trials per run (the paper: 9)."""
+    block: int = 3
+    """Trials between two relocations (the paper: 3)."""
+    max_actions: int = 300
+    """Action cap per trial (an unreached trial counts this many actions)."""
+    starts: tuple[tuple[float, float, float], ...] = (
+        (0.5, 0.5, 45.0),
+        (1.6, 0.4, 90.0),
+        (0.4, 1.6, 0.0),
+    )
+    """Start poses ``(x, y, heading_deg)``: block k of fig6a uses start k; fig6b the first."""
+    platforms: tuple[tuple[float, float], ...] = ((1.5, 1.5), (0.5, 1.5), (1.5, 0.5))
+    """Platform centres: block k of fig6b uses platform k; fig6a the first."""
+    ratio_limit: float = 6.0
+    """Check: from trial 2 of each block on, SBL's median actions / oracle actions at most this."""
+    qlearning_fraction: float = 1.0 / 3.0
+    """Check: SBL's actions over all trials at most this fraction of ``qlearning``'s."""
+
+
+def schedule(params: WaterMazeParams, moving: str) -> list[dict[str, Any]]:
+    """Reset options per trial: ``moving`` is ``"start"`` (fig6a) or ``"platform"`` (fig6b)."""
+    options = []
+    for k in range(params.trials):
+        block = k // params.block
+        start = params.starts[block % len(params.starts)] if moving == "start" else params.starts[0]
+        platform = (
+            params.platforms[block % len(params.platforms)]
+            if moving == "platform"
+            else params.platforms[0]
+        )
+        options.append({"start": pose_rad(start), "platform": platform})
+    return options
+
+
+def run_maze(job: Job, params: WaterMazeParams, moving: str) -> list[TrialResult]:
+    """Run one water-maze run of ``job``'s agent and seed."""
+    config = arena_config()
+    env, agent = build(config, "", job.agent, job.seed)
+    return run_trials(
+        env,
+        agent,
+        trials=params.trials,
+        max_actions=params.max_actions,
+        seed=seeds_for(job.seed, "env"),
+        schedule=schedule(params, moving),
+        oracle=arena_oracle(config),
+    )
+
+
+COLUMNS: tuple[str, ...] = (
+    "config",
+    "agent",
+    "seed",
+    "trial",
+    "block",
+    "start_x",
+    "start_y",
+    "start_heading_deg",
+    "platform_x",
+    "platform_y",
+    *TRIAL_COLUMNS,
+)
+
+
+def trial_rows(job: Job, params: WaterMazeParams, moving: str) -> list[dict[str, Any]]:
+    """One CSV row per trial of one run."""
+    rows = []
+    for k, result in enumerate(run_maze(job, params, moving)):
+        x, y, heading = result.start
+        px, py = result.platform if result.platform is not None else (math.nan, math.nan)
+        rows.append(
+            {
+                "config": job.config,
+                "agent": job.agent,
+                "seed": job.seed,
+                "trial": k,
+                "block": k // params.block,
+                "start_x": x,
+                "start_y": y,
+                "start_heading_deg": math.degrees(heading),
+                "platform_x": px,
+                "platform_y": py,
+            }
+            | trial_row(result)
+        )
+    return rows
+
+
+def plot_actions(rows: list[dict[str, str]], path: Path, title: str) -> Path:
+    """Actions per trial, one line per agent (mean and 95% t-interval over seeds)."""
+    series: dict[str, dict[float, list[float]]] = {}
+    for row in rows:
+        series.setdefault(row["agent"], {}).setdefault(float(row["trial"]) + 1, []).append(
+            as_float(row["actions"])
+        )
+    trials = sorted({int(r["trial"]) + 1 for r in rows})
+    return plot_lines(
+        path,
+        series,
+        title=title,
+        xlabel="trial",
+        ylabel="actions to the platform (mean, 95% t-interval)",
+        xticks=trials,
+    )
+
+
+def _median(values: Sequence[float]) -> float:
+    ordered = sorted(values)
+    n = len(ordered)
+    if not n:
+        return math.nan
+    return ordered[n // 2] if n % 2 else (ordered[n // 2 - 1] + ordered[n // 2]) / 2
+
+
+def summarize_maze(
+    rows: list[dict[str, str]], params: WaterMazeParams, *, peaks: bool, what: str
+) -> Summary:
+    """The table of actions per trial and agent, and the checks of Fig. 6."""
+    agents = list(dict.fromkeys(r["agent"] for r in rows))
+    by = group_by(rows, "agent", "trial")
+    trials = sorted({int(r["trial"]) for r in rows})
+    header = ["agent", *(f"trial {t + 1}" for t in trials), "total", "reached"]
+    table = []
+    totals: dict[str, dict[str, float]] = {}
+    for agent in agents:
+        cells = [fmt_ci([as_float(r["actions"]) for r in by[(agent, str(t))]], 0) for t in trials]
+        per_seed = group_by([r for r in rows if r["agent"] == agent], "seed")
+        totals[agent] = {
+            s[0]: sum(as_float(r["actions"]) for r in run) for s, run in per_seed.items()
+        }
+        reached = sum(r["reached"] == "true" for r in rows if r["agent"] == agent)
+        n = sum(1 for r in rows if r["agent"] == agent)
+        table.append([agent, *cells, fmt_ci(list(totals[agent].values()), 0), f"{reached}/{n}"])
+    lines = [
+        f"{what}; hidden platform, {params.trials} trials, cap {params.max_actions} actions "
+        "(an unreached trial counts the cap). Actions per trial, mean [95% t-interval] over "
+        "seeds. The paper shows 3 runs per panel, no table.",
+        "",
+        markdown_table(header, table),
+    ]
+    checks: list[Check] = []
+    if "sbl" in agents:
+        sbl = [r for r in rows if r["agent"] == "sbl"]
+        later = [r for r in sbl if int(r["trial"]) % params.block >= 1 and r["oracle_actions"]]
+        ratios = [as_float(r["actions"]) / max(1.0, as_float(r["oracle_actions"])) for r in later]
+        median = _median(ratios)
+        checks.append(
+            Check(
+                f"sbl: from trial 2 of each block on, median actions at most "
+                f"{params.ratio_limit:g}× the oracle's",
+                median <= params.ratio_limit,
+                f"median ratio {fmt(median, 2)} over {len(ratios)} trials",
+            )
+        )
+        if "qlearning" in totals:
+            shared = sorted(set(totals["sbl"]) & set(totals["qlearning"]))
+            mine = sum(totals["sbl"][s] for s in shared)
+            theirs = sum(totals["qlearning"][s] for s in shared)
+            checks.append(
+                Check(
+                    f"sbl: over the {params.trials} trials at most "
+                    f"{params.qlearning_fraction:.2g} of qlearning's actions (same seeds)",
+                    theirs > 0 and mine <= params.qlearning_fraction * theirs,
+                    f"{mine:.0f} vs {theirs:.0f} actions over {len(shared)} seeds "
+                    f"({mine / theirs if theirs else math.nan:.2f}×; qlearning capped at "
+                    f"{params.max_actions} a trial)",
+                )
+            )
+        if peaks:
+            mean = {
+                t: sum(as_float(r["actions"]) for r in by[("sbl", str(t))])
+                / len(by[("sbl", str(t))])
+                for t in trials
+            }
+            parts, ok = [], True
+            for first in range(params.block, params.trials, params.block):
+                last = min(first + params.block - 1, params.trials - 1)
+                if first not in mean or last not in mean or first - 1 not in mean:
+                    continue
+                peak = mean[first] > mean[first - 1]
+                fall = mean[last] < mean[first]
+                ok = ok and peak and fall
+                parts.append(
+                    f"trial {first}→{first + 1}: {mean[first - 1]:.0f}→{mean[first]:.0f} "
+                    f"(peak {'yes' if peak else 'no'}), then {mean[last]:.0f} at trial "
+                    f"{last + 1} (fall {'yes' if fall else 'no'})"
+                )
+            checks.append(
+                Check(
+                    "sbl: after the platform moves there is a peak, then a fall",
+                    ok and bool(parts),
+                    "; ".join(parts) or "no relocation in the run",
+                )
+            )
+    return Summary("\n".join(lines), tuple(checks))
