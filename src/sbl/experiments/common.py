@@ -20,6 +20,7 @@ independent run, so the seeds are the sample.
 from __future__ import annotations
 
 import csv
+import dataclasses
 import io
 import json
 import math
@@ -79,12 +80,18 @@ class Check:
     """A measured claim: what it says, whether it held, and the numbers behind it."""
 
     claim: str
-    passed: bool
+    passed: bool | None
+    """True / False, or None when the run could not measure it (stated as NOT MEASURED)."""
     detail: str
+
+    @property
+    def verdict(self) -> str:
+        """``PASS``, ``FAIL`` or ``NOT MEASURED``."""
+        return "NOT MEASURED" if self.passed is None else "PASS" if self.passed else "FAIL"
 
     def line(self) -> str:
         """One markdown list item: ``- **PASS** claim: numbers``."""
-        return f"- **{'PASS' if self.passed else 'FAIL'}** {self.claim}: {self.detail}"
+        return f"- **{self.verdict}** {self.claim}: {self.detail}"
 
 
 @dataclass(frozen=True, slots=True)
@@ -164,12 +171,12 @@ def _load_part(path: Path, key: Mapping[str, Any]) -> list[Row] | None:
     return rows if isinstance(rows, list) else None
 
 
-def _run_job(name: str, job: Job, part: str) -> list[Row]:
+def _run_job(name: str, params: Any, job: Job, part: str) -> list[Row]:
     # Runs in a worker process: look the experiment up by name (functions pickle by reference).
     from sbl.experiments import get_experiment
 
-    experiment = get_experiment(name)
-    rows = experiment.run(job, experiment.params)
+    experiment = dataclasses.replace(get_experiment(name), params=params)
+    rows = experiment.run(job, params)
     atomic_write_json(part, {"key": _key(experiment, job), "rows": rows}, indent=None)
     return rows
 
@@ -182,6 +189,7 @@ def run_experiment(
     jobs: int = 1,
     agents: Sequence[str] | None = None,
     progress: bool = True,
+    params: Any = None,
 ) -> ExperimentResult:
     """Run (or resume) ``experiment`` over ``seeds`` seeds and write its CSV and plots.
 
@@ -192,6 +200,7 @@ def run_experiment(
         jobs: worker processes (1: run in this process).
         agents: the agents to compare (None: the experiment's defaults).
         progress: show a progress bar on standard error.
+        params: parameters replacing the experiment's own (tests use tiny ones).
 
     Returns:
         The :class:`ExperimentResult`.
@@ -203,6 +212,8 @@ def run_experiment(
         raise ConfigError(f"--seeds must be at least 1, got {seeds}")
     if jobs < 1:
         raise ConfigError(f"--jobs must be at least 1, got {jobs}")
+    if params is not None:
+        experiment = dataclasses.replace(experiment, params=params)
     chosen = experiment.select_agents(agents)
     if not chosen:
         allowed = ", ".join(experiment.allowed_agents or ())
@@ -236,11 +247,14 @@ def run_experiment(
         with bar:
             if jobs == 1:
                 for job in todo:
-                    rows_of[job] = _run_job(experiment.name, job, str(_part_path(out_dir, job)))
+                    part = str(_part_path(out_dir, job))
+                    rows_of[job] = _run_job(experiment.name, experiment.params, job, part)
                     bar.update()
             else:
                 tasks = (
-                    delayed(_run_job)(experiment.name, job, str(_part_path(out_dir, job)))
+                    delayed(_run_job)(
+                        experiment.name, experiment.params, job, str(_part_path(out_dir, job))
+                    )
                     for job in todo
                 )
                 results = Parallel(n_jobs=jobs, return_as="generator")(tasks)

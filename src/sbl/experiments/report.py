@@ -1,0 +1,124 @@
+"""``sbl experiment all``: every experiment, then ``REPORT.md`` with tables, pictures and checks.
+
+The report puts the paper's numbers beside ours and states every measured check as PASS or FAIL
+with its numbers; where a figure falls short, it says so. It also times the whole run: the check
+"all with 10 seeds and 2 jobs in under 10 minutes" is judged only on a run that computed
+everything (a resumed run reuses stored results, so its time says nothing).
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+from sbl.experiments import EXPERIMENT_NAMES, get_experiment
+from sbl.experiments.common import Check, ExperimentResult, run_experiment
+from sbl.io import atomic_write_text
+
+__all__ = ["TIME_LIMIT_S", "run_all", "write_report"]
+
+#: The time budget of ``all --seeds 10 --jobs 2``, seconds.
+TIME_LIMIT_S = 600.0
+
+
+def run_all(
+    *,
+    seeds: int,
+    out: Path,
+    jobs: int = 1,
+    agents: Sequence[str] | None = None,
+    progress: bool = True,
+    params: Mapping[str, Any] | None = None,
+) -> Path:
+    """Run every experiment (resuming stored results) and write ``out/REPORT.md``.
+
+    Experiments that measure only agents outside ``agents`` (fig5a and fig5b without ``sbl``) are
+    skipped and the report says so. ``params`` maps experiment names to parameters replacing
+    their own (tests use tiny ones).
+
+    Returns:
+        The report's path.
+    """
+    results: list[ExperimentResult] = []
+    skipped: list[str] = []
+    started = time.perf_counter()
+    for name in EXPERIMENT_NAMES:
+        experiment = get_experiment(name)
+        if not experiment.select_agents(agents):
+            skipped.append(name)
+            continue
+        results.append(
+            run_experiment(
+                experiment,
+                seeds=seeds,
+                out=out,
+                jobs=jobs,
+                agents=agents,
+                progress=progress,
+                params=(params or {}).get(name),
+            )
+        )
+    elapsed = time.perf_counter() - started
+    return write_report(out, results, seeds=seeds, jobs=jobs, elapsed=elapsed, skipped=skipped)
+
+
+def _timing_check(
+    results: Sequence[ExperimentResult], *, seeds: int, jobs: int, elapsed: float
+) -> Check:
+    claim = f"`sbl experiment all --seeds 10 --jobs 2` finishes in under {TIME_LIMIT_S:.0f} s"
+    reused = sum(r.reused for r in results)
+    ran = sum(r.ran for r in results)
+    detail = f"this run: --seeds {seeds} --jobs {jobs}, {ran} runs computed, {reused} reused, "
+    detail += f"{elapsed:.0f} s"
+    if reused or seeds != 10 or jobs != 2:
+        return Check(claim, None, detail + " -- not the stated conditions")
+    return Check(claim, elapsed < TIME_LIMIT_S, detail)
+
+
+def write_report(
+    out: Path,
+    results: Sequence[ExperimentResult],
+    *,
+    seeds: int,
+    jobs: int,
+    elapsed: float,
+    skipped: Sequence[str] = (),
+    agents: Sequence[str] | None = None,
+) -> Path:
+    """Write ``out/REPORT.md`` from the experiments' results."""
+    checks = [check for result in results for check in result.summary.checks]
+    checks.append(_timing_check(results, seeds=seeds, jobs=jobs, elapsed=elapsed))
+    passed = sum(c.passed is True for c in checks)
+    failed = sum(c.passed is False for c in checks)
+    lines = [
+        "# Surprise-Based Learning: the paper's experiments, reproduced",
+        "",
+        "Ranasinghe & Shen (ICDL 2009), §V, in the simulated arena, with baselines on the same "
+        f"worlds, seeds and fault schedules. {seeds} seeds, {jobs} worker processes, "
+        f"{elapsed:.0f} s. Intervals are 95% Student-t intervals of the mean over seeds. "
+        "Every table and picture is drawn from the CSV beside it.",
+        "",
+        f"## Checks: {passed} pass, {failed} fail, {len(checks) - passed - failed} not measured",
+        "",
+        *(check.line() for check in checks),
+    ]
+    if agents is not None and "sbl" not in agents:
+        lines += ["", "SBL was not among the agents, so none of its checks was measured."]
+    if skipped:
+        lines += ["", f"Skipped (no agent they can measure was chosen): {', '.join(skipped)}."]
+    for result in results:
+        experiment = get_experiment(result.name)
+        lines += ["", f"## {experiment.title}", "", result.summary.markdown, ""]
+        for plot in result.plots:
+            relative = plot.relative_to(out)
+            lines.append(f"![{relative.stem}]({relative.as_posix()})")
+        lines.append("")
+        lines.append(
+            f"Data: [`{result.csv.relative_to(out).as_posix()}`]"
+            f"({result.csv.relative_to(out).as_posix()})"
+        )
+        if result.summary.checks:
+            lines += ["", *(check.line() for check in result.summary.checks)]
+    return atomic_write_text(Path(out) / "REPORT.md", "\n".join(lines) + "\n")
