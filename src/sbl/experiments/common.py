@@ -25,6 +25,7 @@ import io
 import json
 import math
 import sys
+import time
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
@@ -142,6 +143,8 @@ class ExperimentResult:
     ran: int
     reused: int
     summary: Summary
+    seconds: float = 0.0
+    """Wall time of this call (running, writing, plotting)."""
 
 
 def _key(experiment: Experiment, job: Job) -> dict[str, Any]:
@@ -212,6 +215,7 @@ def run_experiment(
         raise ConfigError(f"--seeds must be at least 1, got {seeds}")
     if jobs < 1:
         raise ConfigError(f"--jobs must be at least 1, got {jobs}")
+    started = time.perf_counter()
     if params is not None:
         experiment = dataclasses.replace(experiment, params=params)
     chosen = experiment.select_agents(agents)
@@ -274,6 +278,7 @@ def run_experiment(
         ran=len(todo),
         reused=len(all_jobs) - len(todo),
         summary=summary,
+        seconds=time.perf_counter() - started,
     )
 
 

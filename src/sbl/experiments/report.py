@@ -14,7 +14,7 @@ from pathlib import Path
 from typing import Any
 
 from sbl.experiments import EXPERIMENT_NAMES, get_experiment
-from sbl.experiments.common import Check, ExperimentResult, run_experiment
+from sbl.experiments.common import Check, ExperimentResult, markdown_table, run_experiment
 from sbl.io import atomic_write_text
 
 __all__ = ["TIME_LIMIT_S", "run_all", "write_report"]
@@ -103,6 +103,13 @@ def write_report(
         f"## Checks: {passed} pass, {failed} fail, {len(checks) - passed - failed} not measured",
         "",
         *(check.line() for check in checks),
+    ]
+    lines += [
+        "",
+        markdown_table(
+            ["experiment", "runs computed", "runs reused", "seconds"],
+            [[r.name, r.ran, r.reused, f"{r.seconds:.0f}"] for r in results],
+        ),
     ]
     if agents is not None and "sbl" not in agents:
         lines += ["", "SBL was not among the agents, so none of its checks was measured."]
