@@ -17,7 +17,15 @@ from sbl.learner.expressions import Condition, Prediction
 from sbl.learner.operators import Op, Tolerance, changed, direction
 from sbl.percepts import BLOB_ATTRIBUTES, SENSOR_ATTRIBUTES, Attribute, Blob, Feature, Scene
 
-__all__ = ["Cause", "feature", "find_causes", "observed_changes", "observed_consequence"]
+__all__ = [
+    "Cause",
+    "difference_candidates",
+    "feature",
+    "find_causes",
+    "observed_changes",
+    "observed_consequence",
+    "select_causes",
+]
 
 
 @lru_cache(maxsize=65536)
@@ -81,6 +89,63 @@ class Cause:
         )
 
 
+def difference_candidates(
+    base: Scene,
+    surprised: Scene,
+    *,
+    usable: Callable[[Feature], bool],
+    ranges: Mapping[Feature, tuple[float, float]],
+    tolerance: Tolerance,
+) -> tuple[Cause, ...]:
+    """Every condition true in ``base`` and false in ``surprised``, best first, novelty unset.
+
+    Sorted by existence before values, larger normalised differences first, then name; the
+    surprised rule decides which are novel (:func:`select_causes`). Computed once per pair of
+    scenes, so that many rules sharing a base scene cost one comparison between them.
+    """
+    found: list[Cause] = []
+    for name in sorted(base.keys() | surprised.keys()):
+        old, new = base.get(name), surprised.get(name)
+        if old is None or new is None:
+            exists = feature(name, "exists")
+            if usable(exists):
+                op = Op.PRESENT if new is None else Op.ABSENT
+                found.append(Cause(Condition(exists, op, 0.0), True, 1.0))
+            continue
+        for attr in _attrs(old, new):
+            a, b = old.get(attr), new.get(attr)
+            assert a is not None and b is not None
+            if not changed(tolerance.band(attr), a, b):
+                continue
+            feat = feature(name, attr)
+            if not usable(feat):
+                continue
+            low, high = ranges.get(feat, (min(a, b), max(a, b)))
+            spread = max(high - low, abs(a - b))
+            op = Op.LT if a < b else Op.GT
+            found.append(Cause(Condition(feat, op, (a + b) / 2), True, abs(a - b) / spread))
+    return tuple(sorted(found, key=Cause.rank))
+
+
+def select_causes(
+    candidates: tuple[Cause, ...], mentioned: frozenset[str], limit: int
+) -> tuple[Cause, ...]:
+    """The best ``limit`` causes for a rule whose conditions mention ``mentioned``.
+
+    Novel causes (percepts not mentioned) come first; ordinary ones are returned only when no
+    novel one exists, as the paper's analysis does.
+    """
+    novel: list[Cause] = []
+    for cause in candidates:
+        if cause.condition.feature.percept not in mentioned:
+            novel.append(cause)
+            if len(novel) == limit:
+                break
+    if novel:
+        return tuple(novel)
+    return tuple(Cause(cause.condition, False, cause.difference) for cause in candidates[:limit])
+
+
 def find_causes(
     base: Scene,
     surprised: Scene,
@@ -104,29 +169,10 @@ def find_causes(
 
     Ordinary causes are returned only when no novel one exists, as the paper's analysis does.
     """
-    found: list[Cause] = []
-    for name in sorted(base.keys() | surprised.keys()):
-        old, new = base.get(name), surprised.get(name)
-        novel = name not in mentioned
-        if old is None or new is None:
-            exists = feature(name, "exists")
-            if usable(exists):
-                op = Op.PRESENT if new is None else Op.ABSENT
-                found.append(Cause(Condition(exists, op, 0.0), novel, 1.0))
-            continue
-        for attr in _attrs(old, new):
-            feat = feature(name, attr)
-            a, b = old.get(attr), new.get(attr)
-            assert a is not None and b is not None
-            if not changed(tolerance.band(attr), a, b) or not usable(feat):
-                continue
-            low, high = ranges.get(feat, (min(a, b), max(a, b)))
-            spread = max(high - low, abs(a - b))
-            op = Op.LT if a < b else Op.GT
-            found.append(Cause(Condition(feat, op, (a + b) / 2), novel, abs(a - b) / spread))
-    novel_causes = [cause for cause in found if cause.novel]
-    chosen = novel_causes or found
-    return tuple(sorted(chosen, key=Cause.rank)[:limit])
+    candidates = difference_candidates(
+        base, surprised, usable=usable, ranges=ranges, tolerance=tolerance
+    )
+    return select_causes(candidates, mentioned, limit)
 
 
 def observed_consequence(

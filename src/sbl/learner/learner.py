@@ -22,10 +22,11 @@ from typing import Any
 from sbl.errors import ConfigError
 from sbl.learner.analysis import (
     Cause,
+    difference_candidates,
     feature,
-    find_causes,
     observed_changes,
     observed_consequence,
+    select_causes,
 )
 from sbl.learner.expressions import (
     CondAnd,
@@ -202,6 +203,12 @@ class Learner:
         self._rules: dict[int, Rule] = {}
         # Rules by action, each dict in id order: matching never looks at other actions' rules.
         self._by_action: dict[str, dict[int, Rule]] = {}
+        # Rules by relevance row: rejection and creation look only at a row's own rules.
+        self._by_key: dict[tuple[Feature, str], dict[int, Rule]] = {}
+        # Within one step, the differences between a base scene and the surprised scene, by the
+        # base scene's identity (rules made together share one): cleared each step and whenever
+        # the relevance table changes, so it never changes a result, only its cost.
+        self._candidates: dict[int, tuple[Cause, ...]] = {}
         self._next_id = 1
         self._ranges: dict[Feature, tuple[float, float]] = {}
         self.relevance = RelevanceTable()
@@ -250,6 +257,7 @@ class Learner:
         """Learn from one transition ``before -> action -> after``."""
         tolerance = self._tolerance
         self.steps += 1
+        self._candidates.clear()
         by_action = self._by_action.setdefault(action, {})
         self._note_ranges(before)
         self._note_ranges(after)
@@ -325,10 +333,12 @@ class Learner:
     def _add(self, rule: Rule) -> None:
         self._rules[rule.id] = rule
         self._by_action.setdefault(rule.action, {})[rule.id] = rule
+        self._by_key.setdefault(rule.key, {})[rule.id] = rule
 
     def _drop(self, rule: Rule) -> None:
         del self._rules[rule.id]
         del self._by_action[rule.action][rule.id]
+        del self._by_key[rule.key][rule.id]
 
     def _new_id(self) -> int:
         self._next_id += 1
@@ -344,8 +354,7 @@ class Learner:
         key = rule.key
         row = self.relevance.row(*key)
         row.contradictions += int(contradiction)
-        survivors = [other for other in self._by_action[rule.action].values() if other.key == key]
-        survivors = [other for other in survivors if other not in doomed]
+        survivors = [other for other in self._by_key[key].values() if other not in doomed]
         if row.contradictions >= self.config.contradictions_to_irrelevant:
             doomed.extend(survivors)  # scenario 3: the whole row is forgotten
             survivors = []
@@ -357,6 +366,7 @@ class Learner:
         if not survivors and row.relevant:  # scenario 2 (or 3)
             row.relevant = False
             done.irrelevant.append(key)
+            self._candidates.clear()
 
     def _force_relevance(self, action: str, changes: tuple[Prediction, ...]) -> list[Feature]:
         """Scenario 4: count executions where no relevant feature changed; revive after N."""
@@ -381,17 +391,18 @@ class Learner:
             for condition in rule.conditions
             for atom in condition_atoms(condition)
         )
-        causes = find_causes(
-            rule.base_condition_scene,
-            before,
-            mentioned=mentioned,
-            usable=lambda feat: (
-                relevance.is_relevant(feat, action) and relevance.ever_changed(feat)
-            ),
-            ranges=self._ranges,
-            tolerance=self._tolerance,
-            limit=self.config.max_causes,
-        )
+        base = rule.base_condition_scene
+        candidates = self._candidates.get(id(base))
+        if candidates is None:
+            candidates = difference_candidates(
+                base,
+                before,
+                usable=lambda f: relevance.is_relevant(f, action) and relevance.ever_changed(f),
+                ranges=self._ranges,
+                tolerance=self._tolerance,
+            )
+            self._candidates[id(base)] = candidates
+        causes = select_causes(candidates, mentioned, self.config.max_causes)
         done.surprises.append(Surprise(rule.id, rule.text(), tuple(c.condition for c in causes)))
         if not causes:
             return
@@ -483,7 +494,9 @@ class Learner:
             exists = feature(feat.percept, "exists")
             appeared = feat.attr == "exists" and change.op is Op.PRESENT
             c0 = Condition(exists, Op.ABSENT if appeared else Op.PRESENT, 0.0)
-            if any(r.c0 == c0 and r.p0 == change for r in self._by_action[action].values()):
+            if any(
+                r.c0 == c0 and r.p0 == change for r in self._by_key.get((feat, action), {}).values()
+            ):
                 continue  # never a duplicate, even of a rule that did not match
             rule = Rule(
                 self._new_id(),
