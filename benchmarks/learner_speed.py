@@ -89,11 +89,11 @@ def with_random_sensors(walk: Walk, count: int, seed: int) -> Walk:
 
 def learn(walk: Walk, config: LearnerConfig) -> tuple[Learner, float]:
     learner = Learner(config)
-    start = time.perf_counter()
+    start = time.process_time()  # CPU time: other processes on the machine do not count
     for (before, action), (after, _) in pairwise(walk):
         if action is not None:
             learner.observe(before, action, after)
-    return learner, time.perf_counter() - start
+    return learner, time.process_time() - start
 
 
 def prediction_quality(

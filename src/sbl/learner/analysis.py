@@ -12,6 +12,7 @@ from __future__ import annotations
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from functools import lru_cache
+from typing import NamedTuple
 
 from sbl.learner.expressions import Condition, Prediction
 from sbl.learner.operators import Op, Tolerance, changed, direction
@@ -19,6 +20,7 @@ from sbl.percepts import BLOB_ATTRIBUTES, SENSOR_ATTRIBUTES, Attribute, Blob, Fe
 
 __all__ = [
     "Cause",
+    "Difference",
     "difference_candidates",
     "feature",
     "find_causes",
@@ -89,6 +91,20 @@ class Cause:
         )
 
 
+class Difference(NamedTuple):
+    """One way the base scene differs from the surprised one: a condition not yet built."""
+
+    rank: tuple[int, float, str, str]
+    feature: Feature
+    op: Op
+    value: float
+    difference: float
+
+    def cause(self, novel: bool) -> Cause:
+        """The cause this difference stands for."""
+        return Cause(Condition(self.feature, self.op, self.value), novel, self.difference)
+
+
 def difference_candidates(
     base: Scene,
     surprised: Scene,
@@ -96,21 +112,21 @@ def difference_candidates(
     usable: Callable[[Feature], bool],
     ranges: Mapping[Feature, tuple[float, float]],
     tolerance: Tolerance,
-) -> tuple[Cause, ...]:
-    """Every condition true in ``base`` and false in ``surprised``, best first, novelty unset.
+) -> tuple[Difference, ...]:
+    """Every condition true in ``base`` and false in ``surprised``, best first.
 
     Sorted by existence before values, larger normalised differences first, then name; the
     surprised rule decides which are novel (:func:`select_causes`). Computed once per pair of
     scenes, so that many rules sharing a base scene cost one comparison between them.
     """
-    found: list[Cause] = []
+    found: list[Difference] = []
     for name in sorted(base.keys() | surprised.keys()):
         old, new = base.get(name), surprised.get(name)
         if old is None or new is None:
             exists = feature(name, "exists")
             if usable(exists):
                 op = Op.PRESENT if new is None else Op.ABSENT
-                found.append(Cause(Condition(exists, op, 0.0), True, 1.0))
+                found.append(Difference((0, -1.0, name, "exists"), exists, op, 0.0, 1.0))
             continue
         for attr in _attrs(old, new):
             a, b = old.get(attr), new.get(attr)
@@ -121,29 +137,38 @@ def difference_candidates(
             if not usable(feat):
                 continue
             low, high = ranges.get(feat, (min(a, b), max(a, b)))
-            spread = max(high - low, abs(a - b))
+            diff = abs(a - b) / max(high - low, abs(a - b))
             op = Op.LT if a < b else Op.GT
-            found.append(Cause(Condition(feat, op, (a + b) / 2), True, abs(a - b) / spread))
-    return tuple(sorted(found, key=Cause.rank))
+            found.append(Difference((1, -diff, name, attr), feat, op, (a + b) / 2, diff))
+    found.sort(key=lambda item: item.rank)
+    return tuple(found)
 
 
 def select_causes(
-    candidates: tuple[Cause, ...], mentioned: frozenset[str], limit: int
+    candidates: tuple[Difference, ...],
+    mentioned: frozenset[str],
+    limit: int,
+    usable: Callable[[Feature], bool] | None = None,
 ) -> tuple[Cause, ...]:
     """The best ``limit`` causes for a rule whose conditions mention ``mentioned``.
 
     Novel causes (percepts not mentioned) come first; ordinary ones are returned only when no
-    novel one exists, as the paper's analysis does.
+    novel one exists, as the paper's analysis does. ``usable`` filters candidates further.
     """
-    novel: list[Cause] = []
-    for cause in candidates:
-        if cause.condition.feature.percept not in mentioned:
-            novel.append(cause)
+    novel: list[Difference] = []
+    ordinary: list[Difference] = []
+    for candidate in candidates:
+        if usable is not None and not usable(candidate.feature):
+            continue
+        if candidate.feature.percept not in mentioned:
+            novel.append(candidate)
             if len(novel) == limit:
                 break
+        elif len(ordinary) < limit:
+            ordinary.append(candidate)
     if novel:
-        return tuple(novel)
-    return tuple(Cause(cause.condition, False, cause.difference) for cause in candidates[:limit])
+        return tuple(candidate.cause(True) for candidate in novel)
+    return tuple(candidate.cause(False) for candidate in ordinary)
 
 
 def find_causes(

@@ -22,6 +22,7 @@ from typing import Any
 from sbl.errors import ConfigError
 from sbl.learner.analysis import (
     Cause,
+    Difference,
     difference_candidates,
     feature,
     observed_changes,
@@ -43,7 +44,7 @@ from sbl.learner.expressions import (
 from sbl.learner.operators import DeadBand, Op, Tolerance
 from sbl.learner.relevance import RelevanceTable
 from sbl.learner.rules import AbstractRule, Rule, fold_effects
-from sbl.percepts import Feature, Scene
+from sbl.percepts import Attribute, Blob, Feature, Scene
 
 __all__ = ["Learner", "LearnerConfig", "StepReport", "Surprise"]
 
@@ -206,9 +207,9 @@ class Learner:
         # Rules by relevance row: rejection and creation look only at a row's own rules.
         self._by_key: dict[tuple[Feature, str], dict[int, Rule]] = {}
         # Within one step, the differences between a base scene and the surprised scene, by the
-        # base scene's identity (rules made together share one): cleared each step and whenever
-        # the relevance table changes, so it never changes a result, only its cost.
-        self._candidates: dict[int, tuple[Cause, ...]] = {}
+        # base scene's identity (rules made together share one); cleared each step. Relevance,
+        # which may change within a step, is applied when causes are selected from them.
+        self._candidates: dict[int, tuple[Difference, ...]] = {}
         self._next_id = 1
         self._ranges: dict[Feature, tuple[float, float]] = {}
         self.relevance = RelevanceTable()
@@ -313,7 +314,15 @@ class Learner:
     def _note_ranges(self, scene: Scene) -> None:
         ranges = self._ranges
         for name, percept in scene.items():
-            for attr, value in percept.to_json().items():
+            if isinstance(percept, Blob):
+                values: tuple[tuple[Attribute, float], ...] = (
+                    ("size", percept.size),
+                    ("x", percept.x),
+                    ("y", percept.y),
+                )
+            else:
+                values = (("value", percept.value),)
+            for attr, value in values:
                 feat = feature(name, attr)
                 low_high = ranges.get(feat)
                 if low_high is None:
@@ -366,7 +375,6 @@ class Learner:
         if not survivors and row.relevant:  # scenario 2 (or 3)
             row.relevant = False
             done.irrelevant.append(key)
-            self._candidates.clear()
 
     def _force_relevance(self, action: str, changes: tuple[Prediction, ...]) -> list[Feature]:
         """Scenario 4: count executions where no relevant feature changed; revive after N."""
@@ -397,12 +405,17 @@ class Learner:
             candidates = difference_candidates(
                 base,
                 before,
-                usable=lambda f: relevance.is_relevant(f, action) and relevance.ever_changed(f),
+                usable=relevance.ever_changed,
                 ranges=self._ranges,
                 tolerance=self._tolerance,
             )
             self._candidates[id(base)] = candidates
-        causes = select_causes(candidates, mentioned, self.config.max_causes)
+        causes = select_causes(
+            candidates,
+            mentioned,
+            self.config.max_causes,
+            usable=lambda feat: relevance.is_relevant(feat, action),
+        )
         done.surprises.append(Surprise(rule.id, rule.text(), tuple(c.condition for c in causes)))
         if not causes:
             return

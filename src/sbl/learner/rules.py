@@ -125,10 +125,17 @@ class Rule:
         """The relevance-table row this rule belongs to: (``P0``'s feature, action)."""
         return (self.p0.feature, self.action)
 
+    _predicted_percepts: tuple[str, ...] = field(default=(), init=False, repr=False)
+
+    def __post_init__(self) -> None:
+        # Predictions never change after creation (refinement changes conditions only).
+        atoms = prediction_atoms(self.predictions)
+        self._predicted_percepts = tuple(sorted({atom.feature.percept for atom in atoms}))
+
     @property
     def predicted_percepts(self) -> tuple[str, ...]:
         """The percepts its predictions name, sorted."""
-        return tuple(sorted({atom.feature.percept for atom in prediction_atoms(self.predictions)}))
+        return self._predicted_percepts
 
     @property
     def probability(self) -> float:
