@@ -232,7 +232,7 @@ def test_px_for_a_value_cause_without_change_is_equality() -> None:
 
 
 def test_refinement_of_the_surprised_rule_and_its_sibling() -> None:
-    learner = Learner()
+    learner = Learner(LearnerConfig(max_causes=1))
     replay(FIG3, learner)
     a, b = learner.rule(7), learner.rule(8)
     # B = (Red,%,0) ∧ ¬(White,%,0) predicts Red does not grow; here it grows while Blue shows.

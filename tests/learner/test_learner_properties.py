@@ -138,3 +138,20 @@ def test_model_errors_name_file_and_line(tmp_path: Path) -> None:
     obj["config"]["max_causes"] = 0
     with pytest.raises(ModelError, match="max_causes"):
         Learner.from_json(obj)
+
+
+def test_a_pair_that_is_not_complementary_is_refused() -> None:
+    learner = learned(60)
+    obj = learner.to_json()
+    pair_rule = next(rule for rule in obj["rules"] if rule["kind"] == "b")
+    pair_rule["conditions"] = pair_rule["conditions"][:1]
+    with pytest.raises(ModelError, match="is not the complement of rule"):
+        Learner.from_json(obj)
+
+
+def test_matching_agrees_with_every_rules_own_test() -> None:
+    learner = learned(400)
+    for scene, _ in synthetic_walk(seed=11, steps=100):
+        for action in learner.actions:
+            expected = [r for r in learner.rules if r.action == action and r.matches(scene)]
+            assert learner.matching(scene, action) == expected

@@ -9,7 +9,7 @@
 ['(Red,%,0) → FORWARD → (Red,↑)', '(Red,%,0) → FORWARD → (Red,y↑)']
 >>> report = learner.observe(after, "forward", after)  # Red did not grow: a surprise
 >>> [cause.text() for cause in report.surprises[0].causes], len(report.pairs)
-(['(Red,↓,125)'], 2)
+(['(Red,↓,125)', '(Red,y↓,12)'], 4)
 """
 
 from __future__ import annotations
@@ -73,8 +73,9 @@ class LearnerConfig:
     forced_relevance_after: int = 5
     """Scenario 4: after this many executions of an action in a row in which no relevant
     feature changed, every feature is made relevant to it again."""
-    max_causes: int = 1
-    """The most causes taken per surprise: one complementary pair (or one refinement) each."""
+    max_causes: int = 2
+    """The most causes taken per surprise: one complementary pair (or one refinement) each.
+    2 predicted best on a 5,000-step arena walk (``benchmarks/learner_speed.py --quality``)."""
     surprise_min_probability: float = 0.0
     """A failed prediction is a surprise when the rule's success rate before it was at least this
     (0.0: every failure is a surprise, as in the paper's experiments)."""
@@ -239,8 +240,28 @@ class Learner:
         return self._rules[rule_id]
 
     def matching(self, scene: Scene, action: str) -> list[Rule]:
-        """The rules for ``action`` whose conditions hold of ``scene``, in id order."""
-        return [rule for rule in self._by_action.get(action, {}).values() if rule.matches(scene)]
+        """The rules for ``action`` whose conditions hold of ``scene``, in id order.
+
+        Where ``C0`` holds exactly one rule of a complementary pair matches (eqs. 5–10 keep one
+        condition the negation of the other), so only the first of a pair is evaluated in full.
+        """
+        tolerance = self._tolerance
+        decided: dict[int, bool] = {}
+        found: list[Rule] = []
+        for rule in self._by_action.get(action, {}).values():
+            sibling = rule.sibling
+            if sibling is None:
+                hit = rule.matches(scene)
+            else:
+                other = decided.get(sibling)
+                if other is None:
+                    hit = rule.matches(scene)
+                else:
+                    hit = not other and rule.c0.holds(scene, tolerance)
+                decided[rule.id] = hit
+            if hit:
+                found.append(rule)
+        return found
 
     def abstracted_rules(self) -> list[AbstractRule]:
         """Eq. 11, ``C0 → A → P_X``, once per pair (from its ``b`` rule); single rules as is."""
@@ -259,13 +280,13 @@ class Learner:
         tolerance = self._tolerance
         self.steps += 1
         self._candidates.clear()
-        by_action = self._by_action.setdefault(action, {})
+        self._by_action.setdefault(action, {})
         self._note_ranges(before)
         self._note_ranges(after)
         changes = observed_changes(before, after, tolerance)
         self.relevance.changed.update(change.feature for change in changes)
 
-        matching = [rule for rule in by_action.values() if rule.matches(before)]
+        matching = self.matching(before, action)
         succeeded: list[Rule] = []
         failed: list[tuple[Rule, float]] = []
         for rule in matching:

@@ -379,7 +379,26 @@ def _decode(raw: Any) -> Learner:
                 raise _InvalidModelError(
                     f"rule {rule.id}: sibling {rule.sibling} is not its pair", f'{{"id": {rule.id},'
                 )
+            if not _complementary(rule, sibling):
+                raise _InvalidModelError(
+                    f"rule {rule.id}: its condition is not the complement of rule {sibling.id}'s",
+                    f'{{"id": {rule.id},',
+                )
     return learner
+
+
+def _complementary(rule: Rule, sibling: Rule) -> bool:
+    """Whether one rule's condition is ``C0 ∧ ¬(φ)`` for the other's ``C0 ∧ φ`` (eqs. 5–10)."""
+    if rule.c0 != sibling.c0:
+        return False
+    for first, second in ((rule, sibling), (sibling, rule)):
+        phi = first.conditions[1:]
+        if not phi:
+            continue
+        negated = CondNot(phi[0] if len(phi) == 1 else CondAnd(phi))
+        if second.conditions[1:] == (negated,):
+            return True
+    return False
 
 
 def learner_from_json(obj: Any, *, where: str = "model") -> Learner:

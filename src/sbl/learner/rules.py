@@ -11,6 +11,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Literal
 
+from sbl.learner.analysis import feature as shared_feature
 from sbl.learner.expressions import (
     Condition,
     ConditionExpr,
@@ -62,7 +63,7 @@ def fold_effects(
             continue
         attrs = BLOB_ATTRIBUTES if isinstance(old, Blob) else SENSOR_ATTRIBUTES
         for attr in attrs:
-            feature = Feature(name, attr)
+            feature = shared_feature(name, attr)
             a, b = old.get(attr), new.get(attr)
             assert a is not None and b is not None
             stats = effects.get(feature)
