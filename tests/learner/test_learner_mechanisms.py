@@ -366,3 +366,16 @@ def test_scenario4_forced_relevance() -> None:
     assert [str(learner.rule(i)) for i in reports[5].created] == [
         "(White,%,0) → RIGHT → (White,y↓)"
     ]
+
+
+def test_refinements_are_bounded() -> None:
+    learner = Learner(LearnerConfig(max_causes=1, max_refinements=1))
+    replay(FIG3, learner)
+    red_only = scene(Red=(1300, 40, 14), range=0.8)
+    learner.observe(red_only, "forward", red_only)  # the pair's first use succeeds
+    blue = scene(Red=(1300, 40, 14), Blue=(400, 60, 12), range=0.8)
+    first = learner.observe(blue, "forward", scene(Red=(1500, 40, 18), range=0.8))
+    assert first.refined == ((8, 7),) and learner.rule(7).refinements == 1
+    second = learner.observe(blue, "forward", blue)
+    assert second.surprises[0].rule == 7 and second.refined == ()
+    assert learner.rule(7).refinements == learner.rule(8).refinements == 1

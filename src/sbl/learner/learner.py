@@ -75,7 +75,13 @@ class LearnerConfig:
     feature changed, every feature is made relevant to it again."""
     max_causes: int = 2
     """The most causes taken per surprise: one complementary pair (or one refinement) each.
-    2 predicted best on a 5,000-step arena walk (``benchmarks/learner_speed.py --quality``)."""
+    2 predicted better than 1 or 3 on 5,000-step arena walks (F1 of the abstracted rules'
+    predictions on the last fifth, ``benchmarks/learner_speed.py --quality``)."""
+    max_refinements: int = 48
+    """A pair refined this many times is not refined further: it keeps its conditions and lives
+    or dies by its record. Bounds how deep a condition can nest (each refinement of the other
+    rule of a pair wraps it in one more negation), and so the cost of matching it and the
+    recursion depth; 48 predicted as well as no bound on 5,000-step arena walks."""
     surprise_min_probability: float = 0.0
     """A failed prediction is a surprise when the rule's success rate before it was at least this
     (0.0: every failure is a surprise, as in the paper's experiments)."""
@@ -87,7 +93,12 @@ class LearnerConfig:
                 raise ConfigError(
                     f"learner config {item.name}: expected a number >= 0, got {value!r}"
                 )
-        for name in ("max_consecutive_failures", "contradictions_to_irrelevant", "max_causes"):
+        for name in (
+            "max_consecutive_failures",
+            "contradictions_to_irrelevant",
+            "max_causes",
+            "max_refinements",
+        ):
             if not isinstance(getattr(self, name), int) or getattr(self, name) < 1:
                 raise ConfigError(f"learner config {name}: expected an integer >= 1")
         if not isinstance(self.forced_relevance_after, int) or self.forced_relevance_after < 1:
@@ -442,7 +453,7 @@ class Learner:
             return
         if rule.sibling is None:
             self._split(rule, causes, before, after, done)
-        else:
+        elif rule.refinements < self.config.max_refinements:
             self._refine(rule, causes, done)
 
     def _split(
@@ -502,6 +513,7 @@ class Learner:
             phi = (*phi, cause.condition)
         rule.conditions = (rule.c0, *phi)
         sibling.conditions = (sibling.c0, CondNot(phi[0] if len(phi) == 1 else CondAnd(phi)))
+        rule.refinements = sibling.refinements = rule.refinements + 1
         done.refined.append((rule.id, sibling.id))
 
     # -- creation ----------------------------------------------------------------------------

@@ -90,6 +90,7 @@ def rule_to_json(rule: Rule) -> dict[str, Any]:
         "failures": rule.failures,
         "consecutive_failures": rule.consecutive_failures,
         "untested": rule.untested,
+        "refinements": rule.refinements,
         "effects": [
             [feat.percept, feat.attr, stats.n, stats.mean_delta, stats.mean_after]
             for feat, stats in sorted(rule.effects.items())
@@ -299,6 +300,7 @@ def _rule(raw: Any, index: int, learner: Learner) -> Rule:
                 _get(obj, "consecutive_failures", what), f"{what} consecutive_failures"
             ),
             untested=_bool(_get(obj, "untested", what), f"{what} untested"),
+            refinements=_int(_get(obj, "refinements", what), f"{what} refinements"),
             effects=effects,
         )
     except _InvalidModelError as exc:

@@ -93,6 +93,7 @@ class Rule:
         failures: Uses whose prediction failed.
         consecutive_failures: Failures since the last success.
         untested: A pair not used since it was made: its first failure is a contradiction.
+        refinements: How many times the pair has been refined (eqs. 9–10), the same for both.
         effects: Per numeric feature of each percept its predictions name, the running mean change
             and after-value over its successful observations, its creation included.
     """
@@ -112,6 +113,7 @@ class Rule:
     failures: int = 0
     consecutive_failures: int = 0
     untested: bool = False
+    refinements: int = 0
     effects: dict[Feature, ChangeStats] = field(default_factory=dict)
 
     @property
