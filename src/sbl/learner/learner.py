@@ -219,8 +219,9 @@ class Learner:
         # Rules by relevance row: rejection and creation look only at a row's own rules.
         self._by_key: dict[tuple[Feature, str], dict[int, Rule]] = {}
         # Within one step, the differences between a base scene and the surprised scene, by the
-        # base scene's identity (rules made together share one); cleared each step. Relevance,
-        # which may change within a step, is applied when causes are selected from them.
+        # base scene's identity (rules made together share one); cleared each step. Within a
+        # step features only ever become irrelevant (reactivation comes last), so relevance is
+        # checked again, cheaply, when causes are selected from them.
         self._candidates: dict[int, tuple[Difference, ...]] = {}
         self._next_id = 1
         self._ranges: dict[Feature, tuple[float, float]] = {}
@@ -437,7 +438,7 @@ class Learner:
             candidates = difference_candidates(
                 base,
                 before,
-                usable=relevance.ever_changed,
+                usable=lambda f: relevance.ever_changed(f) and relevance.is_relevant(f, action),
                 ranges=self._ranges,
                 tolerance=self._tolerance,
             )
