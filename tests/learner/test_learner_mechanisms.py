@@ -297,8 +297,20 @@ def test_effects_are_running_means_over_successes() -> None:
     assert f2.effects[Feature("Red", "y")] == ChangeStats(2, 4.0, 16.0)
     assert f2.effects[RED_SIZE] == ChangeStats(2, 150.0, 1300.0)
     assert Feature("White", "y") not in f2.effects
+    assert f2.effects[Feature("Red", "exists")] == ChangeStats(2, 0.0, 1.0)
     b = learner.rule(8)
     assert b.effects[RED_SIZE] == ChangeStats(1, 0.0, 1300.0)
+    assert b.effects[Feature("White", "exists")] == ChangeStats(1, 0.0, 0.0)
+
+
+def test_effects_of_an_appearing_percept_keep_where_it_appeared() -> None:
+    learner = Learner()
+    for x in (60.0, 62.0):
+        learner.observe(scene(range=0.5), "left", scene(Green=(30, x, 20), range=0.5))
+    (rule,) = learner.rules
+    assert rule.successes == 1
+    assert rule.effects[Feature("Green", "x")] == ChangeStats(2, 0.0, 61.0, n_delta=0)
+    assert rule.effects[Feature("Green", "exists")] == ChangeStats(2, 1.0, 1.0)
 
 
 def test_surprise_probability_threshold() -> None:

@@ -92,7 +92,7 @@ def rule_to_json(rule: Rule) -> dict[str, Any]:
         "untested": rule.untested,
         "refinements": rule.refinements,
         "effects": [
-            [feat.percept, feat.attr, stats.n, stats.mean_delta, stats.mean_after]
+            [feat.percept, feat.attr, stats.n, stats.mean_delta, stats.mean_after, stats.n_delta]
             for feat, stats in sorted(rule.effects.items())
         ],
         "base_condition_scene": rule.base_condition_scene.to_json(),
@@ -273,14 +273,18 @@ def _rule(raw: Any, index: int, learner: Learner) -> Rule:
         effects: dict[Feature, ChangeStats] = {}
         for item in _list(_get(obj, "effects", what), what):
             entry = _list(item, f"{what} effects")
-            if len(entry) != 5:
+            if len(entry) != 6:
                 raise _InvalidModelError(
-                    f"{what} effects: expected [percept, attr, n, mean_delta, mean_after]"
+                    f"{what} effects: expected [percept, attr, n, mean_delta, mean_after, n_delta]"
                 )
+            n, n_delta = _int(entry[2], f"{what} effects"), _int(entry[5], f"{what} effects")
+            if n_delta > n:
+                raise _InvalidModelError(f"{what} effects: n_delta {n_delta} exceeds n {n}")
             effects[_feature(entry[0], entry[1], f"{what} effects")] = ChangeStats(
-                _int(entry[2], f"{what} effects"),
+                n,
                 _float(entry[3], f"{what} effects"),
                 _float(entry[4], f"{what} effects"),
+                n_delta,
             )
         return Rule(
             id=rule_id,

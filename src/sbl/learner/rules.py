@@ -33,43 +33,61 @@ RuleKind = Literal["single", "a", "b"]
 class ChangeStats:
     """Running means over the observations where a rule matched and its prediction held.
 
+    For an attribute (``size``, ``x``, ``y``, ``value``) the observations are those where the
+    percept was there after the action; the change is measured on those where it was there before
+    too (a percept coming into view has a value after but no change). For ``exists`` every
+    observation counts, with values 1.0 (there) and 0.0 (not there): ``mean_after`` is then how
+    often the percept was there after the action.
+
     Attributes:
-        n: How many observations the means are over.
-        mean_delta: Mean of ``after - before``.
+        n: How many observations ``mean_after`` is over.
+        mean_delta: Mean of ``after - before`` (0.0 while ``n_delta`` is 0).
         mean_after: Mean of the value after the action.
+        n_delta: How many observations ``mean_delta`` is over (``n`` unless given).
     """
 
     n: int
     mean_delta: float
     mean_after: float
+    n_delta: int = -1
 
-    def updated(self, delta: float, after: float) -> ChangeStats:
-        """These statistics with one more observation folded in."""
+    def __post_init__(self) -> None:
+        if self.n_delta < 0:
+            object.__setattr__(self, "n_delta", self.n)
+
+    def updated(self, before: float | None, after: float) -> ChangeStats:
+        """These statistics with one more observation folded in (``before`` None: no change)."""
         n = self.n + 1
-        return ChangeStats(
-            n,
-            self.mean_delta + (delta - self.mean_delta) / n,
-            self.mean_after + (after - self.mean_after) / n,
-        )
+        mean_after = self.mean_after + (after - self.mean_after) / n
+        if before is None:
+            return ChangeStats(n, self.mean_delta, mean_after, self.n_delta)
+        n_delta = self.n_delta + 1
+        mean_delta = self.mean_delta + (after - before - self.mean_delta) / n_delta
+        return ChangeStats(n, mean_delta, mean_after, n_delta)
+
+
+_EMPTY = ChangeStats(0, 0.0, 0.0, 0)
 
 
 def fold_effects(
     effects: dict[Feature, ChangeStats], percepts: tuple[str, ...], before: Scene, after: Scene
 ) -> None:
-    """Fold one observation of every numeric attribute of ``percepts`` into ``effects``."""
+    """Fold one observation of ``percepts`` (existence and every attribute) into ``effects``."""
     for name in percepts:
         old, new = before.get(name), after.get(name)
-        if old is None or new is None or type(old) is not type(new):
+        exists = shared_feature(name, "exists")
+        effects[exists] = effects.get(exists, _EMPTY).updated(
+            1.0 if old is not None else 0.0, 1.0 if new is not None else 0.0
+        )
+        if new is None:
             continue
-        attrs = BLOB_ATTRIBUTES if isinstance(old, Blob) else SENSOR_ATTRIBUTES
-        for attr in attrs:
+        same_kind = old is not None and type(old) is type(new)
+        for attr in BLOB_ATTRIBUTES if isinstance(new, Blob) else SENSOR_ATTRIBUTES:
+            value = new.get(attr)
+            assert value is not None
             feature = shared_feature(name, attr)
-            a, b = old.get(attr), new.get(attr)
-            assert a is not None and b is not None
-            stats = effects.get(feature)
-            effects[feature] = (
-                ChangeStats(1, b - a, b) if stats is None else stats.updated(b - a, b)
-            )
+            previous = old.get(attr) if same_kind and old is not None else None
+            effects[feature] = effects.get(feature, _EMPTY).updated(previous, value)
 
 
 @dataclass(eq=False, slots=True)
@@ -94,8 +112,9 @@ class Rule:
         consecutive_failures: Failures since the last success.
         untested: A pair not used since it was made: its first failure is a contradiction.
         refinements: How many times the pair has been refined (eqs. 9–10), the same for both.
-        effects: Per numeric feature of each percept its predictions name, the running mean change
-            and after-value over its successful observations, its creation included.
+        effects: Per feature (existence and attributes) of each percept its predictions name,
+            the running mean change and after-value over its successful observations, its
+            creation included (see :class:`ChangeStats`).
     """
 
     id: int
