@@ -22,6 +22,7 @@ from sbl.arena.oracle import shortest_length
 from sbl.contracts import Agent
 from sbl.errors import ConfigError
 from sbl.percepts import Scene
+from sbl.runlog import LogEntry
 
 __all__ = [
     "LogEntry",
@@ -64,25 +65,6 @@ class TrialEnv(Protocol):
 
 
 @dataclass(frozen=True, slots=True)
-class LogEntry:
-    """One line of a recorded run: the scene, the action taken in it (None on the last line), and
-    whether the goal signal was on in that scene."""
-
-    scene: Scene
-    action: str | None
-    goal: bool
-
-    def to_json(self) -> dict[str, Any]:
-        """The ``sbl learn`` JSON-lines form: ``{"scene": …, "action": …}`` (+ ``"goal": true``)."""
-        line: dict[str, Any] = {"scene": self.scene.to_json()}
-        if self.action is not None:
-            line["action"] = self.action
-        if self.goal:
-            line["goal"] = True
-        return line
-
-
-@dataclass(frozen=True, slots=True)
 class StepRecord:
     """What happened at one step; handed to ``on_step`` and summarised in :class:`TrialResult`."""
 
@@ -109,7 +91,8 @@ class TrialResult:
         start: the start pose (x, y, heading).
         platform: the platform centre (x, y) of this trial, None without a platform.
         poses: the trace, the start pose first (``actions + 1`` poses).
-        log: one :class:`LogEntry` per scene (``actions + 1`` entries).
+        log: one :class:`~sbl.runlog.LogEntry` per scene (``actions + 1`` entries): what
+            ``sbl learn`` replays (write it with :func:`sbl.runlog.write_log`).
         rules: active rule count after each step, when the agent exposes a learner (else empty).
         rejected: rejected rule count after each step, likewise.
         surprises: surprise count after each step, likewise.

@@ -2,15 +2,20 @@
 
 from __future__ import annotations
 
+import json
 from collections.abc import Mapping, Sequence
+from pathlib import Path
 from typing import Any
 
 import pytest
 
+from sbl.arena import ArenaConfig, ArenaEnv
 from sbl.baselines import make_agent
+from sbl.cli import main
 from sbl.errors import ConfigError
 from sbl.percepts import Blob, Scene, Sensor
-from sbl.runner import StepRecord, run_trial, run_trials
+from sbl.runlog import read_log, write_log
+from sbl.runner import StepRecord, arena_oracle, run_trial, run_trials
 
 
 class Corridor:
@@ -158,3 +163,19 @@ def test_bad_arguments_are_config_errors() -> None:
         run_trials(Corridor(), Scripted([]), trials=2, max_actions=1, schedule=[None])
     with pytest.raises(ConfigError, match="unknown action"):
         run_trial(Corridor(), Scripted(["jump"]), max_actions=1)
+
+
+def test_an_arena_trial_log_replays_through_sbl_learn(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    config = ArenaConfig()
+    env = ArenaEnv(config)
+    agent = make_agent("random", env.action_names, seed=0, env_config=config)
+    result = run_trial(env, agent, max_actions=30, seed=0, oracle=arena_oracle(config))
+    assert result.oracle_actions is not None and result.oracle_actions > 0
+    assert len(result.log) == result.actions + 1 == len(result.poses)
+    path = write_log(tmp_path / "run.jsonl", result.log)
+    assert read_log(path) == list(result.log)
+    main(["learn", str(path), "--json"])
+    learned = json.loads(capsys.readouterr().out)
+    assert learned["rules"]
