@@ -164,7 +164,10 @@ def _summarize(rows: list[dict[str, str]], params: Fig5bParams) -> Summary:
         for (agent, config), seeds in finals.items()
     ]
     lines = [
-        f"Active rules over the same {params.steps} actions per seed, with extra sensors.",
+        f"Active rules over the same {params.steps} actions per seed, with extra sensors. "
+        "Constant sensors draw no random numbers, so their runs see exactly the world of the run "
+        "without them; random sensors draw from the world's generator, so with them the same "
+        "actions also slip differently (a confound of the comparison, not hidden here).",
         "",
         markdown_table(["agent", "sensors", "seeds", "rules max", "rules at the end"], table),
     ]
