@@ -21,7 +21,7 @@ import numpy as np
 
 from sbl.learner import Learner, LearnerConfig
 from sbl.learner.analysis import observed_changes
-from sbl.percepts import Scene, Sensor
+from sbl.percepts import Feature, Scene, Sensor
 
 Walk = list[tuple[Scene, str | None]]
 
@@ -103,6 +103,7 @@ def prediction_quality(
     learner = Learner(config)
     split = int(len(walk) * (1 - test_fraction))
     hits = predicted = observed = found = 0
+    error = baseline = 0.0
     for index, ((before, action), (after, _)) in enumerate(pairwise(walk)):
         if action is None:
             continue
@@ -120,6 +121,9 @@ def prediction_quality(
                 if not c.feature.percept.startswith("rand")
             }
             tolerance = learner.tolerance
+            step_error, step_baseline = numeric_error(learner, before, action, after)
+            error += step_error
+            baseline += step_baseline
             hits += sum(claim.holds(before, after, tolerance) for claim in claims)
             predicted += len(claims)
             observed += len(changes)
@@ -128,7 +132,39 @@ def prediction_quality(
     precision = hits / predicted if predicted else 0.0
     recall = found / observed if observed else 0.0
     f1 = 2 * precision * recall / (precision + recall) if precision + recall else 0.0
-    return {"precision": precision, "recall": recall, "f1": f1, "rules": len(learner.rules)}
+    return {
+        "precision": precision,
+        "recall": recall,
+        "f1": f1,
+        "numeric_error_vs_no_change": error / baseline if baseline else 0.0,
+        "rules": len(learner.rules),
+    }
+
+
+def numeric_error(
+    learner: Learner, before: Scene, action: str, after: Scene
+) -> tuple[float, float]:
+    """Absolute error of the effects-predicted change (n-weighted mean over the matching rules)
+    of every wall/floor attribute present before and after, and of predicting no change."""
+    pooled: dict[Any, list[float]] = {}
+    for rule in learner.matching(before, action):
+        for feat, stats in rule.effects.items():
+            if feat.attr != "exists" and stats.n_delta:
+                acc = pooled.setdefault(feat, [0.0, 0.0])
+                acc[0] += stats.n_delta
+                acc[1] += stats.n_delta * stats.mean_delta
+    error = baseline = 0.0
+    for name, percept in after.items():
+        old = before.get(name)
+        if name.startswith("rand") or old is None or type(old) is not type(percept):
+            continue
+        for attr, value in percept.to_json().items():
+            delta = value - old.to_json()[attr]
+            acc = pooled.get(Feature(name, attr))
+            guess = acc[1] / acc[0] if acc else 0.0
+            error += abs(delta - guess)
+            baseline += abs(delta)
+    return error, baseline
 
 
 def main(argv: Sequence[str] | None = None) -> None:
@@ -168,6 +204,7 @@ def main(argv: Sequence[str] | None = None) -> None:
                     f"max_causes={max_causes} sensors={count}: "
                     f"precision {quality['precision']:.3f} "
                     f"recall {quality['recall']:.3f} F1 {quality['f1']:.3f}, "
+                    f"numeric error {quality['numeric_error_vs_no_change']:.3f} of no-change's, "
                     f"{quality['rules']} rules"
                 )
     if args.out:
