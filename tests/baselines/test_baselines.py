@@ -81,3 +81,14 @@ def test_registry_rejects_unknown_names() -> None:
 def test_q_learning_config_is_validated() -> None:
     with pytest.raises(ConfigError, match="alpha"):
         QLearningConfig(alpha=0.0)
+
+
+def test_the_registry_builds_the_real_sbl_agent() -> None:
+    pytest.importorskip("sbl.agent")
+    env = ArenaEnv(SMALL)
+    agent = make_agent("sbl", env.action_names, seed=0, env_config=SMALL)
+    assert isinstance(agent, Agent) and agent.name == "sbl"
+    results = run_trials(env, agent, trials=2, max_actions=20, seed=0)
+    # The runner reads the learner's counters after every step.
+    assert all(len(r.rules) == r.actions for r in results)
+    assert results[-1].rules[-1] == len(agent.learner.rules)  # type: ignore[attr-defined]
