@@ -98,3 +98,13 @@ def test_text_output_lists_rules(tmp_path: Path, capsys: pytest.CaptureFixture[s
     out = capsys.readouterr().out
     assert "(Red,%,0) ^ !(White,%,0) -> FORWARD -> !(Red,up) ^ (White,~)" in out
     assert out.strip().splitlines()[-1].startswith("7 rules, 0 rejected, 1 surprises")
+
+
+def test_unwritable_model_out_is_an_error(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    log = write_lines(tmp_path / "log.jsonl", log_lines(FIG3))
+    blocker = tmp_path / "file"
+    blocker.write_text("", encoding="utf-8")
+    assert run(["learn", str(log), "--model-out", str(blocker / "model.json")]) == 2
+    assert "cannot write the model" in capsys.readouterr().err

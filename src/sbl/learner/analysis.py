@@ -3,7 +3,10 @@
 * :func:`observed_changes` compares the scenes before and after an action with every operator.
 * :func:`find_causes` compares a rule's base-condition-scene with the surprised-condition-scene: a
   cause is a condition true in the base and false in the surprised scene — the presence or absence
-  of a percept, or for a value a threshold at the midpoint of the two observed values.
+  of a percept, or for a value a threshold at the midpoint of the two observed values. Of the
+  value operators that separate the two values, ``↓``/``↓=`` (or ``↑``/``↑=``) at the midpoint
+  are the same test on them and generalise furthest to either side, while ``= base`` is the
+  narrowest; one cause is kept per feature, the midpoint threshold.
 * :func:`observed_consequence` is ``P_X``, the consequence newly observed for a cause.
 """
 

@@ -289,6 +289,8 @@ class Learner:
 
     def observe(self, before: Scene, action: str, after: Scene) -> StepReport:
         """Learn from one transition ``before -> action -> after``."""
+        if not isinstance(action, str) or not action:
+            raise ValueError(f"observe: the action must be a non-empty string, got {action!r}")
         tolerance = self._tolerance
         self.steps += 1
         self._candidates.clear()

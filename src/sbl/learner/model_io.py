@@ -420,8 +420,15 @@ def learner_from_json(obj: Any, *, where: str = "model") -> Learner:
 
 
 def save(learner: Learner, path: str | os.PathLike[str]) -> None:
-    """Write ``learner`` to ``path`` atomically."""
-    atomic_write_text(path, dumps(learner))
+    """Write ``learner`` to ``path`` atomically.
+
+    Raises:
+        ModelError: when the file cannot be written (naming it).
+    """
+    try:
+        atomic_write_text(path, dumps(learner))
+    except OSError as exc:
+        raise ModelError(f"{path}: cannot write the model ({exc.strerror or exc})") from None
 
 
 def load(path: str | os.PathLike[str]) -> Learner:
