@@ -150,6 +150,9 @@ def run_trial(
 ) -> TrialResult:
     """Run one trial of ``agent`` in ``env``.
 
+    The ``info`` the agent gets is the environment's plus ``"platform"`` (the platform centre or
+    None), for privileged agents such as the oracle.
+
     Args:
         env: the environment (reset here, with ``seed`` and ``options``).
         agent: the decision maker.
@@ -166,9 +169,6 @@ def run_trial(
 
     Returns:
         The :class:`TrialResult`.
-
-    The ``info`` the agent gets is the environment's plus ``"platform"`` (the platform centre or
-    None), for privileged agents such as the oracle.
 
     Raises:
         ConfigError: ``max_actions`` is negative, or a visible goal has neither pose nor platform.
