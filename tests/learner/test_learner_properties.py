@@ -14,6 +14,7 @@ from learner_paper_logs import replay, synthetic_walk
 
 from sbl.errors import ModelError
 from sbl.learner import Learner, LearnerConfig
+from sbl.learner.checks import check_learner
 from sbl.learner.model_io import dumps
 from sbl.percepts import Blob, Scene, Sensor
 
@@ -155,3 +156,14 @@ def test_matching_agrees_with_every_rules_own_test() -> None:
         for action in learner.actions:
             expected = [r for r in learner.rules if r.action == action and r.matches(scene)]
             assert learner.matching(scene, action) == expected
+
+
+@pytest.mark.parametrize("max_causes", [1, 2, 3])
+def test_long_walks_keep_every_invariant(max_causes: int) -> None:
+    learner = Learner(LearnerConfig(max_causes=max_causes, max_refinements=6))
+    for index, report in enumerate(replay(synthetic_walk(seed=13, steps=1500, sensors=3), learner)):
+        if index % 100 == 0:
+            assert check_learner(learner) == [], report.step
+    assert check_learner(learner) == []
+    assert check_learner(Learner.from_json(learner.to_json())) == []
+    assert learner.rejected_count > 0 and learner.surprise_count > 0
