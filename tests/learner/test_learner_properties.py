@@ -167,3 +167,30 @@ def test_long_walks_keep_every_invariant(max_causes: int) -> None:
     assert check_learner(learner) == []
     assert check_learner(Learner.from_json(learner.to_json())) == []
     assert learner.rejected_count > 0 and learner.surprise_count > 0
+
+
+def test_learning_does_not_depend_on_the_hash_seed() -> None:
+    import os
+    import subprocess
+    import sys
+
+    script = (
+        "import sys; sys.path.insert(0, sys.argv[1])\n"
+        "from learner_paper_logs import replay, synthetic_walk\n"
+        "from sbl.learner import Learner\n"
+        "from sbl.learner.model_io import dumps\n"
+        "learner = Learner(); replay(synthetic_walk(seed=21, steps=300, sensors=3), learner)\n"
+        "print(dumps(learner))\n"
+    )
+    here = str(Path(__file__).parent)
+    outputs = {
+        subprocess.run(
+            [sys.executable, "-c", script, here],
+            env={**os.environ, "PYTHONHASHSEED": seed},
+            capture_output=True,
+            text=True,
+            check=True,
+        ).stdout
+        for seed in ("1", "2")
+    }
+    assert len(outputs) == 1
