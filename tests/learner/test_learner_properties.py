@@ -193,4 +193,5 @@ def test_learning_does_not_depend_on_the_hash_seed() -> None:
         ).stdout
         for seed in ("1", "2")
     }
-    assert len(outputs) == 1
+    (output,) = outputs
+    assert output.startswith('{"format": "sbl-model"') and '"rules": [\n{' in output
