@@ -200,3 +200,11 @@ def test_mean_ci_is_a_t_interval() -> None:
     assert hi - mean == pytest.approx(4.108, abs=1e-3) and mean - lo == pytest.approx(
         4.108, abs=1e-3
     )
+
+
+def test_fresh_recomputes_stored_runs(tmp_path: Path) -> None:
+    experiment = get_experiment("fig6b")
+    kwargs: dict[str, Any] = {"seeds": 1, "out": tmp_path, "agents": ("random",), "progress": False}
+    assert run_experiment(experiment, params=TINY["fig6b"], **kwargs).ran == 1
+    assert run_experiment(experiment, params=TINY["fig6b"], **kwargs).ran == 0
+    assert run_experiment(experiment, params=TINY["fig6b"], fresh=True, **kwargs).ran == 1

@@ -38,19 +38,39 @@ __all__ = ["experiment"]
     help="Comma-separated agents (" + ", ".join(AGENTS) + "); default: each experiment's own.",
 )
 @click.option("--progress/--no-progress", default=True, help="Progress bars on stderr.")
+@click.option(
+    "--fresh",
+    is_flag=True,
+    help="Recompute every run, even stored ones (stored runs know the parameters, not the "
+    "agents' code: use after changing an agent).",
+)
 def experiment(
-    name: str, seeds: int, jobs: int, out: Path, agents: str | None, progress: bool
+    name: str,
+    seeds: int,
+    jobs: int,
+    out: Path,
+    agents: str | None,
+    progress: bool,
+    fresh: bool,
 ) -> None:
     """Run NAME and print where its outputs went."""
     chosen = parse_agents(agents) if agents is not None else None
     if name == "all":
         from sbl.experiments.report import run_all
 
-        report = run_all(seeds=seeds, out=out, jobs=jobs, agents=chosen, progress=progress)
+        report = run_all(
+            seeds=seeds, out=out, jobs=jobs, agents=chosen, progress=progress, fresh=fresh
+        )
         click.echo(f"report: {report}")
         return
     result = run_experiment(
-        get_experiment(name), seeds=seeds, out=out, jobs=jobs, agents=chosen, progress=progress
+        get_experiment(name),
+        seeds=seeds,
+        out=out,
+        jobs=jobs,
+        agents=chosen,
+        progress=progress,
+        fresh=fresh,
     )
     click.echo(f"{result.name}: {result.ran} runs computed, {result.reused} reused")
     click.echo(f"data: {result.csv}")

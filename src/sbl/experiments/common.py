@@ -193,6 +193,7 @@ def run_experiment(
     agents: Sequence[str] | None = None,
     progress: bool = True,
     params: Any = None,
+    fresh: bool = False,
 ) -> ExperimentResult:
     """Run (or resume) ``experiment`` over ``seeds`` seeds and write its CSV and plots.
 
@@ -204,6 +205,9 @@ def run_experiment(
         agents: the agents to compare (None: the experiment's defaults).
         progress: show a progress bar on standard error.
         params: parameters replacing the experiment's own (tests use tiny ones).
+        fresh: recompute every job even where a stored result matches (stored results know the
+            experiment's parameters and version, not the agents' code: use this after changing
+            an agent).
 
     Returns:
         The :class:`ExperimentResult`.
@@ -232,7 +236,7 @@ def run_experiment(
     rows_of: dict[Job, list[Row]] = {}
     todo: list[Job] = []
     for job in all_jobs:
-        stored = _load_part(_part_path(out_dir, job), _key(experiment, job))
+        stored = None if fresh else _load_part(_part_path(out_dir, job), _key(experiment, job))
         if stored is None:
             todo.append(job)
         else:

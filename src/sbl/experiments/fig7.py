@@ -48,7 +48,7 @@ COLUMNS = (
 def _run(job: Job, params: WaterMazeParams) -> list[dict[str, Any]]:
     rows = []
     for k, result in enumerate(run_maze(job, params, "platform")):
-        px, py = result.platform if result.platform is not None else (math.nan, math.nan)
+        px, py = result.platform if result.platform is not None else (None, None)
         for step, (x, y, heading) in enumerate(result.poses):
             rows.append(
                 {

@@ -31,12 +31,13 @@ def run_all(
     agents: Sequence[str] | None = None,
     progress: bool = True,
     params: Mapping[str, Any] | None = None,
+    fresh: bool = False,
 ) -> Path:
     """Run every experiment (resuming stored results) and write ``out/REPORT.md``.
 
     Experiments that measure only agents outside ``agents`` (fig5a and fig5b without ``sbl``) are
     skipped and the report says so. ``params`` maps experiment names to parameters replacing
-    their own (tests use tiny ones).
+    their own (tests use tiny ones); ``fresh`` recomputes everything.
 
     Returns:
         The report's path.
@@ -58,6 +59,7 @@ def run_all(
                 agents=agents,
                 progress=progress,
                 params=(params or {}).get(name),
+                fresh=fresh,
             )
         )
     elapsed = time.perf_counter() - started

@@ -118,7 +118,7 @@ def trial_rows(job: Job, params: WaterMazeParams, moving: str) -> list[dict[str,
     rows = []
     for k, result in enumerate(run_maze(job, params, moving)):
         x, y, heading = result.start
-        px, py = result.platform if result.platform is not None else (math.nan, math.nan)
+        px, py = result.platform if result.platform is not None else (None, None)
         rows.append(
             {
                 "config": job.config,
