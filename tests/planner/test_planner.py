@@ -84,7 +84,7 @@ def test_vanish_and_appear() -> None:
 
 def test_plan_reaches_goal_in_known_number_of_steps() -> None:
     model = FakeModel([shift_x("left", 10.0), shift_x("right", -10.0)])
-    config = PlannerConfig(depth=4, beam=4)
+    config = PlannerConfig(expansions=50)
     result = plan(model, red_at(10), [red_at(40)], ["left", "right"], scales(), config)
     assert result is not None
     assert result.actions == ("left", "left", "left")

@@ -9,12 +9,11 @@ about are assumed unchanged (the frame assumption).
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
 from typing import Protocol
 
 from sbl.percepts import BLOB_ATTRIBUTES, Blob, Feature, Percept, Scene, Sensor
 
-__all__ = ["ChangeLike", "PredictiveModel", "RuleLike", "predict_scene"]
+__all__ = ["ChangeLike", "CompiledModel", "PredictiveModel", "RuleLike", "predict_scene"]
 
 
 class ChangeLike(Protocol):
@@ -45,21 +44,64 @@ class PredictiveModel(Protocol):
     def matching(self, scene: Scene, action: str) -> Sequence[RuleLike]: ...
 
 
-@dataclass
-class _Pooled:
-    weight: float = 0.0
-    delta: float = 0.0
-    after: float = 0.0
-
-    def add(self, weight: float, delta: float, after: float) -> None:
-        self.weight += weight
-        self.delta += weight * delta
-        self.after += weight * after
-
-
 def _reliability(rule: RuleLike) -> float:
     # Laplace-smoothed success rate: a new rule counts, a rule that keeps failing counts little.
     return (rule.successes + 1.0) / (rule.successes + rule.failures + 2.0)
+
+
+# One rule's effects, ready to pool: (percept, attribute, weight, mean change, mean after value).
+_Effect = tuple[str, str, float, float, float]
+
+
+class CompiledModel:
+    """A snapshot of a model's rules with their effects weighed once, for many predictions.
+
+    Planning predicts hundreds of scenes with a model that does not change meanwhile; weighing
+    each rule's effects once per plan instead of once per prediction is what makes it cheap.
+    """
+
+    def __init__(self, model: PredictiveModel, *, evidence_cap: int = 10) -> None:
+        self._model = model
+        self._evidence_cap = evidence_cap
+        self._effects: dict[int, list[_Effect]] = {}
+
+    def _weighed(self, rule: RuleLike) -> list[_Effect]:
+        key = id(rule)
+        effects = self._effects.get(key)
+        if effects is None:
+            reliability = _reliability(rule)
+            effects = [
+                (
+                    feature.percept,
+                    feature.attr,
+                    reliability * min(stats.n, self._evidence_cap),
+                    stats.mean_delta,
+                    stats.mean_after,
+                )
+                for feature, stats in sorted(rule.effects.items())
+                if stats.n > 0
+            ]
+            self._effects[key] = effects
+        return effects
+
+    def predict(self, scene: Scene, action: str) -> Scene | None:
+        """The expected scene after ``action`` (see :func:`predict_scene`)."""
+        rules = self._model.matching(scene, action)
+        if not rules:
+            return None
+        pooled: dict[str, dict[str, list[float]]] = {}
+        for rule in rules:
+            for percept, attr, weight, delta, after in self._weighed(rule):
+                acc = pooled.setdefault(percept, {}).setdefault(attr, [0.0, 0.0, 0.0])
+                acc[0] += weight
+                acc[1] += weight * delta
+                acc[2] += weight * after
+        if not pooled:
+            return scene
+        percepts: dict[str, Percept] = dict(scene.items())
+        for name in sorted(pooled):
+            _apply(percepts, name, pooled[name])
+        return Scene(percepts)
 
 
 def predict_scene(
@@ -70,32 +112,17 @@ def predict_scene(
     Effects of several matching rules on one feature are pooled, each weighted by the rule's
     smoothed success rate times its evidence (``n``, capped at ``evidence_cap``).
     """
-    rules = model.matching(scene, action)
-    if not rules:
-        return None
-    pooled: dict[Feature, _Pooled] = {}
-    for rule in rules:
-        reliability = _reliability(rule)
-        for feature, stats in rule.effects.items():
-            if stats.n <= 0:
-                continue
-            weight = reliability * min(stats.n, evidence_cap)
-            pooled.setdefault(feature, _Pooled()).add(weight, stats.mean_delta, stats.mean_after)
-    if not pooled:
-        return scene
-    by_percept: dict[str, dict[str, _Pooled]] = {}
-    for feature, acc in pooled.items():
-        by_percept.setdefault(feature.percept, {})[feature.attr] = acc
-    percepts: dict[str, Percept] = dict(scene.items())
-    for name, attrs in sorted(by_percept.items()):
-        _apply(percepts, name, attrs)
-    return Scene(percepts)
+    return CompiledModel(model, evidence_cap=evidence_cap).predict(scene, action)
 
 
-def _apply(percepts: dict[str, Percept], name: str, attrs: Mapping[str, _Pooled]) -> None:
+# Pooled statistics of one attribute: [total weight, weighted change, weighted after value].
+_Pool = list[float]
+
+
+def _apply(percepts: dict[str, Percept], name: str, attrs: Mapping[str, _Pool]) -> None:
     current = percepts.get(name)
     exists = attrs.get("exists")
-    present = exists.after / exists.weight >= 0.5 if exists is not None else current is not None
+    present = exists[2] / exists[0] >= 0.5 if exists is not None else current is not None
     if not present:
         percepts.pop(name, None)
         return
@@ -107,22 +134,22 @@ def _apply(percepts: dict[str, Percept], name: str, attrs: Mapping[str, _Pooled]
         percepts[name] = appeared
 
 
-def _shifted(current: Percept, attrs: Mapping[str, _Pooled]) -> Percept:
+def _shifted(current: Percept, attrs: Mapping[str, _Pool]) -> Percept:
     def moved(attr: str, value: float) -> float:
         acc = attrs.get(attr)
-        return value if acc is None else value + acc.delta / acc.weight
+        return value if acc is None else value + acc[1] / acc[0]
 
     if isinstance(current, Sensor):
         return Sensor(moved("value", current.value))
     return Blob(max(0.0, moved("size", current.size)), moved("x", current.x), moved("y", current.y))
 
 
-def _appearing(attrs: Mapping[str, _Pooled]) -> Percept | None:
+def _appearing(attrs: Mapping[str, _Pool]) -> Percept | None:
     # A percept that comes into view takes the mean values it had when it appeared before.
     if "value" in attrs:
         acc = attrs["value"]
-        return Sensor(acc.after / acc.weight)
+        return Sensor(acc[2] / acc[0])
     if all(attr in attrs for attr in BLOB_ATTRIBUTES):
-        size, x, y = (attrs[a].after / attrs[a].weight for a in BLOB_ATTRIBUTES)
+        size, x, y = (attrs[a][2] / attrs[a][0] for a in BLOB_ATTRIBUTES)
         return Blob(max(0.0, size), x, y)
     return None

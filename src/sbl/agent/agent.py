@@ -1,0 +1,297 @@
+"""The SBL agent: predict → act → observe → analyse → adapt (Fig. 2), with goals.
+
+The agent sees only scenes (and, for hidden goals, the goal signal as a reward); it never reads
+the simulator's state. It plans towards a goal scene with the lookahead planner over its learned
+rules and explores at random where the model offers nothing relevant.
+"""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Mapping, Sequence
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from sbl.agent.goals import GoalMemory, GoalScene
+from sbl.errors import ModelError
+from sbl.io import atomic_write_json
+from sbl.learner import Learner, LearnerConfig
+from sbl.percepts import Scene
+from sbl.planner import FeatureScales, PlannerConfig, goal_distance, plan
+
+__all__ = ["AgentConfig", "SblAgent"]
+
+STATE_FORMAT = "sbl-agent"
+STATE_VERSION = 1
+
+
+@dataclass(frozen=True, slots=True)
+class AgentConfig:
+    """Parameters of the SBL agent.
+
+    Attributes:
+        learner: The learner's parameters.
+        planner: The planner's parameters.
+        explore_rate: Chance of a random action even when a plan exists, so that learning goes on.
+        goal_tolerance: Scene distance under which the robot counts a goal scene as reached.
+            It must be wide relative to how far one turn moves a blob (SPEC §13).
+        goal_similarity: A new goal view this close to a listed one is not added again.
+        give_up_after: Actions spent heading for one hidden-goal place before it counts as failed.
+        stuck_patience: Actions without getting closer to the goal before a random burst.
+        stuck_burst: How many random actions that burst takes.
+    """
+
+    learner: LearnerConfig = field(default_factory=LearnerConfig)
+    planner: PlannerConfig = field(default_factory=PlannerConfig)
+    explore_rate: float = 0.05
+    goal_tolerance: float = 0.6
+    goal_similarity: float = 0.3
+    give_up_after: int = 60
+    stuck_patience: int = 8
+    stuck_burst: int = 2
+
+
+@dataclass
+class _Counters:
+    actions: int = 0
+    planned: int = 0
+    random: int = 0
+    goal_signals: int = 0
+    goal_failures: int = 0
+    goal_moves_noticed: int = 0
+
+
+class SblAgent:
+    """Surprise-based learner that plans over its own rules; implements :class:`sbl.Agent`."""
+
+    name = "sbl"
+
+    def __init__(
+        self, action_names: Sequence[str], *, seed: int, config: AgentConfig | None = None
+    ) -> None:
+        if not action_names:
+            raise ValueError("SblAgent needs at least one action")
+        self.actions: tuple[str, ...] = tuple(action_names)
+        self.config = config or AgentConfig()
+        self.learner = Learner(self.config.learner)
+        self.goals = GoalMemory()
+        self.scales = FeatureScales()
+        self.counters = _Counters()
+        self._rng = np.random.default_rng(seed)
+        self._goal: Scene | None = None
+        self._plan: list[tuple[str, Scene]] = []
+        self._target: int | None = None
+        self._towards_target = 0
+        self._best_distance = float("inf")
+        self._no_progress = 0
+        self._burst = 0
+        self._last_place: int | None = None
+
+    # -- the Agent protocol -------------------------------------------------------------------
+
+    def begin_trial(self, scene: Scene, info: Mapping[str, Any], goal: Scene | None) -> None:
+        """Start a trial; ``goal`` is a visible goal scene, or None to seek the hidden goal."""
+        self._goal = goal
+        self._plan = []
+        self._target = None
+        self._towards_target = 0
+        self._best_distance = float("inf")
+        self._no_progress = 0
+        self._burst = 0
+        self._last_place = None
+        self.scales.observe(scene)
+        if goal is not None:
+            self.scales.observe(goal)
+
+    def act(self, scene: Scene, info: Mapping[str, Any]) -> str:
+        """Follow the current plan, replan, or explore."""
+        self.counters.actions += 1
+        targets = self._targets()
+        if targets is None or self._burst > 0 or self._rng.random() < self.config.explore_rate:
+            self._burst = max(0, self._burst - 1)
+            return self._random_action()
+        if not self._plan:
+            found = plan(
+                self.learner,
+                scene,
+                targets,
+                self.actions,
+                self.scales,
+                self.config.planner,
+                percepts=self._controllable(),
+            )
+            if found is None:
+                return self._random_action()
+            self._plan = list(zip(found.actions, found.predicted, strict=True))
+        self.counters.planned += 1
+        return self._plan[0][0]
+
+    def observe(
+        self, before: Scene, action: str, after: Scene, reward: float, info: Mapping[str, Any]
+    ) -> None:
+        """Learn from the transition, then keep or drop the plan and update the goal memory."""
+        report = self.learner.observe(before, action, after)
+        self.scales.observe(after)
+        self._follow_up(action, after, surprised=bool(report.surprises))
+        if reward > 0:
+            self._goal_signal(after)
+        elif self._goal is None and self._target is not None:
+            self._check_target(after)
+        self._track_progress(after)
+
+    def end_trial(self, reached: bool) -> None:
+        """Nothing to close: what was learned is kept for the next trial."""
+        self._plan = []
+
+    # -- planning helpers ------------------------------------------------------------------
+
+    def _random_action(self) -> str:
+        self.counters.random += 1
+        self._plan = []
+        return self.actions[int(self._rng.integers(len(self.actions)))]
+
+    def _targets(self) -> list[Scene] | None:
+        if self._goal is not None:
+            return [self._goal]
+        live = self.goals.live_places()
+        if not live:
+            return None
+        if self._target not in live:
+            self._target = live[0]
+            self._towards_target = 0
+            self._plan = []
+        return self.goals.views_of(self._target)
+
+    def _controllable(self) -> set[str]:
+        # Only percepts the model knows how to change can guide the search or judge arrival.
+        return {f.percept for rule in self.learner.rules for f in rule.effects}
+
+    def _follow_up(self, action: str, after: Scene, *, surprised: bool) -> None:
+        if not self._plan or self._plan[0][0] != action:
+            self._plan = []
+            return
+        _, expected = self._plan.pop(0)
+        off_course = goal_distance(after, [expected], self.scales, self._controllable())
+        if surprised or off_course > self.config.goal_tolerance:
+            self._plan = []
+
+    def _track_progress(self, after: Scene) -> None:
+        targets = self._targets()
+        if targets is None:
+            return
+        distance = goal_distance(after, targets, self.scales, self._controllable())
+        if distance < self._best_distance - 1e-9:
+            self._best_distance = distance
+            self._no_progress = 0
+            return
+        self._no_progress += 1
+        if self._no_progress >= self.config.stuck_patience:
+            self._no_progress = 0
+            self._best_distance = float("inf")
+            self._burst = self.config.stuck_burst
+            self._plan = []
+
+    # -- hidden goals ----------------------------------------------------------------------
+
+    def _nearest_place(self, scene: Scene) -> tuple[int | None, float]:
+        best: tuple[int | None, float] = (None, float("inf"))
+        for view in self.goals.views:
+            d = goal_distance(scene, [view.scene], self.scales)
+            if d < best[1]:
+                best = (view.place, d)
+        return best
+
+    def _goal_signal(self, scene: Scene) -> None:
+        self.counters.goal_signals += 1
+        if self._goal is not None:
+            return
+        place, distance = self._nearest_place(scene)
+        if self._last_place is not None:
+            place = self._last_place
+        elif place is None or distance > self.config.goal_tolerance:
+            place = self.goals.new_place()
+        else:
+            self.goals.credit(place)
+        self._last_place = place
+        if distance > self.config.goal_similarity:
+            self.goals.add(GoalScene(scene, place, successes=1))
+        self._target = None
+
+    def _check_target(self, after: Scene) -> None:
+        assert self._target is not None
+        self._towards_target += 1
+        views = self.goals.views_of(self._target)
+        arrived = goal_distance(after, views, self.scales, self._controllable())
+        if arrived < self.config.goal_tolerance or self._towards_target > self.config.give_up_after:
+            self.counters.goal_failures += 1
+            self.goals.debit(self._target)
+            self._target = None
+            self._plan = []
+            if self.goals.goal_moved:
+                self.counters.goal_moves_noticed += 1
+
+    # -- state -----------------------------------------------------------------------------
+
+    def to_json(self) -> dict[str, Any]:
+        """The agent's whole state: model, goal scenes, scales, counters and generator."""
+        return {
+            "format": STATE_FORMAT,
+            "version": STATE_VERSION,
+            "actions": list(self.actions),
+            "config": _config_to_json(self.config),
+            "learner": self.learner.to_json(),
+            "goals": self.goals.to_json(),
+            "scales": self.scales.to_json(),
+            "counters": asdict(self.counters),
+            "rng": self._rng.bit_generator.state,
+        }
+
+    @classmethod
+    def from_json(cls, raw: Any, *, where: str = "agent state") -> SblAgent:
+        """Rebuild an agent saved with :meth:`to_json`; it continues exactly as the original."""
+        if not isinstance(raw, dict) or raw.get("format") != STATE_FORMAT:
+            raise ModelError(f"{where}: not an sbl agent state (format {STATE_FORMAT!r} expected)")
+        if raw.get("version") != STATE_VERSION:
+            raise ModelError(f"{where}: unsupported version {raw.get('version')!r}")
+        try:
+            agent = cls(raw["actions"], seed=0, config=_config_from_json(raw["config"]))
+            agent.learner = Learner.from_json(raw["learner"], where=f"{where}.learner")
+            agent.goals = GoalMemory.from_json(raw["goals"], where=f"{where}.goals")
+            agent.scales = FeatureScales.from_json(raw["scales"])
+            agent.counters = _Counters(**raw["counters"])
+            agent._rng.bit_generator.state = raw["rng"]
+        except (KeyError, TypeError, ValueError, AssertionError) as exc:
+            if isinstance(exc, ModelError):
+                raise
+            raise ModelError(f"{where}: malformed agent state ({exc!r})") from exc
+        return agent
+
+    def save(self, path: str | Path) -> Path:
+        """Write the state as JSON, atomically."""
+        return atomic_write_json(path, self.to_json(), indent=None)
+
+    @classmethod
+    def load(cls, path: str | Path) -> SblAgent:
+        """Read a state written by :meth:`save`; errors name the file."""
+        try:
+            raw = json.loads(Path(path).read_text(encoding="utf-8"))
+        except OSError as exc:
+            raise ModelError(f"{path}: cannot read ({exc.strerror})") from exc
+        except json.JSONDecodeError as exc:
+            raise ModelError(f"{path}:{exc.lineno}: not valid JSON ({exc.msg})") from exc
+        return cls.from_json(raw, where=str(path))
+
+
+def _config_to_json(config: AgentConfig) -> dict[str, Any]:
+    data = asdict(config)
+    return data
+
+
+def _config_from_json(raw: dict[str, Any]) -> AgentConfig:
+    values = dict(raw)
+    learner = LearnerConfig(**values.pop("learner"))
+    planner = PlannerConfig(**values.pop("planner"))
+    return AgentConfig(learner=learner, planner=planner, **values)

@@ -1,0 +1,119 @@
+"""Hidden-goal memory (§IV.F): goal scenes with success and failure counts.
+
+When the goal signal comes, the scenes seen there become goal scenes, unless a similar one is
+listed already. Views gathered on one visit share a *place*: they were all seen from the same spot,
+so reaching one of them without the signal is a failure of all of them. The agent heads for the
+place whose best view has the best success ratio; when every place has failed since its last
+success, the goal has moved.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass, field, replace
+from typing import Any
+
+from sbl.errors import ModelError
+from sbl.percepts import Scene
+
+__all__ = ["GoalMemory", "GoalScene"]
+
+
+@dataclass(frozen=True, slots=True)
+class GoalScene:
+    """One remembered view of a goal, with how often heading for it paid off."""
+
+    scene: Scene
+    place: int
+    successes: int = 0
+    failures: int = 0
+    failed_since_success: bool = False
+
+    @property
+    def ratio(self) -> float:
+        """Smoothed success ratio: the probability of finding the goal by heading here."""
+        return (self.successes + 1.0) / (self.successes + self.failures + 2.0)
+
+
+@dataclass
+class GoalMemory:
+    """The dynamic list of goal scenes."""
+
+    views: list[GoalScene] = field(default_factory=list)
+    places: int = 0
+
+    def new_place(self) -> int:
+        """Open a new place for the views of a fresh goal discovery."""
+        self.places += 1
+        return self.places - 1
+
+    def add(self, view: GoalScene) -> None:
+        self.views.append(view)
+
+    def credit(self, place: int) -> None:
+        """The goal signal came at ``place``: a success for each of its views."""
+        self.views = [
+            replace(v, successes=v.successes + 1, failed_since_success=False)
+            if v.place == place
+            else v
+            for v in self.views
+        ]
+
+    def debit(self, place: int) -> None:
+        """``place`` was reached without the signal: a failure for each of its views."""
+        self.views = [
+            replace(v, failures=v.failures + 1, failed_since_success=True) if v.place == place else v
+            for v in self.views
+        ]
+
+    def live_places(self) -> list[int]:
+        """Places not failed since their last success, best first (ties: most recent first)."""
+        best: dict[int, float] = {}
+        for view in self.views:
+            if not view.failed_since_success:
+                best[view.place] = max(best.get(view.place, 0.0), view.ratio)
+        return sorted(best, key=lambda place: (-best[place], -place))
+
+    def views_of(self, place: int) -> list[Scene]:
+        return [v.scene for v in self.views if v.place == place]
+
+    @property
+    def goal_moved(self) -> bool:
+        """Every listed goal scene has failed since its last success."""
+        return bool(self.views) and not self.live_places()
+
+    def to_json(self) -> dict[str, Any]:
+        return {
+            "places": self.places,
+            "views": [
+                {
+                    "scene": v.scene.to_json(),
+                    "place": v.place,
+                    "successes": v.successes,
+                    "failures": v.failures,
+                    "failed_since_success": v.failed_since_success,
+                }
+                for v in self.views
+            ],
+        }
+
+    @classmethod
+    def from_json(cls, raw: Any, *, where: str = "goals") -> GoalMemory:
+        try:
+            views: Sequence[Any] = raw["views"]
+            memory = cls(
+                [
+                    GoalScene(
+                        Scene.from_json(v["scene"], where=f"{where}.views[{i}].scene"),
+                        int(v["place"]),
+                        int(v["successes"]),
+                        int(v["failures"]),
+                        bool(v["failed_since_success"]),
+                    )
+                    for i, v in enumerate(views)
+                ],
+                int(raw["places"]),
+            )
+        except (KeyError, TypeError, ValueError) as exc:
+            raise ModelError(f"{where}: malformed goal memory ({exc!r})") from exc
+        return memory
