@@ -89,9 +89,9 @@ PAPER: dict[str, tuple[int, int, int]] = {
 class Table1Params:
     """Parameters of Table 1."""
 
-    trials: int = 8
-    """Visible-goal trials per run."""
-    fault_trial: int = 4
+    trials: int = 6
+    """Visible-goal trials per run (3 before the fault of rows 4-5, 3 after)."""
+    fault_trial: int = 3
     """The first trial (0-based) with the fault of configurations 4 and 5."""
     max_actions: int = 150
     """Action cap per trial (a trial that hits it counts as not reached, with this many actions)."""
@@ -242,7 +242,7 @@ def _summarize(rows: list[dict[str, str]], params: Table1Params) -> Summary:
 EXPERIMENT = Experiment(
     name="table1",
     title="Table 1: fault tolerance",
-    version=1,
+    version=2,
     columns=(
         "config",
         "agent",
