@@ -255,7 +255,6 @@ def run_trials(
     visible: bool = False,
     goal_heading: float = 0.0,
     oracle: OracleFn | None = None,
-    between: Callable[[int, TrialEnv], None] | None = None,
 ) -> list[TrialResult]:
     """Run ``trials`` trials of one agent in one environment; the agent keeps what it learned.
 
@@ -270,8 +269,6 @@ def run_trials(
         visible: visible goal (see :func:`run_trial`).
         goal_heading: heading of the visible goal pose.
         oracle: shortest-path oracle for :attr:`TrialResult.oracle_actions`.
-        between: called as ``between(trial_index, env)`` before each trial (e.g. to switch a
-            fault on from a given trial).
 
     Returns:
         One :class:`TrialResult` per trial.
@@ -285,8 +282,6 @@ def run_trials(
         raise ConfigError(f"schedule has {len(schedule)} entries for {trials} trials")
     results = []
     for k in range(trials):
-        if between is not None:
-            between(k, env)
         results.append(
             run_trial(
                 env,
