@@ -294,13 +294,27 @@ def test_effects_are_running_means_over_successes() -> None:
     replay(FIG3, learner)
     f2 = learner.rule(2)
     assert f2.successes == 1 and f2.failures == 0
-    assert f2.effects[Feature("Red", "y")] == ChangeStats(2, 4.0, 16.0)
-    assert f2.effects[RED_SIZE] == ChangeStats(2, 150.0, 1300.0)
+    red_y, red_size = f2.effects[Feature("Red", "y")], f2.effects[RED_SIZE]
+    assert (red_y.n, red_y.mean_delta, red_y.mean_after) == (2, 4.0, 16.0)
+    assert (red_size.n, red_size.mean_delta, red_size.mean_after) == (2, 150.0, 1300.0)
     assert Feature("White", "y") not in f2.effects
-    assert f2.effects[Feature("Red", "exists")] == ChangeStats(2, 0.0, 1.0)
+    exists = f2.effects[Feature("Red", "exists")]
+    assert (exists.n, exists.mean_delta, exists.mean_after) == (2, 0.0, 1.0)
     b = learner.rule(8)
-    assert b.effects[RED_SIZE] == ChangeStats(1, 0.0, 1300.0)
-    assert b.effects[Feature("White", "exists")] == ChangeStats(1, 0.0, 0.0)
+    red, white = b.effects[RED_SIZE], b.effects[Feature("White", "exists")]
+    assert (red.n, red.mean_delta, red.mean_after) == (1, 0.0, 1300.0)
+    assert (white.n, white.mean_delta, white.mean_after) == (1, 0.0, 0.0)
+
+
+def test_expected_change_follows_the_starting_value() -> None:
+    # A blob that grows by a tenth of its size: the change regresses on the size it starts from.
+    stats = ChangeStats(0, 0.0, 0.0, 0)
+    for size in (100.0, 200.0, 300.0, 400.0, 500.0):
+        stats = stats.updated(size, size * 1.1)
+    assert stats.mean_delta == pytest.approx(30.0)
+    assert stats.expected_delta(300.0) == pytest.approx(30.0)
+    assert 30.0 < stats.expected_delta(450.0) < 45.0
+    assert stats.expected_delta(10_000.0) == stats.expected_delta(300.0 + 2 * (20_000.0**0.5))
 
 
 def test_effects_of_an_appearing_percept_keep_where_it_appeared() -> None:

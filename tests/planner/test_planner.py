@@ -13,6 +13,9 @@ class Stats:
     mean_delta: float
     mean_after: float
 
+    def expected_delta(self, before: float) -> float:
+        return self.mean_delta
+
 
 @dataclass
 class FakeRule:

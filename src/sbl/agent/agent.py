@@ -286,8 +286,7 @@ class SblAgent:
 
 
 def _config_to_json(config: AgentConfig) -> dict[str, Any]:
-    data = asdict(config)
-    return data
+    return asdict(config)
 
 
 def _config_from_json(raw: dict[str, Any]) -> AgentConfig:

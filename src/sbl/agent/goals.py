@@ -62,7 +62,9 @@ class GoalMemory:
     def debit(self, place: int) -> None:
         """``place`` was reached without the signal: a failure for each of its views."""
         self.views = [
-            replace(v, failures=v.failures + 1, failed_since_success=True) if v.place == place else v
+            replace(v, failures=v.failures + 1, failed_since_success=True)
+            if v.place == place
+            else v
             for v in self.views
         ]
 

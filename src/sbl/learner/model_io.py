@@ -92,7 +92,17 @@ def rule_to_json(rule: Rule) -> dict[str, Any]:
         "untested": rule.untested,
         "refinements": rule.refinements,
         "effects": [
-            [feat.percept, feat.attr, stats.n, stats.mean_delta, stats.mean_after, stats.n_delta]
+            [
+                feat.percept,
+                feat.attr,
+                stats.n,
+                stats.mean_delta,
+                stats.mean_after,
+                stats.n_delta,
+                stats.mean_before,
+                stats.m2_before,
+                stats.co_moment,
+            ]
             for feat, stats in sorted(rule.effects.items())
         ],
         "base_condition_scene": rule.base_condition_scene.to_json(),
@@ -273,9 +283,10 @@ def _rule(raw: Any, index: int, learner: Learner) -> Rule:
         effects: dict[Feature, ChangeStats] = {}
         for item in _list(_get(obj, "effects", what), what):
             entry = _list(item, f"{what} effects")
-            if len(entry) != 6:
+            if len(entry) not in (6, 9):
                 raise _InvalidModelError(
-                    f"{what} effects: expected [percept, attr, n, mean_delta, mean_after, n_delta]"
+                    f"{what} effects: expected [percept, attr, n, mean_delta, mean_after, n_delta"
+                    ", mean_before, m2_before, co_moment] (the last three optional)"
                 )
             n, n_delta = _int(entry[2], f"{what} effects"), _int(entry[5], f"{what} effects")
             if n_delta > n:
@@ -285,6 +296,7 @@ def _rule(raw: Any, index: int, learner: Learner) -> Rule:
                 _float(entry[3], f"{what} effects"),
                 _float(entry[4], f"{what} effects"),
                 n_delta,
+                *(_float(value, f"{what} effects") for value in entry[6:]),
             )
         return Rule(
             id=rule_id,

@@ -8,6 +8,7 @@ was created for; later conditions follow in the order they were added.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from typing import Literal
 
@@ -50,6 +51,9 @@ class ChangeStats:
     mean_delta: float
     mean_after: float
     n_delta: int = -1
+    mean_before: float = 0.0
+    m2_before: float = 0.0
+    co_moment: float = 0.0
 
     def __post_init__(self) -> None:
         if self.n_delta < 0:
@@ -60,10 +64,35 @@ class ChangeStats:
         n = self.n + 1
         mean_after = self.mean_after + (after - self.mean_after) / n
         if before is None:
-            return ChangeStats(n, self.mean_delta, mean_after, self.n_delta)
+            return ChangeStats(
+                n,
+                self.mean_delta,
+                mean_after,
+                self.n_delta,
+                self.mean_before,
+                self.m2_before,
+                self.co_moment,
+            )
+        # Welford's updates, so that the change can be regressed on the value it starts from.
         n_delta = self.n_delta + 1
-        mean_delta = self.mean_delta + (after - before - self.mean_delta) / n_delta
-        return ChangeStats(n, mean_delta, mean_after, n_delta)
+        delta = after - before
+        d_before = before - self.mean_before
+        mean_before = self.mean_before + d_before / n_delta
+        mean_delta = self.mean_delta + (delta - self.mean_delta) / n_delta
+        m2_before = self.m2_before + d_before * (before - mean_before)
+        co_moment = self.co_moment + d_before * (delta - mean_delta)
+        return ChangeStats(n, mean_delta, mean_after, n_delta, mean_before, m2_before, co_moment)
+
+    def expected_delta(self, before: float) -> float:
+        """The change expected from ``before``: the mean change, corrected by how it has varied
+        with the starting value (a least-squares slope, shrunk while evidence is thin and applied
+        only within two standard deviations of the values seen)."""
+        if self.n_delta < 3 or self.m2_before <= 1e-12:
+            return self.mean_delta
+        slope = self.co_moment / self.m2_before * (self.n_delta / (self.n_delta + 3.0))
+        spread = 2.0 * math.sqrt(self.m2_before / self.n_delta)
+        offset = min(max(before - self.mean_before, -spread), spread)
+        return self.mean_delta + slope * offset
 
 
 _EMPTY = ChangeStats(0, 0.0, 0.0, 0)

@@ -25,6 +25,7 @@ class ChangeLike(Protocol):
     def mean_delta(self) -> float: ...
     @property
     def mean_after(self) -> float: ...
+    def expected_delta(self, before: float) -> float: ...
 
 
 class RuleLike(Protocol):
@@ -49,8 +50,8 @@ def _reliability(rule: RuleLike) -> float:
     return (rule.successes + 1.0) / (rule.successes + rule.failures + 2.0)
 
 
-# One rule's effects, ready to pool: (percept, attribute, weight, mean change, mean after value).
-_Effect = tuple[str, str, float, float, float]
+# One rule's effects, ready to pool: (percept, attribute, weight, statistics).
+_Effect = tuple[str, str, float, ChangeLike]
 
 
 class CompiledModel:
@@ -75,8 +76,7 @@ class CompiledModel:
                     feature.percept,
                     feature.attr,
                     reliability * min(stats.n, self._evidence_cap),
-                    stats.mean_delta,
-                    stats.mean_after,
+                    stats,
                 )
                 for feature, stats in sorted(rule.effects.items())
                 if stats.n > 0
@@ -91,11 +91,14 @@ class CompiledModel:
             return None
         pooled: dict[str, dict[str, list[float]]] = {}
         for rule in rules:
-            for percept, attr, weight, delta, after in self._weighed(rule):
+            for percept, attr, weight, stats in self._weighed(rule):
                 acc = pooled.setdefault(percept, {}).setdefault(attr, [0.0, 0.0, 0.0])
+                now = scene.get(percept)
+                start = None if now is None else now.get(attr)
+                delta = stats.mean_delta if start is None else stats.expected_delta(start)
                 acc[0] += weight
                 acc[1] += weight * delta
-                acc[2] += weight * after
+                acc[2] += weight * stats.mean_after
         if not pooled:
             return scene
         percepts: dict[str, Percept] = dict(scene.items())
