@@ -65,6 +65,19 @@ class Blob:
         if self.size < 0:
             raise SceneError(f"blob attribute 'size': must not be negative, got {self.size}")
 
+    @classmethod
+    def trusted(cls, size: float, x: float, y: float) -> Blob:
+        """A blob from values known to be finite floats, size non-negative (skips validation).
+
+        For code that computes many blobs from already valid ones, such as a planner predicting
+        scenes; anything read from outside goes through the validating constructor.
+        """
+        blob = object.__new__(cls)
+        object.__setattr__(blob, "size", size)
+        object.__setattr__(blob, "x", x)
+        object.__setattr__(blob, "y", y)
+        return blob
+
     def get(self, attr: str) -> float | None:
         """The attribute's value, or ``None`` where a blob has no such attribute."""
         if attr == "size":
@@ -176,6 +189,10 @@ class Scene(Mapping[str, Percept]):
 
     def __contains__(self, name: object) -> bool:
         return name in self._percepts
+
+    def get(self, name: str, default: Percept | None = None) -> Percept | None:  # type: ignore[override]
+        # Mapping.get goes through __getitem__ and an exception; planning calls this a lot.
+        return self._percepts.get(name, default)
 
     def __eq__(self, other: object) -> bool:
         if isinstance(other, Scene):

@@ -39,6 +39,11 @@ class AgentConfig:
         goal_tolerance: Scene distance under which the robot counts a goal scene as reached.
             It must be wide relative to how far one turn moves a blob (SPEC §13).
         goal_similarity: A new goal view this close to a listed one is not added again.
+        arrival_tolerance: Scene distance under which a hidden-goal view counts as reached; the
+            goal signal must come there, so it is tighter than ``goal_tolerance``.
+        place_patience: Failed arrivals at a hidden-goal place, since the goal was last found
+            there, before the place is given up.
+        search_burst: Random actions taken around a place reached without the goal signal.
         give_up_after: Actions spent heading for one hidden-goal place before it counts as failed.
         stuck_patience: Actions without getting closer to the goal before a random burst.
         stuck_burst: How many random actions that burst takes.
@@ -49,6 +54,9 @@ class AgentConfig:
     explore_rate: float = 0.05
     goal_tolerance: float = 0.6
     goal_similarity: float = 0.3
+    arrival_tolerance: float = 0.35
+    place_patience: int = 2
+    search_burst: int = 4
     give_up_after: int = 60
     stuck_patience: int = 8
     stuck_burst: int = 2
@@ -77,7 +85,7 @@ class SblAgent:
         self.actions: tuple[str, ...] = tuple(action_names)
         self.config = config or AgentConfig()
         self.learner = Learner(self.config.learner)
-        self.goals = GoalMemory()
+        self.goals = GoalMemory(patience=self.config.place_patience)
         self.scales = FeatureScales()
         self.counters = _Counters()
         self._rng = np.random.default_rng(seed)
@@ -225,11 +233,16 @@ class SblAgent:
         self._towards_target += 1
         views = self.goals.views_of(self._target)
         arrived = goal_distance(after, views, self.scales, self._controllable())
-        if arrived < self.config.goal_tolerance or self._towards_target > self.config.give_up_after:
+        if (
+            arrived < self.config.arrival_tolerance
+            or self._towards_target > self.config.give_up_after
+        ):
             self.counters.goal_failures += 1
             self.goals.debit(self._target)
             self._target = None
             self._plan = []
+            # The platform is often a step or two away from where its view matched: look around.
+            self._burst = self.config.search_burst
             if self.goals.goal_moved:
                 self.counters.goal_moves_noticed += 1
 

@@ -4,7 +4,8 @@ When the goal signal comes, the scenes seen there become goal scenes, unless a s
 listed already. Views gathered on one visit share a *place*: they were all seen from the same spot,
 so reaching one of them without the signal is a failure of all of them. The agent heads for the
 place whose best view has the best success ratio; when every place has failed since its last
-success, the goal has moved.
+success (``patience`` times, so that one noisy arrival does not give a place up), the goal has
+moved.
 """
 
 from __future__ import annotations
@@ -27,7 +28,12 @@ class GoalScene:
     place: int
     successes: int = 0
     failures: int = 0
-    failed_since_success: bool = False
+    failures_since_success: int = 0
+
+    @property
+    def failed_since_success(self) -> bool:
+        """Whether heading here has failed since the goal was last found here."""
+        return self.failures_since_success > 0
 
     @property
     def ratio(self) -> float:
@@ -41,6 +47,7 @@ class GoalMemory:
 
     views: list[GoalScene] = field(default_factory=list)
     places: int = 0
+    patience: int = 1
 
     def new_place(self) -> int:
         """Open a new place for the views of a fresh goal discovery."""
@@ -53,7 +60,7 @@ class GoalMemory:
     def credit(self, place: int) -> None:
         """The goal signal came at ``place``: a success for each of its views."""
         self.views = [
-            replace(v, successes=v.successes + 1, failed_since_success=False)
+            replace(v, successes=v.successes + 1, failures_since_success=0)
             if v.place == place
             else v
             for v in self.views
@@ -62,17 +69,18 @@ class GoalMemory:
     def debit(self, place: int) -> None:
         """``place`` was reached without the signal: a failure for each of its views."""
         self.views = [
-            replace(v, failures=v.failures + 1, failed_since_success=True)
+            replace(v, failures=v.failures + 1, failures_since_success=v.failures_since_success + 1)
             if v.place == place
             else v
             for v in self.views
         ]
 
     def live_places(self) -> list[int]:
-        """Places not failed since their last success, best first (ties: most recent first)."""
+        """Places failed fewer than ``patience`` times since their last success, best first
+        (ties: most recent first)."""
         best: dict[int, float] = {}
         for view in self.views:
-            if not view.failed_since_success:
+            if view.failures_since_success < self.patience:
                 best[view.place] = max(best.get(view.place, 0.0), view.ratio)
         return sorted(best, key=lambda place: (-best[place], -place))
 
@@ -81,19 +89,20 @@ class GoalMemory:
 
     @property
     def goal_moved(self) -> bool:
-        """Every listed goal scene has failed since its last success."""
+        """Every listed goal scene has failed ``patience`` times since its last success."""
         return bool(self.views) and not self.live_places()
 
     def to_json(self) -> dict[str, Any]:
         return {
             "places": self.places,
+            "patience": self.patience,
             "views": [
                 {
                     "scene": v.scene.to_json(),
                     "place": v.place,
                     "successes": v.successes,
                     "failures": v.failures,
-                    "failed_since_success": v.failed_since_success,
+                    "failures_since_success": v.failures_since_success,
                 }
                 for v in self.views
             ],
@@ -110,11 +119,12 @@ class GoalMemory:
                         int(v["place"]),
                         int(v["successes"]),
                         int(v["failures"]),
-                        bool(v["failed_since_success"]),
+                        int(v["failures_since_success"]),
                     )
                     for i, v in enumerate(views)
                 ],
                 int(raw["places"]),
+                int(raw["patience"]),
             )
         except (KeyError, TypeError, ValueError) as exc:
             raise ModelError(f"{where}: malformed goal memory ({exc!r})") from exc

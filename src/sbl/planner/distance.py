@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import math
-from collections.abc import Collection
+from collections.abc import Collection, Mapping
 from dataclasses import dataclass, field
 
 from sbl.percepts import Blob, Scene, Sensor
@@ -65,12 +65,14 @@ def scene_distance(
     scales: FeatureScales,
     *,
     percepts: Collection[str] | None = None,
+    presence: Mapping[str, float] | None = None,
 ) -> float:
     """A sum over percepts of how unlike the goal each one is, each term in [0, 1].
 
     A percept of the goal that is not seen costs 1, a seen one the goal lacks 0.5; a blob seen in
     both costs its normalised offset in x and y and the log ratio of its sizes; a scalar its
     normalised difference. Only ``percepts`` count, where given (the ones the model can change).
+    ``presence`` gives, for percepts a prediction was unsure of, the chance that they are there.
     """
     names = set(goal) | set(scene)
     if percepts is not None:
@@ -81,7 +83,9 @@ def scene_distance(
         if want is None:
             total += EXTRA_PENALTY
         elif have is None:
-            total += MISSING_PENALTY
+            # A wanted percept that may come into view costs less the likelier it is to.
+            chance = presence.get(name, 0.0) if presence is not None else 0.0
+            total += MISSING_PENALTY * (1.0 - 0.5 * chance)
         elif isinstance(want, Blob) and isinstance(have, Blob):
             dx = abs(have.x - want.x) / scales.x_span
             dy = abs(have.y - want.y) / scales.y_span

@@ -8,6 +8,7 @@ about are assumed unchanged (the frame assumption).
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping, Sequence
 from typing import Protocol
 
@@ -86,6 +87,17 @@ class CompiledModel:
 
     def predict(self, scene: Scene, action: str) -> Scene | None:
         """The expected scene after ``action`` (see :func:`predict_scene`)."""
+        predicted = self.predict_with_presence(scene, action)
+        return None if predicted is None else predicted[0]
+
+    def predict_with_presence(
+        self, scene: Scene, action: str
+    ) -> tuple[Scene, dict[str, float]] | None:
+        """The expected scene, and for each percept the rules speak of, how likely it is there.
+
+        The scene keeps a percept whose chance is at least one half; the chances let a planner
+        prefer actions that may bring a wanted percept into view although they rarely do.
+        """
         rules = self._model.matching(scene, action)
         if not rules:
             return None
@@ -96,15 +108,21 @@ class CompiledModel:
                 now = scene.get(percept)
                 start = None if now is None else now.get(attr)
                 delta = stats.mean_delta if start is None else stats.expected_delta(start)
+                if not math.isfinite(delta):
+                    continue
                 acc[0] += weight
                 acc[1] += weight * delta
                 acc[2] += weight * stats.mean_after
         if not pooled:
-            return scene
+            return scene, {}
         percepts: dict[str, Percept] = dict(scene.items())
+        presence: dict[str, float] = {}
         for name in sorted(pooled):
+            exists = pooled[name].get("exists")
+            if exists is not None:
+                presence[name] = exists[2] / exists[0]
             _apply(percepts, name, pooled[name])
-        return Scene(percepts)
+        return Scene(percepts), presence
 
 
 def predict_scene(
@@ -144,7 +162,9 @@ def _shifted(current: Percept, attrs: Mapping[str, _Pool]) -> Percept:
 
     if isinstance(current, Sensor):
         return Sensor(moved("value", current.value))
-    return Blob(max(0.0, moved("size", current.size)), moved("x", current.x), moved("y", current.y))
+    return Blob.trusted(
+        max(0.0, moved("size", current.size)), moved("x", current.x), moved("y", current.y)
+    )
 
 
 def _appearing(attrs: Mapping[str, _Pool]) -> Percept | None:
@@ -154,5 +174,5 @@ def _appearing(attrs: Mapping[str, _Pool]) -> Percept | None:
         return Sensor(acc[2] / acc[0])
     if all(attr in attrs for attr in BLOB_ATTRIBUTES):
         size, x, y = (attrs[a][2] / attrs[a][0] for a in BLOB_ATTRIBUTES)
-        return Blob(max(0.0, size), x, y)
+        return Blob.trusted(max(0.0, size), x, y)
     return None

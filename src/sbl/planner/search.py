@@ -13,7 +13,7 @@ goal in 20 of 20 starts at about 3× the oracle's actions.
 from __future__ import annotations
 
 import heapq
-from collections.abc import Collection, Sequence
+from collections.abc import Collection, Mapping, Sequence
 from dataclasses import dataclass
 
 from sbl.percepts import Blob, Scene
@@ -61,9 +61,12 @@ def goal_distance(
     goals: Sequence[Scene],
     scales: FeatureScales,
     percepts: Collection[str] | None = None,
+    presence: Mapping[str, float] | None = None,
 ) -> float:
     """The distance from ``scene`` to the nearest of ``goals``."""
-    return min(scene_distance(scene, goal, scales, percepts=percepts) for goal in goals)
+    return min(
+        scene_distance(scene, goal, scales, percepts=percepts, presence=presence) for goal in goals
+    )
 
 
 # A search node: (priority, order, scene, actions so far, scenes so far, distance).
@@ -120,15 +123,16 @@ def plan(
         if len(done) >= config.max_depth:
             continue
         for action in actions:
-            nxt = compiled.predict(state, action)
-            if nxt is None:
+            predicted = compiled.predict_with_presence(state, action)
+            if predicted is None:
                 continue
+            nxt, presence = predicted
             key = _grid_key(nxt, config)
             if key in seen:
                 continue
             seen.add(key)
             order += 1
-            distance = goal_distance(nxt, goals, scales, percepts)
+            distance = goal_distance(nxt, goals, scales, percepts, presence)
             path, path_scenes = (*done, action), (*scenes, nxt)
             priority = distance + config.step_cost * len(path)
             heapq.heappush(frontier, (priority, order, nxt, path, path_scenes, distance))
