@@ -27,7 +27,7 @@ from sbl.learner.learner import Learner
 from sbl.percepts import Scene
 
 TINY: dict[str, Any] = {
-    "fig5a": Fig5aParams(trials=2, max_actions=8),
+    "fig5a": Fig5aParams(steps=5),
     "fig5b": Fig5bParams(steps=6),
     "table1": Table1Params(trials=3, fault_trial=1, max_actions=8),
     "fig6a": WaterMazeParams(trials=4, block=2, max_actions=8),
@@ -36,7 +36,7 @@ TINY: dict[str, Any] = {
 }
 #: experiment -> (trials or steps per run, the CSV's per-run index column)
 PER_RUN = {
-    "fig5a": (2, "trial"),
+    "fig5a": (5, "step"),
     "fig5b": (6, "step"),
     "table1": (3, "trial"),
     "fig6a": (4, "trial"),
@@ -93,7 +93,7 @@ def test_csv_has_the_documented_columns_and_one_row_per_key(name: str, tmp_path:
     per_run, index = PER_RUN[name]
     keys = [(r["config"], r["agent"], r["seed"], r[index]) for r in rows]
     assert len(keys) == len(set(keys))
-    # Every run has every trial (fig5b: every step of the fixed sequence, with no platform).
+    # Every run has every trial (fig5a, fig5b: every step of the fixed sequence, no platform).
     assert len(rows) == len(experiment.configs) * len(agents) * 2 * per_run
     assert {r["agent"] for r in rows} == set(agents)
     assert {r["config"] for r in rows} == set(experiment.configs)

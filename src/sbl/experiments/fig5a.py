@@ -1,13 +1,15 @@
 """Fig. 5a: the model's size against the number of available actions (SBL only).
 
 Each configuration offers the first N of ``forward, backward, left, right, left-big, right-big,
-forward-big, stay`` (N = 4…8, the four defaults, then one more at a time). In each, the SBL agent
-runs ``trials`` visible-goal trials from the default start to the default platform; the row of a
-trial holds its rule counts. A run's **rules max** is the largest active-rule count over all its
-steps, its **rules avg** the step-weighted mean. Baselines have no rules and are not run.
+forward-big, stay`` (N = 4…8, the four defaults, then one more at a time). As in Fig. 5b, the
+robot executes a fixed sequence of ``steps`` actions, drawn uniformly from the N available ones
+with the seed's ``"actions-N"`` stream, and SBL learns from what they do (its planner does not
+choose them: the model is what is measured, and planning over many rules is the costly part of a
+visible-goal trial). The arena has no platform. A run's **rules max** is the largest active-rule
+count over its steps, its **rules avg** the mean over its steps. Baselines have no rules.
 
-CSV columns: ``config, n_actions, agent, seed, trial`` and the shared trial columns
-(:data:`~sbl.experiments.common.TRIAL_COLUMNS`).
+CSV columns: ``config, n_actions, agent, seed, step, action, rules, rejected, surprises`` (one
+row per step).
 """
 
 from __future__ import annotations
@@ -17,9 +19,10 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from sbl.arena.config import ACTION_NAMES
 from sbl.experiments.common import (
-    TRIAL_COLUMNS,
     Experiment,
     Job,
     Summary,
@@ -31,9 +34,9 @@ from sbl.experiments.common import (
     markdown_table,
     plot_lines,
     seeds_for,
-    trial_row,
 )
-from sbl.runner import run_trials
+from sbl.experiments.fig5b import ScriptedActions
+from sbl.runner import StepRecord, run_trial
 
 __all__ = ["EXPERIMENT", "Fig5aParams", "run_rows_summary"]
 
@@ -42,45 +45,52 @@ __all__ = ["EXPERIMENT", "Fig5aParams", "run_rows_summary"]
 class Fig5aParams:
     """Parameters of Fig. 5a."""
 
-    trials: int = 3
-    """Visible-goal trials per run."""
-    max_actions: int = 100
-    """Action cap per trial."""
-    goal_heading_deg: float = 90.0
-    """The visible goal: the view from the platform centre facing this way (90: north)."""
+    steps: int = 200
+    """Length of each run's fixed action sequence."""
 
 
 def _n(config: str) -> int:
     return int(config.split("-")[1])
 
 
+def action_sequence(seed: int, n: int, steps: int) -> list[str]:
+    """The fixed action sequence of ``seed`` over the first ``n`` actions."""
+    rng = np.random.default_rng(seeds_for(seed, f"actions-{n}"))
+    return [ACTION_NAMES[int(i)] for i in rng.integers(n, size=steps)]
+
+
 def _run(job: Job, params: Fig5aParams) -> list[dict[str, Any]]:
     n = _n(job.config)
-    config = arena_config(actions=ACTION_NAMES[:n])
-    env, agent = build(config, "", job.agent, job.seed)
-    results = run_trials(
-        env,
-        agent,
-        trials=params.trials,
-        max_actions=params.max_actions,
-        seed=seeds_for(job.seed, "env"),
-        visible=True,
-        goal_heading=math.radians(params.goal_heading_deg),
-    )
-    return [
-        {"config": job.config, "n_actions": n, "agent": job.agent, "seed": job.seed, "trial": k}
-        | trial_row(result)
-        for k, result in enumerate(results)
-    ]
+    config = arena_config(actions=ACTION_NAMES[:n], platform=None)
+    env, inner = build(config, "", job.agent, job.seed)
+    agent = ScriptedActions(inner, action_sequence(job.seed, n, params.steps))
+    rows: list[dict[str, Any]] = []
+
+    def record(step: StepRecord) -> None:
+        rows.append(
+            {
+                "config": job.config,
+                "n_actions": n,
+                "agent": job.agent,
+                "seed": job.seed,
+                "step": step.index,
+                "action": step.action,
+                "rules": step.rules,
+                "rejected": step.rejected,
+                "surprises": step.surprises,
+            }
+        )
+
+    run_trial(env, agent, max_actions=params.steps, seed=seeds_for(job.seed, "env"), on_step=record)
+    return rows
 
 
 def run_rows_summary(rows: list[dict[str, str]]) -> tuple[float, float]:
-    """A run's (rules max, step-weighted rules avg) from its trial rows (NaN without rules)."""
-    maxima = [as_float(r["rules_max"]) for r in rows if r["rules_max"] != ""]
-    weights = [(as_float(r["rules_mean"]), as_float(r["actions"])) for r in rows if r["rules_mean"]]
-    total = sum(w for _, w in weights)
-    mean = sum(m * w for m, w in weights) / total if total else math.nan
-    return (max(maxima) if maxima else math.nan), mean
+    """A run's (rules max, rules avg) from its step rows (NaN without rules)."""
+    counts = [as_float(r["rules"]) for r in rows if r["rules"] != ""]
+    if not counts:
+        return math.nan, math.nan
+    return max(counts), sum(counts) / len(counts)
 
 
 def _per_run(rows: list[dict[str, str]]) -> dict[str, dict[float, list[tuple[float, float]]]]:
@@ -123,7 +133,10 @@ def _slope(xs: list[float], ys: list[float]) -> tuple[float, float]:
 
 def _summarize(rows: list[dict[str, str]], params: Fig5aParams) -> Summary:
     runs = _per_run(rows)
-    lines = ["Model size against the number of available actions (visible-goal trials)."]
+    lines = [
+        f"Model size against the number of available actions, over a fixed sequence of "
+        f"{params.steps} random actions per run."
+    ]
     for agent, by_n in runs.items():
         table = [
             [int(n), len(v), fmt_ci([r[0] for r in v]), fmt_ci([r[1] for r in v])]
@@ -144,8 +157,18 @@ def _summarize(rows: list[dict[str, str]], params: Fig5aParams) -> Summary:
 EXPERIMENT = Experiment(
     name="fig5a",
     title="Fig. 5a: scalability to the number of actions",
-    version=1,
-    columns=("config", "n_actions", "agent", "seed", "trial", *TRIAL_COLUMNS),
+    version=2,
+    columns=(
+        "config",
+        "n_actions",
+        "agent",
+        "seed",
+        "step",
+        "action",
+        "rules",
+        "rejected",
+        "surprises",
+    ),
     configs=tuple(f"actions-{n}" for n in range(4, len(ACTION_NAMES) + 1)),
     default_agents=("sbl",),
     allowed_agents=("sbl",),

@@ -46,7 +46,6 @@ from sbl.experiments.common import (
     seeds_for,
     trial_row,
 )
-from sbl.experiments.fig5a import run_rows_summary
 from sbl.runner import run_trial
 
 __all__ = ["CONFIGS", "EXPERIMENT", "PAPER", "Table1Params"]
@@ -89,9 +88,9 @@ PAPER: dict[str, tuple[int, int, int]] = {
 class Table1Params:
     """Parameters of Table 1."""
 
-    trials: int = 6
-    """Visible-goal trials per run (3 before the fault of rows 4-5, 3 after)."""
-    fault_trial: int = 3
+    trials: int = 4
+    """Visible-goal trials per run (2 before the fault of rows 4-5, 2 after)."""
+    fault_trial: int = 2
     """The first trial (0-based) with the fault of configurations 4 and 5."""
     max_actions: int = 150
     """Action cap per trial (a trial that hits it counts as not reached, with this many actions)."""
@@ -145,6 +144,15 @@ def _run(job: Job, params: Table1Params) -> list[dict[str, Any]]:
     return rows
 
 
+def _run_rules(rows: list[dict[str, str]]) -> tuple[float, float]:
+    # A run's (rules max, step-weighted rules avg) from its trial rows (NaN without rules).
+    maxima = [as_float(r["rules_max"]) for r in rows if r["rules_max"] != ""]
+    weights = [(as_float(r["rules_mean"]), as_float(r["actions"])) for r in rows if r["rules_mean"]]
+    total = sum(w for _, w in weights)
+    mean = sum(m * w for m, w in weights) / total if total else math.nan
+    return (max(maxima) if maxima else math.nan), mean
+
+
 def _plot(rows: list[dict[str, str]], out_dir: Path) -> list[Path]:
     paths = []
     for config in CONFIGS:
@@ -189,7 +197,7 @@ def _summarize(rows: list[dict[str, str]], params: Table1Params) -> Summary:
             mine = {s: run for (a, c, s), run in runs.items() if a == agent and c == config}
             if not mine:
                 continue
-            per_run = [run_rows_summary(run) for run in mine.values()]
+            per_run = [_run_rules(run) for run in mine.values()]
             actions = [sum(as_float(r["actions"]) for r in run) / len(run) for run in mine.values()]
             reached = [as_bool(r["reached"]) for run in mine.values() for r in run]
             paper = "/".join(str(v) for v in PAPER[config]) if agent == "sbl" else ""
@@ -242,7 +250,7 @@ def _summarize(rows: list[dict[str, str]], params: Table1Params) -> Summary:
 EXPERIMENT = Experiment(
     name="table1",
     title="Table 1: fault tolerance",
-    version=2,
+    version=3,
     columns=(
         "config",
         "agent",
