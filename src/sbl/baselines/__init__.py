@@ -19,7 +19,6 @@ of it.
 
 from __future__ import annotations
 
-import importlib
 from collections.abc import Callable, Mapping, Sequence
 from typing import Any, Final
 
@@ -32,13 +31,10 @@ Factory = Callable[[Sequence[str], int, Any], Agent]
 
 
 def _sbl(action_names: Sequence[str], seed: int, env_config: Any) -> Agent:
-    # Imported by name: the SBL agent is the heaviest part and not needed by the baselines.
-    try:
-        sbl_agent = importlib.import_module("sbl.agent")
-    except ImportError as exc:
-        raise ConfigError(f"agent 'sbl' is not available: {exc}") from exc
-    agent: Agent = sbl_agent.SblAgent(action_names, seed=seed)
-    return agent
+    # Imported when asked for: the SBL agent (learner, planner) is not needed by the baselines.
+    from sbl.agent import SblAgent
+
+    return SblAgent(action_names, seed=seed)
 
 
 def _random(action_names: Sequence[str], seed: int, env_config: Any) -> Agent:
