@@ -47,6 +47,9 @@ class AgentConfig:
         give_up_after: Actions spent heading for one hidden-goal place before it counts as failed.
         stuck_patience: Actions without getting closer to the goal before a random burst.
         stuck_burst: How many random actions that burst takes.
+        explore_persistence: Chance that a random action repeats the previous random action.
+        commit_steps: How many actions of a plan are taken before planning again from what is
+            then seen; the rest of a plan is a prediction that slip and model errors spoil.
     """
 
     learner: LearnerConfig = field(default_factory=LearnerConfig)
@@ -60,6 +63,8 @@ class AgentConfig:
     give_up_after: int = 60
     stuck_patience: int = 8
     stuck_burst: int = 2
+    explore_persistence: float = 0.0
+    commit_steps: int = 3
 
 
 @dataclass
@@ -97,6 +102,7 @@ class SblAgent:
         self._no_progress = 0
         self._burst = 0
         self._last_place: int | None = None
+        self._last_random: str | None = None
 
     # -- the Agent protocol -------------------------------------------------------------------
 
@@ -133,7 +139,8 @@ class SblAgent:
             )
             if found is None:
                 return self._random_action()
-            self._plan = list(zip(found.actions, found.predicted, strict=True))
+            steps = list(zip(found.actions, found.predicted, strict=True))
+            self._plan = steps[: self.config.commit_steps]
         self.counters.planned += 1
         return self._plan[0][0]
 
@@ -159,7 +166,12 @@ class SblAgent:
     def _random_action(self) -> str:
         self.counters.random += 1
         self._plan = []
-        return self.actions[int(self._rng.integers(len(self.actions)))]
+        # Keeping a random action for a while covers ground a coin flip per step would not.
+        persistence = self.config.explore_persistence
+        if self._last_random is not None and persistence > 0 and self._rng.random() < persistence:
+            return self._last_random
+        self._last_random = self.actions[int(self._rng.integers(len(self.actions)))]
+        return self._last_random
 
     def _targets(self) -> list[Scene] | None:
         if self._goal is not None:
