@@ -94,8 +94,9 @@ class Table1Params:
     """The first trial (0-based) with the fault of configurations 4 and 5."""
     max_actions: int = 150
     """Action cap per trial (a trial that hits it counts as not reached, with this many actions)."""
-    goal_heading_deg: float = 90.0
-    """The goal view faces this way from the platform centre (90: north)."""
+    goal_heading_deg: float = 45.0
+    """The goal view faces this way from the platform centre (45: the north-east corner, the
+    nearest one, as ``sbl run`` chooses: two walls in view tell poses apart, one wall does not)."""
     platform: tuple[float, float] = (1.5, 1.5)
     """Platform (goal region) centre, metres."""
     starts: tuple[tuple[float, float, float], ...] = (
