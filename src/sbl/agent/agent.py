@@ -64,7 +64,7 @@ class AgentConfig:
     stuck_patience: int = 8
     stuck_burst: int = 2
     explore_persistence: float = 0.0
-    commit_steps: int = 3
+    commit_steps: int = 12
 
 
 @dataclass

@@ -38,7 +38,7 @@ class PlannerConfig:
         grid_value: Scalar-sensor bin of that grid.
     """
 
-    expansions: int = 40
+    expansions: int = 60
     max_depth: int = 12
     step_cost: float = 0.03
     min_gain: float = 0.02
