@@ -6,9 +6,8 @@ from a seed, run the trials, and write the rules, the log, the trace and the lea
 
 from __future__ import annotations
 
-import json
 import math
-from collections.abc import Callable, Sequence
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Literal
@@ -18,9 +17,8 @@ import numpy as np
 from sbl.agent import AgentConfig, SblAgent
 from sbl.arena import ArenaConfig, ArenaEnv, parse_faults
 from sbl.arena.oracle import shortest_length
-from sbl.errors import ConfigError, ModelError
+from sbl.errors import ConfigError
 from sbl.io import atomic_write_bytes, atomic_write_json, atomic_write_text
-from sbl.learner import Learner
 from sbl.runlog import LogEntry, write_log
 from sbl.runner import StepRecord, TrialResult, run_trial
 
@@ -73,23 +71,6 @@ def _start_schedule(
     return schedule
 
 
-def _load_agent(path: Path, actions: Sequence[str], seed: int) -> SblAgent:
-    try:
-        raw = json.loads(path.read_text(encoding="utf-8"))
-    except OSError as exc:
-        raise ModelError(f"{path}: cannot read ({exc.strerror})") from exc
-    except json.JSONDecodeError as exc:
-        raise ModelError(f"{path}:{exc.lineno}: not valid JSON ({exc.msg})") from exc
-    if isinstance(raw, dict) and raw.get("format") == "sbl-model":
-        agent = SblAgent(actions, seed=seed)
-        agent.learner = Learner.from_json(raw, where=str(path))
-        return agent
-    agent = SblAgent.from_json(raw, where=str(path))
-    if tuple(agent.actions) != tuple(actions):
-        raise ModelError(f"{path}: agent knows actions {agent.actions}, the arena has {actions}")
-    return agent
-
-
 def run_session(
     *,
     config: ArenaConfig | None = None,
@@ -117,7 +98,7 @@ def run_session(
         raise ConfigError("a run needs a platform (the goal): set [platform] in the arena config")
     env = ArenaEnv(config, faults=parse_faults(faults))
     if model_in is not None:
-        agent = _load_agent(model_in, env.action_names, seed)
+        agent = SblAgent.load_or_adopt(model_in, env.action_names, seed=seed)
     else:
         agent = SblAgent(env.action_names, seed=seed, config=agent_config)
     radius = config.platform.radius

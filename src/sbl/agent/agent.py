@@ -261,7 +261,11 @@ class SblAgent:
     # -- state -----------------------------------------------------------------------------
 
     def to_json(self) -> dict[str, Any]:
-        """The agent's whole state: model, goal scenes, scales, counters and generator."""
+        """All the agent keeps across trials: model, goal scenes, scales, counters, generator.
+
+        A state saved between trials continues exactly; a trial's own progress (its goal, plan,
+        target) is not kept, so a state saved mid-trial resumes at the start of a new trial.
+        """
         return {
             "format": STATE_FORMAT,
             "version": STATE_VERSION,
@@ -301,13 +305,30 @@ class SblAgent:
     @classmethod
     def load(cls, path: str | Path) -> SblAgent:
         """Read a state written by :meth:`save`; errors name the file."""
-        try:
-            raw = json.loads(Path(path).read_text(encoding="utf-8"))
-        except OSError as exc:
-            raise ModelError(f"{path}: cannot read ({exc.strerror})") from exc
-        except json.JSONDecodeError as exc:
-            raise ModelError(f"{path}:{exc.lineno}: not valid JSON ({exc.msg})") from exc
-        return cls.from_json(raw, where=str(path))
+        return cls.from_json(_read_json(path), where=str(path))
+
+    @classmethod
+    def load_or_adopt(cls, path: str | Path, actions: Sequence[str], *, seed: int) -> SblAgent:
+        """Read an agent state, or adopt a learner model (``sbl learn --model-out``) into a new
+        agent with these ``actions`` and ``seed``; errors name the file."""
+        raw = _read_json(path)
+        if isinstance(raw, dict) and raw.get("format") == "sbl-model":
+            agent = cls(actions, seed=seed)
+            agent.learner = Learner.from_json(raw, where=str(path))
+            return agent
+        agent = cls.from_json(raw, where=str(path))
+        if agent.actions != tuple(actions):
+            raise ModelError(f"{path}: the agent knows actions {agent.actions}, not {actions}")
+        return agent
+
+
+def _read_json(path: str | Path) -> Any:
+    try:
+        return json.loads(Path(path).read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError) as exc:
+        raise ModelError(f"{path}: cannot read ({exc})") from exc
+    except json.JSONDecodeError as exc:
+        raise ModelError(f"{path}:{exc.lineno}: not valid JSON ({exc.msg})") from exc
 
 
 def _config_to_json(config: AgentConfig) -> dict[str, Any]:
