@@ -212,3 +212,20 @@ def test_platform_can_be_resized_and_brought_back() -> None:
     assert env.platform == (1.2, 1.0, 0.3)
     env.reset(options={"platform": (0.5, 0.5)})
     assert env.platform == (0.5, 0.5, 0.3)
+
+
+def test_random_sensors_do_not_change_the_world_they_are_added_to() -> None:
+    # The fault sensors have a generator of their own: same seed, same slips with or without.
+    plain = ArenaEnv()
+    noisy = ArenaEnv(faults=parse_faults("random-sensors=3"))
+    plain.reset(seed=11)
+    noisy.reset(seed=11)
+    readings = set()
+    for step in range(50):
+        action = step % 4
+        *_, info_plain = plain.step(action)
+        *_, info_noisy = noisy.step(action)
+        assert info_plain["pose"] == info_noisy["pose"]
+        assert info_noisy["scene"].without("rand1", "rand2", "rand3") == info_plain["scene"]
+        readings.add(info_noisy["scene"]["rand1"].value)
+    assert len(readings) == 50

@@ -239,6 +239,7 @@ class ArenaEnv(gym.Env[Observation, np.int64]):
         )
         self._constants = constant_sensor_names(self.faults)
         self._randoms = random_sensor_names(self.faults)
+        self._sensor_rng: np.random.Generator | None = None
         self._rotations = [f for f in self.faults if isinstance(f, RotateCamera)]
         self._swaps = [f for f in self.faults if isinstance(f, SwapLeftRight)]
         self._steps = 0
@@ -261,6 +262,10 @@ class ArenaEnv(gym.Env[Observation, np.int64]):
         super().reset(seed=seed)
         if seed is not None:
             self._steps = 0
+        if seed is not None or self._sensor_rng is None:
+            # The random fault sensors draw from a generator of their own, seeded from the
+            # env's: with or without them, the same seed gives the same slips and noise.
+            self._sensor_rng = np.random.default_rng(int(self.np_random.integers(2**63)))
         options = options or {}
         unknown = sorted(set(options) - {"start", "platform"})
         if unknown:
@@ -388,7 +393,8 @@ class ArenaEnv(gym.Env[Observation, np.int64]):
             if noise:
                 for name, start in self._randoms:
                     if self._steps >= start:
-                        percepts[name] = Sensor(float(self.np_random.random()))
+                        assert self._sensor_rng is not None, "reset() first"
+                        percepts[name] = Sensor(float(self._sensor_rng.random()))
         return Scene(percepts)
 
     def _info(self, scene: Scene) -> dict[str, Any]:

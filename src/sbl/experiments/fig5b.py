@@ -165,9 +165,9 @@ def _summarize(rows: list[dict[str, str]], params: Fig5bParams) -> Summary:
     ]
     lines = [
         f"Active rules over the same {params.steps} actions per seed, with extra sensors. "
-        "Constant sensors draw no random numbers, so their runs see exactly the world of the run "
-        "without them; random sensors draw from the world's generator, so with them the same "
-        "actions also slip differently (a confound of the comparison, not hidden here).",
+        "Extra sensors do not change the world: constant ones draw no random numbers and random "
+        "ones draw from a generator of their own, so every run of a seed sees the same slips and "
+        "noise, and only the extra sensors differ.",
         "",
         markdown_table(["agent", "sensors", "seeds", "rules max", "rules at the end"], table),
     ]
@@ -201,7 +201,7 @@ def _summarize(rows: list[dict[str, str]], params: Fig5bParams) -> Summary:
 EXPERIMENT = Experiment(
     name="fig5b",
     title="Fig. 5b: scalability to constant and random sensors",
-    version=1,
+    version=2,
     columns=(
         "config",
         "kind",

@@ -251,7 +251,7 @@ def _summarize(rows: list[dict[str, str]], params: Table1Params) -> Summary:
 EXPERIMENT = Experiment(
     name="table1",
     title="Table 1: fault tolerance",
-    version=3,
+    version=4,
     columns=(
         "config",
         "agent",
