@@ -11,12 +11,14 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
+from functools import partial
 from pathlib import Path
 from typing import Any
 
 from sbl.experiments.common import (
     TRIAL_COLUMNS,
     Check,
+    Experiment,
     Job,
     Summary,
     arena_config,
@@ -36,6 +38,7 @@ from sbl.runner import TrialResult, arena_oracle, run_trials
 __all__ = [
     "COLUMNS",
     "WaterMazeParams",
+    "maze_experiment",
     "plot_actions",
     "run_maze",
     "schedule",
@@ -244,3 +247,29 @@ def summarize_maze(
                 )
             )
     return Summary("\n".join(lines), tuple(checks))
+
+
+def _plot_maze(rows: list[dict[str, str]], out_dir: Path, *, name: str, title: str) -> list[Path]:
+    return [plot_actions(rows, out_dir / f"{name}.png", title)]
+
+
+def maze_experiment(
+    name: str, title: str, *, moving: str, plot_title: str, what: str, peaks: bool
+) -> Experiment:
+    """A water-maze experiment in which ``moving`` ("start" or "platform") moves every block.
+
+    Fig. 6a and Fig. 6b differ only in what moves, how they are titled and whether the checks
+    look for a peak after each move.
+    """
+    return Experiment(
+        name=name,
+        title=title,
+        version=1,
+        columns=COLUMNS,
+        configs=(f"{moving}-moves",),
+        default_agents=("sbl", "random", "qlearning", "qlearning-pose", "oracle"),
+        params=WaterMazeParams(),
+        run=partial(trial_rows, moving=moving),
+        plot=partial(_plot_maze, name=name, title=plot_title),
+        summarize=partial(summarize_maze, peaks=peaks, what=what),
+    )
