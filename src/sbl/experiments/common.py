@@ -36,7 +36,7 @@ from sbl.baselines import make_agent
 from sbl.contracts import Agent as AgentProtocol
 from sbl.errors import ConfigError
 from sbl.io import atomic_write_json, atomic_write_text
-from sbl.runner import TrialResult
+from sbl.runner import StepRecord, TrialResult
 
 __all__ = [
     "TRIAL_COLUMNS",
@@ -59,6 +59,7 @@ __all__ = [
     "read_csv",
     "run_experiment",
     "seeds_for",
+    "step_row",
     "trial_row",
     "write_csv",
 ]
@@ -303,6 +304,21 @@ def trial_row(result: TrialResult) -> Row:
         "rules_end": rules[-1] if rules else None,
         "rejected_end": result.rejected[-1] if result.rejected else None,
         "surprises_end": result.surprises[-1] if result.surprises else None,
+    }
+
+
+def step_row(job: Job, step: StepRecord, **columns: Any) -> Row:
+    """One CSV row of a step-based experiment: the job's keys, ``columns``, the step's counts."""
+    return {
+        "config": job.config,
+        **columns,
+        "agent": job.agent,
+        "seed": job.seed,
+        "step": step.index,
+        "action": step.action,
+        "rules": step.rules,
+        "rejected": step.rejected,
+        "surprises": step.surprises,
     }
 
 

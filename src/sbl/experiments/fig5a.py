@@ -34,6 +34,7 @@ from sbl.experiments.common import (
     markdown_table,
     plot_lines,
     seeds_for,
+    step_row,
 )
 from sbl.experiments.fig5b import ScriptedActions
 from sbl.runner import StepRecord, run_trial
@@ -67,19 +68,7 @@ def _run(job: Job, params: Fig5aParams) -> list[dict[str, Any]]:
     rows: list[dict[str, Any]] = []
 
     def record(step: StepRecord) -> None:
-        rows.append(
-            {
-                "config": job.config,
-                "n_actions": n,
-                "agent": job.agent,
-                "seed": job.seed,
-                "step": step.index,
-                "action": step.action,
-                "rules": step.rules,
-                "rejected": step.rejected,
-                "surprises": step.surprises,
-            }
-        )
+        rows.append(step_row(job, step, n_actions=n))
 
     run_trial(env, agent, max_actions=params.steps, seed=seeds_for(job.seed, "env"), on_step=record)
     return rows
