@@ -6,8 +6,9 @@ actions), and so does a shallow lookahead when the goal view is behind the robot
 here is greedy best-first over the scenes the learned rules predict: the frontier is ordered by
 distance to the goal plus a cost per action, scenes that look the same (on a coarse grid) are
 expanded once, and the budget is a number of expansions, not a depth. Ties are broken by
-insertion order, never hash order. With a perfect model of the default arena this reaches the
-goal in 20 of 20 starts at about 3× the oracle's actions.
+insertion order, never hash order. Driven by a perfect model of the default arena (the true next
+scene for each action), 200 expansions a plan and three actions taken per plan, this reached
+the goal from 20 of 20 random starts at a median of about 3× the oracle's actions.
 """
 
 from __future__ import annotations
