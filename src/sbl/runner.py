@@ -128,11 +128,7 @@ def _learner_counts(agent: Agent) -> tuple[int | None, int | None, int | None]:
     learner = getattr(agent, "learner", None)
     if learner is None:
         return None, None, None
-    # The learner names its counters ``rejected_count`` / ``surprise_count``; ``rejected`` /
-    # ``surprises`` are accepted too.
-    rejected = getattr(learner, "rejected_count", getattr(learner, "rejected", 0))
-    surprises = getattr(learner, "surprise_count", getattr(learner, "surprises", 0))
-    return len(learner.rules), int(rejected), int(surprises)
+    return len(learner.rules), int(learner.rejected_count), int(learner.surprise_count)
 
 
 def run_trial(

@@ -124,8 +124,8 @@ def test_on_step_sees_every_step_and_learner_counts_are_read() -> None:
     class Learner:
         def __init__(self) -> None:
             self.rules: list[int] = []
-            self.rejected = 0
-            self.surprises = 0
+            self.rejected_count = 0
+            self.surprise_count = 0
 
     learner = Learner()
 
@@ -138,7 +138,7 @@ def test_on_step_sees_every_step_and_learner_counts_are_read() -> None:
 
     def on_act(scene: Scene, info: Mapping[str, Any]) -> str:
         learner.rules.append(1)
-        learner.surprises += 2
+        learner.surprise_count += 2
         return "forward"
 
     agent.act = on_act  # type: ignore[method-assign]
