@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Literal
 
@@ -16,11 +16,10 @@ import numpy as np
 
 from sbl.agent import AgentConfig, SblAgent
 from sbl.arena import ArenaConfig, ArenaEnv, parse_faults
-from sbl.arena.oracle import shortest_length
 from sbl.errors import ConfigError
 from sbl.io import atomic_write_bytes, atomic_write_json, atomic_write_text
 from sbl.runlog import LogEntry, write_log
-from sbl.runner import StepRecord, TrialResult, run_trial
+from sbl.runner import StepRecord, TrialResult, arena_oracle, run_trial
 
 __all__ = ["GoalKind", "SessionResult", "goal_heading", "run_session", "summary"]
 
@@ -35,9 +34,16 @@ class SessionResult:
     goal: GoalKind
     trials: tuple[TrialResult, ...]
     agent: SblAgent
-    rules_over_time: tuple[int, ...]
-    surprises_over_time: tuple[int, ...]
-    files: dict[str, Path] = field(default_factory=dict)
+
+    @property
+    def rules_over_time(self) -> tuple[int, ...]:
+        """Active rules after each action, all trials in a row."""
+        return tuple(n for trial in self.trials for n in trial.rules)
+
+    @property
+    def surprises_over_time(self) -> tuple[int, ...]:
+        """Surprises so far after each action, all trials in a row."""
+        return tuple(n for trial in self.trials for n in trial.surprises)
 
 
 def goal_heading(config: ArenaConfig) -> float:
@@ -101,11 +107,7 @@ def run_session(
         agent = SblAgent.load_or_adopt(model_in, env.action_names, seed=seed)
     else:
         agent = SblAgent(env.action_names, seed=seed, config=agent_config)
-    radius = config.platform.radius
-
-    def oracle(pose: tuple[float, float, float], xy: tuple[float, float]) -> int | None:
-        return shortest_length(config, pose, xy, radius)
-
+    oracle = arena_oracle(config)
     heading = goal_heading(config)
     results: list[TrialResult] = []
     for k, options in enumerate(_start_schedule(config, trials, seed, goal)):
@@ -122,9 +124,7 @@ def run_session(
                 on_step=on_step,
             )
         )
-    rules = tuple(n for r in results for n in r.rules)
-    surprises = tuple(n for r in results for n in r.surprises)
-    return SessionResult(seed, goal, tuple(results), agent, rules, surprises)
+    return SessionResult(seed, goal, tuple(results), agent)
 
 
 def summary(result: SessionResult) -> dict[str, Any]:

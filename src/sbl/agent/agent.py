@@ -103,6 +103,7 @@ class SblAgent:
         self._burst = 0
         self._last_place: int | None = None
         self._last_random: str | None = None
+        self._controllable_cache: tuple[tuple[int, int], set[str]] = ((0, -1), set())
 
     # -- the Agent protocol -------------------------------------------------------------------
 
@@ -187,7 +188,13 @@ class SblAgent:
 
     def _controllable(self) -> set[str]:
         # Only percepts the model knows how to change can guide the search or judge arrival.
-        return {f.percept for rule in self.learner.rules for f in rule.effects}
+        # The model changes only in observe, so one look at its rules serves a whole step.
+        key = (id(self.learner), self.learner.steps)
+        cached, percepts = self._controllable_cache
+        if cached != key:
+            percepts = {f.percept for rule in self.learner.rules for f in rule.effects}
+            self._controllable_cache = (key, percepts)
+        return percepts
 
     def _follow_up(self, action: str, after: Scene, *, surprised: bool) -> None:
         if not self._plan or self._plan[0][0] != action:
@@ -270,7 +277,7 @@ class SblAgent:
             "format": STATE_FORMAT,
             "version": STATE_VERSION,
             "actions": list(self.actions),
-            "config": _config_to_json(self.config),
+            "config": asdict(self.config),
             "learner": self.learner.to_json(),
             "goals": self.goals.to_json(),
             "scales": self.scales.to_json(),
@@ -292,9 +299,9 @@ class SblAgent:
             agent.scales = FeatureScales.from_json(raw["scales"])
             agent.counters = _Counters(**raw["counters"])
             agent._rng.bit_generator.state = raw["rng"]
+        except ModelError:
+            raise
         except (KeyError, TypeError, ValueError, AssertionError) as exc:
-            if isinstance(exc, ModelError):
-                raise
             raise ModelError(f"{where}: malformed agent state ({exc!r})") from exc
         return agent
 
@@ -329,10 +336,6 @@ def _read_json(path: str | Path) -> Any:
         raise ModelError(f"{path}: cannot read ({exc})") from exc
     except json.JSONDecodeError as exc:
         raise ModelError(f"{path}:{exc.lineno}: not valid JSON ({exc.msg})") from exc
-
-
-def _config_to_json(config: AgentConfig) -> dict[str, Any]:
-    return asdict(config)
 
 
 def _config_from_json(raw: dict[str, Any]) -> AgentConfig:
