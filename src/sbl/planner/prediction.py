@@ -8,7 +8,6 @@ about are assumed unchanged (the frame assumption).
 
 from __future__ import annotations
 
-import math
 from collections.abc import Mapping, Sequence
 from typing import Protocol
 
@@ -108,8 +107,6 @@ class CompiledModel:
                 now = scene.get(percept)
                 start = None if now is None else now.get(attr)
                 delta = stats.mean_delta if start is None else stats.expected_delta(start)
-                if not math.isfinite(delta):
-                    continue
                 acc[0] += weight
                 acc[1] += weight * delta
                 acc[2] += weight * stats.mean_after
