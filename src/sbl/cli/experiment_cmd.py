@@ -8,7 +8,7 @@ import click
 
 from sbl.baselines import AGENTS, parse_agents
 from sbl.experiments import EXPERIMENT_NAMES, get_experiment
-from sbl.experiments.common import run_experiment
+from sbl.experiments.common import BACKENDS, run_experiment
 
 __all__ = ["experiment"]
 
@@ -24,7 +24,27 @@ __all__ = ["experiment"]
 )
 @click.argument("name")
 @click.option("--seeds", default=10, show_default=True, type=int, help="Seeds 0..K-1.")
-@click.option("--jobs", default=1, show_default=True, type=int, help="Worker processes.")
+@click.option(
+    "--jobs",
+    default=1,
+    show_default=True,
+    type=int,
+    help="Runs at once: worker processes (joblib), or tasks on the Ray cluster (ray).",
+)
+@click.option(
+    "--backend",
+    default="joblib",
+    show_default=True,
+    type=click.Choice(BACKENDS),
+    help="Where the runs go: local processes (joblib), or a Ray cluster (ray, an optional extra: "
+    'pip install -e ".[ray]"). Both write the same files and reuse each other\'s runs.',
+)
+@click.option(
+    "--address",
+    default=None,
+    help="With --backend ray: the cluster, 'auto' (the one this machine is part of), HOST:PORT "
+    "or ray://HOST:PORT (Ray Client); default: start a local Ray instance of --jobs CPUs.",
+)
 @click.option(
     "--out",
     default="sbl-experiments",
@@ -48,6 +68,8 @@ def experiment(
     name: str,
     seeds: int,
     jobs: int,
+    backend: str,
+    address: str | None,
     out: Path,
     agents: str | None,
     progress: bool,
@@ -59,7 +81,14 @@ def experiment(
         from sbl.experiments.report import run_all
 
         report = run_all(
-            seeds=seeds, out=out, jobs=jobs, agents=chosen, progress=progress, fresh=fresh
+            seeds=seeds,
+            out=out,
+            jobs=jobs,
+            agents=chosen,
+            progress=progress,
+            fresh=fresh,
+            backend=backend,
+            address=address,
         )
         click.echo(f"report: {report}")
         return
@@ -71,6 +100,8 @@ def experiment(
         agents=chosen,
         progress=progress,
         fresh=fresh,
+        backend=backend,
+        address=address,
     )
     click.echo(f"{result.name}: {result.ran} runs computed, {result.reused} reused")
     click.echo(f"data: {result.csv}")

@@ -1,4 +1,4 @@
-"""What every experiment shares: jobs over seeds with joblib, resumable results, CSV, stats, plots.
+"""What every experiment shares: jobs over seeds (joblib or Ray), stored results, CSV, stats, plots.
 
 An experiment is an :class:`Experiment`: a name, its configurations, the agents it accepts, a
 frozen parameter dataclass, and four functions -- ``run(job, params) -> rows`` (pure: it builds its
@@ -7,11 +7,17 @@ CSV's rows, never from memory), and ``summarize(rows, params) -> Summary`` (the 
 its pass/fail checks).
 
 :func:`run_experiment` splits the work into one :class:`Job` per (configuration, agent, seed),
-runs the missing ones over ``jobs`` worker processes, and stores each job's rows atomically in
+runs the missing ones ``jobs`` at a time, and stores each job's rows atomically in
 ``DIR/NAME/runs/CONFIG/AGENT/seed-N.json`` with the job's key (experiment, version, configuration,
 agent, seed, parameters). A re-run skips every job whose file is there with the same key, so an
 interrupted run resumes where it stopped. Then it writes ``DIR/NAME/NAME.csv`` (one row per
 configuration, agent, seed and trial or step) and the plots from that CSV.
+
+Two backends run the jobs (:data:`BACKENDS`): ``joblib``, local worker processes, and ``ray``, the
+tasks of a Ray cluster (a local one started on the fly, or an existing one at an address). A job is
+a pure function of its experiment, parameters and seed, its stored file is the same whoever
+computed it, and the CSV is put in job order whatever the order results arrive in: so both
+backends write the same bytes, and either resumes the other's runs.
 
 Intervals are 95% Student-t intervals of the mean over seeds (:func:`mean_ci`): each seed is one
 independent run, so the seeds are the sample.
@@ -39,6 +45,8 @@ from sbl.io import atomic_write_json, atomic_write_text
 from sbl.runner import StepRecord, TrialResult
 
 __all__ = [
+    "BACKENDS",
+    "RAY_MISSING",
     "TRIAL_COLUMNS",
     "Check",
     "Experiment",
@@ -175,14 +183,87 @@ def _load_part(path: Path, key: Mapping[str, Any]) -> list[Row] | None:
     return rows if isinstance(rows, list) else None
 
 
-def _run_job(name: str, params: Any, job: Job, part: str) -> list[Row]:
-    # Runs in a worker process: look the experiment up by name (functions pickle by reference).
+def _store(experiment: Experiment, job: Job, rows: list[Row], part: str | Path) -> None:
+    atomic_write_json(part, {"key": _key(experiment, job), "rows": rows}, indent=None)
+
+
+def _compute(name: str, params: Any, job: Job) -> list[Row]:
+    # Runs in a worker (a process, or a Ray task on any node): look the experiment up by name
+    # (functions pickle by reference). A pure function of its arguments.
     from sbl.experiments import get_experiment
 
-    experiment = dataclasses.replace(get_experiment(name), params=params)
-    rows = experiment.run(job, params)
-    atomic_write_json(part, {"key": _key(experiment, job), "rows": rows}, indent=None)
+    return get_experiment(name).run(job, params)
+
+
+def _run_job(name: str, params: Any, job: Job, part: str) -> list[Row]:
+    # A joblib worker stores its own result as soon as it is done.
+    from sbl.experiments import get_experiment
+
+    rows = _compute(name, params, job)
+    _store(dataclasses.replace(get_experiment(name), params=params), job, rows, part)
     return rows
+
+
+#: The ways :func:`run_experiment` can run its jobs.
+BACKENDS: tuple[str, ...] = ("joblib", "ray")
+
+#: The one line said when ``--backend ray`` is asked for without Ray installed.
+RAY_MISSING = 'the ray backend needs Ray, an optional extra: pip install -e ".[ray]"'
+
+
+def _import_ray() -> Any:
+    try:
+        import ray
+    except ImportError:
+        raise ConfigError(RAY_MISSING) from None
+    return ray
+
+
+def _run_on_ray(
+    experiment: Experiment,
+    todo: Sequence[Job],
+    *,
+    jobs: int,
+    address: str | None,
+    done: Callable[[Job, list[Row]], None],
+) -> None:
+    """Run ``todo`` as Ray tasks, at most ``jobs`` at once, calling ``done`` as each one ends.
+
+    Connects to ``address`` (``"auto"``, ``"host:port"``, ``"ray://host:port"``), or with none
+    starts a local Ray instance of ``jobs`` CPUs; a connection already open in this process is
+    used as it is, and Ray ends what it started when the process exits. Tasks, not
+    ``ray.util.joblib``: its joblib backend returns every result at the end only (no
+    ``return_as="generator"``), so nothing would be stored, and no progress shown, until the whole
+    sweep is over; and with one job it runs in this process instead of on the cluster.
+    """
+    import logging
+
+    ray = _import_ray()
+    if not ray.is_initialized():
+        if address is None:
+            ray.init(
+                address="local",
+                num_cpus=jobs,
+                include_dashboard=False,
+                logging_level=logging.WARNING,
+            )
+        else:
+            ray.init(address=address, logging_level=logging.WARNING)
+    task = ray.remote(num_cpus=1)(_compute)
+    waiting = iter(todo)
+    running: dict[Any, Job] = {}
+    try:
+        while True:
+            while len(running) < jobs and (job := next(waiting, None)) is not None:
+                running[task.remote(experiment.name, experiment.params, job)] = job
+            if not running:
+                return
+            finished, _ = ray.wait(list(running), num_returns=1)
+            for ref in finished:
+                done(running.pop(ref), ray.get(ref))
+    finally:
+        for ref in running:  # only after a failure: free the cluster from the sweep's leftovers
+            ray.cancel(ref)
 
 
 def run_experiment(
@@ -195,6 +276,8 @@ def run_experiment(
     progress: bool = True,
     params: Any = None,
     fresh: bool = False,
+    backend: str = "joblib",
+    address: str | None = None,
 ) -> ExperimentResult:
     """Run (or resume) ``experiment`` over ``seeds`` seeds and write its CSV and plots.
 
@@ -202,24 +285,35 @@ def run_experiment(
         experiment: what to run.
         seeds: the number of seeds (seeds ``0 … seeds-1``).
         out: the output folder; this experiment writes into ``out/NAME/``.
-        jobs: worker processes (1: run in this process).
+        jobs: runs at once: joblib's worker processes (1: run in this process), or Ray tasks.
         agents: the agents to compare (None: the experiment's defaults).
         progress: show a progress bar on standard error.
         params: parameters replacing the experiment's own (tests use tiny ones).
         fresh: recompute every job even where a stored result matches (stored results know the
             experiment's parameters and version, not the agents' code: use this after changing
             an agent).
+        backend: ``"joblib"`` (local processes) or ``"ray"`` (a Ray cluster); see
+            :data:`BACKENDS`. Both write the same files, and each reuses the other's runs.
+        address: the Ray cluster to run on: ``"auto"`` (the one this machine belongs to),
+            ``"host:port"`` or ``"ray://host:port"`` (Ray Client); None starts a local one.
 
     Returns:
         The :class:`ExperimentResult`.
 
     Raises:
-        ConfigError: ``seeds`` or ``jobs`` is below 1, or none of ``agents`` fits the experiment.
+        ConfigError: ``seeds`` or ``jobs`` is below 1, none of ``agents`` fits the experiment,
+            the backend is unknown, ``address`` is given without Ray, or Ray is not installed.
     """
     if seeds < 1:
         raise ConfigError(f"--seeds must be at least 1, got {seeds}")
     if jobs < 1:
         raise ConfigError(f"--jobs must be at least 1, got {jobs}")
+    if backend not in BACKENDS:
+        raise ConfigError(f"unknown backend {backend!r} (known: {', '.join(BACKENDS)})")
+    if address is not None and backend != "ray":
+        raise ConfigError("--address is the address of a Ray cluster: use it with --backend ray")
+    if backend == "ray":
+        _import_ray()
     started = time.perf_counter()
     if params is not None:
         experiment = dataclasses.replace(experiment, params=params)
@@ -254,7 +348,15 @@ def run_experiment(
             disable=not progress,
         )
         with bar:
-            if jobs == 1:
+            if backend == "ray":
+
+                def done(job: Job, rows: list[Row]) -> None:
+                    _store(experiment, job, rows, _part_path(out_dir, job))
+                    rows_of[job] = rows
+                    bar.update()
+
+                _run_on_ray(experiment, todo, jobs=jobs, address=address, done=done)
+            elif jobs == 1:
                 for job in todo:
                     part = str(_part_path(out_dir, job))
                     rows_of[job] = _run_job(experiment.name, experiment.params, job, part)

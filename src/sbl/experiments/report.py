@@ -32,12 +32,15 @@ def run_all(
     progress: bool = True,
     params: Mapping[str, Any] | None = None,
     fresh: bool = False,
+    backend: str = "joblib",
+    address: str | None = None,
 ) -> Path:
     """Run every experiment (resuming stored results) and write ``out/REPORT.md``.
 
     Experiments that measure only agents outside ``agents`` (fig5a and fig5b without ``sbl``) are
     skipped and the report says so. ``params`` maps experiment names to parameters replacing
-    their own (tests use tiny ones); ``fresh`` recomputes everything.
+    their own (tests use tiny ones); ``fresh`` recomputes everything; ``backend`` and ``address``
+    say where the runs go (:func:`~sbl.experiments.common.run_experiment`).
 
     Returns:
         The report's path.
@@ -60,6 +63,8 @@ def run_all(
                 progress=progress,
                 params=(params or {}).get(name),
                 fresh=fresh,
+                backend=backend,
+                address=address,
             )
         )
     elapsed = time.perf_counter() - started
