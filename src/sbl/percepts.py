@@ -178,6 +178,18 @@ class Scene(Mapping[str, Percept]):
     def __setattr__(self, name: str, value: object) -> None:
         raise AttributeError("Scene is immutable")
 
+    def __reduce__(self) -> tuple[type[Scene], tuple[dict[str, Percept]]]:
+        # Rebuilt through __init__: the default protocol would set the slots by assignment,
+        # which an immutable scene refuses. Pickling is what vector envs and copies rely on.
+        return (type(self), (self._percepts,))
+
+    def __copy__(self) -> Scene:
+        return self
+
+    def __deepcopy__(self, memo: dict[int, object]) -> Scene:
+        # Immutable all the way down (frozen blobs and sensors of floats): sharing is copying.
+        return self
+
     def __getitem__(self, name: str) -> Percept:
         return self._percepts[name]
 
