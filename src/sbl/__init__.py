@@ -2,8 +2,16 @@
 
 See the README for a tour; the parts are ``sbl.percepts`` (scenes), ``sbl.arena`` (the simulated
 world), ``sbl.learner`` (rules and complementary discrimination learning), ``sbl.planner``,
-``sbl.agent`` and ``sbl.experiments``.
+``sbl.agent`` and ``sbl.experiments``; ``sbl.wrappers`` holds the paper's faults as Gymnasium
+wrappers for any environment, and ``sbl.adapters`` lets the SBL agent see any environment with
+image observations.
+
+Importing ``sbl`` registers the arena with Gymnasium as ``sbl/Arena-v0``, as importing
+``minigrid`` registers its worlds; the registration names the class by its import path, so the
+arena itself is loaded only when an environment is made.
 """
+
+import gymnasium as _gymnasium
 
 from sbl.errors import ConfigError, LogError, ModelError, SblError, SceneError
 from sbl.percepts import Blob, Feature, Scene, Sensor
@@ -20,3 +28,15 @@ __all__ = [
     "Sensor",
 ]
 __version__ = "0.1.0"
+
+
+def _register_envs() -> None:
+    # Keep in step with sbl.arena.env.ENV_ID and MAX_EPISODE_STEPS (tests check they agree).
+    # Registering twice (a reloaded module) would make Gymnasium warn about overriding the id.
+    if "sbl/Arena-v0" not in _gymnasium.registry:
+        _gymnasium.register(
+            id="sbl/Arena-v0", entry_point="sbl.arena.env:ArenaEnv", max_episode_steps=300
+        )
+
+
+_register_envs()

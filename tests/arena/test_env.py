@@ -1,20 +1,33 @@
 """The Gymnasium environment: API checker, determinism, observations <-> scenes, the platform."""
 
+import copy
+import json
 import math
+import pickle
 import random
+import subprocess
+import sys
 import warnings
+from pathlib import Path
 from typing import Any
 
 import gymnasium as gym
 import numpy as np
 import pytest
 from gymnasium.utils.env_checker import check_env, data_equivalence
+from gymnasium.wrappers import FlattenObservation
 from hypothesis import given
 from hypothesis import strategies as st
 
 import sbl.arena
 from sbl.arena.config import ArenaConfig, NoiseConfig
-from sbl.arena.env import ArenaEnv, observation_to_scene, scene_to_observation
+from sbl.arena.env import (
+    MAX_EPISODE_STEPS,
+    ArenaEnv,
+    observation_space_for,
+    observation_to_scene,
+    scene_to_observation,
+)
 from sbl.arena.faults import parse_faults
 from sbl.errors import ConfigError, SceneError
 from sbl.percepts import Blob, Scene, Sensor
@@ -229,3 +242,95 @@ def test_random_sensors_do_not_change_the_world_they_are_added_to() -> None:
         assert info_noisy["scene"].without("rand1", "rand2", "rand3") == info_plain["scene"]
         readings.add(info_noisy["scene"]["rand1"].value)
     assert len(readings) == 50
+
+
+def test_import_sbl_registers_the_arena_with_an_episode_limit() -> None:
+    # A fresh interpreter: importing sbl alone (not sbl.arena) registers the id.
+    code = (
+        "import sys, gymnasium, sbl\n"
+        "env = gymnasium.make('sbl/Arena-v0')\n"
+        "assert 'sbl.arena' in sys.modules and type(env.unwrapped).__name__ == 'ArenaEnv'\n"
+        "print(env.spec.max_episode_steps)\n"
+    )
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert done.stdout.strip() == str(MAX_EPISODE_STEPS) == "300"
+    assert gym.spec(sbl.arena.ENV_ID).max_episode_steps == MAX_EPISODE_STEPS
+
+
+def test_registered_episodes_end_at_the_limit() -> None:
+    env = gym.make("sbl/Arena-v0", config={"platform": {"x": 1.8, "y": 1.8}})
+    env.reset(seed=0, options={"start": (0.3, 0.3, math.pi)})
+    ends = [env.step(0)[2:4] for _ in range(MAX_EPISODE_STEPS)]
+    assert ends[-1] == (False, True)
+    assert not any(terminated or truncated for terminated, truncated in ends[:-1])
+
+
+def test_config_is_a_config_a_mapping_or_a_file(tmp_path: Path) -> None:
+    mapping = {"camera": {"width": 32, "height": 24}, "actions": ["left"]}
+    want = ArenaConfig.from_mapping(mapping)
+    toml = tmp_path / "arena.toml"
+    toml.write_text('actions = ["left"]\n[camera]\nwidth = 32\nheight = 24\n', encoding="utf-8")
+    as_json = tmp_path / "arena.json"
+    as_json.write_text(json.dumps(mapping), encoding="utf-8")
+    for config in (want, mapping, str(toml), toml, str(as_json)):
+        env = gym.make("sbl/Arena-v0", config=config)
+        assert env.unwrapped.config == want  # type: ignore[attr-defined]
+        assert env.action_space == gym.spaces.Discrete(1)
+        assert env.reset(seed=0)[1]["scene"]
+    (tmp_path / "arena.txt").write_text("actions = []\n", encoding="utf-8")
+    with pytest.raises(ConfigError, match=r"arena.txt: expected a \.toml or \.json file"):
+        ArenaEnv(config=str(tmp_path / "arena.txt"))
+    with pytest.raises(ConfigError, match="expected an ArenaConfig, a mapping or a path"):
+        ArenaEnv(config=3)  # type: ignore[arg-type]
+    with pytest.raises(ConfigError, match="unknown"):
+        gym.make("sbl/Arena-v0", config={"camera": {"colour": "red"}})
+
+
+def test_faults_can_be_given_as_their_spec() -> None:
+    env = gym.make("sbl/Arena-v0", faults="constant-sensors=2@1")
+    assert env.unwrapped.faults == parse_faults("constant-sensors=2@1")  # type: ignore[attr-defined]
+    assert "const2" not in env.reset(seed=0)[1]["scene"]
+    assert env.step(0)[4]["scene"]["const2"] == Sensor(2.0)
+
+
+def test_observation_space_for_is_the_envs() -> None:
+    for faults in ("", "constant-sensors=2,random-sensors=1@5,rotate-camera=90"):
+        assert observation_space_for(QUIET, parse_faults(faults)) == ArenaEnv(
+            QUIET, faults=faults
+        ).observation_space
+
+
+def test_an_async_vector_env_steps_and_closes() -> None:
+    # Every info carries a Scene, which has to cross process boundaries.
+    faults = "random-sensors=1"
+    envs = gym.make_vec("sbl/Arena-v0", num_envs=4, vectorization_mode="async", faults=faults)
+    same = gym.make_vec("sbl/Arena-v0", num_envs=4, vectorization_mode="sync", faults=faults)
+    try:
+        observations, infos = envs.reset(seed=[0, 1, 2, 3])
+        expected, _ = same.reset(seed=[0, 1, 2, 3])
+        for _ in range(5):
+            actions = np.array([0, 1, 2, 3])
+            observations, rewards, terminated, truncated, infos = envs.step(actions)
+            expected, *_ = same.step(actions)
+            assert data_equivalence(observations, expected, exact=True)
+        singles = list(gym.vector.utils.iterate(envs.observation_space, observations))
+        assert len(singles) == 4
+        for index, single in enumerate(singles):
+            assert observation_to_scene(single) == infos["scene"][index]
+            assert "rand1" in infos["scene"][index]
+        assert len({scene["rand1"] for scene in infos["scene"]}) == 4
+    finally:
+        envs.close()
+        same.close()
+    assert envs.closed
+
+
+def test_flattened_arena_infos_deep_copy_as_rl_libraries_need() -> None:
+    env = FlattenObservation(gym.make("sbl/Arena-v0"))
+    observation, info = env.reset(seed=0)
+    assert observation in env.observation_space
+    observation, _, _, _, info = env.step(0)
+    assert observation.shape == env.observation_space.shape
+    copied = copy.deepcopy(info)
+    assert copied["scene"] == info["scene"]
+    assert pickle.loads(pickle.dumps(info))["scene"] == info["scene"]

@@ -149,3 +149,22 @@ def test_swap_starts_at_its_step() -> None:
 def test_faults_must_be_faults() -> None:
     with pytest.raises(ConfigError, match="not a fault"):
         ArenaEnv(faults=("swap-left-right",))  # type: ignore[arg-type]
+
+
+def test_swap_needs_both_turns_of_a_pair() -> None:
+    with pytest.raises(ConfigError, match="'left' has no 'right' to swap with"):
+        ArenaEnv(ArenaConfig(actions=("forward", "left")), faults=(SwapLeftRight(),))
+    # Without any turn there is nothing to swap, and nothing changes.
+    env = ArenaEnv(ArenaConfig(actions=("forward", "backward")), faults=(SwapLeftRight(),))
+    assert env.reset(seed=0)[1]["pose"] == ArenaEnv(
+        ArenaConfig(actions=("forward", "backward"))
+    ).reset(seed=0)[1]["pose"]
+
+
+def test_big_turns_are_swapped_too() -> None:
+    config = ArenaConfig(noise=NoiseConfig(slip=0.0, range=0.0), actions=("left-big", "right-big"))
+    env = ArenaEnv(config, faults=(SwapLeftRight(),))
+    env.reset(seed=0)
+    start = env.pose.heading
+    heading = env.step(0)[4]["pose"].heading
+    assert heading == pytest.approx((start - math.radians(2 * config.robot.turn_deg)) % math.tau)

@@ -1,16 +1,16 @@
 """The simulated world: a square arena of coloured walls, a camera, faults and an oracle.
 
-Importing this package registers the Gymnasium id ``sbl/Arena-v0``. The parts: ``config``
-(:class:`ArenaConfig`), ``world`` (poses and motion), ``camera`` (rendering), ``perception``
-(image to blobs), ``faults``, ``env`` (:class:`ArenaEnv`), ``oracle`` and ``topdown``.
+``import sbl`` registers the Gymnasium id ``sbl/Arena-v0`` (:class:`ArenaEnv`). The parts:
+``config`` (:class:`ArenaConfig`), ``world`` (poses and motion), ``camera`` (rendering),
+``perception`` (image to blobs), ``faults``, ``env`` (:class:`ArenaEnv`), ``oracle`` and
+``topdown``.
 """
-
-import gymnasium
 
 from sbl.arena.config import ArenaConfig
 from sbl.arena.env import (
     ENV_ID,
     ArenaEnv,
+    arena_config,
     observation_space_for,
     observation_to_scene,
     scene_to_observation,
@@ -24,12 +24,9 @@ __all__ = [
     "ArenaEnv",
     "Fault",
     "Pose",
+    "arena_config",
     "observation_space_for",
     "observation_to_scene",
     "parse_faults",
     "scene_to_observation",
 ]
-
-# Registering twice (a reloaded module) would make Gymnasium warn about overriding the id.
-if ENV_ID not in gymnasium.registry:
-    gymnasium.register(id=ENV_ID, entry_point="sbl.arena.env:ArenaEnv")

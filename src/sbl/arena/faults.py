@@ -6,6 +6,9 @@ observation made after s steps (``start=0``: from the first reset on). Faults co
 sensor faults add sensors numbered on (``const1``, ``const2`` from one fault, ``const3`` from the
 next), camera rotations add up, and ``swap-left-right`` swaps the turning actions.
 
+These are the names and numbers of the faults; :func:`apply_faults` makes them happen with the
+Gymnasium wrappers of :mod:`sbl.wrappers`, which :class:`~sbl.arena.ArenaEnv` wraps its world in.
+
 >>> parse_faults("random-sensors=2,rotate-camera=90@150,swap-left-right@300")
 (RandomSensors(count=2, start=0), RotateCamera(degrees=90, start=150), SwapLeftRight(start=300))
 >>> parse_faults("rotate-camera=45")
@@ -16,8 +19,13 @@ sbl.errors.ConfigError: faults: 'rotate-camera=45': the rotation must be 90, 180
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import Any
 
+import gymnasium as gym
+
+from sbl import wrappers
 from sbl.errors import ConfigError
 
 __all__ = [
@@ -27,6 +35,7 @@ __all__ = [
     "RandomSensors",
     "RotateCamera",
     "SwapLeftRight",
+    "apply_faults",
     "constant_sensor_names",
     "parse_faults",
     "random_sensor_names",
@@ -43,7 +52,7 @@ class ConstantSensors:
 
 @dataclass(frozen=True, slots=True)
 class RandomSensors:
-    """``count`` extra sensors reading uniform noise in ``[0, 1)`` from the env's generator."""
+    """``count`` extra sensors reading uniform noise in ``[0, 1)`` from a generator of their own."""
 
     count: int
     start: int = 0
@@ -66,6 +75,42 @@ class SwapLeftRight:
 
 Fault = ConstantSensors | RandomSensors | RotateCamera | SwapLeftRight
 FAULT_KINDS = ("constant-sensors=N", "random-sensors=N", "rotate-camera=DEG", "swap-left-right")
+#: The turning actions ``swap-left-right`` swaps, pair by pair.
+TURN_PAIRS = (("left", "right"), ("left-big", "right-big"))
+
+
+def apply_faults(
+    env: gym.Env[Any, Any], faults: Sequence[Fault], action_names: Sequence[str]
+) -> gym.Env[Any, Any]:
+    """``env`` wrapped in the :mod:`sbl.wrappers` that make ``faults`` happen, in order.
+
+    ``swap-left-right`` swaps each turning pair of ``action_names`` (``left``/``right``,
+    ``left-big``/``right-big``); an action whose partner is not among them cannot be swapped.
+
+    Raises:
+        ConfigError: an item is not a fault, or a turn to swap has no partner.
+    """
+    for fault in faults:
+        if isinstance(fault, ConstantSensors):
+            env = wrappers.ConstantSensors(env, fault.count, start_step=fault.start)
+        elif isinstance(fault, RandomSensors):
+            env = wrappers.RandomSensors(env, fault.count, start_step=fault.start)
+        elif isinstance(fault, RotateCamera):
+            env = wrappers.RotateCamera(env, fault.degrees, start_step=fault.start)
+        elif isinstance(fault, SwapLeftRight):
+            for left, right in TURN_PAIRS:
+                if left in action_names and right in action_names:
+                    a, b = action_names.index(left), action_names.index(right)
+                    env = wrappers.SwapActions(env, a, b, start_step=fault.start)
+                elif left in action_names or right in action_names:
+                    have, lack = (left, right) if left in action_names else (right, left)
+                    raise ConfigError(
+                        f"faults: swap-left-right: {have!r} has no {lack!r} to swap with "
+                        "among the actions"
+                    )
+        else:
+            raise ConfigError(f"faults: not a fault: {fault!r}")
+    return env
 
 
 def _sensor_names(faults: tuple[Fault, ...], kind: type, prefix: str) -> list[tuple[str, int]]:
