@@ -77,6 +77,23 @@ def test_ray_writes_joblibs_bytes_and_each_backend_resumes_the_other(
     assert _files(tmp_path / "ray") == _files(tmp_path / "joblib") == expected
 
 
+@needs_ray
+def test_no_cluster_at_the_address_exits_2_with_one_line(
+    monkeypatch: pytest.MonkeyPatch,
+    capsys: pytest.CaptureFixture[str],
+    tmp_path: Path,
+    local_ray: None,
+) -> None:
+    monkeypatch.delenv("RAY_ADDRESS", raising=False)
+    monkeypatch.setenv("RAY_TMPDIR", str(tmp_path / "ray"))  # where `auto` looks: no cluster
+    argv = ["experiment", "fig6b", "--backend", "ray", "--address", "auto", "--no-progress"]
+    with pytest.raises(SystemExit) as exc:
+        main([*argv, "--out", str(tmp_path / "out")])
+    assert exc.value.code == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("sbl: error: no Ray cluster at --address auto")
+
+
 def test_without_ray_the_ray_backend_exits_2_with_one_line(
     monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str], tmp_path: Path
 ) -> None:

@@ -219,36 +219,45 @@ def _import_ray() -> Any:
     return ray
 
 
-def _run_on_ray(
-    experiment: Experiment,
-    todo: Sequence[Job],
-    *,
-    jobs: int,
-    address: str | None,
-    done: Callable[[Job, list[Row]], None],
-) -> None:
-    """Run ``todo`` as Ray tasks, at most ``jobs`` at once, calling ``done`` as each one ends.
+def _connect_ray(address: str | None, jobs: int) -> Any:
+    """The ``ray`` module, connected to a cluster.
 
     Connects to ``address`` (``"auto"``, ``"host:port"``, ``"ray://host:port"``), or with none
     starts a local Ray instance of ``jobs`` CPUs; a connection already open in this process is
-    used as it is, and Ray ends what it started when the process exits. Tasks, not
-    ``ray.util.joblib``: its joblib backend returns every result at the end only (no
-    ``return_as="generator"``), so nothing would be stored, and no progress shown, until the whole
-    sweep is over; and with one job it runs in this process instead of on the cluster.
+    used as it is, and Ray ends what it started when the process exits.
     """
     import logging
 
     ray = _import_ray()
-    if not ray.is_initialized():
-        if address is None:
-            ray.init(
-                address="local",
-                num_cpus=jobs,
-                include_dashboard=False,
-                logging_level=logging.WARNING,
-            )
-        else:
-            ray.init(address=address, logging_level=logging.WARNING)
+    if ray.is_initialized():
+        return ray
+    if address is None:
+        ray.init(
+            address="local", num_cpus=jobs, include_dashboard=False, logging_level=logging.WARNING
+        )
+        return ray
+    try:
+        ray.init(address=address, logging_level=logging.WARNING)
+    except ConnectionError as exc:
+        first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+        raise ConfigError(f"no Ray cluster at --address {address}: {first}") from None
+    return ray
+
+
+def _run_on_ray(
+    ray: Any,
+    experiment: Experiment,
+    todo: Sequence[Job],
+    *,
+    jobs: int,
+    done: Callable[[Job, list[Row]], None],
+) -> None:
+    """Run ``todo`` as Ray tasks, at most ``jobs`` at once, calling ``done`` as each one ends.
+
+    Tasks, not ``ray.util.joblib``: its joblib backend returns every result at the end only (no
+    ``return_as="generator"``), so nothing would be stored, and no progress shown, until the whole
+    sweep is over; and with one job it runs in this process instead of on the cluster.
+    """
     task = ray.remote(num_cpus=1)(_compute)
     waiting = iter(todo)
     running: dict[Any, Job] = {}
@@ -340,6 +349,8 @@ def run_experiment(
         from joblib import Parallel, delayed
         from tqdm import tqdm
 
+        ray = _connect_ray(address, jobs) if backend == "ray" else None
+
         bar = tqdm(
             total=len(todo),
             desc=experiment.name,
@@ -348,14 +359,14 @@ def run_experiment(
             disable=not progress,
         )
         with bar:
-            if backend == "ray":
+            if ray is not None:
 
                 def done(job: Job, rows: list[Row]) -> None:
                     _store(experiment, job, rows, _part_path(out_dir, job))
                     rows_of[job] = rows
                     bar.update()
 
-                _run_on_ray(experiment, todo, jobs=jobs, address=address, done=done)
+                _run_on_ray(ray, experiment, todo, jobs=jobs, done=done)
             elif jobs == 1:
                 for job in todo:
                     part = str(_part_path(out_dir, job))
