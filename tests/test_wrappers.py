@@ -1,4 +1,4 @@
-"""The fault wrappers of ``sbl.wrappers``: on CartPole, on images, on the arena, and as its faults."""
+"""The fault wrappers of ``sbl.wrappers``: on CartPole, on images, on the arena, as its faults."""
 
 import warnings
 from collections.abc import Callable
@@ -126,7 +126,7 @@ def test_random_sensors_have_a_generator_of_their_own() -> None:
         assert np.array_equal(f[:4], w)
         assert f_rest == w_rest
     readings = [record[0][4:] for record in first]
-    assert all(((0 <= r) & (r < 1)).all() for r in readings)
+    assert all(((r >= 0) & (r < 1)).all() for r in readings)
     assert len({float(v) for r in readings for v in r}) == 2 * len(readings)
     assert all(data_equivalence(a, b, exact=True) for a, b in zip(first, again, strict=True))
     assert not np.array_equal(first[0][0], other[0][0])

@@ -295,9 +295,10 @@ def test_faults_can_be_given_as_their_spec() -> None:
 
 def test_observation_space_for_is_the_envs() -> None:
     for faults in ("", "constant-sensors=2,random-sensors=1@5,rotate-camera=90"):
-        assert observation_space_for(QUIET, parse_faults(faults)) == ArenaEnv(
-            QUIET, faults=faults
-        ).observation_space
+        assert (
+            observation_space_for(QUIET, parse_faults(faults))
+            == ArenaEnv(QUIET, faults=faults).observation_space
+        )
 
 
 def test_an_async_vector_env_steps_and_closes() -> None:
@@ -310,7 +311,7 @@ def test_an_async_vector_env_steps_and_closes() -> None:
         expected, _ = same.reset(seed=[0, 1, 2, 3])
         for _ in range(5):
             actions = np.array([0, 1, 2, 3])
-            observations, rewards, terminated, truncated, infos = envs.step(actions)
+            observations, _, _, _, infos = envs.step(actions)
             expected, *_ = same.step(actions)
             assert data_equivalence(observations, expected, exact=True)
         singles = list(gym.vector.utils.iterate(envs.observation_space, observations))

@@ -156,9 +156,10 @@ def test_swap_needs_both_turns_of_a_pair() -> None:
         ArenaEnv(ArenaConfig(actions=("forward", "left")), faults=(SwapLeftRight(),))
     # Without any turn there is nothing to swap, and nothing changes.
     env = ArenaEnv(ArenaConfig(actions=("forward", "backward")), faults=(SwapLeftRight(),))
-    assert env.reset(seed=0)[1]["pose"] == ArenaEnv(
-        ArenaConfig(actions=("forward", "backward"))
-    ).reset(seed=0)[1]["pose"]
+    assert (
+        env.reset(seed=0)[1]["pose"]
+        == ArenaEnv(ArenaConfig(actions=("forward", "backward"))).reset(seed=0)[1]["pose"]
+    )
 
 
 def test_big_turns_are_swapped_too() -> None:
