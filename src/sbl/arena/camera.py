@@ -19,6 +19,7 @@ floor) and an RGB image from them by the palette; perception reads the RGB image
 
 from __future__ import annotations
 
+import itertools
 import math
 
 import numpy as np
@@ -47,9 +48,30 @@ class Camera:
         # Column 0 is the image's left edge, which looks to the robot's left (counter-clockwise).
         self._offsets = np.arctan((camera.width / 2.0 - columns) / self._focal)
         self._cos_offsets = np.cos(self._offsets)
-        self._row_centres = (np.arange(camera.height, dtype=np.float64) + 0.5)[:, None]
+        self._row_centres = np.arange(camera.height, dtype=np.float64) + 0.5
+        self._horizon = camera.height / 2.0
         self._above_lens = config.arena.wall_height - camera.mount_height
         self._below_lens = camera.mount_height
+        # What a band's top and bottom rows divide by the depth (the product first, as written
+        # out in full: horizon - focal * above / depth).
+        self._top_scale = self._focal * self._above_lens
+        self._bottom_scale = self._focal * self._below_lens
+        # The wall a ray meets by its flags (runs towards +x, towards +y, meets a side wall) as
+        # bits 7, 6 and 5 of a byte.
+        self._wall_of_flags = np.zeros(256, dtype=np.uint8)
+        for towards_x, towards_y, side in itertools.product((0, 1), repeat=3):
+            wall = (_EAST if towards_x else _WEST) if side else (_NORTH if towards_y else _SOUTH)
+            self._wall_of_flags[128 * towards_x + 64 * towards_y + 32 * side] = wall
+        # Buffers of one rendering: rays' directions, flags, the robot's position, band edges.
+        self._direction = np.empty((2, camera.width))
+        self._flags = np.empty((3, camera.width), dtype=bool)
+        self._position = np.empty((2, 1))
+        self._edges = np.empty((2, camera.width))
+        # Each column's three runs of rows (background, wall, floor): their ends and labels.
+        self._run_ends = np.zeros((camera.width, 4), dtype=np.intp)
+        self._run_ends[:, 3] = camera.height
+        self._run_labels = np.full((camera.width, 3), FLOOR_CLASS, dtype=np.uint8)
+        self._run_labels[:, 0] = BACKGROUND_CLASS
         palette = [BACKGROUND_RGB, *(NAMED_COLOURS[c] for c in config.arena.walls)]
         palette.append(NAMED_COLOURS[config.arena.floor])
         self.palette: NDArray[np.uint8] = np.array(palette, dtype=np.uint8)
@@ -58,25 +80,43 @@ class Camera:
 
     def render_labels(self, pose: Pose) -> NDArray[np.uint8]:
         """The class label of every pixel seen from ``pose`` (H×W, uint8)."""
+        # Row 0 of each 2×W array is about x, row 1 about y; the rays' directions first.
         angles = pose.heading + self._offsets
-        dx, dy = np.cos(angles), np.sin(angles)
+        direction = self._direction
+        np.cos(angles, out=direction[0])
+        np.sin(angles, out=direction[1])
         # Rays never run exactly along an axis in practice; a tiny stand-in avoids dividing by 0.
-        dx = np.where(np.abs(dx) < 1e-12, 1e-12, dx)
-        dy = np.where(np.abs(dy) < 1e-12, 1e-12, dy)
-        to_x = np.where(dx > 0, self._size - pose.x, -pose.x) / dx
-        to_y = np.where(dy > 0, self._size - pose.y, -pose.y) / dy
-        hits_side = to_x < to_y
-        wall = np.where(
-            hits_side, np.where(dx > 0, _EAST, _WEST), np.where(dy > 0, _NORTH, _SOUTH)
-        ).astype(np.uint8)
-        depth = np.maximum(np.minimum(to_x, to_y) * self._cos_offsets, 1e-3)
-        horizon = self.height / 2.0
-        top = horizon - self._focal * self._above_lens / depth
-        bottom = horizon + self._focal * self._below_lens / depth
-        rows = self._row_centres
-        labels = np.where(rows < bottom, wall[None, :], np.uint8(FLOOR_CLASS))
-        labels[rows < top] = BACKGROUND_CLASS
-        return labels.astype(np.uint8, copy=False)
+        tiny = np.abs(direction) < 1e-12
+        if tiny.any():
+            direction[tiny] = 1e-12
+        flags = self._flags
+        ahead = np.greater(direction, 0.0, out=flags[:2])
+        # Distance along each ray to the wall it runs towards, in x and in y: size - position
+        # ahead, 0 - position behind (exactly -position), over the direction.
+        self._position[0, 0], self._position[1, 0] = pose.x, pose.y
+        to_wall = ahead * self._size
+        to_wall -= self._position
+        to_wall /= direction
+        np.less(to_wall[0], to_wall[1], out=flags[2])
+        # (runs towards +x, towards +y, meets a side wall) are the top three bits of a byte.
+        wall = self._wall_of_flags[np.packbits(flags, axis=0)[0]]
+        depth = np.minimum(to_wall[0], to_wall[1])
+        depth *= self._cos_offsets
+        np.maximum(depth, 1e-3, out=depth)
+        # The band's top and bottom edges, in rows: horizon -/+ scale / depth.
+        edges = self._edges
+        np.divide(self._top_scale, depth, out=edges[0])
+        np.subtract(self._horizon, edges[0], out=edges[0])
+        np.divide(self._bottom_scale, depth, out=edges[1])
+        np.add(self._horizon, edges[1], out=edges[1])
+        # A row is background above the top edge, wall above the bottom edge, floor below it
+        # (by its centre): each column is three runs, the first two as long as the number of
+        # row centres above each edge.
+        self._run_ends[:, 1:3] = np.searchsorted(self._row_centres, edges).T
+        self._run_labels[:, 1] = wall
+        columns = np.repeat(self._run_labels.ravel(), np.diff(self._run_ends, axis=1).ravel())
+        labels: NDArray[np.uint8] = columns.reshape(self.width, self.height).T
+        return labels
 
     def colourise(self, labels: NDArray[np.uint8]) -> NDArray[np.uint8]:
         """The RGB image (H×W×3, uint8) of a label image."""

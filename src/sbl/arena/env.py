@@ -51,6 +51,8 @@ RANGE_PERCEPT: Final = "range"
 
 # Each value is a percept's dict of arrays; Any because spaces.Dict is typed Space[dict[str, Any]].
 Observation = dict[str, Any]
+# What an absent blob's entry reads (made once: a blob validates its values when made).
+_ABSENT_BLOB: Final = Blob(0.0, 0.0, 0.0)
 
 
 def _box(high: float, low: float = 0.0) -> spaces.Box:
@@ -128,7 +130,7 @@ def scene_to_observation(scene: Scene, space: spaces.Dict) -> Observation:
             value = percept.value if isinstance(percept, Sensor) else 0.0
             entry["value"] = np.array([value], dtype=np.float64)
         else:
-            blob = percept if isinstance(percept, Blob) else Blob(0.0, 0.0, 0.0)
+            blob = percept if isinstance(percept, Blob) else _ABSENT_BLOB
             entry["size"] = np.array([blob.size], dtype=np.float64)
             entry["x"] = np.array([blob.x], dtype=np.float64)
             entry["y"] = np.array([blob.y], dtype=np.float64)

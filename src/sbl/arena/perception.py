@@ -1,10 +1,18 @@
 """Perception: an RGB image becomes colour-blob percepts.
 
-Each pixel is classified to the nearest palette colour (exact matches take a fast path); each
-colour class is split into 4-connected components by one :func:`scipy.ndimage.label` call over a
-stack of per-class masks (a structuring element that never links two planes keeps classes apart);
-the percept of a colour is its largest component, if it has at least ``min_pixels`` pixels.
-``size`` is the pixel area, ``x`` and ``y`` the centroid in pixel indices (column, row; y down).
+Each pixel is classified to the nearest palette colour (exact matches take a fast path: a table
+per colour channel says which palette colours have that channel value, and a pixel whose three
+tables agree on one colour is that colour). Each colour class is split into 4-connected
+components by :func:`scipy.ndimage.label`; the percept of a colour is its largest component, if it
+has at least ``min_pixels`` pixels. ``size`` is the pixel area, ``x`` and ``y`` the centroid in
+pixel indices (column, row; y down).
+
+A component never leaves its class's bounding box, so only the boxes are labelled
+(:func:`scipy.ndimage.find_objects` finds them in one pass): each class's mask within its box is
+copied into one canvas, one above the other with an empty row between (the empty rows keep the
+classes apart), and the canvas is labelled in one call. In the arena's images the walls are
+bands about the horizon and the floor is the lower part, so the canvas is a fraction of the
+per-class masks of the whole image.
 
 >>> import numpy as np
 >>> palette = np.array([[0, 0, 0], [255, 0, 0]], dtype=np.uint8)
@@ -16,6 +24,8 @@ Blob(size=6.0, x=3.0, y=1.5)
 
 from __future__ import annotations
 
+from typing import Any, TypeVar
+
 import numpy as np
 from numpy.typing import NDArray
 from scipy import ndimage
@@ -23,6 +33,11 @@ from scipy import ndimage
 from sbl.percepts import Blob
 
 __all__ = ["Perceiver", "misclassify"]
+
+Label = TypeVar("Label", bound=np.integer[Any])
+
+# Palettes up to this size classify through per-channel bit tables (one bit per colour, uint8).
+_TABLE_CLASSES = 8
 
 
 class Perceiver:
@@ -39,20 +54,35 @@ class Perceiver:
     ) -> None:
         if len(class_names) != len(palette):
             raise ValueError("one class name per palette colour is needed")
+        if not 0 < len(palette) <= 256:
+            raise ValueError(
+                f"expected 1 to 256 palette colours (labels are uint8), not {len(palette)}"
+            )
         self.palette = np.asarray(palette, dtype=np.uint8)
         self.class_names = class_names
         self.min_pixels = min_pixels
         self._codes = self._encode(self.palette)
         self._code_order = np.argsort(self._codes, kind="stable")
         self._sorted_codes = self._codes[self._code_order]
-        self._percept_classes = np.array(
-            [k for k, name in enumerate(class_names) if name], dtype=np.intp
-        )
-        self._structure = np.zeros((3, 3, 3), dtype=bool)
-        self._structure[1] = ndimage.generate_binary_structure(2, 1)
+        self._palette_wide = self.palette.astype(np.int32)
+        self._channel_bits: NDArray[np.uint8] | None = None
+        self._class_of_bits = np.zeros(256, dtype=np.uint8)
+        if len(self.palette) <= _TABLE_CLASSES:
+            # Bit k of _channel_bits[c, v] is set when colour k has value v in channel c.
+            bits = np.zeros((3, 256), dtype=np.uint8)
+            for k, colour in enumerate(self.palette):
+                for channel in range(3):
+                    bits[channel, colour[channel]] |= np.uint8(1 << k)
+            self._channel_bits = bits
+            # The class of a set of matching colours: the lowest (a palette listing one colour
+            # twice means its first entry, as a search of the sorted codes would find).
+            for mask in range(1, 256):
+                self._class_of_bits[mask] = (mask & -mask).bit_length() - 1
+        self._percept_classes = tuple(k for k, name in enumerate(class_names) if name)
+        self._structure = ndimage.generate_binary_structure(2, 1)
         self._grid_shape: tuple[int, int] | None = None
-        self._xs = np.zeros(0)
-        self._ys = np.zeros(0)
+        self._column_weights = np.zeros((0, 2))
+        self._canvas_rows = np.zeros(0)
 
     @staticmethod
     def _encode(rgb: NDArray[np.uint8]) -> NDArray[np.int64]:
@@ -60,63 +90,104 @@ class Perceiver:
         code: NDArray[np.int64] = (wide[..., 0] << 16) | (wide[..., 1] << 8) | wide[..., 2]
         return code
 
-    def classify(self, image: NDArray[np.uint8]) -> NDArray[np.intp]:
-        """The class label of every pixel: its palette colour, or the nearest one."""
+    def classify(self, image: NDArray[np.uint8]) -> NDArray[np.uint8]:
+        """The class label of every pixel (H×W, uint8): its palette colour, or the nearest one."""
         if image.ndim != 3 or image.shape[2] != 3:
             raise ValueError(f"expected an H×W×3 image, got shape {image.shape}")
-        codes = self._encode(image)
-        where = np.searchsorted(self._sorted_codes, codes)
-        where = np.minimum(where, len(self._sorted_codes) - 1)
-        exact = self._sorted_codes[where] == codes
-        labels: NDArray[np.intp] = self._code_order[where].astype(np.intp)
-        if not exact.all():
-            # Colours off the palette (a hand-made or noisy image): nearest palette colour.
-            odd = image[~exact].astype(np.int32)
-            distances = ((odd[:, None, :] - self.palette[None, :, :].astype(np.int32)) ** 2).sum(2)
-            labels[~exact] = np.argmin(distances, axis=1)
+        image = np.asarray(image, dtype=np.uint8)
+        labels: NDArray[np.uint8]
+        if self._channel_bits is not None:
+            bits = self._channel_bits
+            matches = np.take(bits[0], image[..., 0])
+            matches &= np.take(bits[1], image[..., 1])
+            matches &= np.take(bits[2], image[..., 2])
+            labels = np.take(self._class_of_bits, matches)
+            if matches.all():
+                return labels
+            exact = matches != 0
+        else:
+            codes = self._encode(image)
+            where = np.searchsorted(self._sorted_codes, codes)
+            where = np.minimum(where, len(self._sorted_codes) - 1)
+            exact = self._sorted_codes[where] == codes
+            labels = self._code_order[where].astype(np.uint8)
+            if exact.all():
+                return labels
+        # Colours off the palette (a hand-made or noisy image): nearest palette colour.
+        odd = image[~exact].astype(np.int32)
+        distances = ((odd[:, None, :] - self._palette_wide[None, :, :]) ** 2).sum(2)
+        labels[~exact] = np.argmin(distances, axis=1)
         return labels
 
-    def _coordinate_grids(self, shape: tuple[int, int]) -> None:
+    def _canvas_weights(self, shape: tuple[int, int]) -> None:
+        # For canvases of images of `shape`: (1, column) of each column, and each row's index.
         if self._grid_shape == shape:
             return
-        rows, cols = np.indices(shape, dtype=np.float64)
-        self._xs = cols.ravel()
-        self._ys = rows.ravel()
+        columns = np.arange(shape[1], dtype=np.float64)
+        self._column_weights = np.stack([np.ones(shape[1]), columns], axis=1)
+        self._canvas_rows = np.arange(len(self._percept_classes) * (shape[0] + 1), dtype=np.float64)
         self._grid_shape = shape
 
     def blobs_from_labels(self, labels: NDArray[np.integer]) -> dict[str, Blob]:
         """The largest component of each percept class in a label image, by percept name."""
-        shape = (int(labels.shape[0]), int(labels.shape[1]))
-        self._coordinate_grids(shape)
-        masks = labels[None, :, :] == self._percept_classes[:, None, None]
-        components, count = ndimage.label(masks, structure=self._structure)
-        if count == 0:
-            return {}
-        # A pixel is in one class's plane at most, so summing the planes keeps every component
-        # label and leaves a flat image of them: the counts below run over H×W, not K×H×W.
-        flat = components.sum(axis=0).ravel()
-        sizes = np.bincount(flat, minlength=count + 1)
-        sum_x = np.bincount(flat, weights=self._xs, minlength=count + 1)
-        sum_y = np.bincount(flat, weights=self._ys, minlength=count + 1)
-        sum_class = np.bincount(
-            flat, weights=labels.ravel().astype(np.float64), minlength=count + 1
-        )
-        class_of = np.full(count + 1, -1, dtype=np.int64)
-        # All pixels of a component share one class, so its mean class is that class, exactly.
-        class_of[1:] = np.rint(sum_class[1:] / sizes[1:]).astype(np.int64)
-        blobs: dict[str, Blob] = {}
+        height, width = (int(labels.shape[0]), int(labels.shape[1]))
+        self._canvas_weights((height, width))
+        boxes = ndimage.find_objects(labels, max_label=len(self.class_names) - 1)
+        # Each class with enough pixels to make a percept: its box's rows and columns, and the
+        # first of the canvas rows it gets (the canvas has the image's columns).
+        classes: list[int] = []
+        boxes_rows: list[slice] = []
+        boxes_cols: list[slice] = []
+        tops: list[int] = []
+        top = 0
         for cls in self._percept_classes:
-            members = np.flatnonzero(class_of == cls)
-            if members.size == 0:
+            # find_objects leaves out label 0, the background, unless it has a name.
+            box = boxes[cls - 1] if cls > 0 else _bounding_box(labels == 0)
+            if box is None:
                 continue
-            # argmax takes the first of equal sizes: label order, so deterministic.
-            best = int(members[np.argmax(sizes[members])])
-            size = int(sizes[best])
-            if size < self.min_pixels:
-                continue
-            blobs[self.class_names[cls]] = Blob(
-                float(size), float(sum_x[best] / size), float(sum_y[best] / size)
-            )
+            rows, cols = box
+            if (rows.stop - rows.start) * (cols.stop - cols.start) >= self.min_pixels:
+                classes.append(cls)
+                boxes_rows.append(rows)
+                boxes_cols.append(cols)
+                tops.append(top)
+                # An empty row below each box keeps its class apart from the next one's.
+                top += rows.stop - rows.start + 1
+        if not classes:
+            return {}
+        canvas = np.zeros((top, width), dtype=bool)
+        for cls, rows, cols, top in zip(classes, boxes_rows, boxes_cols, tops, strict=True):
+            np.equal(labels[rows, cols], cls, out=canvas[top : top + rows.stop - rows.start, cols])
+        components, count = ndimage.label(canvas, structure=self._structure)
+        if count > len(classes):
+            # Some class has several components (every class has one at least): keep only the
+            # largest of each on the canvas. Labels run in raster order of a component's first
+            # pixel, so a class's boxed rows hold a consecutive run of them, first..last.
+            lasts = np.maximum.reduceat(components.max(axis=1), tops).tolist()
+            first = 1
+            for top, rows, last in zip(tops, boxes_rows, lasts, strict=True):
+                if last > first:
+                    region = components[top : top + rows.stop - rows.start]
+                    sizes = np.bincount(region.ravel(), minlength=last + 1)
+                    # argmax takes the first of equal sizes: the component whose first pixel
+                    # comes first in the image, whatever the image's other classes.
+                    best = first + int(np.argmax(sizes[first:]))
+                    np.equal(region, best, out=canvas[top : top + rows.stop - rows.start])
+                first = last + 1
+        # Pixel count, column sum and row sum of each class's rows of the canvas: whole numbers,
+        # exact in float64 whatever the order of the additions.
+        per_row = np.empty((len(canvas), 3))
+        np.matmul(canvas.astype(np.float64), self._column_weights, out=per_row[:, :2])
+        np.multiply(per_row[:, 0], self._canvas_rows[: len(canvas)], out=per_row[:, 2])
+        moments = np.add.reduceat(per_row, tops, axis=0).tolist()
+        blobs: dict[str, Blob] = {}
+        for cls, rows, top, (size, sum_x, sum_y) in zip(
+            classes, boxes_rows, tops, moments, strict=True
+        ):
+            if size >= self.min_pixels:
+                # The canvas has the image's columns, and the box's rows moved to start at top.
+                y = (sum_y + size * (rows.start - top)) / size
+                blobs[self.class_names[cls]] = Blob.trusted(size, sum_x / size, y)
         return blobs
 
     def perceive(self, image: NDArray[np.uint8]) -> dict[str, Blob]:
@@ -124,9 +195,15 @@ class Perceiver:
         return self.blobs_from_labels(self.classify(image))
 
 
+def _bounding_box(mask: NDArray[np.bool_]) -> tuple[slice, slice] | None:
+    """The rows and columns of the box around ``mask``'s pixels, ``None`` if it has none."""
+    found = ndimage.find_objects(mask.view(np.uint8))
+    return found[0] if found else None
+
+
 def misclassify(
-    labels: NDArray[np.intp], fraction: float, classes: int, rng: np.random.Generator
-) -> NDArray[np.intp]:
+    labels: NDArray[Label], fraction: float, classes: int, rng: np.random.Generator
+) -> NDArray[Label]:
     """A copy of ``labels`` with about ``fraction`` of its pixels moved to another class."""
     if fraction <= 0:
         return labels
