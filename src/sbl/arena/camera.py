@@ -52,10 +52,11 @@ class Camera:
         self._horizon = camera.height / 2.0
         self._above_lens = config.arena.wall_height - camera.mount_height
         self._below_lens = camera.mount_height
-        # What a band's top and bottom rows divide by the depth (the product first, as written
-        # out in full: horizon - focal * above / depth).
-        self._top_scale = self._focal * self._above_lens
-        self._bottom_scale = self._focal * self._below_lens
+        # What a band's top and bottom edges divide by the depth, negated for the top (the
+        # product first, as in horizon - focal * above / depth), as a 2×1 column.
+        self._edge_scales = np.array(
+            [[-(self._focal * self._above_lens)], [self._focal * self._below_lens]]
+        )
         # The wall a ray meets by its flags (runs towards +x, towards +y, meets a side wall) as
         # bits 7, 6 and 5 of a byte.
         self._wall_of_flags = np.zeros(256, dtype=np.uint8)
@@ -70,6 +71,7 @@ class Camera:
         # Each column's three runs of rows (background, wall, floor): their ends and labels.
         self._run_ends = np.zeros((camera.width, 4), dtype=np.intp)
         self._run_ends[:, 3] = camera.height
+        self._run_lengths = np.empty((camera.width, 3), dtype=np.intp)
         self._run_labels = np.full((camera.width, 3), FLOOR_CLASS, dtype=np.uint8)
         self._run_labels[:, 0] = BACKGROUND_CLASS
         palette = [BACKGROUND_RGB, *(NAMED_COLOURS[c] for c in config.arena.walls)]
@@ -86,9 +88,8 @@ class Camera:
         np.cos(angles, out=direction[0])
         np.sin(angles, out=direction[1])
         # Rays never run exactly along an axis in practice; a tiny stand-in avoids dividing by 0.
-        tiny = np.abs(direction) < 1e-12
-        if tiny.any():
-            direction[tiny] = 1e-12
+        if np.abs(direction).min() < 1e-12:
+            direction[np.abs(direction) < 1e-12] = 1e-12
         flags = self._flags
         ahead = np.greater(direction, 0.0, out=flags[:2])
         # Distance along each ray to the wall it runs towards, in x and in y: size - position
@@ -103,18 +104,18 @@ class Camera:
         depth = np.minimum(to_wall[0], to_wall[1])
         depth *= self._cos_offsets
         np.maximum(depth, 1e-3, out=depth)
-        # The band's top and bottom edges, in rows: horizon -/+ scale / depth.
-        edges = self._edges
-        np.divide(self._top_scale, depth, out=edges[0])
-        np.subtract(self._horizon, edges[0], out=edges[0])
-        np.divide(self._bottom_scale, depth, out=edges[1])
-        np.add(self._horizon, edges[1], out=edges[1])
+        # The band's top and bottom edges, in rows: horizon + (-top scale or bottom scale) / depth,
+        # which is exactly horizon - top scale / depth and horizon + bottom scale / depth.
+        edges = np.divide(self._edge_scales, depth, out=self._edges)
+        edges += self._horizon
         # A row is background above the top edge, wall above the bottom edge, floor below it
         # (by its centre): each column is three runs, the first two as long as the number of
         # row centres above each edge.
-        self._run_ends[:, 1:3] = np.searchsorted(self._row_centres, edges).T
+        ends = self._run_ends
+        ends[:, 1:3] = np.searchsorted(self._row_centres, edges).T
+        np.subtract(ends[:, 1:], ends[:, :-1], out=self._run_lengths)
         self._run_labels[:, 1] = wall
-        columns = np.repeat(self._run_labels.ravel(), np.diff(self._run_ends, axis=1).ravel())
+        columns = np.repeat(self._run_labels.ravel(), self._run_lengths.ravel())
         labels: NDArray[np.uint8] = columns.reshape(self.width, self.height).T
         return labels
 

@@ -53,6 +53,9 @@ RANGE_PERCEPT: Final = "range"
 Observation = dict[str, Any]
 # What an absent blob's entry reads (made once: a blob validates its values when made).
 _ABSENT_BLOB: Final = Blob(0.0, 0.0, 0.0)
+# The values of "present" (numpy scalars are immutable, so every observation can share them).
+_PRESENT: Final = np.int64(1)
+_ABSENT: Final = np.int64(0)
 
 
 def _box(high: float, low: float = 0.0) -> spaces.Box:
@@ -125,16 +128,19 @@ def scene_to_observation(scene: Scene, space: spaces.Dict) -> Observation:
         if percept is not None and isinstance(percept, Sensor) != is_sensor:
             kind = "sensor" if is_sensor else "blob"
             raise SceneError(f"scene: percept {name!r} should be a {kind}, got {percept!r}")
-        entry: dict[str, Any] = {"present": np.int64(percept is not None)}
+        present = _PRESENT if percept is not None else _ABSENT
+        # np.array of a list of floats is float64: one fresh array per value.
         if is_sensor:
             value = percept.value if isinstance(percept, Sensor) else 0.0
-            entry["value"] = np.array([value], dtype=np.float64)
+            observation[name] = {"present": present, "value": np.array([value])}
         else:
             blob = percept if isinstance(percept, Blob) else _ABSENT_BLOB
-            entry["size"] = np.array([blob.size], dtype=np.float64)
-            entry["x"] = np.array([blob.x], dtype=np.float64)
-            entry["y"] = np.array([blob.y], dtype=np.float64)
-        observation[name] = entry
+            observation[name] = {
+                "present": present,
+                "size": np.array([blob.size]),
+                "x": np.array([blob.x]),
+                "y": np.array([blob.y]),
+            }
     return observation
 
 
