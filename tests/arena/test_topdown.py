@@ -51,3 +51,24 @@ def test_draw_arena_draws_traces_and_platforms() -> None:
     assert len(ax.lines) == 4 + 3 * 2  # four walls, then line, start and end of each trace
     assert ax.get_legend() is not None
     plt.close(figure)
+
+
+def test_a_labelled_trace_picture_has_units_and_a_legend_beside_the_arena() -> None:
+    figure, ax = plt.subplots(figsize=(5, 5))
+    draw_arena(
+        ax,
+        ArenaConfig(),
+        traces=[[(0.5, 0.5), (1.0, 1.2)], [(0.3, 1.7), (1.5, 1.5)]],
+        platforms=[(1.5, 1.5, 0.15)],
+        labels=["trial 1: 1 actions", "trial 2: 1 actions"],
+    )
+    assert ax.get_xlabel() == "x (m, west to east)"
+    assert ax.get_ylabel() == "y (m, south to north)"
+    legend = ax.get_legend()
+    texts = [text.get_text() for text in legend.get_texts()]
+    assert texts == ["trial 1: 1 actions", "trial 2: 1 actions", "start", "end", "platform"]
+    figure.canvas.draw()
+    renderer = figure.canvas.get_renderer()  # type: ignore[attr-defined]
+    box, arena = legend.get_window_extent(renderer), ax.get_window_extent(renderer)
+    assert box.y1 < arena.y0  # wholly below the arena
+    plt.close(figure)

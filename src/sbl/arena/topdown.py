@@ -95,6 +95,10 @@ def draw_arena(
 ) -> None:
     """Draw the arena, its platform(s) and trace(s) on a matplotlib ``Axes``.
 
+    With ``labels`` it is a picture to read on its own (``sbl run``'s ``trace.png``): axes in
+    metres, and below the arena, never over it, a legend of the traces and of the marks (start,
+    end, platform). Without, a bare panel for a grid of small ones (Fig. 7).
+
     Args:
         ax: a matplotlib ``Axes``.
         config: the arena (size, wall colours).
@@ -103,7 +107,8 @@ def draw_arena(
         platforms: ``(x, y, radius)`` disks, drawn dashed.
         labels: one legend label per trace.
     """
-    from matplotlib.patches import Circle
+    from matplotlib.lines import Line2D
+    from matplotlib.patches import Circle, Patch
 
     size = config.arena.size
     ax.set_facecolor(np.array(NAMED_COLOURS[config.arena.floor]) / 255.0)
@@ -129,7 +134,25 @@ def draw_arena(
     ax.set_xlim(-margin, size + margin)
     ax.set_ylim(-margin, size + margin)
     ax.set_aspect("equal")
-    ax.set_xticks([])
-    ax.set_yticks([])
-    if labels is not None:
-        ax.legend(loc="upper right", fontsize="small")
+    if labels is None:
+        ax.set_xticks([])
+        ax.set_yticks([])
+        return
+    ax.set_xlabel("x (m, west to east)")
+    ax.set_ylabel("y (m, south to north)")
+    marks: list[Any] = [
+        Line2D([], [], marker="o", color="0.3", linestyle="none", markersize=5, label="start"),
+        Line2D([], [], marker="x", color="0.3", linestyle="none", markersize=6, label="end"),
+    ]
+    if platforms:
+        marks.append(Patch(fill=False, linestyle="--", edgecolor="0.35", label="platform"))
+    handles, texts = ax.get_legend_handles_labels()
+    ax.legend(
+        handles=[*handles, *marks],
+        labels=[*texts, *(str(mark.get_label()) for mark in marks)],
+        loc="upper center",
+        bbox_to_anchor=(0.5, -0.12),
+        ncol=2,
+        fontsize="small",
+        frameon=False,
+    )

@@ -32,10 +32,11 @@ from sbl.experiments.common import (
     fmt_ci,
     group_by,
     markdown_table,
-    plot_lines,
+    mean_ci,
     seeds_for,
     step_row,
 )
+from sbl.io import atomic_write_bytes
 from sbl.percepts import Scene
 from sbl.runner import StepRecord, run_trial
 
@@ -116,15 +117,62 @@ def _series(rows: list[dict[str, str]]) -> dict[str, dict[float, list[float]]]:
     return series
 
 
+def coincident(
+    series: Mapping[str, Mapping[float, Sequence[float]]],
+) -> list[tuple[list[str], Mapping[float, Sequence[float]]]]:
+    """Series grouped where they are the same on every seed at every step, first label first.
+
+    >>> coincident({"a": {1: [2.0]}, "b": {1: [3.0]}, "c": {1: [2.0]}})
+    [(['a', 'c'], {1: [2.0]}), (['b'], {1: [3.0]})]
+    """
+    groups: list[tuple[list[str], Mapping[float, Sequence[float]]]] = []
+    for label, points in series.items():
+        for labels, shared in groups:
+            if {x: list(v) for x, v in shared.items()} == {x: list(v) for x, v in points.items()}:
+                labels.append(label)
+                break
+        else:
+            groups.append(([label], points))
+    return groups
+
+
 def _plot(rows: list[dict[str, str]], out_dir: Path) -> list[Path]:
-    path = plot_lines(
-        out_dir / "fig5b.png",
-        _series(rows),
-        title="Fig. 5b: rules over a fixed action sequence, extra sensors",
-        xlabel="step",
-        ylabel="active rules (mean, 95% t-interval over seeds)",
-    )
-    return [path]
+    # Curves that are one and the same (the constant sensors change nothing) are drawn once and
+    # labelled with every name; bands are 95% t-intervals of a count, so they stop at 0.
+    import io
+
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    figure, ax = plt.subplots(figsize=(6.4, 4.4))
+    styles = ["-", "--", "-.", ":"]
+    for index, (labels, points) in enumerate(coincident(_series(rows))):
+        xs = sorted(points)
+        stats = [mean_ci(points[x]) for x in xs]
+        label = labels[0] if len(labels) == 1 else " = ".join(labels) + " (identical)"
+        (line,) = ax.plot(
+            xs,
+            [m for m, _, _ in stats],
+            linestyle=styles[index % len(styles)],
+            marker="o",
+            markersize=2.5,
+            label=label,
+        )
+        low = [max(0.0, lo) for _, lo, _ in stats]
+        ax.fill_between(xs, low, [hi for _, _, hi in stats], color=line.get_color(), alpha=0.15)
+    ax.set_title("Fig. 5b: rules over a fixed action sequence, extra sensors")
+    ax.set_xlabel("step (actions taken)")
+    ax.set_ylabel("active rules (mean, 95% t-interval over seeds)")
+    ax.set_ylim(bottom=0)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize="small", loc="upper left")
+    figure.tight_layout()
+    buffer = io.BytesIO()
+    figure.savefig(buffer, format="png", dpi=110)
+    plt.close(figure)
+    return [atomic_write_bytes(out_dir / "fig5b.png", buffer.getvalue())]
 
 
 def _finals(rows: list[dict[str, str]]) -> dict[tuple[str, str], dict[str, float]]:
