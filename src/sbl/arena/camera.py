@@ -77,6 +77,10 @@ class Camera:
         palette = [BACKGROUND_RGB, *(NAMED_COLOURS[c] for c in config.arena.walls)]
         palette.append(NAMED_COLOURS[config.arena.floor])
         self.palette: NDArray[np.uint8] = np.array(palette, dtype=np.uint8)
+        # Each colour padded to 4 bytes and read as one uint32 (the bytes, whatever the order).
+        padded = np.zeros((len(palette), 4), dtype=np.uint8)
+        padded[:, :3] = self.palette
+        self._palette_words = padded.view(np.uint32).ravel()
         self.class_names: tuple[str, ...] = ("", *config.colour_names)
         """Percept name of each class label; the background (label 0) has none."""
 
@@ -100,7 +104,7 @@ class Camera:
         to_wall /= direction
         np.less(to_wall[0], to_wall[1], out=flags[2])
         # (runs towards +x, towards +y, meets a side wall) are the top three bits of a byte.
-        wall = self._wall_of_flags[np.packbits(flags, axis=0)[0]]
+        wall = np.take(self._wall_of_flags, np.packbits(flags, axis=0)[0], mode="wrap")
         depth = np.minimum(to_wall[0], to_wall[1])
         depth *= self._cos_offsets
         np.maximum(depth, 1e-3, out=depth)
@@ -120,8 +124,14 @@ class Camera:
         return labels
 
     def colourise(self, labels: NDArray[np.uint8]) -> NDArray[np.uint8]:
-        """The RGB image (H×W×3, uint8) of a label image."""
-        image: NDArray[np.uint8] = np.take(self.palette, labels, axis=0)
+        """The RGB image (H×W×3, uint8) of a label image.
+
+        The image is a view of the first three bytes of each pixel of an H×W×4 array (one
+        4-byte palette entry copied per pixel is faster than three bytes), so it is not
+        C-contiguous; ``np.ascontiguousarray`` makes a compact copy.
+        """
+        pixels = np.take(self._palette_words, labels)
+        image: NDArray[np.uint8] = pixels.view(np.uint8).reshape(*pixels.shape, 4)[..., :3]
         return image
 
     def render(self, pose: Pose) -> NDArray[np.uint8]:

@@ -362,7 +362,7 @@ class _World(gym.Env[Observation, np.int64]):
 
     def _info(self, scene: Scene) -> dict[str, Any]:
         return {
-            "pose": Pose(self._pose.x, self._pose.y, self._pose.heading),
+            "pose": self._pose,  # a Pose is an immutable tuple: no copy needed
             "on_platform": on_platform(self._pose.x, self._pose.y, self._platform),
             "step": self._steps,
             "scene": scene,

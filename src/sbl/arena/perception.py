@@ -98,10 +98,11 @@ class Perceiver:
         labels: NDArray[np.uint8]
         if self._channel_bits is not None:
             bits = self._channel_bits
-            matches = np.take(bits[0], image[..., 0])
-            matches &= np.take(bits[1], image[..., 1])
-            matches &= np.take(bits[2], image[..., 2])
-            labels = np.take(self._class_of_bits, matches)
+            # Every uint8 indexes a 256-entry table: "wrap" never wraps, it only skips the checks.
+            matches = np.take(bits[0], image[..., 0], mode="wrap")
+            matches &= np.take(bits[1], image[..., 1], mode="wrap")
+            matches &= np.take(bits[2], image[..., 2], mode="wrap")
+            labels = np.take(self._class_of_bits, matches, mode="wrap")
             if matches.all():
                 return labels
             exact = matches != 0
@@ -130,49 +131,45 @@ class Perceiver:
 
     def blobs_from_labels(self, labels: NDArray[np.integer]) -> dict[str, Blob]:
         """The largest component of each percept class in a label image, by percept name."""
-        height, width = (int(labels.shape[0]), int(labels.shape[1]))
-        self._canvas_weights((height, width))
+        shape = (int(labels.shape[0]), int(labels.shape[1]))
+        self._canvas_weights(shape)
+        width = shape[1]
         boxes = ndimage.find_objects(labels, max_label=len(self.class_names) - 1)
-        # Each class with enough pixels to make a percept: its box's rows and columns, and the
-        # first of the canvas rows it gets (the canvas has the image's columns).
-        classes: list[int] = []
-        boxes_rows: list[slice] = []
-        boxes_cols: list[slice] = []
-        tops: list[int] = []
+        # Each class with enough pixels to make a percept: (class, its box's rows and columns,
+        # the first of the canvas rows it gets, their number). The canvas has the image's
+        # columns, and an empty row below each box keeps its class apart from the next one's.
+        regions: list[tuple[int, slice, slice, int, int]] = []
         top = 0
         for cls in self._percept_classes:
             # find_objects leaves out label 0, the background, unless it has a name.
             box = boxes[cls - 1] if cls > 0 else _bounding_box(labels == 0)
-            if box is None:
-                continue
-            rows, cols = box
-            if (rows.stop - rows.start) * (cols.stop - cols.start) >= self.min_pixels:
-                classes.append(cls)
-                boxes_rows.append(rows)
-                boxes_cols.append(cols)
-                tops.append(top)
-                # An empty row below each box keeps its class apart from the next one's.
-                top += rows.stop - rows.start + 1
-        if not classes:
+            if box is not None:
+                rows, cols = box
+                height = rows.stop - rows.start
+                if height * (cols.stop - cols.start) >= self.min_pixels:
+                    regions.append((cls, rows, cols, top, height))
+                    top += height + 1
+        if not regions:
             return {}
         canvas = np.zeros((top, width), dtype=bool)
-        for cls, rows, cols, top in zip(classes, boxes_rows, boxes_cols, tops, strict=True):
-            np.equal(labels[rows, cols], cls, out=canvas[top : top + rows.stop - rows.start, cols])
+        for cls, rows, cols, top, height in regions:
+            np.equal(labels[rows, cols], cls, out=canvas[top : top + height, cols])
+        tops = [region[3] for region in regions]
         components, count = ndimage.label(canvas, structure=self._structure)
-        if count > len(classes):
+        if count > len(regions):
             # Some class has several components (every class has one at least): keep only the
             # largest of each on the canvas. Labels run in raster order of a component's first
-            # pixel, so a class's boxed rows hold a consecutive run of them, first..last.
+            # pixel, so a class's canvas rows hold a consecutive run of them, first..last.
             lasts = np.maximum.reduceat(components.max(axis=1), tops).tolist()
             first = 1
-            for top, rows, last in zip(tops, boxes_rows, lasts, strict=True):
+            for (_, _, _, top, height), last in zip(regions, lasts, strict=True):
                 if last > first:
-                    region = components[top : top + rows.stop - rows.start]
+                    region = components[top : top + height]
                     sizes = np.bincount(region.ravel(), minlength=last + 1)
                     # argmax takes the first of equal sizes: the component whose first pixel
                     # comes first in the image, whatever the image's other classes.
                     best = first + int(np.argmax(sizes[first:]))
-                    np.equal(region, best, out=canvas[top : top + rows.stop - rows.start])
+                    np.equal(region, best, out=canvas[top : top + height])
                 first = last + 1
         # Pixel count, column sum and row sum of each class's rows of the canvas: whole numbers,
         # exact in float64 whatever the order of the additions.
@@ -181,9 +178,7 @@ class Perceiver:
         np.multiply(per_row[:, 0], self._canvas_rows[: len(canvas)], out=per_row[:, 2])
         moments = np.add.reduceat(per_row, tops, axis=0).tolist()
         blobs: dict[str, Blob] = {}
-        for cls, rows, top, (size, sum_x, sum_y) in zip(
-            classes, boxes_rows, tops, moments, strict=True
-        ):
+        for (cls, rows, _, top, _), (size, sum_x, sum_y) in zip(regions, moments, strict=True):
             if size >= self.min_pixels:
                 # The canvas has the image's columns, and the box's rows moved to start at top.
                 y = (sum_y + size * (rows.start - top)) / size
