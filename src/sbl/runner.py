@@ -4,7 +4,17 @@ A **trial** resets the environment (optionally moving the start pose and the pla
 agent where it is (and, for a visible goal, what the goal looks like), then loops
 ``act`` → ``env.step`` → ``observe`` until the world says the robot stands on the platform
 (``terminated``) or ``max_actions`` have been spent. Reaching the goal is always judged by the
-world, never by the agent: for a visible goal the platform region *is* the goal region.
+world, never by the agent: the goal is reached when the world's goal signal comes (a reward above
+0, or ``info["on_platform"]``); for a visible goal the platform region *is* the goal region. An
+episode that ends otherwise (``terminated`` without the signal, or ``truncated``) ends the trial
+unreached.
+
+Any Gymnasium environment will do whose ``info`` carries a :class:`Scene` under ``"scene"`` and
+whose actions have names (:attr:`TrialEnv.action_names`): the arena, or any image environment
+wrapped in :class:`sbl.adapters.SceneAdapter`. The arena's extras are optional: ``platform`` and
+``info["pose"]`` give the trial's start, trace and shortest path (:attr:`TrialResult.poses`,
+:attr:`TrialResult.oracle_actions`), ``scene_at`` the view of a visible goal. They are looked up
+through Gymnasium wrappers (``get_wrapper_attr``), so ``gymnasium.make``'s wrappers are no bar.
 
 The environment is seeded on the first reset only (``seed=`` of :func:`run_trial`, passed by
 :func:`run_trials` to its first trial); later trials continue the environment's own generator, as a
@@ -41,27 +51,20 @@ OracleFn = Callable[[Pose, tuple[float, float]], int | None]
 
 
 class TrialEnv(Protocol):
-    """What the runner needs of an environment (the arena's :class:`ArenaEnv` has it all).
+    """What the runner needs of an environment: Gymnasium's ``reset`` and ``step``.
 
-    ``info`` of ``reset`` and ``step`` must carry ``"scene"`` (a :class:`Scene`) and ``"pose"``
-    (x, y, heading); :attr:`platform` is the current platform ``(x, y, radius)`` or None.
+    ``info`` of ``reset`` and ``step`` must carry ``"scene"`` (a :class:`Scene`), and the
+    environment (or a wrapper of it) must have ``action_names``, the name of each action index.
+    Optional, as the arena's :class:`~sbl.arena.ArenaEnv` has them: ``info["pose"]``
+    ``(x, y, heading)``, a ``platform`` attribute (the current platform ``(x, y, radius)`` or None)
+    and ``scene_at(pose, noise=False, faults=False)``, the scene seen from a pose.
     """
-
-    @property
-    def platform(self) -> tuple[float, float, float] | None: ...
-
-    @property
-    def action_names(self) -> Sequence[str]: ...
 
     def reset(
         self, *, seed: int | None = None, options: dict[str, Any] | None = None
     ) -> tuple[Any, dict[str, Any]]: ...
 
     def step(self, action: Any) -> tuple[Any, Any, bool, bool, dict[str, Any]]: ...
-
-    def scene_at(
-        self, pose: Sequence[float], noise: bool = False, faults: bool = False
-    ) -> Scene: ...
 
 
 @dataclass(frozen=True, slots=True)
@@ -87,10 +90,11 @@ class TrialResult:
         reached: the world reported the robot on the platform before the action cap.
         actions: actions executed in this trial.
         oracle_actions: the oracle's noise-free shortest path length from this trial's start pose
-            to the platform, or None when no oracle was given or it found no path.
-        start: the start pose (x, y, heading).
+            to the platform, or None when no oracle was given, it found no path, or the
+            environment reports no pose or platform.
         platform: the platform centre (x, y) of this trial, None without a platform.
-        poses: the trace, the start pose first (``actions + 1`` poses).
+        poses: the trace, the start pose first (``actions + 1`` poses); empty where the
+            environment reports no pose.
         log: one :class:`~sbl.runlog.LogEntry` per scene (``actions + 1`` entries): what
             ``sbl learn`` replays (write it with :func:`sbl.runlog.write_log`).
         rules: active rule count after each step, when the agent exposes a learner (else empty).
@@ -101,7 +105,6 @@ class TrialResult:
     reached: bool
     actions: int
     oracle_actions: int | None
-    start: Pose
     platform: tuple[float, float] | None
     poses: tuple[Pose, ...]
     log: tuple[LogEntry, ...] = field(repr=False)
@@ -109,14 +112,47 @@ class TrialResult:
     rejected: tuple[int, ...] = field(default=(), repr=False)
     surprises: tuple[int, ...] = field(default=(), repr=False)
 
+    @property
+    def start(self) -> Pose:
+        """The start pose (x, y, heading), the first of :attr:`poses`.
+
+        Raises:
+            ConfigError: the environment reports no pose.
+        """
+        if not self.poses:
+            raise ConfigError("this trial's environment reports no pose (no info['pose'])")
+        return self.poses[0]
+
     def log_lines(self) -> list[dict[str, Any]]:
         """The trial as ``sbl learn`` JSON-lines records."""
         return [entry.to_json() for entry in self.log]
 
 
-def _pose(info: Mapping[str, Any]) -> Pose:
+def _pose(info: Mapping[str, Any]) -> Pose | None:
+    if "pose" not in info:
+        return None
     x, y, heading = info["pose"]
     return (float(x), float(y), float(heading))
+
+
+def _extra(env: Any, name: str) -> Any:
+    """The attribute ``name`` of ``env`` or of an environment it wraps, or None if none has it."""
+    try:
+        if hasattr(env, "get_wrapper_attr"):
+            return env.get_wrapper_attr(name)
+        return getattr(env, name)
+    except AttributeError:
+        return None
+
+
+def _scene(info: Mapping[str, Any], when: str) -> Scene:
+    scene = info.get("scene")
+    if not isinstance(scene, Scene):
+        raise ConfigError(
+            f"the environment's info after {when} has no Scene under 'scene': wrap an image "
+            "environment in sbl.adapters.SceneAdapter"
+        )
+    return scene
 
 
 def _with_platform(info: Mapping[str, Any], platform: tuple[float, float] | None) -> dict[str, Any]:
@@ -172,28 +208,39 @@ def run_trial(
     if max_actions < 0:
         raise ConfigError(f"max_actions must be >= 0, got {max_actions}")
     _, raw_info = env.reset(seed=seed, options=options)
-    names = list(env.action_names)
+    action_names = _extra(env, "action_names")
+    if action_names is None:
+        raise ConfigError(
+            "the environment has no action_names: wrap it in sbl.adapters.SceneAdapter"
+        )
+    names = list(action_names)
     index_of = {name: i for i, name in enumerate(names)}
-    disk = env.platform
+    disk = _extra(env, "platform")
     platform = None if disk is None else (float(disk[0]), float(disk[1]))
     info = _with_platform(raw_info, platform)
-    scene: Scene = info["scene"]
+    scene = _scene(info, "reset")
     start = _pose(info)
     goal: Scene | None = None
     if visible:
+        scene_at = _extra(env, "scene_at")
+        if scene_at is None:
+            raise ConfigError(
+                "a visible goal is the view from the goal, and this environment has no "
+                "scene_at to show it: use a hidden goal (its reward is the goal signal)"
+            )
         pose = goal_pose
         if pose is None:
             if platform is None:
                 raise ConfigError("a visible goal needs a goal pose or a platform")
             pose = (platform[0], platform[1], goal_heading)
         # What the robot would see standing there now: no noise, but the faults active now.
-        goal = env.scene_at(pose, noise=False, faults=True)
+        goal = scene_at(pose, noise=False, faults=True)
     oracle_actions = None
-    if oracle is not None and platform is not None:
+    if oracle is not None and platform is not None and start is not None:
         oracle_actions = oracle(start, platform)
 
     agent.begin_trial(scene, info, goal)
-    poses = [start]
+    poses = [] if start is None else [start]
     log: list[LogEntry] = []
     rules: list[int] = []
     rejected: list[int] = []
@@ -207,7 +254,7 @@ def run_trial(
             raise ConfigError(f"agent {agent.name!r} chose unknown action {action!r} ({names})")
         _, reward, terminated, truncated, step_info = env.step(index_of[action])
         after_info = _with_platform(step_info, platform)
-        after: Scene = after_info["scene"]
+        after = _scene(after_info, "a step")
         agent.observe(scene, action, after, float(reward), after_info)
         log.append(LogEntry(scene, action, on_goal))
         actions += 1
@@ -218,11 +265,14 @@ def run_trial(
             surprises.append(counts[2] or 0)
         if on_step is not None:
             on_step(StepRecord(actions, scene, action, after, float(reward), after_info, *counts))
-        poses.append(_pose(after_info))
+        pose = _pose(after_info)
+        if pose is not None and poses:
+            poses.append(pose)
         scene, info = after, after_info
-        on_goal = float(reward) >= 1.0 or bool(info.get("on_platform", False))
-        reached = bool(terminated)
-        if truncated and not reached:
+        # The goal signal: any reward (MiniGrid pays less than 1 for a slow arrival).
+        on_goal = float(reward) > 0 or bool(info.get("on_platform", False))
+        reached = on_goal
+        if terminated or truncated:
             break
     log.append(LogEntry(scene, None, on_goal))
     agent.end_trial(reached)
@@ -230,7 +280,6 @@ def run_trial(
         reached=reached,
         actions=actions,
         oracle_actions=oracle_actions,
-        start=start,
         platform=platform,
         poses=tuple(poses),
         log=tuple(log),

@@ -146,9 +146,13 @@ def summary(result: SessionResult) -> dict[str, Any]:
 
 
 def write_outputs(
-    result: SessionResult, out: Path, config: ArenaConfig, model_out: Path | None
+    result: SessionResult, out: Path, config: ArenaConfig | None, model_out: Path | None
 ) -> dict[str, Path]:
-    """Write rules, log, trace and learning curves into ``out``; return what was written."""
+    """Write rules, log, trace and learning curves into ``out``; return what was written.
+
+    The trace needs the arena (``config``) and the poses it reports; another environment's run
+    (``config`` None) has none.
+    """
     out.mkdir(parents=True, exist_ok=True)
     learner = result.agent.learner
     files: dict[str, Path] = {}
@@ -163,7 +167,8 @@ def write_outputs(
     ]
     files["log"] = write_log(out / "log.jsonl", entries)
     files["summary"] = atomic_write_json(out / "summary.json", summary(result))
-    files["trace"] = _plot_traces(result, config, out / "trace.png")
+    if config is not None and all(t.poses for t in result.trials):
+        files["trace"] = _plot_traces(result, config, out / "trace.png")
     files["learning"] = _plot_learning(result, out / "learning.png")
     if model_out is not None:
         files["agent"] = result.agent.save(model_out)
@@ -223,3 +228,45 @@ def _plot_learning(result: SessionResult, path: Path) -> Path:
         return _png(figure, path)
     finally:
         plt.close(figure)
+
+
+def run_env_session(
+    env: Any,
+    *,
+    seed: int = 0,
+    max_actions: int = 300,
+    trials: int = 3,
+    model_in: Path | None = None,
+    on_step: Callable[[StepRecord], None] | None = None,
+) -> SessionResult:
+    """``sbl run --env``: learn in any environment with scenes and reach its goal ``trials`` times.
+
+    ``env`` is an environment whose ``info`` carries scenes and whose actions have names (an
+    image environment in :class:`sbl.adapters.SceneAdapter`). Its reward is the goal signal, so
+    the goal is hidden: the agent learns what the goal looks like from where the reward comes.
+    The environment is seeded once, on the first trial; each trial is one episode.
+
+    Raises:
+        ConfigError: bad counts.
+        ModelError: ``model_in`` cannot be read.
+    """
+    if trials < 1:
+        raise ConfigError(f"--trials must be at least 1, got {trials}")
+    if max_actions < 1:
+        raise ConfigError(f"--max-actions must be at least 1, got {max_actions}")
+    names = env.get_wrapper_attr("action_names")
+    if model_in is not None:
+        agent = SblAgent.load_or_adopt(model_in, names, seed=seed)
+    else:
+        agent = SblAgent(names, seed=seed)
+    results = [
+        run_trial(
+            env,
+            agent,
+            max_actions=max_actions,
+            seed=seed if k == 0 else None,
+            on_step=on_step,
+        )
+        for k in range(trials)
+    ]
+    return SessionResult(seed, "hidden", tuple(results), agent)

@@ -1,16 +1,22 @@
-"""``sbl run``: learn from scratch in the arena and reach a goal (the main job)."""
+"""``sbl run``: learn from scratch in the arena and reach a goal (the main job).
+
+With ``--env ENV_ID`` the world is any installed Gymnasium environment with image observations,
+seen through :class:`sbl.adapters.SceneAdapter`; its reward is the goal signal.
+"""
 
 from __future__ import annotations
 
 import json
+from collections.abc import Callable
 from pathlib import Path
 
 import click
 from tqdm import tqdm
 
 from sbl.arena import ArenaConfig
+from sbl.errors import ConfigError
 from sbl.runner import StepRecord
-from sbl.session import run_session, summary, write_outputs
+from sbl.session import SessionResult, run_env_session, run_session, summary, write_outputs
 
 
 @click.command()
@@ -24,9 +30,9 @@ from sbl.session import run_session, summary, write_outputs
 @click.option(
     "--goal",
     type=click.Choice(["visible", "hidden"]),
-    default="visible",
-    show_default=True,
-    help="visible: the agent is shown the goal scene; hidden: the water-maze platform.",
+    default=None,
+    help="visible (the arena's default): the agent is shown the goal scene; hidden: the "
+    "water-maze platform, found by its signal (always so with --env).",
 )
 @click.option(
     "--faults",
@@ -53,10 +59,33 @@ from sbl.session import run_session, summary, write_outputs
     help="Folder for rules, log, trace and plots.",
 )
 @click.option("--json", "as_json", is_flag=True, help="End with one JSON summary line.")
+@click.option(
+    "--env",
+    "env_id",
+    help="Any installed Gymnasium environment with image observations instead of the arena, "
+    "e.g. MiniGrid-Empty-Random-6x6-v0 (PACKAGE:ID imports its package); reward > 0 is the goal.",
+)
+@click.option(
+    "--palette",
+    default=None,
+    help="With --env: colour classes NAME=#rrggbb,...; default: found in the env's own images.",
+)
+@click.option(
+    "--actions",
+    "actions_text",
+    default=None,
+    help="With --env: the actions to use, by name or number, e.g. left,right,forward.",
+)
+@click.option(
+    "--wrapper",
+    "wrapper_names",
+    multiple=True,
+    help="With --env: a Gymnasium wrapper (module:Class) to apply first; may be repeated.",
+)
 def run(
     config_path: Path | None,
     seed: int,
-    goal: str,
+    goal: str | None,
     faults: str,
     max_actions: int,
     trials: int,
@@ -64,9 +93,29 @@ def run(
     model_out: Path | None,
     out: Path,
     as_json: bool,
+    env_id: str | None,
+    palette: str | None,
+    actions_text: str | None,
+    wrapper_names: tuple[str, ...],
 ) -> None:
     """Learn a world model from surprises and use it to reach the goal, TRIALS times."""
-    config = ArenaConfig.from_file(config_path) if config_path is not None else ArenaConfig()
+    config: ArenaConfig | None = None
+    if env_id is None:
+        for given, name in ((palette, "--palette"), (actions_text, "--actions")):
+            if given is not None:
+                raise ConfigError(
+                    f"{name} is for --env; the arena's colours and actions are set by --config"
+                )
+        if wrapper_names:
+            raise ConfigError("--wrapper is for --env")
+        config = ArenaConfig.from_file(config_path) if config_path is not None else ArenaConfig()
+    elif config_path is not None:
+        raise ConfigError("--config sets up the arena; it does not go with --env")
+    elif goal == "visible":
+        raise ConfigError(
+            "--env: the goal is the environment's reward, so it is hidden; a visible goal needs "
+            "the arena's view from the goal"
+        )
     with tqdm(
         total=trials * max_actions, desc="sbl run", unit="action", leave=False, disable=None
     ) as bar:
@@ -75,23 +124,39 @@ def run(
             bar.update(1)
             bar.set_postfix(rules=record.rules, surprises=record.surprises, refresh=False)
 
-        result = run_session(
-            config=config,
-            seed=seed,
-            goal="hidden" if goal == "hidden" else "visible",
-            faults=faults,
-            max_actions=max_actions,
-            trials=trials,
-            model_in=model_in,
-            on_step=on_step,
-        )
+        result: SessionResult
+        if env_id is not None:
+            result = _run_env(
+                env_id,
+                palette,
+                actions_text,
+                wrapper_names,
+                faults,
+                seed,
+                max_actions,
+                trials,
+                model_in,
+                on_step,
+            )
+        else:
+            result = run_session(
+                config=config,
+                seed=seed,
+                goal="hidden" if goal == "hidden" else "visible",
+                faults=faults,
+                max_actions=max_actions,
+                trials=trials,
+                model_in=model_in,
+                on_step=on_step,
+            )
     files = write_outputs(result, out, config, model_out)
     obj = summary(result)
     for k, trial in enumerate(obj["trials"], start=1):
         status = "reached" if trial["reached"] else "NOT reached"
+        shortest = trial["oracle_actions"]
         click.echo(
-            f"trial {k}: goal {status} in {trial['actions']} actions "
-            f"(shortest possible: {trial['oracle_actions']})"
+            f"trial {k}: goal {status} in {trial['actions']} actions"
+            + ("" if shortest is None else f" (shortest possible: {shortest})")
         )
     click.echo(
         f"model: {obj['rules']} rules (max {obj['rules_max']}, avg {obj['rules_avg']}), "
@@ -101,3 +166,40 @@ def run(
         click.echo(f"{name:>9}: {path}")
     if as_json:
         click.echo(json.dumps(obj))
+
+
+def _run_env(
+    env_id: str,
+    palette: str | None,
+    actions_text: str | None,
+    wrapper_names: tuple[str, ...],
+    faults: str,
+    seed: int,
+    max_actions: int,
+    trials: int,
+    model_in: Path | None,
+    on_step: Callable[[StepRecord], None],
+) -> SessionResult:
+    from sbl.adapters import SceneAdapter, make_env, parse_palette
+    from sbl.arena.faults import apply_faults, parse_faults
+
+    actions: list[str | int] | None = None
+    if actions_text is not None:
+        actions = [int(a) if a.strip().isdigit() else a.strip() for a in actions_text.split(",")]
+    adapted = SceneAdapter(
+        make_env(env_id, wrappers=wrapper_names),
+        None if palette is None else parse_palette(palette),
+        actions=actions,
+    )
+    env = apply_faults(adapted, parse_faults(faults), adapted.action_names)
+    try:
+        return run_env_session(
+            env,
+            seed=seed,
+            max_actions=max_actions,
+            trials=trials,
+            model_in=model_in,
+            on_step=on_step,
+        )
+    finally:
+        env.close()

@@ -1,0 +1,484 @@
+"""Any Gymnasium environment with image observations, as a world the SBL agent can learn in.
+
+:class:`SceneAdapter` wraps an environment whose observation is an ``H×W×3`` ``uint8`` image, or a
+``Dict`` holding one under ``"image"`` (MiniGrid's), and perceives each image with the arena's own
+perception: every pixel is classed to the nearest colour of a palette, and each colour's largest
+4-connected region becomes a blob percept (``size`` in pixels, centroid ``x``, ``y``). The
+palette is the user's, or found in the environment's own images (:func:`discover_palette`).
+Scalar entries of a ``Dict`` observation (a ``Discrete`` or a one-value ``Box``, such as
+MiniGrid's ``"direction"``) become sensor percepts.
+
+The adapted environment is what the runner and the SBL agent need and nothing more: its
+observation is a ``Dict`` of percepts (the arena's layout), ``info["scene"]`` holds the same
+:class:`~sbl.percepts.Scene`, :attr:`SceneAdapter.action_names` names the actions, and the reward
+passes through unchanged: any reward above 0 is the goal signal. Without ``scene_at``,
+``platform`` or a pose in ``info`` (the arena's extras for its oracle and its pictures) a run has
+no shortest-path figure and no trace.
+
+>>> import numpy as np
+>>> from gymnasium import spaces
+>>> class Flag(gym.Env):
+...     observation_space = spaces.Box(0, 255, (4, 6, 3), np.uint8)
+...     action_space = spaces.Discrete(2)
+...     def reset(self, *, seed=None, options=None):
+...         image = np.zeros((4, 6, 3), np.uint8)
+...         image[:, :2] = (255, 0, 0)
+...         return image, {}
+>>> env = SceneAdapter(Flag(), {"Red": (255, 0, 0), "Black": (0, 0, 0)}, min_pixels=1, scale=1)
+>>> env.reset(seed=0)[1]["scene"]["Red"]
+Blob(size=8.0, x=0.5, y=1.5)
+>>> env.action_names
+('0', '1')
+"""
+
+from __future__ import annotations
+
+import copy
+import importlib
+import math
+import re
+from collections.abc import Mapping, Sequence
+from typing import Any, Final, SupportsFloat
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+from numpy.typing import NDArray
+
+from sbl.arena.env import scene_to_observation
+from sbl.arena.perception import Perceiver
+from sbl.errors import ConfigError
+from sbl.percepts import Percept, Scene, Sensor
+from sbl.wrappers import ImageTransform
+
+__all__ = [
+    "RGB",
+    "SceneAdapter",
+    "action_names_of",
+    "colour_name",
+    "discover_palette",
+    "make_env",
+    "parse_palette",
+]
+
+RGB = tuple[int, int, int]
+
+#: Names given to the colours of a palette found in an environment's images: the nearest of these.
+NAMED_COLOURS: Final[dict[str, RGB]] = {
+    "Black": (0, 0, 0),
+    "DarkGrey": (64, 64, 64),
+    "Grey": (128, 128, 128),
+    "LightGrey": (192, 192, 192),
+    "White": (255, 255, 255),
+    "Red": (255, 0, 0),
+    "DarkRed": (128, 0, 0),
+    "Green": (0, 255, 0),
+    "DarkGreen": (0, 128, 0),
+    "Blue": (0, 0, 255),
+    "DarkBlue": (0, 0, 128),
+    "Yellow": (255, 255, 0),
+    "Olive": (128, 128, 0),
+    "Cyan": (0, 255, 255),
+    "Teal": (0, 128, 128),
+    "Magenta": (255, 0, 255),
+    "Purple": (128, 0, 128),
+    "Orange": (255, 165, 0),
+    "Brown": (139, 69, 19),
+    "Pink": (255, 192, 203),
+}
+_NAME_DISTANCE: Final = 48.0
+
+
+def _rgb(raw: object, where: str) -> RGB:
+    if isinstance(raw, str):
+        text = raw.strip().removeprefix("#")
+        if not re.fullmatch(r"[0-9a-fA-F]{6}", text):
+            raise ConfigError(f"{where}: expected a colour as #rrggbb, got {raw!r}")
+        return (int(text[0:2], 16), int(text[2:4], 16), int(text[4:6], 16))
+    if isinstance(raw, Sequence) and len(raw) == 3:
+        values = list(raw)
+        if all(isinstance(v, int | np.integer) and not isinstance(v, bool) for v in values) and all(
+            0 <= int(v) <= 255 for v in values
+        ):
+            return (int(values[0]), int(values[1]), int(values[2]))
+    raise ConfigError(f"{where}: expected a colour as (r, g, b) in 0..255 or #rrggbb, got {raw!r}")
+
+
+def parse_palette(text: str) -> dict[str, RGB]:
+    """A palette from ``NAME=#rrggbb`` items separated by commas (``sbl run --palette``).
+
+    >>> parse_palette("Goal=#00ff00, Wall=#646464")
+    {'Goal': (0, 255, 0), 'Wall': (100, 100, 100)}
+    """
+    palette: dict[str, RGB] = {}
+    for part in (p.strip() for p in text.split(",")):
+        name, eq, colour = (s.strip() for s in part.partition("="))
+        if not eq or not name or "(" in name or "," in name:
+            raise ConfigError(f"palette: {part!r}: expected NAME=#rrggbb")
+        if name in palette:
+            raise ConfigError(f"palette: {name!r} is named twice")
+        palette[name] = _rgb(colour, f"palette: {name!r}")
+    return palette
+
+
+def colour_name(rgb: RGB, taken: Sequence[str] = ()) -> str:
+    """A percept name for a colour: the nearest named colour if it is close and free, else hex.
+
+    >>> colour_name((250, 5, 0)), colour_name((250, 5, 0), taken=["Red"]), colour_name((2, 5, 0))
+    ('Red', '#fa0500', 'Black')
+    """
+    best = min(NAMED_COLOURS, key=lambda name: math.dist(NAMED_COLOURS[name], rgb))
+    if math.dist(NAMED_COLOURS[best], rgb) <= _NAME_DISTANCE and best not in taken:
+        return best
+    return "#{:02x}{:02x}{:02x}".format(*rgb)
+
+
+def _image_of(observation: Any, key: str) -> NDArray[np.uint8]:
+    image = observation[key] if isinstance(observation, Mapping) else observation
+    return np.asarray(image, dtype=np.uint8)
+
+
+def _image_space(space: spaces.Space[Any], key: str) -> spaces.Box:
+    image = space.spaces.get(key) if isinstance(space, spaces.Dict) else space
+    if not (
+        isinstance(image, spaces.Box)
+        and len(image.shape) == 3
+        and image.shape[2] == 3
+        and image.dtype == np.uint8
+    ):
+        raise ConfigError(
+            "the environment's observation must be an H×W×3 uint8 image, or a Dict with one "
+            f"under {key!r}; it is {space}"
+        )
+    return image
+
+
+def _probe(env: gym.Env[Any, Any]) -> gym.Env[Any, Any]:
+    # A copy to look through, so that looking leaves the environment as it was.
+    if env.spec is not None:
+        try:
+            return gym.make(env.spec)
+        except (gym.error.Error, ValueError, TypeError):
+            pass  # a wrapper that cannot be made again from the spec
+    try:
+        copied: gym.Env[Any, Any] = copy.deepcopy(env)
+    except Exception:  # anything that cannot be copied is looked at itself
+        return env
+    return copied
+
+
+def discover_palette(
+    env: gym.Env[Any, Any],
+    *,
+    steps: int = 300,
+    seed: int = 0,
+    image_key: str = "image",
+    max_colours: int = 8,
+    min_share: float = 0.002,
+    min_distance: float = 40.0,
+) -> dict[str, RGB]:
+    """The colour classes of an environment's images: its own palette, found by looking.
+
+    Random actions (from a generator of ``seed``) are run for ``steps`` steps on a copy of the
+    environment: one made again from its ``spec``, else a deep copy (else ``env`` itself, which is
+    then left mid-episode: reset it with a seed before use). Images of at most ``max_colours``
+    distinct values (flat colours, or grid codes such as MiniGrid's) give every value a class.
+    Otherwise colours are taken most frequent first, each covering at least ``min_share`` of all
+    pixels seen and at least ``min_distance`` (RGB) away from every colour already taken, so that
+    anti-aliased edges go to their neighbours. Names come from :func:`colour_name`.
+
+    Raises:
+        ConfigError: the observations are not images.
+    """
+    _image_space(env.observation_space, image_key)
+    probe = _probe(env)
+    rng = np.random.default_rng(seed)
+    counts: dict[int, int] = {}
+
+    def look(observation: Any) -> None:
+        image = _image_of(observation, image_key).reshape(-1, 3).astype(np.int64)
+        codes = (image[:, 0] << 16) | (image[:, 1] << 8) | image[:, 2]
+        found, found_counts = np.unique(codes, return_counts=True)
+        for code, number in zip(found.tolist(), found_counts.tolist(), strict=True):
+            counts[code] = counts.get(code, 0) + number
+
+    try:
+        probe.action_space.seed(int(rng.integers(2**31)))
+        observation, _ = probe.reset(seed=int(rng.integers(2**31)))
+        look(observation)
+        for _ in range(steps):
+            observation, _, terminated, truncated, _ = probe.step(probe.action_space.sample())
+            look(observation)
+            if terminated or truncated:
+                observation, _ = probe.reset()
+                look(observation)
+    finally:
+        if probe is not env:
+            probe.close()
+    total = sum(counts.values())
+    few = len(counts) <= max_colours
+    chosen: list[RGB] = []
+    for code, number in sorted(counts.items(), key=lambda item: (-item[1], item[0])):
+        if not few and (number < min_share * total or len(chosen) >= max_colours):
+            break
+        rgb = ((code >> 16) & 255, (code >> 8) & 255, code & 255)
+        if few or all(math.dist(rgb, other) >= min_distance for other in chosen):
+            chosen.append(rgb)
+    palette: dict[str, RGB] = {}
+    for rgb in chosen:
+        palette[colour_name(rgb, taken=list(palette))] = rgb
+    return palette
+
+
+def action_names_of(env: gym.Env[Any, Any]) -> tuple[str, ...]:
+    """The names of a ``Discrete`` action space's actions, as the environment calls them.
+
+    MiniGrid's ``actions`` enum and Atari's ``get_action_meanings()`` give names; otherwise an
+    action is called by its number.
+    """
+    space = env.action_space
+    if not isinstance(space, spaces.Discrete):
+        raise ConfigError(f"the SBL agent needs a Discrete action space, not {space}")
+    n, start = int(space.n), int(space.start)
+    base = env.unwrapped
+    enum = getattr(base, "actions", None)
+    if enum is not None and hasattr(enum, "__members__"):
+        members = {int(member.value): name for name, member in enum.__members__.items()}
+        if all(start + i in members for i in range(n)):
+            return tuple(members[start + i].lower() for i in range(n))
+    meanings = getattr(base, "get_action_meanings", None)
+    if callable(meanings):
+        names = [str(name).lower() for name in meanings()]
+        if len(names) == n and len(set(names)) == n:
+            return tuple(names)
+    return tuple(str(start + i) for i in range(n))
+
+
+class SceneAdapter(gym.Wrapper[Any, Any, Any, Any], gym.utils.RecordConstructorArgs):
+    """An environment with image observations as a world of percepts for the SBL agent.
+
+    See the module docstring for what it perceives and what it offers. It is a camera env
+    (:class:`sbl.wrappers.CameraEnv`): a :class:`~sbl.wrappers.RotateCamera` above it turns the
+    image before it is perceived.
+
+    Args:
+        env: the environment: an ``H×W×3`` ``uint8`` image observation, or a ``Dict`` with one
+            under ``image_key``; a ``Discrete`` action space.
+        palette: colour classes, percept name → ``(r, g, b)`` or ``"#rrggbb"``; ``None`` finds
+            them in the environment's images (:func:`discover_palette`, seeded with 0).
+        actions: the actions to offer the agent, by name (see :func:`action_names_of`) or index,
+            in order; ``None`` offers them all.
+        min_pixels: a colour region smaller than this is a speck, not a percept.
+        scale: each pixel becomes a ``scale × scale`` block before perception; ``None`` picks the
+            smallest whole scale that makes the image at least 48 pixels on its shorter side, so
+            that small images (MiniGrid's 7×7 grid codes) move blobs by whole pixels, as the
+            learner's dead-bands (in pixels) expect.
+        image_key: the image's key in a ``Dict`` observation.
+        sensors: keys of a ``Dict`` observation read as sensor percepts; ``None`` takes every
+            ``Discrete`` and one-value ``Box`` entry.
+    """
+
+    def __init__(
+        self,
+        env: gym.Env[Any, Any],
+        palette: Mapping[str, RGB | str | Sequence[int]] | None = None,
+        *,
+        actions: Sequence[str | int] | None = None,
+        min_pixels: int = 4,
+        scale: int | None = None,
+        image_key: str = "image",
+        sensors: Sequence[str] | None = None,
+    ) -> None:
+        gym.utils.RecordConstructorArgs.__init__(
+            self,
+            palette=None if palette is None else dict(palette),
+            actions=None if actions is None else list(actions),
+            min_pixels=min_pixels,
+            scale=scale,
+            image_key=image_key,
+            sensors=None if sensors is None else list(sensors),
+        )
+        super().__init__(env)
+        image_space = _image_space(env.observation_space, image_key)
+        self.image_key = image_key
+        found = discover_palette(env, image_key=image_key) if palette is None else palette
+        if not found:
+            raise ConfigError("palette: no colour classes (give some with palette=)")
+        #: The colour classes: percept name → RGB.
+        self.palette: dict[str, RGB] = {
+            str(name): _rgb(colour, f"palette: {name!r}") for name, colour in found.items()
+        }
+        height, width = int(image_space.shape[0]), int(image_space.shape[1])
+        if scale is None:
+            scale = max(1, math.ceil(48 / min(height, width)))
+        if isinstance(scale, bool) or not isinstance(scale, int) or scale < 1:
+            raise ConfigError(f"scale: expected a whole number >= 1, got {scale!r}")
+        self.scale = scale
+        if isinstance(min_pixels, bool) or not isinstance(min_pixels, int) or min_pixels < 1:
+            raise ConfigError(f"min_pixels: expected a whole number >= 1, got {min_pixels!r}")
+        names = tuple(self.palette)
+        self._perceiver = Perceiver(
+            np.array([self.palette[name] for name in names], dtype=np.uint8), names, min_pixels
+        )
+        # Sensors: scalar entries of a Dict observation.
+        self._sensors: dict[str, spaces.Space[Any]] = {}
+        if isinstance(env.observation_space, spaces.Dict):
+            for key, sub in env.observation_space.spaces.items():
+                wanted = sensors is None or key in sensors
+                scalar = isinstance(sub, spaces.Discrete) or (
+                    isinstance(sub, spaces.Box) and int(np.prod(sub.shape)) == 1
+                )
+                if key != image_key and wanted and scalar:
+                    self._sensors[str(key)] = sub
+        missing = sorted(set(sensors or ()) - set(self._sensors))
+        if missing:
+            raise ConfigError(f"sensors: {missing[0]!r} is no scalar entry of the observation")
+        clash = sorted(set(self._sensors) & set(self.palette))
+        if clash:
+            raise ConfigError(f"palette: {clash[0]!r} is also the name of a sensor")
+        # Actions: a subset of the environment's, in the given order.
+        all_names = action_names_of(env)
+        start = int(env.action_space.start)  # type: ignore[attr-defined]
+        chosen: list[int] = []
+        for item in actions if actions is not None else range(start, start + len(all_names)):
+            if isinstance(item, str):
+                if item not in all_names:
+                    raise ConfigError(
+                        f"actions: unknown action {item!r} (known: {', '.join(all_names)})"
+                    )
+                chosen.append(start + all_names.index(item))
+            elif isinstance(item, int) and not isinstance(item, bool):
+                if not start <= item < start + len(all_names):
+                    raise ConfigError(f"actions: {item} is not an action of {env.action_space}")
+                chosen.append(item)
+            else:
+                raise ConfigError(f"actions: expected names or indices, got {item!r}")
+        if not chosen or len(set(chosen)) != len(chosen):
+            raise ConfigError("actions: expected at least one action, each once")
+        self._actions = tuple(chosen)
+        #: The offered actions' names, index by index.
+        self.action_names: tuple[str, ...] = tuple(all_names[i - start] for i in chosen)
+        self.action_space = spaces.Discrete(len(chosen))
+        self._space = self._percept_space(height * scale, width * scale)
+        self.observation_space = self._space
+        self._transforms: list[ImageTransform] = []
+        self._steps = 0
+        self._image: NDArray[np.uint8] | None = None
+
+    def _percept_space(self, height: int, width: int) -> spaces.Dict:
+        def box(low: float, high: float) -> spaces.Box:
+            return spaces.Box(low=low, high=high, shape=(1,), dtype=np.float64)
+
+        blob = spaces.Dict(
+            {
+                "present": spaces.Discrete(2),
+                "size": box(0.0, float(height * width)),
+                "x": box(0.0, float(width)),
+                "y": box(0.0, float(height)),
+            }
+        )
+        percepts: dict[str, spaces.Space[Any]] = dict.fromkeys(self.palette, blob)
+        for key, sub in self._sensors.items():
+            if isinstance(sub, spaces.Discrete):
+                low, high = float(sub.start), float(sub.start + sub.n - 1)
+            else:
+                assert isinstance(sub, spaces.Box)
+                low, high = float(np.min(sub.low)), float(np.max(sub.high))
+            percepts[key] = spaces.Dict({"present": spaces.Discrete(2), "value": box(low, high)})
+        return spaces.Dict(percepts)
+
+    # -- the Gymnasium API -----------------------------------------------------------------------
+
+    def reset(
+        self, *, seed: int | None = None, options: dict[str, Any] | None = None
+    ) -> tuple[dict[str, Any], dict[str, Any]]:
+        """Reset the environment and perceive its first image."""
+        if seed is not None:
+            self._steps = 0
+        observation, info = self.env.reset(seed=seed, options=options)
+        return self._perceive(observation, info)
+
+    def step(
+        self, action: np.int64 | int
+    ) -> tuple[dict[str, Any], SupportsFloat, bool, bool, dict[str, Any]]:
+        """Run the offered action ``action`` (an index into :attr:`action_names`)."""
+        index = int(action)
+        if not 0 <= index < len(self._actions):
+            raise ValueError(f"action {action!r} is not in {self.action_space}")
+        observation, reward, terminated, truncated, info = self.env.step(self._actions[index])
+        self._steps += 1
+        percepts, info = self._perceive(observation, info)
+        return percepts, reward, terminated, truncated, info
+
+    # -- beyond the Gymnasium API ----------------------------------------------------------------
+
+    def add_image_transform(self, transform: ImageTransform) -> None:
+        """Apply ``transform`` to every image before perception (a turned camera)."""
+        self._transforms.append(transform)
+
+    def camera_image(self) -> NDArray[np.uint8]:
+        """A copy of the last image perceived (scaled and transformed)."""
+        if self._image is None:
+            raise ValueError("reset() first")
+        return self._image.copy()
+
+    # -- inside ----------------------------------------------------------------------------------
+
+    def _perceive(
+        self, observation: Any, info: dict[str, Any]
+    ) -> tuple[dict[str, Any], dict[str, Any]]:
+        image = _image_of(observation, self.image_key)
+        if self.scale > 1:
+            image = np.repeat(np.repeat(image, self.scale, axis=0), self.scale, axis=1)
+        for transform in self._transforms:
+            image = transform(image, self._steps)
+        self._image = image
+        percepts: dict[str, Percept] = dict(self._perceiver.perceive(image))
+        for key in self._sensors:
+            percepts[key] = Sensor(float(np.asarray(observation[key]).reshape(-1)[0]))
+        scene = Scene(percepts)
+        return scene_to_observation(scene, self._space), {**info, "scene": scene}
+
+
+def make_env(env_id: str, *, wrappers: Sequence[str] = (), **kwargs: Any) -> gym.Env[Any, Any]:
+    """``gymnasium.make(env_id)``, importing the package that registers the id if need be.
+
+    An id that is not registered yet is tried again after importing the module its first part
+    names in lower case (``MiniGrid-Empty-6x6-v0``: ``minigrid``); ``module:Id`` names the module
+    outright, as in ``gymnasium.make``. ``wrappers`` are entry points (``module:Class``) of
+    wrappers applied in order, such as ``minigrid.wrappers:RGBImgPartialObsWrapper``.
+
+    Raises:
+        ConfigError: the id is not found, or a wrapper cannot be loaded.
+    """
+    try:
+        env = _make(env_id, **kwargs)
+    except gym.error.Error as exc:
+        raise ConfigError(f"--env {env_id}: {exc}") from None
+    for entry_point in wrappers:
+        module, colon, name = entry_point.partition(":")
+        try:
+            if not colon:
+                raise ValueError("expected module:Class")
+            wrapper = getattr(importlib.import_module(module), name)
+        except (ImportError, AttributeError, ValueError) as exc:
+            raise ConfigError(f"--wrapper {entry_point}: cannot load it ({exc})") from None
+        env = wrapper(env)
+    return env
+
+
+def _make(env_id: str, **kwargs: Any) -> gym.Env[Any, Any]:
+    try:
+        return gym.make(env_id, **kwargs)
+    except (gym.error.NameNotFound, gym.error.NamespaceNotFound):
+        module = re.split(r"[-/:]", env_id, maxsplit=1)[0].lower()
+        if ":" in env_id or not module.isidentifier():
+            raise
+        try:
+            importlib.import_module(module)
+        except ImportError:
+            raise gym.error.NameNotFound(
+                f"{env_id!r} is not registered, and there is no package {module!r} to register "
+                "it: name its package as PACKAGE:ID"
+            ) from None
+        return gym.make(env_id, **kwargs)
