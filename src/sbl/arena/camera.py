@@ -57,12 +57,13 @@ class Camera:
         self._edge_scales = np.array(
             [[-(self._focal * self._above_lens)], [self._focal * self._below_lens]]
         )
-        # The wall a ray meets by its flags (runs towards +x, towards +y, meets a side wall) as
-        # bits 7, 6 and 5 of a byte.
-        self._wall_of_flags = np.zeros(256, dtype=np.uint8)
+        # The wall a ray meets by its flags (runs towards +x, towards +y, meets a side wall)
+        # read as the bits 4, 2 and 1 of an index.
+        self._flag_weights = np.array([4, 2, 1], dtype=np.uint8)
+        self._wall_of_flags = np.zeros(8, dtype=np.uint8)
         for towards_x, towards_y, side in itertools.product((0, 1), repeat=3):
             wall = (_EAST if towards_x else _WEST) if side else (_NORTH if towards_y else _SOUTH)
-            self._wall_of_flags[128 * towards_x + 64 * towards_y + 32 * side] = wall
+            self._wall_of_flags[4 * towards_x + 2 * towards_y + side] = wall
         # Buffers of one rendering: rays' directions, flags, the robot's position, band edges.
         self._direction = np.empty((2, camera.width))
         self._flags = np.empty((3, camera.width), dtype=bool)
@@ -103,8 +104,8 @@ class Camera:
         to_wall -= self._position
         to_wall /= direction
         np.less(to_wall[0], to_wall[1], out=flags[2])
-        # (runs towards +x, towards +y, meets a side wall) are the top three bits of a byte.
-        wall = np.take(self._wall_of_flags, np.packbits(flags, axis=0)[0], mode="wrap")
+        flag_index = self._flag_weights @ flags.view(np.uint8)
+        wall = np.take(self._wall_of_flags, flag_index, mode="wrap")  # indices 0-7: never wrap
         depth = np.minimum(to_wall[0], to_wall[1])
         depth *= self._cos_offsets
         np.maximum(depth, 1e-3, out=depth)

@@ -66,6 +66,7 @@ class Perceiver:
         self._sorted_codes = self._codes[self._code_order]
         self._palette_wide = self.palette.astype(np.int32)
         self._channel_bits: NDArray[np.uint8] | None = None
+        self._red_green_bits = np.zeros(0, dtype=np.uint8)
         self._class_of_bits = np.zeros(256, dtype=np.uint8)
         if len(self.palette) <= _TABLE_CLASSES:
             # Bit k of _channel_bits[c, v] is set when colour k has value v in channel c.
@@ -74,6 +75,8 @@ class Perceiver:
                 for channel in range(3):
                     bits[channel, colour[channel]] |= np.uint8(1 << k)
             self._channel_bits = bits
+            # The same for red and green at once, at red + 256 * green.
+            self._red_green_bits = (bits[1][:, None] & bits[0][None, :]).ravel()
             # The class of a set of matching colours: the lowest (a palette listing one colour
             # twice means its first entry, as a search of the sorted codes would find).
             for mask in range(1, 256):
@@ -98,9 +101,15 @@ class Perceiver:
         labels: NDArray[np.uint8]
         if self._channel_bits is not None:
             bits = self._channel_bits
-            # Every uint8 indexes a 256-entry table: "wrap" never wraps, it only skips the checks.
-            matches = np.take(bits[0], image[..., 0], mode="wrap")
-            matches &= np.take(bits[1], image[..., 1], mode="wrap")
+            # Every index is in its table (256 or 65,536 entries): "wrap" never wraps, it only
+            # skips the bounds checks.
+            if image.strides[2] == 1:
+                # Red and green side by side read as one little-endian uint16: one look-up.
+                red_green = image[..., :2].view("<u2")[..., 0]
+                matches = np.take(self._red_green_bits, red_green, mode="wrap")
+            else:
+                matches = np.take(bits[0], image[..., 0], mode="wrap")
+                matches &= np.take(bits[1], image[..., 1], mode="wrap")
             matches &= np.take(bits[2], image[..., 2], mode="wrap")
             labels = np.take(self._class_of_bits, matches, mode="wrap")
             if matches.all():
