@@ -7,9 +7,11 @@ Usage (needs the ``rl`` extra: ``pip install -e ".[rl]"``)::
 The arena's observation is a ``Dict`` of percepts; ``FlattenObservation`` makes it one vector.
 Its ``info["scene"]`` (a :class:`sbl.Scene`) pickles and deep-copies, so SB3's environment
 checker, ``DummyVecEnv`` (which deep-copies infos) and ``SubprocVecEnv`` (which pickles them
-between processes) all take the arena as it is. PPO learns to reach the platform; the script
-prints SB3's checker verdict and the mean episode length before and after training, on the same
-evaluation seeds (``sbl/Arena-v0`` cuts episodes at 300 steps).
+between processes) all take the arena as it is. The script prints SB3's checker verdict, a few
+steps of both vector envs, and the mean episode length of a random policy and of PPO after
+``--steps`` steps of training, on the same evaluation seeds (``sbl/Arena-v0`` cuts episodes at
+300 steps: 300 means the platform was not reached). It shows the plumbing, not a tuned agent:
+20,000 steps are too few for PPO to find the hidden platform from the arena's start.
 """
 
 from __future__ import annotations
