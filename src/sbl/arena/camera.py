@@ -9,6 +9,10 @@ the image.
 The camera renders class labels (``0`` background, ``1``–``4`` the walls N, E, S, W, ``5`` the
 floor) and an RGB image from them by the palette; perception reads the RGB image back.
 
+Every step renders a frame, so the rendering is a handful of numpy calls on 2×W arrays (both
+axes at once) and one ``np.repeat`` of each column's three runs of rows, with no per-pixel float
+work; it is the plain per-pixel ray caster's output exactly (a test keeps them equal).
+
 >>> from sbl.arena.config import ArenaConfig
 >>> from sbl.arena.world import Pose
 >>> camera = Camera(ArenaConfig())
@@ -37,7 +41,10 @@ _NORTH, _EAST, _SOUTH, _WEST = 1, 2, 3, 4
 
 
 class Camera:
-    """Renders the view from a pose; everything that depends only on the config is precomputed."""
+    """Renders the view from a pose; everything that depends only on the config is precomputed.
+
+    A camera reuses its scratch buffers from one rendering to the next: one camera per thread.
+    """
 
     def __init__(self, config: ArenaConfig) -> None:
         camera = config.camera
@@ -78,7 +85,8 @@ class Camera:
         palette = [BACKGROUND_RGB, *(NAMED_COLOURS[c] for c in config.arena.walls)]
         palette.append(NAMED_COLOURS[config.arena.floor])
         self.palette: NDArray[np.uint8] = np.array(palette, dtype=np.uint8)
-        # Each colour padded to 4 bytes and read as one uint32 (the bytes, whatever the order).
+        # Each colour padded to 4 bytes, read as one uint32; viewed back as bytes it is the same
+        # bytes again, whatever the machine's byte order.
         padded = np.zeros((len(palette), 4), dtype=np.uint8)
         padded[:, :3] = self.palette
         self._palette_words = padded.view(np.uint32).ravel()
@@ -86,7 +94,7 @@ class Camera:
         """Percept name of each class label; the background (label 0) has none."""
 
     def render_labels(self, pose: Pose) -> NDArray[np.uint8]:
-        """The class label of every pixel seen from ``pose`` (H×W, uint8)."""
+        """The class label of every pixel seen from ``pose`` (H×W, uint8, column-major)."""
         # Row 0 of each 2×W array is about x, row 1 about y; the rays' directions first.
         angles = pose.heading + self._offsets
         direction = self._direction

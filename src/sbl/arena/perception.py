@@ -1,11 +1,12 @@
 """Perception: an RGB image becomes colour-blob percepts.
 
-Each pixel is classified to the nearest palette colour (exact matches take a fast path: a table
-per colour channel says which palette colours have that channel value, and a pixel whose three
-tables agree on one colour is that colour). Each colour class is split into 4-connected
-components by :func:`scipy.ndimage.label`; the percept of a colour is its largest component, if it
-has at least ``min_pixels`` pixels. ``size`` is the pixel area, ``x`` and ``y`` the centroid in
-pixel indices (column, row; y down).
+Each pixel is classified to the nearest palette colour, as a uint8 label (exact matches take a
+fast path for palettes of up to 8 colours: tables say which palette colours have a pixel's red
+and green values, one look-up of both bytes at once, and its blue value, and a pixel whose tables
+agree on one colour is that colour). Each colour class is split into 4-connected components by
+:func:`scipy.ndimage.label`; the percept of a colour is its largest component (the first in
+raster order of equals), if it has at least ``min_pixels`` pixels. ``size`` is the pixel area,
+``x`` and ``y`` the centroid in pixel indices (column, row; y down).
 
 A component never leaves its class's bounding box, so only the boxes are labelled
 (:func:`scipy.ndimage.find_objects` finds them in one pass): each class's mask within its box is
