@@ -113,7 +113,8 @@ class Camera:
         to_wall /= direction
         np.less(to_wall[0], to_wall[1], out=flags[2])
         flag_index = self._flag_weights @ flags.view(np.uint8)
-        wall = np.take(self._wall_of_flags, flag_index, mode="wrap")  # indices 0-7: never wrap
+        # (Array methods, not np.take and the like: those add a Python call each.)
+        wall = self._wall_of_flags.take(flag_index, mode="wrap")  # indices 0-7: never wrap
         depth = np.minimum(to_wall[0], to_wall[1])
         depth *= self._cos_offsets
         np.maximum(depth, 1e-3, out=depth)
@@ -125,10 +126,10 @@ class Camera:
         # (by its centre): each column is three runs, the first two as long as the number of
         # row centres above each edge.
         ends = self._run_ends
-        ends[:, 1:3] = np.searchsorted(self._row_centres, edges).T
+        ends[:, 1:3] = self._row_centres.searchsorted(edges).T
         np.subtract(ends[:, 1:], ends[:, :-1], out=self._run_lengths)
         self._run_labels[:, 1] = wall
-        columns = np.repeat(self._run_labels.ravel(), self._run_lengths.ravel())
+        columns = self._run_labels.ravel().repeat(self._run_lengths.ravel())
         labels: NDArray[np.uint8] = columns.reshape(self.width, self.height).T
         return labels
 
@@ -139,7 +140,7 @@ class Camera:
         4-byte palette entry copied per pixel is faster than three bytes), so it is not
         C-contiguous; ``np.ascontiguousarray`` makes a compact copy.
         """
-        pixels = np.take(self._palette_words, labels)
+        pixels = self._palette_words.take(labels)
         image: NDArray[np.uint8] = pixels.view(np.uint8).reshape(*pixels.shape, 4)[..., :3]
         return image
 

@@ -107,12 +107,12 @@ class Perceiver:
             if image.strides[2] == 1:
                 # Red and green side by side read as one little-endian uint16: one look-up.
                 red_green = image[..., :2].view("<u2")[..., 0]
-                matches = np.take(self._red_green_bits, red_green, mode="wrap")
+                matches = self._red_green_bits.take(red_green, mode="wrap")
             else:
-                matches = np.take(bits[0], image[..., 0], mode="wrap")
-                matches &= np.take(bits[1], image[..., 1], mode="wrap")
-            matches &= np.take(bits[2], image[..., 2], mode="wrap")
-            labels = np.take(self._class_of_bits, matches, mode="wrap")
+                matches = bits[0].take(image[..., 0], mode="wrap")
+                matches &= bits[1].take(image[..., 1], mode="wrap")
+            matches &= bits[2].take(image[..., 2], mode="wrap")
+            labels = self._class_of_bits.take(matches, mode="wrap")
             if matches.all():
                 return labels
             exact = matches != 0
