@@ -9,6 +9,9 @@ lists the names, each with a one-line description:
   (:mod:`sbl.baselines.qlearning`);
 * ``qlearning-pose`` -- the same on the true discretised pose (privileged: an upper bound for
   model-free learning);
+* ``dynaq`` -- Dyna-Q, Q-learning plus a learned model replayed after every step, on the same
+  percepts (:mod:`sbl.baselines.dynaq`): the model-based peer;
+* ``dynaq-pose`` -- the same on the true discretised pose (privileged);
 * ``oracle`` -- shortest path from the true pose, replanned every step (privileged: the physical
   limit; :mod:`sbl.baselines.oracle`).
 
@@ -43,11 +46,11 @@ def _random(action_names: Sequence[str], seed: int, env_config: Any) -> Agent:
     return RandomAgent(action_names, seed=seed)
 
 
-def _qlearning(action_names: Sequence[str], seed: int, env_config: Any) -> Agent:
-    from sbl.baselines.qlearning import PerceptStates, QLearningAgent, QLearningConfig
+def _percept_states(config: Any, env_config: Any) -> Any:
+    # What qlearning and dynaq see: the percepts, binned by the config's settings.
+    from sbl.baselines.qlearning import PerceptStates
 
-    config = QLearningConfig()
-    states = PerceptStates(
+    return PerceptStates(
         image_width=float(env_config.camera.width),
         image_height=float(env_config.camera.height),
         sensor_ranges={"range": (0.0, float(env_config.range_sensor.max_range))},
@@ -55,18 +58,46 @@ def _qlearning(action_names: Sequence[str], seed: int, env_config: Any) -> Agent
         size_split=config.size_split,
         sensor_bins=config.sensor_bins,
     )
-    return QLearningAgent(action_names, seed=seed, states=states, config=config, name="qlearning")
+
+
+def _pose_states(config: Any, env_config: Any) -> Any:
+    # What qlearning-pose and dynaq-pose see: the true pose on the config's grid.
+    from sbl.baselines.qlearning import PoseStates
+
+    size = float(env_config.arena.size)
+    return PoseStates(size, size, cells=config.pose_cells, heading_bins=config.heading_bins)
+
+
+def _qlearning(action_names: Sequence[str], seed: int, env_config: Any) -> Agent:
+    from sbl.baselines.qlearning import QLEARNING, QLearningAgent
+
+    states = _percept_states(QLEARNING, env_config)
+    return QLearningAgent(
+        action_names, seed=seed, states=states, config=QLEARNING, name="qlearning"
+    )
 
 
 def _qlearning_pose(action_names: Sequence[str], seed: int, env_config: Any) -> Agent:
-    from sbl.baselines.qlearning import PoseStates, QLearningAgent, QLearningConfig
+    from sbl.baselines.qlearning import QLEARNING_POSE, QLearningAgent
 
-    config = QLearningConfig()
-    size = float(env_config.arena.size)
-    states = PoseStates(size, size, cells=config.pose_cells, heading_bins=config.heading_bins)
+    states = _pose_states(QLEARNING_POSE, env_config)
     return QLearningAgent(
-        action_names, seed=seed, states=states, config=config, name="qlearning-pose"
+        action_names, seed=seed, states=states, config=QLEARNING_POSE, name="qlearning-pose"
     )
+
+
+def _dynaq(action_names: Sequence[str], seed: int, env_config: Any) -> Agent:
+    from sbl.baselines.dynaq import DYNAQ, DynaQAgent
+
+    states = _percept_states(DYNAQ, env_config)
+    return DynaQAgent(action_names, seed=seed, states=states, config=DYNAQ, name="dynaq")
+
+
+def _dynaq_pose(action_names: Sequence[str], seed: int, env_config: Any) -> Agent:
+    from sbl.baselines.dynaq import DYNAQ_POSE, DynaQAgent
+
+    states = _pose_states(DYNAQ_POSE, env_config)
+    return DynaQAgent(action_names, seed=seed, states=states, config=DYNAQ_POSE, name="dynaq-pose")
 
 
 def _oracle(action_names: Sequence[str], seed: int, env_config: Any) -> Agent:
@@ -80,6 +111,8 @@ _FACTORIES: Final[dict[str, Factory]] = {
     "random": _random,
     "qlearning": _qlearning,
     "qlearning-pose": _qlearning_pose,
+    "dynaq": _dynaq,
+    "dynaq-pose": _dynaq_pose,
     "oracle": _oracle,
 }
 
@@ -89,6 +122,8 @@ AGENTS: Final[Mapping[str, str]] = {
     "random": "uniform random actions",
     "qlearning": "tabular Q-learning on discretised percepts (what SBL sees)",
     "qlearning-pose": "tabular Q-learning on the true discretised pose (privileged)",
+    "dynaq": "Dyna-Q: Q-learning plus a learned model replayed, on the same percepts",
+    "dynaq-pose": "Dyna-Q on the true discretised pose (privileged)",
     "oracle": "shortest path from the true pose, replanned each step (privileged)",
 }
 
@@ -101,7 +136,7 @@ def make_agent(name: str, action_names: Sequence[str], *, seed: int, env_config:
     >>> make_agent("greedy", ["forward"], seed=1, env_config=None)  # doctest: +ELLIPSIS
     Traceback (most recent call last):
     ...
-    sbl.errors.ConfigError: unknown agent 'greedy' (known: oracle, qlearning, ...)
+    sbl.errors.ConfigError: unknown agent 'greedy' (known: dynaq, dynaq-pose, ...)
 
     Raises:
         ConfigError: ``name`` is not in :data:`AGENTS`.

@@ -1,7 +1,8 @@
 """``qlearning`` and ``qlearning-pose``: tabular Q-learning, the model-free comparison.
 
-Both share one learner and one set of hyper-parameters (:class:`QLearningConfig`, the same in every
-experiment); they differ only in what they call a state:
+Both share one learner and one hyper-parameter dataclass (:class:`QLearningConfig`); each agent
+has one set of values, the same in every experiment (:data:`QLEARNING`, :data:`QLEARNING_POSE`).
+They differ in what they call a state:
 
 * ``qlearning`` discretises the **same percepts SBL sees** (:class:`PerceptStates`): every blob by
   where its centre is in the image (``x_bins`` columns) and how big it is (small / large, split at
@@ -12,9 +13,25 @@ experiment); they differ only in what they call a state:
 * ``qlearning-pose`` discretises the **true pose** from ``info["pose"]`` (:class:`PoseStates`):
   privileged information, so it is an upper bound for model-free learning, not a rival.
 
-The Q-table is kept across trials, so the agent learns over trials as SBL does. The reward is the
-world's (1.0 on the platform) minus a small step cost; reaching the platform is terminal. Actions
-are ε-greedy with random tie-breaking, ε decaying linearly over the agent's lifetime steps.
+The Q-table starts at 0 and is kept across trials, so the agent learns over trials as SBL does.
+The reward is the world's (1.0 on the platform) minus ``step_cost``; reaching the platform is
+terminal. Actions are ε-greedy with random tie-breaking, ε decaying linearly over the agent's
+lifetime steps.
+
+**The values, and why** (``benchmarks/baselines_soundness.py`` measures them). A step cost on a
+zero-initialised table is optimism: every action tried looks worse than one never tried, so the
+agent seeks what it has not done yet; on the pose that is systematic exploration of places. Blob
+centres fall into 5 image columns (3 left ``qlearning`` with fewer views to tell places apart).
+On the pose, a discount of 0.9 (0.95 on percepts) keeps the values of neighbouring cells apart
+where slip and the grid blur them: from a fixed start, ``dynaq-pose``'s late trials took 1.9× the
+oracle's actions with 0.9 and 2.5× with 0.95.
+
+**What the percept learners cannot do.** A view stands for many places: over a grid of poses
+(every 5 cm and 15°, noise-free), about a third of the poses more than 0.5 m from the platform
+show a view also seen on it, so no policy on these states can head for the platform from
+everywhere. On the 9 trials of the water maze ``qlearning`` is therefore about as good as a random
+walk and no better; ``dynaq``, on the same states with the same values, does better than random
+because its replays spread the little it learns further.
 """
 
 from __future__ import annotations
@@ -22,14 +39,21 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Hashable, Mapping, Sequence
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, Final
 
 import numpy as np
 
 from sbl.errors import ConfigError
 from sbl.percepts import Blob, Scene, Sensor
 
-__all__ = ["PerceptStates", "PoseStates", "QLearningAgent", "QLearningConfig"]
+__all__ = [
+    "QLEARNING",
+    "QLEARNING_POSE",
+    "PerceptStates",
+    "PoseStates",
+    "QLearningAgent",
+    "QLearningConfig",
+]
 
 State = Hashable
 StateFn = Callable[[Scene, Mapping[str, Any]], State]
@@ -37,7 +61,8 @@ StateFn = Callable[[Scene, Mapping[str, Any]], State]
 
 @dataclass(frozen=True, slots=True)
 class QLearningConfig:
-    """Hyper-parameters of both Q-learning baselines (one set for every experiment)."""
+    """Hyper-parameters of the Q-learning baselines (each agent's values: :data:`QLEARNING`,
+    :data:`QLEARNING_POSE`)."""
 
     alpha: float = 0.5
     """Learning rate of the one-step Q update."""
@@ -51,15 +76,15 @@ class QLearningConfig:
     """Steps over which ε falls linearly from ``epsilon_start`` to ``epsilon_end``."""
     step_cost: float = 0.01
     """Subtracted from the world's reward at every step (the Q-table starts at 0, so unexplored
-    actions look better than explored ones: optimism that drives exploration)."""
-    x_bins: int = 3
-    """Columns of the image a blob centre is binned into (3: left / centre / right)."""
+    actions look better than explored ones: optimism that drives exploration; 0: none)."""
+    x_bins: int = 5
+    """Columns of the image a blob centre is binned into."""
     size_split: float = 0.1
     """Fraction of the image area separating a small blob from a large one."""
     sensor_bins: int = 3
     """Equal-width bins of every scalar sensor's value range."""
-    pose_cells: int = 8
-    """``qlearning-pose``: cells per side of the arena grid."""
+    pose_cells: int = 10
+    """``qlearning-pose``: cells per side of the arena grid (10: 0.2 m, one forward step)."""
     heading_bins: int = 12
     """``qlearning-pose``: heading sectors (12: 30° each, one per default turn)."""
 
@@ -71,9 +96,17 @@ class QLearningConfig:
         for name in ("epsilon_start", "epsilon_end"):
             if not 0.0 <= getattr(self, name) <= 1.0:
                 raise ConfigError(f"{name} must be in [0, 1], got {getattr(self, name)}")
+        if self.step_cost < 0.0:
+            raise ConfigError(f"step_cost must be >= 0, got {self.step_cost}")
         for name in ("epsilon_decay_steps", "x_bins", "sensor_bins", "pose_cells", "heading_bins"):
             if getattr(self, name) < 1:
                 raise ConfigError(f"{name} must be >= 1, got {getattr(self, name)}")
+
+
+#: ``qlearning``'s values: the defaults.
+QLEARNING: Final = QLearningConfig()
+#: ``qlearning-pose``'s values: a discount of 0.9 (see the module's docstring).
+QLEARNING_POSE: Final = QLearningConfig(gamma=0.9)
 
 
 def _bin(value: float, lo: float, hi: float, bins: int) -> int:
@@ -96,7 +129,7 @@ class PerceptStates:
     sensor_ranges: Mapping[str, tuple[float, float]]
     """Value range per sensor name; a sensor not listed is binned over ``default_sensor_range``."""
     default_sensor_range: tuple[float, float] = (0.0, 1.0)
-    x_bins: int = 3
+    x_bins: int = 5
     size_split: float = 0.1
     sensor_bins: int = 3
 
@@ -117,24 +150,31 @@ class PerceptStates:
 class PoseStates:
     """Discretises the true pose ``info["pose"]`` (what ``qlearning-pose`` sees).
 
+    Heading sector ``k`` holds the headings in ``[(k - shift) * sector, (k + 1 - shift) *
+    sector)``. With the default ``shift`` of a quarter, every multiple of half a sector (every
+    15° with 12 sectors: each start pose of the experiments) lies a quarter sector from a sector's
+    edge, not on one, so a start's state does not flip with a turn's slip.
+
     >>> states = PoseStates(width=2.0, height=2.0, cells=4, heading_bins=4)
     >>> states(Scene(), {"pose": (0.1, 1.9, 0.0)})
     (0, 3, 0)
+    >>> [PoseStates(2.0, 2.0)(Scene(), {"pose": (1, 1, math.radians(d))})[2] for d in (0, 15, 45)]
+    [0, 0, 1]
     """
 
     width: float
     height: float
-    cells: int = 8
+    cells: int = 10
     heading_bins: int = 12
+    shift: float = 0.25
 
     def __call__(self, scene: Scene, info: Mapping[str, Any]) -> State:
         x, y, heading = info["pose"]
-        sector = 2 * math.pi / self.heading_bins
-        h = round((float(heading) % (2 * math.pi)) / sector) % self.heading_bins
+        sectors = (float(heading) % (2 * math.pi)) / (2 * math.pi) * self.heading_bins
         return (
             _bin(float(x), 0.0, self.width, self.cells),
             _bin(float(y), 0.0, self.height, self.cells),
-            h,
+            math.floor(sectors + self.shift) % self.heading_bins,
         )
 
 
@@ -193,15 +233,21 @@ class QLearningAgent:
     ) -> None:
         """One-step Q update; reaching the platform (reward >= 1) is terminal."""
         state = self._state if self._state is not None else self.states(before, info)
-        c = self.config
         self.steps += 1
-        target = reward - c.step_cost
-        if reward < 1.0:
-            target += c.gamma * float(self._row(self.states(after, info)).max())
-        row = self._row(state)
-        a = self._index[action]
-        row[a] += c.alpha * (target - row[a])
+        self._update(state, self._index[action], reward, self._next_state(after, reward, info))
         self._state = None
+
+    def _next_state(self, after: Scene, reward: float, info: Mapping[str, Any]) -> State | None:
+        # None: the platform ended the trial, there is no next state to bootstrap from.
+        return None if reward >= 1.0 else self.states(after, info)
+
+    def _update(self, state: State, action: int, reward: float, after: State | None) -> None:
+        c = self.config
+        target = reward - c.step_cost
+        if after is not None:
+            target += c.gamma * float(self._row(after).max())
+        row = self._row(state)
+        row[action] += c.alpha * (target - row[action])
 
     def end_trial(self, reached: bool) -> None:
         """Nothing to close: the table is kept for the next trial."""
