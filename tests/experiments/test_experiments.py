@@ -22,6 +22,7 @@ from sbl.experiments.fig5a import Fig5aParams
 from sbl.experiments.fig5b import Fig5bParams, action_sequence
 from sbl.experiments.report import run_all
 from sbl.experiments.table1 import Table1Params
+from sbl.experiments.training import TrainingParams
 from sbl.experiments.watermaze import WaterMazeParams
 from sbl.learner.learner import Learner
 from sbl.percepts import Scene
@@ -33,6 +34,7 @@ TINY: dict[str, Any] = {
     "fig6a": WaterMazeParams(trials=4, block=2, max_actions=8),
     "fig6b": WaterMazeParams(trials=4, block=2, max_actions=8),
     "fig7": WaterMazeParams(trials=4, block=2, max_actions=8),
+    "training": TrainingParams(trials=4, max_actions=8),
 }
 #: experiment -> (trials or steps per run, the CSV's per-run index column)
 PER_RUN = {

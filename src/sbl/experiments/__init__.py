@@ -5,6 +5,7 @@
 * ``table1`` -- the five fault-tolerance configurations of Table 1;
 * ``fig6a`` / ``fig6b`` -- the water maze: start moved / platform moved every 3 trials;
 * ``fig7`` -- the traces of fig6b's trials on the top-down view;
+* ``training`` -- how much training each learner needs for the hidden platform (§V.C's claim);
 * ``all`` -- every one of them and ``REPORT.md`` (:mod:`sbl.experiments.report`).
 """
 
@@ -19,7 +20,15 @@ from sbl.experiments.common import Experiment
 __all__ = ["EXPERIMENT_NAMES", "get_experiment"]
 
 #: Every experiment, in the order ``all`` runs them.
-EXPERIMENT_NAMES: Final[tuple[str, ...]] = ("fig5a", "fig5b", "table1", "fig6a", "fig6b", "fig7")
+EXPERIMENT_NAMES: Final[tuple[str, ...]] = (
+    "fig5a",
+    "fig5b",
+    "table1",
+    "fig6a",
+    "fig6b",
+    "fig7",
+    "training",
+)
 
 
 def get_experiment(name: str) -> Experiment:

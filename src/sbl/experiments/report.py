@@ -22,6 +22,12 @@ __all__ = ["TIME_LIMIT_S", "run_all", "write_report"]
 #: The time budget of ``all --seeds 10 --jobs 2``, seconds.
 TIME_LIMIT_S = 600.0
 
+#: The training experiment in ``all``: its trials and most seeds. Fifty trials of every learner
+#: on ten seeds take about as long as the rest of ``all`` three times over (SBL plans at every
+#: step), so ``all`` runs fewer, and its report says so; ``sbl experiment training`` runs them all.
+ALL_TRAINING_TRIALS = 25
+ALL_TRAINING_SEEDS = 4
+
 
 def run_all(
     *,
@@ -47,28 +53,48 @@ def run_all(
     """
     results: list[ExperimentResult] = []
     skipped: list[str] = []
+    notes: dict[str, str] = {}
     started = time.perf_counter()
     for name in EXPERIMENT_NAMES:
         experiment = get_experiment(name)
         if not experiment.select_agents(agents):
             skipped.append(name)
             continue
+        chosen, seeds_here = (params or {}).get(name), seeds
+        if name == "training" and chosen is None:
+            chosen, seeds_here, notes[name] = _training_budget(experiment.params, seeds)
         results.append(
             run_experiment(
                 experiment,
-                seeds=seeds,
+                seeds=seeds_here,
                 out=out,
                 jobs=jobs,
                 agents=agents,
                 progress=progress,
-                params=(params or {}).get(name),
+                params=chosen,
                 fresh=fresh,
                 backend=backend,
                 address=address,
             )
         )
     elapsed = time.perf_counter() - started
-    return write_report(out, results, seeds=seeds, jobs=jobs, elapsed=elapsed, skipped=skipped)
+    return write_report(
+        out, results, seeds=seeds, jobs=jobs, elapsed=elapsed, skipped=skipped, notes=notes
+    )
+
+
+def _training_budget(params: Any, seeds: int) -> tuple[Any, int, str]:
+    """The training experiment's parameters and seeds in ``all``, and the report's note on it."""
+    import dataclasses
+
+    trials = min(params.trials, ALL_TRAINING_TRIALS)
+    few = min(seeds, ALL_TRAINING_SEEDS)
+    note = (
+        f"In `sbl experiment all` this experiment runs {trials} trials (not {params.trials}) on "
+        f"seeds 0-{few - 1} (not all {seeds}), to keep `all` within its time budget; "
+        f"`sbl experiment training --seeds {seeds}` runs {params.trials} trials on every seed."
+    )
+    return dataclasses.replace(params, trials=trials), few, note
 
 
 def _timing_check(
@@ -84,6 +110,17 @@ def _timing_check(
     return Check(claim, elapsed < TIME_LIMIT_S, detail)
 
 
+def _training_extra(results: Sequence[ExperimentResult]) -> list[str]:
+    """The training section's closing: SBL against each baseline over the water maze's panels."""
+    from sbl.experiments.common import read_csv
+    from sbl.experiments.training import maze_fractions
+
+    panels = {r.name: read_csv(r.csv) for r in results if r.name in ("fig6a", "fig6b")}
+    if not panels:
+        return []
+    return ["", maze_fractions(panels)]
+
+
 def write_report(
     out: Path,
     results: Sequence[ExperimentResult],
@@ -93,8 +130,10 @@ def write_report(
     elapsed: float,
     skipped: Sequence[str] = (),
     agents: Sequence[str] | None = None,
+    notes: Mapping[str, str] | None = None,
 ) -> Path:
-    """Write ``out/REPORT.md`` from the experiments' results."""
+    """Write ``out/REPORT.md`` from the experiments' results (``notes``: a line to add to an
+    experiment's section, by name)."""
     checks = [check for result in results for check in result.summary.checks]
     checks.append(_timing_check(results, seeds=seeds, jobs=jobs, elapsed=elapsed))
     passed = sum(c.passed is True for c in checks)
@@ -124,7 +163,10 @@ def write_report(
         lines += ["", f"Skipped (no agent they can measure was chosen): {', '.join(skipped)}."]
     for result in results:
         experiment = get_experiment(result.name)
-        lines += ["", f"## {experiment.title}", "", result.summary.markdown, ""]
+        lines += ["", f"## {experiment.title}", ""]
+        if (notes or {}).get(result.name):
+            lines += [(notes or {})[result.name], ""]
+        lines += [result.summary.markdown, ""]
         for plot in result.plots:
             relative = plot.relative_to(out)
             lines.append(f"![{relative.stem}]({relative.as_posix()})")
@@ -135,4 +177,6 @@ def write_report(
         )
         if result.summary.checks:
             lines += ["", *(check.line() for check in result.summary.checks)]
+        if result.name == "training":
+            lines += _training_extra(results)
     return atomic_write_text(Path(out) / "REPORT.md", "\n".join(lines) + "\n")

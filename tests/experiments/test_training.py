@@ -1,0 +1,149 @@
+"""The training experiment: starts, the criterion, CSV, plots, summary, its place in the report."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterator
+from pathlib import Path
+
+import pytest
+
+import sbl.baselines
+from sbl.baselines.oracle import OracleAgent
+from sbl.baselines.random_agent import RandomAgent
+from sbl.experiments import EXPERIMENT_NAMES, get_experiment
+from sbl.experiments.common import read_csv, run_experiment
+from sbl.experiments.training import (
+    LEARNERS,
+    TrainingParams,
+    maze_fractions,
+    outcomes,
+    starts,
+    trials_to_criterion,
+)
+
+TINY = TrainingParams(trials=4, max_actions=30)
+
+
+def _as_sbl(agent: RandomAgent | OracleAgent) -> RandomAgent | OracleAgent:
+    agent.name = "sbl"
+    return agent
+
+
+@pytest.fixture
+def sbl_is_the_oracle(monkeypatch: pytest.MonkeyPatch) -> Iterator[None]:
+    """A stand-in SBL that knows the way: it must win against every baseline."""
+    factories = dict(sbl.baselines._FACTORIES)
+    factories["sbl"] = lambda names, seed, config: _as_sbl(
+        OracleAgent(names, seed=seed, env_config=config)
+    )
+    monkeypatch.setattr(sbl.baselines, "_FACTORIES", factories)
+    yield
+
+
+@pytest.fixture
+def sbl_is_random(monkeypatch: pytest.MonkeyPatch) -> Iterator[None]:
+    """A stand-in SBL that walks at random: it must lose against the oracle, and say so."""
+    factories = dict(sbl.baselines._FACTORIES)
+    factories["sbl"] = lambda names, seed, config: _as_sbl(RandomAgent(names, seed=seed))
+    monkeypatch.setattr(sbl.baselines, "_FACTORIES", factories)
+    yield
+
+
+def test_training_is_an_experiment_of_all_with_the_six_learners() -> None:
+    assert "training" in EXPERIMENT_NAMES
+    experiment = get_experiment("training")
+    assert experiment.default_agents == LEARNERS
+    assert set(LEARNERS) == {"sbl", "qlearning", "qlearning-pose", "dynaq", "dynaq-pose", "random"}
+
+
+@pytest.mark.parametrize("seed", range(5))
+def test_starts_never_face_the_platform_and_are_fixed_per_seed(seed: int) -> None:
+    params = TrainingParams(trials=50)
+    poses = starts(seed, params, 2.0)
+    assert poses == starts(seed, params, 2.0) and poses != starts(seed + 1, params, 2.0)
+    assert len(set(poses)) == 50  # moved every trial
+    px, py = params.platform
+    for x, y, heading in poses:
+        assert params.margin <= x <= 2.0 - params.margin
+        assert params.margin <= y <= 2.0 - params.margin
+        assert math.hypot(px - x, py - y) >= params.min_distance
+        off = (heading - math.atan2(py - y, px - x) + math.pi) % (2 * math.pi) - math.pi
+        assert math.degrees(abs(off)) > params.facing_margin_deg
+
+
+def test_the_criterion_needs_the_run_in_a_row() -> None:
+    assert trials_to_criterion([True, True, True], 3) == 3
+    assert trials_to_criterion([True, False, True, True, False, True, True, True], 3) == 8
+    assert trials_to_criterion([True, True, False, True, True], 3) is None
+    assert trials_to_criterion([], 3) is None
+
+
+def test_training_writes_csv_plots_and_summary(sbl_is_the_oracle: None, tmp_path: Path) -> None:
+    experiment = get_experiment("training")
+    agents = ("sbl", "random")
+    result = run_experiment(
+        experiment, seeds=2, out=tmp_path, agents=agents, progress=False, params=TINY
+    )
+    rows = read_csv(result.csv)
+    assert tuple(rows[0]) == experiment.columns
+    assert len(rows) == len(agents) * 2 * TINY.trials
+    # Every agent of a seed meets the same starts, and the platform never moves.
+    for seed in ("0", "1"):
+        per_agent = {
+            a: [
+                (r["start_x"], r["start_y"], r["start_heading_deg"])
+                for r in rows
+                if r["agent"] == a and r["seed"] == seed
+            ]
+            for a in agents
+        }
+        assert per_agent["sbl"] == per_agent["random"]
+    assert {(r["platform_x"], r["platform_y"]) for r in rows} == {("1.5", "1.5")}
+    assert [p.name for p in result.plots] == ["training.png", "training-ratio.png"]
+    for plot in result.plots:
+        assert plot.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    summary = (tmp_path / "training" / "summary.md").read_text()
+    assert summary == result.summary.markdown + "\n"
+    # The oracle is within 3x of itself on every trial: trained at trial 3 exactly, on each seed.
+    runs = outcomes(rows, TINY.criterion_run)
+    assert [runs["sbl"][s].trials for s in (0, 1)] == [3, 3]
+    assert [runs["random"][s].trials for s in (0, 1)] == [None, None]
+    assert "| sbl | 2/2 | 3 (3-3) |" in summary
+    assert "| random | 0/2 | not within 4 |" in summary
+    assert "SBL wins against every baseline" in summary
+
+
+def test_the_summary_says_where_sbl_does_not_win(sbl_is_random: None, tmp_path: Path) -> None:
+    result = run_experiment(
+        get_experiment("training"),
+        seeds=1,
+        out=tmp_path,
+        agents=("sbl", "oracle"),
+        progress=False,
+        params=TINY,
+    )
+    assert "SBL does not win against `oracle`" in result.summary.markdown
+    assert "| oracle |" in result.summary.markdown and "**no**" in result.summary.markdown
+
+
+def test_maze_fractions_compare_sbl_with_each_baseline_on_the_same_seeds() -> None:
+    def row(agent: str, seed: int, actions: int) -> dict[str, str]:
+        return {"agent": agent, "seed": str(seed), "actions": str(actions)}
+
+    fig6a = [row("sbl", 0, 100), row("sbl", 1, 100), row("random", 0, 400), row("random", 1, 400)]
+    fig6b = [row("sbl", 0, 300), row("qlearning", 0, 200), row("qlearning", 1, 999)]
+    text = maze_fractions({"fig6a": fig6a, "fig6b": fig6b})
+    assert "| random | 0.25 | - |" in text
+    assert "| qlearning | - | 1.50 |" in text  # seed 1 has no SBL run: left out
+    assert "SBL does not win against `qlearning` in fig6b" in text
+
+
+def test_all_runs_a_smaller_training_and_says_so() -> None:
+    from sbl.experiments.report import ALL_TRAINING_SEEDS, ALL_TRAINING_TRIALS, _training_budget
+
+    params, seeds, note = _training_budget(TrainingParams(), 10)
+    assert (params.trials, seeds) == (ALL_TRAINING_TRIALS, ALL_TRAINING_SEEDS)
+    assert params.max_actions == TrainingParams().max_actions
+    assert f"runs {ALL_TRAINING_TRIALS} trials (not 50)" in note
+    assert _training_budget(TrainingParams(), 2)[1] == 2
