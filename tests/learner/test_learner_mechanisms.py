@@ -18,6 +18,8 @@ from sbl.learner.expressions import (
     Prediction,
     PredNot,
     PredOr,
+    complement,
+    condition_depth,
     format_number,
 )
 from sbl.learner.operators import DeadBand, compare_change, compare_value, symbol
@@ -250,8 +252,14 @@ def test_refinement_of_the_surprised_rule_and_its_sibling() -> None:
     # Both Blue's and White's existence differ (ordinary causes now): ties break by name.
     blue_absent = Condition(Feature("Blue", "exists"), Op.ABSENT)
     assert len(a.conditions) == 3 and a.conditions[2] == blue_absent
-    assert b.conditions[1] == CondNot(CondAnd(a.conditions[1:]))
+    # B is C0 ∧ ¬(φ_A), simplified by De Morgan so that no negation nests in a negated group.
+    assert b.conditions[1:] == complement(a.conditions[1:])
+    assert str(b).startswith("(Red,%,0) ∧ ((¬(White,%,0) ∧ (Blue,~,0)) ∨ ¬(Blue,~,0)) →")
+    assert max(condition_depth(c) for c in b.conditions) == 0
     assert not a.matches(before) and b.matches(before)
+    negation = CondNot(CondAnd(a.conditions[1:]))
+    for probe in (before, red_only, scene(Red=(1300, 40, 14), White=(900, 30, 40))):
+        assert b.matches(probe) == (b.c0.holds(probe, TOL) and negation.holds(probe, TOL))
 
 
 def test_rejection_after_three_failures_in_a_row() -> None:

@@ -7,7 +7,7 @@
 
 from __future__ import annotations
 
-from sbl.learner.expressions import CondAnd, Condition, CondNot
+from sbl.learner.expressions import Condition, complement
 from sbl.learner.learner import Learner
 from sbl.learner.operators import Op
 from sbl.learner.rules import Rule
@@ -80,12 +80,7 @@ def _check_rule(learner: Learner, rule: Rule) -> list[str]:
         problems.append("C0, P0, P_X or the action differ from its sibling's")
     if rule.refinements != sibling.refinements:
         problems.append("its refinement count differs from its sibling's")
-    phi = rule.conditions[1:]
-    negated = (CondNot(phi[0] if len(phi) == 1 else CondAnd(phi)),) if phi else None
-    other = sibling.conditions[1:]
-    if sibling.conditions[1:] != negated and (
-        not other
-        or rule.conditions[1:] != (CondNot(other[0] if len(other) == 1 else CondAnd(other)),)
-    ):
+    phi, other = rule.conditions[1:], sibling.conditions[1:]
+    if not (phi and other == complement(phi)) and not (other and phi == complement(other)):
         problems.append(f"its condition is not the complement of rule {sibling.id}'s")
     return problems

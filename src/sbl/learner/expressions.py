@@ -37,6 +37,7 @@ from sbl.percepts import Feature, Scene
 __all__ = [
     "CondAnd",
     "CondNot",
+    "CondOr",
     "Condition",
     "ConditionExpr",
     "PredAnd",
@@ -44,7 +45,12 @@ __all__ = [
     "PredOr",
     "Prediction",
     "PredictionExpr",
+    "complement",
+    "condition_atoms",
+    "condition_depth",
+    "evaluate",
     "format_number",
+    "prediction_atoms",
 ]
 
 
@@ -126,7 +132,105 @@ class CondAnd:
         return (" ^ " if ascii else " ∧ ").join(term.text(ascii=ascii) for term in self.terms)
 
 
-ConditionExpr = Condition | CondNot | CondAnd
+@dataclass(frozen=True, slots=True)
+class CondOr:
+    """``t1 ∨ t2 ∨ …``: true where some term is (the complement of a conjunction that holds a
+    negated group, by De Morgan, so that no negation nests inside another negation's group)."""
+
+    terms: tuple[ConditionExpr, ...]
+
+    def holds(self, scene: Scene, tolerance: Tolerance) -> bool:
+        """Whether some term is true of ``scene``."""
+        return any(term.holds(scene, tolerance) for term in self.terms)
+
+    def text(self, *, ascii: bool = False) -> str:
+        """``((A) ∨ (B ∧ C))``: the terms joined by ``∨`` (``v``), always in parentheses."""
+        parts = []
+        for term in self.terms:
+            inner = term.text(ascii=ascii)
+            parts.append(f"({inner})" if isinstance(term, CondAnd) else inner)
+        return "(" + (" v " if ascii else " ∨ ").join(parts) + ")"
+
+
+ConditionExpr = Condition | CondNot | CondAnd | CondOr
+
+
+def evaluate(
+    expr: ConditionExpr, scene: Scene, tolerance: Tolerance, memo: dict[int, bool]
+) -> bool:
+    """``expr.holds(scene, tolerance)``, with each atom's truth kept in ``memo`` (one scene's,
+    by the atom's identity): the rules of a lineage share their atoms, so matching them all tests
+    each atom once."""
+    if isinstance(expr, Condition):
+        key = id(expr)
+        truth = memo.get(key)
+        if truth is None:
+            truth = memo[key] = expr.holds(scene, tolerance)
+        return truth
+    if isinstance(expr, CondNot):
+        return not evaluate(expr.term, scene, tolerance, memo)
+    if isinstance(expr, CondAnd):
+        return all(evaluate(term, scene, tolerance, memo) for term in expr.terms)
+    return any(evaluate(term, scene, tolerance, memo) for term in expr.terms)
+
+
+def _literal(expr: ConditionExpr) -> bool:
+    return isinstance(expr, Condition) or (
+        isinstance(expr, CondNot) and isinstance(expr.term, Condition)
+    )
+
+
+def _negated(expr: ConditionExpr) -> tuple[ConditionExpr, ...]:
+    """The negation of ``expr`` as conjuncts, with no negation nested in a negated group."""
+    if isinstance(expr, Condition):
+        return (CondNot(expr),)
+    if isinstance(expr, CondNot):  # ¬¬x is x; a group of x becomes conjuncts
+        return expr.term.terms if isinstance(expr.term, CondAnd) else (expr.term,)
+    if isinstance(expr, CondOr):  # ¬(a ∨ b) is ¬a ∧ ¬b
+        return tuple(term for inner in expr.terms for term in _negated(inner))
+    if all(_literal(term) for term in expr.terms):
+        return (CondNot(expr),)
+    # ¬(a ∧ b) is ¬a ∨ ¬b, once a negated group would otherwise nest inside this one.
+    options = tuple(
+        parts[0] if len(parts) == 1 else CondAnd(parts)
+        for parts in (_negated(term) for term in expr.terms)
+    )
+    return (CondOr(options),)
+
+
+def complement(phi: tuple[ConditionExpr, ...]) -> tuple[ConditionExpr, ...]:
+    """The conjuncts of ``¬(φ)`` for the conjunction ``φ`` (eqs. 6, 8, 10), simplified.
+
+    ``¬(a)`` for one atom and ``¬(a ∧ b)`` for literals print as in the paper; a double negation
+    is removed, and a group that holds a negated group is turned by De Morgan into an ``∨`` of
+    the negated terms, so that a condition never nests one negation inside another's group.
+
+    >>> from sbl.percepts import Feature
+    >>> white = Condition(Feature("White", "exists"), Op.PRESENT)
+    >>> red = Condition(Feature("Red", "size"), Op.LT, 1250.5)
+    >>> [c.text() for c in complement((white,))]
+    ['¬(White,%,0)']
+    >>> [c.text() for c in complement((CondNot(white), red))]
+    ['¬(¬(White,%,0) ∧ (Red,↓,1250))']
+    >>> [c.text() for c in complement((CondNot(CondAnd((white, red))), red))]
+    ['(((White,%,0) ∧ (Red,↓,1250)) ∨ ¬(Red,↓,1250))']
+    """
+    if not phi:
+        raise ValueError("complement: an empty condition has no complement here")
+    return _negated(phi[0] if len(phi) == 1 else CondAnd(phi))
+
+
+def condition_depth(expr: ConditionExpr) -> int:
+    """How many negations nest inside another negation in ``expr`` (0 for ``¬(a)``)."""
+
+    def depth(e: ConditionExpr) -> int:  # negations on the deepest path
+        if isinstance(e, Condition):
+            return 0
+        if isinstance(e, CondNot):
+            return 1 + depth(e.term)
+        return max(depth(term) for term in e.terms)
+
+    return max(0, depth(expr) - 1)
 
 
 @dataclass(frozen=True, slots=True)

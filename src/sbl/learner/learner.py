@@ -30,15 +30,15 @@ from sbl.learner.analysis import (
     select_causes,
 )
 from sbl.learner.expressions import (
-    CondAnd,
     Condition,
     ConditionExpr,
-    CondNot,
     PredAnd,
     Prediction,
     PredNot,
     PredOr,
+    complement,
     condition_atoms,
+    evaluate,
     prediction_atoms,
 )
 from sbl.learner.operators import DeadBand, Op, Tolerance
@@ -260,16 +260,15 @@ class Learner:
         tolerance = self._tolerance
         decided: dict[int, bool] = {}
         found: list[Rule] = []
+        memo: dict[int, bool] = {}
         for rule in self._by_action.get(action, {}).values():
             sibling = rule.sibling
-            if sibling is None:
-                hit = rule.matches(scene)
+            other = None if sibling is None else decided.get(sibling)
+            if other is None:
+                hit = all(evaluate(c, scene, tolerance, memo) for c in rule.conditions)
             else:
-                other = decided.get(sibling)
-                if other is None:
-                    hit = rule.matches(scene)
-                else:
-                    hit = not other and rule.c0.holds(scene, tolerance)
+                hit = not other and evaluate(rule.c0, scene, tolerance, memo)
+            if sibling is not None:
                 decided[rule.id] = hit
             if hit:
                 found.append(rule)
@@ -491,7 +490,7 @@ class Learner:
             b = Rule(
                 b_id,
                 rule.action,
-                (c0, CondNot(cause.condition)),
+                (c0, *complement((cause.condition,))),
                 PredAnd((PredNot(p0), px)),
                 p0,
                 px,
@@ -515,7 +514,7 @@ class Learner:
         for cause in causes:
             phi = (*phi, cause.condition)
         rule.conditions = (rule.c0, *phi)
-        sibling.conditions = (sibling.c0, CondNot(phi[0] if len(phi) == 1 else CondAnd(phi)))
+        sibling.conditions = (sibling.c0, *complement(phi))
         rule.refinements = sibling.refinements = rule.refinements + 1
         done.refined.append((rule.id, sibling.id))
 

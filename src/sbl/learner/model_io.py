@@ -21,11 +21,13 @@ from sbl.learner.expressions import (
     Condition,
     ConditionExpr,
     CondNot,
+    CondOr,
     PredAnd,
     Prediction,
     PredictionExpr,
     PredNot,
     PredOr,
+    complement,
 )
 from sbl.learner.operators import Op
 from sbl.learner.relevance import RelevanceRow
@@ -63,7 +65,8 @@ def _condition_json(expr: ConditionExpr) -> dict[str, Any]:
         return {"feature": _feature_json(expr.feature), "op": expr.op.value, "value": expr.value}
     if isinstance(expr, CondNot):
         return {"not": _condition_json(expr.term)}
-    return {"and": [_condition_json(term) for term in expr.terms]}
+    tag = "and" if isinstance(expr, CondAnd) else "or"
+    return {tag: [_condition_json(term) for term in expr.terms]}
 
 
 def _prediction_json(expr: PredictionExpr) -> dict[str, Any]:
@@ -234,6 +237,8 @@ def _condition(raw: Any, what: str) -> ConditionExpr:
         return CondNot(_condition(obj["not"], what))
     if "and" in obj:
         return CondAnd(tuple(_condition(term, what) for term in _list(obj["and"], what)))
+    if "or" in obj:
+        return CondOr(tuple(_condition(term, what) for term in _list(obj["or"], what)))
     feat, op = _atom_parts(obj, what)
     return Condition(feat, op, _float(_get(obj, "value", what), what))
 
@@ -413,8 +418,7 @@ def _complementary(rule: Rule, sibling: Rule) -> bool:
         phi = first.conditions[1:]
         if not phi:
             continue
-        negated = CondNot(phi[0] if len(phi) == 1 else CondAnd(phi))
-        if second.conditions[1:] == (negated,):
+        if second.conditions[1:] == complement(phi):
             return True
     return False
 
