@@ -13,7 +13,14 @@ from typing import Protocol
 
 from sbl.percepts import BLOB_ATTRIBUTES, Blob, Feature, Percept, Scene, Sensor
 
-__all__ = ["ChangeLike", "CompiledModel", "PredictiveModel", "RuleLike", "predict_scene"]
+__all__ = [
+    "ChangeLike",
+    "CompiledModel",
+    "PredictiveModel",
+    "RuleLike",
+    "ScenePredictor",
+    "predict_scene",
+]
 
 
 class ChangeLike(Protocol):
@@ -37,6 +44,14 @@ class RuleLike(Protocol):
     def failures(self) -> int: ...
     @property
     def effects(self) -> Mapping[Feature, ChangeLike]: ...
+
+
+class ScenePredictor(Protocol):
+    """Anything that predicts the next scene and how likely each percept is to be in it."""
+
+    def predict_with_presence(
+        self, scene: Scene, action: str
+    ) -> tuple[Scene, dict[str, float]] | None: ...
 
 
 class PredictiveModel(Protocol):

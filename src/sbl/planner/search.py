@@ -19,7 +19,7 @@ from dataclasses import dataclass
 
 from sbl.percepts import Blob, Scene
 from sbl.planner.distance import FeatureScales, scene_distance
-from sbl.planner.prediction import CompiledModel, PredictiveModel
+from sbl.planner.prediction import CompiledModel, PredictiveModel, ScenePredictor
 
 __all__ = ["Plan", "PlannerConfig", "goal_distance", "plan"]
 
@@ -39,9 +39,9 @@ class PlannerConfig:
         grid_value: Scalar-sensor bin of that grid.
     """
 
-    expansions: int = 60
+    expansions: int = 150
     max_depth: int = 12
-    step_cost: float = 0.03
+    step_cost: float = 0.1
     min_gain: float = 0.02
     grid_size: float = 40.0
     grid_position: float = 3.0
@@ -100,6 +100,7 @@ def plan(
     config: PlannerConfig = PlannerConfig(),
     *,
     percepts: Collection[str] | None = None,
+    predictor: ScenePredictor | None = None,
 ) -> Plan | None:
     """The best plan towards the nearest goal scene, or ``None`` if no plan improves on standing.
 
@@ -111,11 +112,13 @@ def plan(
     if not goals or not actions:
         return None
     start = goal_distance(scene, goals, scales, percepts)
-    compiled = CompiledModel(model)
+    compiled = predictor if predictor is not None else CompiledModel(model)
     frontier: list[_Node] = [(start, 0, scene, (), (), start)]
     seen = {_grid_key(scene, config)}
     best: Plan | None = None
-    best_priority = start - config.min_gain
+    best_priority = float("inf")
+    # A plan must end closer to the goal than standing still; among those, the step cost ranks.
+    worth = start - config.min_gain
     order = 0
     for _ in range(config.expansions):
         if not frontier:
@@ -137,7 +140,7 @@ def plan(
             path, path_scenes = (*done, action), (*scenes, nxt)
             priority = distance + config.step_cost * len(path)
             heapq.heappush(frontier, (priority, order, nxt, path, path_scenes, distance))
-            if priority < best_priority:
+            if distance < worth and priority < best_priority:
                 best_priority = priority
                 best = Plan(path, path_scenes, distance)
     return best
