@@ -95,7 +95,9 @@ class TrialResult:
         platform: the platform centre (x, y) of this trial, None without a platform.
         poses: the trace, the start pose first (``actions + 1`` poses); empty where the
             environment reports no pose.
-        log: one :class:`~sbl.runlog.LogEntry` per scene (``actions + 1`` entries): what
+        dwelt: actions spent on the platform after reaching a hidden goal (not counted in
+            ``actions``; see ``dwell`` of :func:`run_trial`).
+        log: one :class:`~sbl.runlog.LogEntry` per scene (``actions + dwelt + 1`` entries): what
             ``sbl learn`` replays (write it with :func:`sbl.runlog.write_log`).
         rules: active rule count after each step, when the agent exposes a learner (else empty).
         rejected: rejected rule count after each step, likewise.
@@ -108,6 +110,7 @@ class TrialResult:
     platform: tuple[float, float] | None
     poses: tuple[Pose, ...]
     log: tuple[LogEntry, ...] = field(repr=False)
+    dwelt: int = 0
     rules: tuple[int, ...] = field(default=(), repr=False)
     rejected: tuple[int, ...] = field(default=(), repr=False)
     surprises: tuple[int, ...] = field(default=(), repr=False)
@@ -179,6 +182,7 @@ def run_trial(
     seed: int | None = None,
     oracle: OracleFn | None = None,
     on_step: Callable[[StepRecord], None] | None = None,
+    dwell: int = 0,
 ) -> TrialResult:
     """Run one trial of ``agent`` in ``env``.
 
@@ -198,6 +202,10 @@ def run_trial(
         seed: passed to ``env.reset``; give it on an environment's first trial only.
         oracle: shortest-path oracle for :attr:`TrialResult.oracle_actions`.
         on_step: called after every step with its :class:`StepRecord`.
+        dwell: after reaching a hidden goal, up to this many more actions on the platform (the
+            dwell ends if the robot steps off), not counted in :attr:`TrialResult.actions` (the
+            agent's ``info`` then has ``"dwelling": True``); they are in the log, which then
+            has more entries.
 
     Returns:
         The :class:`TrialResult`.
@@ -274,6 +282,22 @@ def run_trial(
         reached = on_goal
         if terminated or truncated:
             break
+    dwelt = 0
+    if reached and not visible:
+        # Dwell (the Morris protocol): the robot stays on the platform for a while, looking
+        # around, so that it can remember the place by as many views as it can.
+        for _ in range(dwell):
+            action = agent.act(scene, {**info, "dwelling": True})
+            _, reward, _, _, step_info = env.step(index_of[action])
+            after_info = _with_platform(step_info, platform)
+            after = _scene(after_info, "a step")
+            agent.observe(scene, action, after, float(reward), after_info)
+            log.append(LogEntry(scene, action, on_goal))
+            dwelt += 1
+            scene, info = after, after_info
+            on_goal = float(reward) > 0 or bool(info.get("on_platform", False))
+            if not on_goal:
+                break  # the robot stepped off: the dwell is over
     log.append(LogEntry(scene, None, on_goal))
     agent.end_trial(reached)
     return TrialResult(
@@ -283,6 +307,7 @@ def run_trial(
         platform=platform,
         poses=tuple(poses),
         log=tuple(log),
+        dwelt=dwelt,
         rules=tuple(rules),
         rejected=tuple(rejected),
         surprises=tuple(surprises),
@@ -300,6 +325,7 @@ def run_trials(
     visible: bool = False,
     goal_heading: float = 0.0,
     oracle: OracleFn | None = None,
+    dwell: int = 0,
 ) -> list[TrialResult]:
     """Run ``trials`` trials of one agent in one environment; the agent keeps what it learned.
 
@@ -314,6 +340,7 @@ def run_trials(
         visible: visible goal (see :func:`run_trial`).
         goal_heading: heading of the visible goal pose.
         oracle: shortest-path oracle for :attr:`TrialResult.oracle_actions`.
+        dwell: actions on the platform after a hidden goal is reached (see :func:`run_trial`).
 
     Returns:
         One :class:`TrialResult` per trial.
@@ -337,6 +364,7 @@ def run_trials(
                 options=None if schedule is None else schedule[k],
                 seed=seed if k == 0 else None,
                 oracle=oracle,
+                dwell=dwell,
             )
         )
     return results

@@ -14,8 +14,9 @@ from typing import Any, Literal
 
 import numpy as np
 
-from sbl.agent import AgentConfig, SblAgent
+from sbl.agent import ARENA_AGENT, AgentConfig, SblAgent
 from sbl.arena import ArenaConfig, ArenaEnv, parse_faults
+from sbl.arena.starts import start_pose
 from sbl.errors import ConfigError
 from sbl.io import atomic_write_bytes, atomic_write_json, atomic_write_text
 from sbl.runlog import LogEntry, write_log
@@ -24,6 +25,9 @@ from sbl.runner import StepRecord, TrialResult, arena_oracle, run_trial
 __all__ = ["GoalKind", "SessionResult", "goal_heading", "run_session", "summary"]
 
 GoalKind = Literal["visible", "hidden"]
+
+DWELL = 12
+"""Actions the robot stays on a hidden platform once found, looking around (not counted)."""
 
 
 @dataclass(frozen=True)
@@ -63,10 +67,15 @@ def goal_heading(config: ArenaConfig) -> float:
 def _start_schedule(
     config: ArenaConfig, trials: int, seed: int, goal: GoalKind
 ) -> list[dict[str, Any] | None]:
-    # The first trial starts where the config says; later visible-goal trials start anywhere
-    # (seeded), so that "later trials approach the limit" is not one memorised path.
+    # The first visible-goal trial starts where the config says; later ones start anywhere
+    # (seeded), so that "later trials approach the limit" is not one memorised path. Every
+    # hidden-goal trial starts at a seeded pose that does not face the platform (within ±30°):
+    # the default start does, and driving straight ahead would find the goal.
     if goal == "hidden":
-        return [None] * trials
+        assert config.platform is not None
+        platform = [(config.platform.x, config.platform.y)]
+        hidden_rng = np.random.default_rng([seed, 11])
+        return [{"start": start_pose(config, hidden_rng, platform)} for _ in range(trials)]
     rng = np.random.default_rng([seed, 7])
     margin = config.robot.radius * 2
     high = config.arena.size - margin
@@ -88,8 +97,14 @@ def run_session(
     agent_config: AgentConfig | None = None,
     model_in: Path | None = None,
     on_step: Callable[[StepRecord], None] | None = None,
+    agent: SblAgent | None = None,
+    dwell: int = DWELL,
 ) -> SessionResult:
     """Learn (from scratch, or from ``model_in``) and reach the goal ``trials`` times.
+
+    ``agent``, where given, is used as it is instead of a new one (``agent_config`` and
+    ``model_in`` are then ignored). After a hidden goal is found the robot dwells there
+    for that many actions, not counted in the trial (see :func:`sbl.runner.run_trial`).
 
     Raises:
         ConfigError: bad counts, faults or config.
@@ -103,10 +118,12 @@ def run_session(
     if config.platform is None:
         raise ConfigError("a run needs a platform (the goal): set [platform] in the arena config")
     env = ArenaEnv(config, faults=parse_faults(faults))
-    if model_in is not None:
+    if agent is not None:
+        pass  # the caller's agent (benchmarks plug in one with a perfect model)
+    elif model_in is not None:
         agent = SblAgent.load_or_adopt(model_in, env.action_names, seed=seed)
     else:
-        agent = SblAgent(env.action_names, seed=seed, config=agent_config)
+        agent = SblAgent(env.action_names, seed=seed, config=agent_config or ARENA_AGENT)
     oracle = arena_oracle(config)
     heading = goal_heading(config)
     results: list[TrialResult] = []
@@ -122,6 +139,7 @@ def run_session(
                 seed=seed if k == 0 else None,
                 oracle=oracle,
                 on_step=on_step,
+                dwell=dwell,
             )
         )
     return SessionResult(seed, goal, tuple(results), agent)
@@ -134,7 +152,12 @@ def summary(result: SessionResult) -> dict[str, Any]:
     return {
         "seed": result.seed,
         "trials": [
-            {"reached": t.reached, "actions": t.actions, "oracle_actions": t.oracle_actions}
+            {
+                "reached": t.reached,
+                "actions": t.actions,
+                "oracle_actions": t.oracle_actions,
+                "dwelt": t.dwelt,
+            }
             for t in result.trials
         ],
         "rules": len(learner.rules),

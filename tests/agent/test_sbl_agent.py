@@ -231,10 +231,14 @@ def test_reaching_the_goal_scene_without_the_signal_means_the_goal_moved() -> No
     assert agent.goals.goal_moved, "five failed arrivals and the goal still has not moved"
     assert agent.goals.live_places() == []
     assert agent.counters.goal_moves_noticed == 1
-    # It explores again: every action now is a draw of its own generator ...
+    # It explores again, in runs of one action drawn from its own generator ...
     rng = np.random.default_rng()
     rng.bit_generator.state = agent.to_json()["rng"]
-    expected = [ACTIONS[int(rng.integers(len(ACTIONS)))] for _ in range(12)]
+    expected: list[str] = []
+    while len(expected) < 12:
+        action = ACTIONS[int(rng.integers(len(ACTIONS)))]
+        expected += [action] * int(rng.integers(1, agent.config.explore_run + 1))
+    expected = expected[:12]
     planned, random = agent.counters.planned, agent.counters.random
     chosen = [agent.act(cell(4), {}) for _ in range(12)]
     assert chosen == expected

@@ -17,7 +17,7 @@ from sbl.runlog import read_log
 from sbl.session import goal_heading, run_session, summary, write_outputs
 
 SUMMARY_KEYS = {"seed", "trials", "rules", "rules_max", "rules_avg", "surprises", "rejected"}
-TRIAL_KEYS = {"reached", "actions", "oracle_actions"}
+TRIAL_KEYS = {"reached", "actions", "oracle_actions", "dwelt"}
 FILES = ("rules.txt", "model.json", "log.jsonl", "summary.json", "trace.png", "learning.png")
 SMALL = ["--max-actions", "40", "--trials", "2"]
 
@@ -78,7 +78,12 @@ def test_run_session_summary_and_outputs(tmp_path: Path) -> None:
     obj = summary(result)
     check_summary(obj, 4, 2, 30)
     assert obj["trials"] == [
-        {"reached": t.reached, "actions": t.actions, "oracle_actions": t.oracle_actions}
+        {
+            "reached": t.reached,
+            "actions": t.actions,
+            "oracle_actions": t.oracle_actions,
+            "dwelt": t.dwelt,
+        }
         for t in result.trials
     ]
     assert obj["rules_max"] == max(result.rules_over_time)
@@ -137,7 +142,9 @@ def test_sbl_run_writes_everything_and_its_log_replays_to_its_model(
     assert len(rules) == obj["rules"]
     assert len((out / "rules.txt").read_text().splitlines()) == obj["rules"]
     entries = read_log(out / "log.jsonl")
-    assert sum(e.action is not None for e in entries) == sum(t["actions"] for t in obj["trials"])
+    # Every action is logged, those of a dwell on the found platform too.
+    logged = sum(t["actions"] + t["dwelt"] for t in obj["trials"])
+    assert sum(e.action is not None for e in entries) == logged
     # The agent learned from exactly the logged transitions.
     assert replayed_rules(out / "log.jsonl") == rules
     assert main(["learn", str(out / "log.jsonl"), "--json"]) is None

@@ -8,7 +8,7 @@ rules and explores at random where the model offers nothing relevant.
 from __future__ import annotations
 
 import json
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
@@ -16,14 +16,27 @@ from typing import Any
 import numpy as np
 
 from sbl.agent.goals import GoalMemory, GoalScene
-from sbl.errors import ModelError
+from sbl.errors import ConfigError, ModelError
 from sbl.io import atomic_write_json
 from sbl.learner import Learner, LearnerConfig
 from sbl.percepts import Scene
-from sbl.planner import FeatureScales, PlannerConfig, goal_distance, plan
+from sbl.planner import (
+    FeatureScales,
+    PlannerConfig,
+    ScenePredictor,
+    goal_distance,
+    plan,
+    scene_distance,
+)
+from sbl.planner.regression import regression_action
 
-__all__ = ["AgentConfig", "SblAgent"]
+#: Builds, from a step's ``info``, the predictor the planner uses instead of the learned model
+#: (benchmarks plug in the true next scene to measure the planner apart from the model).
+PredictorFactory = Callable[[Mapping[str, Any]], ScenePredictor]
 
+__all__ = ["ARENA_AGENT", "AgentConfig", "SblAgent"]
+
+PLANNERS = ("search", "regression")
 STATE_FORMAT = "sbl-agent"
 STATE_VERSION = 1
 
@@ -50,7 +63,20 @@ class AgentConfig:
         explore_persistence: Chance that a random action repeats the previous random action.
         commit_steps: How many actions of a plan are taken before planning again from what is
             then seen; the rest of a plan is a prediction that slip and model errors spoil.
+        replan_distance: How far (scene distance) what came may be from what the plan expected
+            before the rest of the plan is dropped and a new one made.
+        explore_run: The longest run of one action while exploring with nothing to head for
+            (each run's length is drawn from 1 to this; a run ends early when blocked). 1 is a
+            coin flip per step; :data:`ARENA_AGENT` explores the arena in runs of up to 8.
+        planner_kind: ``search`` (best-first search over the scenes the model predicts) or
+            ``regression`` (the paper's goal regression over abstracted rules, §IV.C).
     """
+
+    def __post_init__(self) -> None:
+        if self.planner_kind not in PLANNERS:
+            raise ConfigError(
+                f"planner: expected one of {', '.join(PLANNERS)}, got {self.planner_kind!r}"
+            )
 
     learner: LearnerConfig = field(default_factory=LearnerConfig)
     planner: PlannerConfig = field(default_factory=PlannerConfig)
@@ -65,6 +91,16 @@ class AgentConfig:
     stuck_burst: int = 2
     explore_persistence: float = 0.0
     commit_steps: int = 12
+    explore_run: int = 1
+    replan_distance: float = 0.6
+    planner_kind: str = "search"
+
+
+ARENA_AGENT = AgentConfig(explore_run=8)
+"""The SBL agent's parameters in the arena: it explores in runs, which find a hidden platform
+more often there (``benchmarks/agent_quality.py --goal hidden``, 20 seeds: trial 1 found on 13
+against 10 of 20, trials 2-3 at 16.7× against 24.6× the oracle); in MiniGrid's small grid, runs of
+turns are wasted, and a coin flip per step does better (``tests/runner/test_any_env.py``)."""
 
 
 @dataclass
@@ -83,7 +119,12 @@ class SblAgent:
     name = "sbl"
 
     def __init__(
-        self, action_names: Sequence[str], *, seed: int, config: AgentConfig | None = None
+        self,
+        action_names: Sequence[str],
+        *,
+        seed: int,
+        config: AgentConfig | None = None,
+        predictor: PredictorFactory | None = None,
     ) -> None:
         if not action_names:
             raise ValueError("SblAgent needs at least one action")
@@ -93,6 +134,7 @@ class SblAgent:
         self.goals = GoalMemory(patience=self.config.place_patience)
         self.scales = FeatureScales()
         self.counters = _Counters()
+        self._predictor = predictor
         self._rng = np.random.default_rng(seed)
         self._goal: Scene | None = None
         self._plan: list[tuple[str, Scene]] = []
@@ -103,6 +145,11 @@ class SblAgent:
         self._burst = 0
         self._last_place: int | None = None
         self._last_random: str | None = None
+        self._dwell_stats: dict[str, tuple[int, int]] = {}
+        self._dwelling: str | None = None
+
+        self._run_action: str | None = None
+        self._run_left = 0
         self._controllable_cache: tuple[tuple[int, int], set[str]] = ((0, -1), set())
 
     # -- the Agent protocol -------------------------------------------------------------------
@@ -124,10 +171,22 @@ class SblAgent:
     def act(self, scene: Scene, info: Mapping[str, Any]) -> str:
         """Follow the current plan, replan, or explore."""
         self.counters.actions += 1
+        if info.get("dwelling"):
+            return self._dwell_action()
         targets = self._targets()
-        if targets is None or self._burst > 0 or self._rng.random() < self.config.explore_rate:
+        if targets is None:
+            return self._explore()
+        if self._burst > 0 or self._rng.random() < self.config.explore_rate:
             self._burst = max(0, self._burst - 1)
             return self._random_action()
+        if self.config.planner_kind == "regression":
+            chosen = regression_action(
+                self.learner, scene, targets, self.scales, percepts=self._controllable()
+            )
+            if chosen is None:
+                return self._random_action()
+            self.counters.planned += 1
+            return chosen
         if not self._plan:
             found = plan(
                 self.learner,
@@ -137,6 +196,7 @@ class SblAgent:
                 self.scales,
                 self.config.planner,
                 percepts=self._controllable(),
+                predictor=None if self._predictor is None else self._predictor(info),
             )
             if found is None:
                 return self._random_action()
@@ -149,9 +209,15 @@ class SblAgent:
         self, before: Scene, action: str, after: Scene, reward: float, info: Mapping[str, Any]
     ) -> None:
         """Learn from the transition, then keep or drop the plan and update the goal memory."""
-        report = self.learner.observe(before, action, after)
+        self.learner.observe(before, action, after)
+        if self._dwelling is not None:
+            tried, stayed = self._dwell_stats.get(self._dwelling, (0, 0))
+            self._dwell_stats[self._dwelling] = (tried + 1, stayed + int(reward > 0))
+            self._dwelling = None
+        if action == self._run_action and scene_distance(after, before, self.scales) < 0.05:
+            self._run_left = 0  # blocked: this run is over
         self.scales.observe(after)
-        self._follow_up(action, after, surprised=bool(report.surprises))
+        self._follow_up(action, after)
         if reward > 0:
             self._goal_signal(after)
         elif self._goal is None and self._target is not None:
@@ -163,6 +229,29 @@ class SblAgent:
         self._plan = []
 
     # -- planning helpers ------------------------------------------------------------------
+
+    def _dwell_action(self) -> str:
+        # On the platform, look around with the action that has best kept the goal signal (an
+        # untried one first, at random): turning on the spot, as it turns out, not driving off.
+        def score(action: str) -> float:
+            tried, stayed = self._dwell_stats.get(action, (0, 0))
+            return (stayed + 1.0) / (tried + 2.0)
+
+        best = max(score(action) for action in self.actions)
+        choices = [action for action in self.actions if score(action) == best]
+        self._dwelling = choices[int(self._rng.integers(len(choices)))]
+        return self._dwelling
+
+    def _explore(self) -> str:
+        # Run and tumble: repeat one action for a random run, cut short when it stops changing
+        # what the robot sees (it is blocked); covers ground a coin flip per step would not.
+        self.counters.random += 1
+        self._plan = []
+        if self._run_left <= 0 or self._run_action is None:
+            self._run_action = self.actions[int(self._rng.integers(len(self.actions)))]
+            self._run_left = int(self._rng.integers(1, self.config.explore_run + 1))
+        self._run_left -= 1
+        return self._run_action
 
     def _random_action(self) -> str:
         self.counters.random += 1
@@ -184,7 +273,8 @@ class SblAgent:
             self._target = live[0]
             self._towards_target = 0
             self._plan = []
-        return self.goals.views_of(self._target)
+        views = self.goals.live_views_of(self._target)
+        return views or None
 
     def _controllable(self) -> set[str]:
         # Only percepts the model knows how to change can guide the search or judge arrival.
@@ -196,13 +286,15 @@ class SblAgent:
             self._controllable_cache = (key, percepts)
         return percepts
 
-    def _follow_up(self, action: str, after: Scene, *, surprised: bool) -> None:
+    def _follow_up(self, action: str, after: Scene) -> None:
         if not self._plan or self._plan[0][0] != action:
             self._plan = []
             return
         _, expected = self._plan.pop(0)
+        # A surprise revises the model, but the plan stands while what came is what the plan
+        # expected: replanning on every surprise replanned on most steps, at great cost.
         off_course = goal_distance(after, [expected], self.scales, self._controllable())
-        if surprised or off_course > self.config.goal_tolerance:
+        if off_course > self.config.replan_distance:
             self._plan = []
 
     def _track_progress(self, after: Scene) -> None:
@@ -250,14 +342,19 @@ class SblAgent:
     def _check_target(self, after: Scene) -> None:
         assert self._target is not None
         self._towards_target += 1
-        views = self.goals.views_of(self._target)
-        arrived = goal_distance(after, views, self.scales, self._controllable())
-        if (
-            arrived < self.config.arrival_tolerance
-            or self._towards_target > self.config.give_up_after
+        views = self.goals.live_views_of(self._target)
+        controllable = self._controllable()
+        distances = [goal_distance(after, [view], self.scales, controllable) for view in views]
+        nearest = min(range(len(views)), key=distances.__getitem__) if views else None
+        timed_out = self._towards_target > self.config.give_up_after
+        if nearest is not None and distances[nearest] < self.config.arrival_tolerance:
+            self.goals.debit_view(views[nearest])
+        elif timed_out:
+            self.goals.debit(self._target)
+        if timed_out or (
+            nearest is not None and distances[nearest] < self.config.arrival_tolerance
         ):
             self.counters.goal_failures += 1
-            self.goals.debit(self._target)
             self._target = None
             self._plan = []
             # The platform is often a step or two away from where its view matched: look around.
@@ -282,6 +379,7 @@ class SblAgent:
             "goals": self.goals.to_json(),
             "scales": self.scales.to_json(),
             "counters": asdict(self.counters),
+            "dwell": {name: list(v) for name, v in sorted(self._dwell_stats.items())},
             "rng": self._rng.bit_generator.state,
         }
 
@@ -298,6 +396,9 @@ class SblAgent:
             agent.goals = GoalMemory.from_json(raw["goals"], where=f"{where}.goals")
             agent.scales = FeatureScales.from_json(raw["scales"])
             agent.counters = _Counters(**raw["counters"])
+            agent._dwell_stats = {
+                str(name): (int(v[0]), int(v[1])) for name, v in raw.get("dwell", {}).items()
+            }
             agent._rng.bit_generator.state = raw["rng"]
         except ModelError:
             raise

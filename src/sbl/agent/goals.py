@@ -1,11 +1,11 @@
 """Hidden-goal memory (§IV.F): goal scenes with success and failure counts.
 
 When the goal signal comes, the scenes seen there become goal scenes, unless a similar one is
-listed already. Views gathered on one visit share a *place*: they were all seen from the same spot,
-so reaching one of them without the signal is a failure of all of them. The agent heads for the
-place whose best view has the best success ratio; when every place has failed since its last
-success (``patience`` times, so that one noisy arrival does not give a place up), the goal has
-moved.
+listed already. Views gathered on one visit (the robot dwells there, turning) share a *place*. As
+in the paper, success and failure are counted per view: reaching a view without the signal is a
+failure of that view alone, so one false match does not condemn a true place. The agent heads
+for the place whose best view has the best success ratio, towards its live views; when every view
+has failed since its last success (``patience`` times), the goal has moved.
 """
 
 from __future__ import annotations
@@ -73,6 +73,24 @@ class GoalMemory:
             if v.place == place
             else v
             for v in self.views
+        ]
+
+    def debit_view(self, scene: Scene) -> None:
+        """The view ``scene`` (one listed) was reached without the signal: a failure of it alone,
+        so that one false match does not condemn the other views of a true place."""
+        self.views = [
+            replace(v, failures=v.failures + 1, failures_since_success=v.failures_since_success + 1)
+            if v.scene is scene
+            else v
+            for v in self.views
+        ]
+
+    def live_views_of(self, place: int) -> list[Scene]:
+        """The views of ``place`` failed fewer than ``patience`` times since their last success."""
+        return [
+            v.scene
+            for v in self.views
+            if v.place == place and v.failures_since_success < self.patience
         ]
 
     def live_places(self) -> list[int]:

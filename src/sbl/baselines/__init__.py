@@ -35,9 +35,11 @@ Factory = Callable[[Sequence[str], int, Any], Agent]
 
 def _sbl(action_names: Sequence[str], seed: int, env_config: Any) -> Agent:
     # Imported when asked for: the SBL agent (learner, planner) is not needed by the baselines.
-    from sbl.agent import SblAgent
+    from sbl.agent import ARENA_AGENT, SblAgent
+    from sbl.arena import ArenaConfig
 
-    return SblAgent(action_names, seed=seed)
+    config = ARENA_AGENT if isinstance(env_config, ArenaConfig) else None
+    return SblAgent(action_names, seed=seed, config=config)
 
 
 def _random(action_names: Sequence[str], seed: int, env_config: Any) -> Agent:

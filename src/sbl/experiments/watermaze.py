@@ -15,6 +15,9 @@ from functools import partial
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
+from sbl.arena.starts import platform_places, start_pose
 from sbl.experiments.common import (
     TRIAL_COLUMNS,
     Check,
@@ -65,24 +68,46 @@ class WaterMazeParams:
     """Start poses ``(x, y, heading_deg)``: block k of fig6a uses start k; fig6b the first."""
     platforms: tuple[tuple[float, float], ...] = ((1.5, 1.5), (0.5, 1.5), (1.5, 0.5))
     """Platform centres: block k of fig6b uses platform k; fig6a the first."""
+    dwell: int = 12
+    """Actions the SBL agent stays on the platform once found, looking around (not counted).
+    The baselines end a trial on arrival, as before: a Q-learner's update there is terminal."""
+    random_layout: bool = True
+    """Draw each seed's starts and platforms (no first start of a block facing its platform
+    within ±30°, platforms apart); ``False`` uses ``starts`` and ``platforms`` as given (their
+    starts face the platform: a robot driving straight ahead finds it)."""
     ratio_limit: float = 6.0
     """Check: from trial 2 of each block on, SBL's median actions / oracle actions at most this."""
     qlearning_fraction: float = 1.0 / 3.0
     """Check: SBL's actions over all trials at most this fraction of ``qlearning``'s."""
 
 
-def schedule(params: WaterMazeParams, moving: str) -> list[dict[str, Any]]:
+def layout(
+    params: WaterMazeParams, moving: str, seed: int
+) -> tuple[list[tuple[float, float, float]], list[tuple[float, float]]]:
+    """The start poses (radians) and platform centres of a run, one per block."""
+    blocks = -(-params.trials // params.block)
+    if not params.random_layout:
+        return [pose_rad(s) for s in params.starts], list(params.platforms)
+    config = arena_config()
+    rng = np.random.default_rng(seeds_for(seed, "layout"))
+    if moving == "start":
+        platforms = platform_places(config, rng, 1)
+        starts = [start_pose(config, rng, platforms) for _ in range(blocks)]
+    else:
+        platforms = platform_places(config, rng, blocks)
+        starts = [start_pose(config, rng, platforms)]
+    return starts, platforms
+
+
+def schedule(params: WaterMazeParams, moving: str, seed: int = 0) -> list[dict[str, Any]]:
     """Reset options per trial: ``moving`` is ``"start"`` (fig6a) or ``"platform"`` (fig6b)."""
+    starts, platforms = layout(params, moving, seed)
     options = []
     for k in range(params.trials):
         block = k // params.block
-        start = params.starts[block % len(params.starts)] if moving == "start" else params.starts[0]
-        platform = (
-            params.platforms[block % len(params.platforms)]
-            if moving == "platform"
-            else params.platforms[0]
-        )
-        options.append({"start": pose_rad(start), "platform": platform})
+        start = starts[block % len(starts)] if moving == "start" else starts[0]
+        platform = platforms[block % len(platforms)] if moving == "platform" else platforms[0]
+        options.append({"start": start, "platform": platform})
     return options
 
 
@@ -96,7 +121,8 @@ def run_maze(job: Job, params: WaterMazeParams, moving: str) -> list[TrialResult
         trials=params.trials,
         max_actions=params.max_actions,
         seed=seeds_for(job.seed, "env"),
-        schedule=schedule(params, moving),
+        schedule=schedule(params, moving, job.seed),
+        dwell=params.dwell if job.agent == "sbl" else 0,
         oracle=arena_oracle(config),
     )
 
@@ -264,7 +290,7 @@ def maze_experiment(
     return Experiment(
         name=name,
         title=title,
-        version=1,
+        version=2,
         columns=COLUMNS,
         configs=(f"{moving}-moves",),
         default_agents=("sbl", "random", "qlearning", "qlearning-pose", "oracle"),

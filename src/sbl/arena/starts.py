@@ -1,0 +1,90 @@
+"""Start poses and platform places for hidden-goal trials that do not give the goal away.
+
+A robot started facing the platform reaches it by driving straight ahead, which measures nothing.
+These helpers draw, from a caller's generator, places away from the walls and start poses whose
+heading points at least ``min_angle_deg`` away from every platform given, and at least
+``min_distance`` metres from each of them, so that a hidden goal has to be found or remembered.
+
+>>> import numpy as np
+>>> from sbl.arena.config import ArenaConfig
+>>> config = ArenaConfig()
+>>> rng = np.random.default_rng(0)
+>>> x, y, heading = start_pose(config, rng, [(1.5, 1.5)])
+>>> facing_angle((x, y, heading), (1.5, 1.5)) > math.radians(30)
+True
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+
+import numpy as np
+
+from sbl.arena.config import ArenaConfig
+from sbl.errors import ConfigError
+
+__all__ = ["facing_angle", "platform_places", "start_pose"]
+
+_TRIES = 10_000
+
+
+def facing_angle(pose: Sequence[float], target: Sequence[float]) -> float:
+    """The angle (radians, 0..π) between the pose's heading and the direction to ``target``."""
+    x, y, heading = pose
+    bearing = math.atan2(target[1] - y, target[0] - x)
+    return abs((bearing - heading + math.pi) % (2 * math.pi) - math.pi)
+
+
+def _margin(config: ArenaConfig) -> float:
+    return 2.0 * config.robot.radius
+
+
+def start_pose(
+    config: ArenaConfig,
+    rng: np.random.Generator,
+    platforms: Sequence[Sequence[float]],
+    *,
+    min_angle_deg: float = 30.0,
+    min_distance: float | None = None,
+) -> tuple[float, float, float]:
+    """A pose ``(x, y, heading_rad)`` facing none of ``platforms`` within ``min_angle_deg``.
+
+    ``min_distance`` defaults to a quarter of the arena's side.
+
+    Raises:
+        ConfigError: no such pose exists in this arena (it is too small for the platforms).
+    """
+    size, margin = config.arena.size, _margin(config)
+    far = size / 4.0 if min_distance is None else min_distance
+    limit = math.radians(min_angle_deg)
+    for _ in range(_TRIES):
+        x, y = (float(v) for v in rng.uniform(margin, size - margin, size=2))
+        heading = float(rng.uniform(0.0, 2.0 * math.pi))
+        if all(
+            math.hypot(x - p[0], y - p[1]) >= far and facing_angle((x, y, heading), p) > limit
+            for p in platforms
+        ):
+            return x, y, heading
+    raise ConfigError(f"no start pose {far:.2f} m from the platforms fits in a {size} m arena")
+
+
+def platform_places(
+    config: ArenaConfig, rng: np.random.Generator, count: int, *, min_apart: float | None = None
+) -> list[tuple[float, float]]:
+    """``count`` platform centres clear of the walls and ``min_apart`` metres apart (default: a
+    third of the arena's side), so that a moved platform is somewhere else."""
+    size = config.arena.size
+    radius = config.platform.radius if config.platform is not None else 0.15
+    margin = _margin(config) + radius
+    apart = size / 3.0 if min_apart is None else min_apart
+    places: list[tuple[float, float]] = []
+    for _ in range(_TRIES):
+        if len(places) == count:
+            return places
+        x, y = (float(v) for v in rng.uniform(margin, size - margin, size=2))
+        if all(math.hypot(x - px, y - py) >= apart for px, py in places):
+            places.append((x, y))
+    if len(places) == count:
+        return places
+    raise ConfigError(f"{count} platforms {apart:.2f} m apart do not fit in a {size} m arena")
