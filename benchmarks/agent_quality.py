@@ -1,0 +1,151 @@
+"""How efficiently the SBL agent reaches goals, over many seeds, on many worlds.
+
+Usage::
+
+    python benchmarks/agent_quality.py [--goal visible|hidden] [--world default] [--seeds 40]
+        [--first-seed 0] [--trials 3] [--model learned|perfect] [--set planner.expansions=200]
+        [--jobs 2] [--out FILE]
+
+Runs ``sbl run``'s session (``--trials`` trials, cap ``--cap`` actions) for each seed and prints,
+over trials 2..T of every seed, the median of actions / oracle actions (an unreached trial counts
+the cap) with a 95% bootstrap interval over seeds, how many trials were reached, and the agent's
+decision time per action. ``--model perfect`` plugs the true next scene into the same agent, so
+that the planner is measured apart from the learned model. ``--world`` names an arena of
+``benchmarks/worlds.py``; ``all`` runs each of them. A benchmark: it prints what it measured.
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import json
+import statistics
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from joblib import Parallel, delayed
+
+sys.path.insert(0, str(Path(__file__).parent))
+from sbl.agent import ARENA_AGENT, AgentConfig, SblAgent
+from sbl.arena import ArenaEnv
+from sbl.io import atomic_write_json
+from sbl.session import run_session
+from worlds import WORLDS, perfect_factory, world
+
+
+def agent_config(settings: list[str]) -> AgentConfig:
+    """``AgentConfig`` with ``section.field=value`` overrides (values parsed as JSON)."""
+    config = ARENA_AGENT
+    for item in settings:
+        key, _, text = item.partition("=")
+        value = json.loads(text)
+        if "." in key:
+            section, name = key.split(".", 1)
+            inner = dataclasses.replace(getattr(config, section), **{name: value})
+            config = dataclasses.replace(config, **{section: inner})
+        else:
+            config = dataclasses.replace(config, **{key: value})
+    return config
+
+
+def job(
+    world_name: str, seed: int, goal: str, trials: int, cap: int, model: str, settings: list[str]
+) -> dict[str, Any]:
+    config = world(world_name)
+    env = ArenaEnv(config)
+    factory = perfect_factory(config) if model == "perfect" else None
+    agent = SblAgent(env.action_names, seed=seed, config=agent_config(settings), predictor=factory)
+    started = time.process_time()
+    result = run_session(
+        config=config, seed=seed, goal=goal, trials=trials, max_actions=cap, agent=agent
+    )  # type: ignore[arg-type]
+    seconds = time.process_time() - started
+    return {
+        "seed": seed,
+        "trials": [
+            {"reached": t.reached, "actions": t.actions, "oracle": t.oracle_actions}
+            for t in result.trials
+        ],
+        "seconds": seconds,
+        "rules": len(agent.learner.rules),
+    }
+
+
+def ratios(run: dict[str, Any], cap: int) -> list[float]:
+    out = []
+    for t in run["trials"][1:]:
+        if t["oracle"]:
+            out.append((t["actions"] if t["reached"] else cap) / t["oracle"])
+    return out
+
+
+def bootstrap_median(
+    runs: list[dict[str, Any]], cap: int, draws: int = 2000
+) -> tuple[float, float, float]:
+    per_seed = [ratios(r, cap) for r in runs]
+    pooled = [x for xs in per_seed for x in xs]
+    rng = np.random.default_rng(12345)
+    medians = []
+    for _ in range(draws):
+        pick = rng.integers(len(per_seed), size=len(per_seed))
+        sample = [x for i in pick for x in per_seed[i]]
+        if sample:
+            medians.append(statistics.median(sample))
+    lo, hi = np.percentile(medians, [2.5, 97.5])
+    return statistics.median(pooled), float(lo), float(hi)
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--goal", choices=["visible", "hidden"], default="visible")
+    parser.add_argument("--world", default="default", help=f"one of {sorted(WORLDS)} or all")
+    parser.add_argument("--seeds", type=int, default=40)
+    parser.add_argument("--first-seed", type=int, default=0)
+    parser.add_argument("--trials", type=int, default=3)
+    parser.add_argument("--cap", type=int, default=300)
+    parser.add_argument("--model", choices=["learned", "perfect"], default="learned")
+    parser.add_argument("--set", action="append", default=[], help="agent config override")
+    parser.add_argument("--jobs", type=int, default=2)
+    parser.add_argument("--out", type=Path, default=None)
+    args = parser.parse_args()
+    names = sorted(WORLDS) if args.world == "all" else [args.world]
+    seeds = range(args.first_seed, args.first_seed + args.seeds)
+    figures: dict[str, Any] = {"args": vars(args) | {"out": str(args.out)}, "worlds": {}}
+    for name in names:
+        started = time.perf_counter()
+        runs = Parallel(n_jobs=args.jobs)(
+            delayed(job)(name, s, args.goal, args.trials, args.cap, args.model, args.set)
+            for s in seeds
+        )
+        median, lo, hi = bootstrap_median(runs, args.cap)
+        later = [t for r in runs for t in r["trials"][1:]]
+        first = [r["trials"][0] for r in runs]
+        actions = sum(t["actions"] for r in runs for t in r["trials"])
+        ms = 1000 * sum(r["seconds"] for r in runs) / max(1, actions)
+        figures["worlds"][name] = {
+            "median_ratio": median,
+            "interval": [lo, hi],
+            "later_reached": sum(t["reached"] for t in later),
+            "later_trials": len(later),
+            "trial1_reached": sum(t["reached"] for t in first),
+            "ms_per_action": ms,
+            "runs": runs,
+        }
+        print(
+            f"{args.goal:7} {name:9} {args.model:7} seeds {seeds.start}-{seeds.stop - 1}: "
+            f"trials 2-{args.trials} median actions/oracle {median:.2f} [{lo:.2f}, {hi:.2f}], "
+            f"reached {sum(t['reached'] for t in later)}/{len(later)}; trial 1 reached "
+            f"{sum(t['reached'] for t in first)}/{len(first)}; {ms:.1f} ms/action (agent+arena, "
+            f"CPU); {time.perf_counter() - started:.0f} s",
+            flush=True,
+        )
+    if args.out is not None:
+        atomic_write_json(args.out, figures)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,75 @@
+"""Worlds and a perfect model for the agent benchmarks.
+
+``WORLDS`` names arenas other than the default one (sizes, colours, cameras, noise, turn angles,
+action sets) so that every agent figure can be checked beyond the world it was tuned on.
+:class:`PerfectPredictor` is the true next scene, noise-free, in the planner's terms: plugged into
+the SBL agent, it measures the planner apart from the learned model.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping
+from typing import Any
+
+from sbl.arena import ArenaConfig, ArenaEnv
+from sbl.arena.world import Pose, action_motion, apply_motion
+from sbl.percepts import Scene
+
+__all__ = ["WORLDS", "PerfectPredictor", "perfect_factory", "world"]
+
+WORLDS: dict[str, dict[str, Any]] = {
+    "default": {},
+    "small": {
+        "arena": {"size": 1.5},
+        "start": {"x": 0.4, "y": 0.4},
+        "platform": {"x": 1.1, "y": 1.1},
+    },
+    "large": {"arena": {"size": 3.0}, "platform": {"x": 2.3, "y": 2.2}},
+    "colours": {
+        "arena": {"walls": ["orange", "cyan", "purple", "magenta"], "floor": "grey"},
+    },
+    "camera": {"camera": {"width": 96, "height": 64, "fov_deg": 80.0}},
+    "noisy": {"noise": {"slip": 0.1, "range": 0.03, "misclassify": 0.02}},
+    "turn45": {"robot": {"turn_deg": 45.0, "step": 0.25}},
+    "actions6": {
+        "actions": ["forward", "backward", "left", "right", "left-big", "right-big"],
+    },
+}
+
+
+def world(name: str) -> ArenaConfig:
+    """The arena called ``name`` in :data:`WORLDS`."""
+    return ArenaConfig.from_mapping(WORLDS[name], source=f"world {name}")
+
+
+class PerfectPredictor:
+    """The noise-free scene after each action, from the true pose at the start of a plan."""
+
+    def __init__(self, env: ArenaEnv, pose: Pose, scene: Scene) -> None:
+        self._env = env
+        self._poses: dict[int, Pose] = {id(scene): pose}
+        self._alive: list[Scene] = [scene]  # keeps the ids of the scenes handed out valid
+
+    def predict_with_presence(
+        self, scene: Scene, action: str
+    ) -> tuple[Scene, dict[str, float]] | None:
+        pose = self._poses.get(id(scene))
+        if pose is None:
+            return None
+        config = self._env.config
+        nxt = apply_motion(pose, action_motion(action, config), config, 1.0)
+        predicted = self._env.scene_at(nxt, noise=False, faults=True)
+        self._poses[id(predicted)] = nxt
+        self._alive.append(predicted)
+        return predicted, {}
+
+
+def perfect_factory(config: ArenaConfig) -> Callable[[Mapping[str, Any]], PerfectPredictor]:
+    """A predictor factory for :class:`sbl.agent.SblAgent` that knows the true pose."""
+    env = ArenaEnv(config)
+    env.reset(seed=0)
+
+    def factory(info: Mapping[str, Any]) -> PerfectPredictor:
+        return PerfectPredictor(env, Pose(*info["pose"]), info["scene"])
+
+    return factory
