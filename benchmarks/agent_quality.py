@@ -51,13 +51,35 @@ def agent_config(settings: list[str]) -> AgentConfig:
     return config
 
 
+class TimedAgent(SblAgent):
+    """The SBL agent, timing its own decisions (planning in ``act``, learning in ``observe``)."""
+
+    decision_seconds = 0.0
+
+    def act(self, scene: Any, info: Any) -> str:
+        started = time.process_time()
+        try:
+            return super().act(scene, info)
+        finally:
+            self.decision_seconds += time.process_time() - started
+
+    def observe(self, *args: Any) -> None:
+        started = time.process_time()
+        try:
+            super().observe(*args)
+        finally:
+            self.decision_seconds += time.process_time() - started
+
+
 def job(
     world_name: str, seed: int, goal: str, trials: int, cap: int, model: str, settings: list[str]
 ) -> dict[str, Any]:
     config = world(world_name)
     env = ArenaEnv(config)
     factory = perfect_factory(config) if model == "perfect" else None
-    agent = SblAgent(env.action_names, seed=seed, config=agent_config(settings), predictor=factory)
+    agent = TimedAgent(
+        env.action_names, seed=seed, config=agent_config(settings), predictor=factory
+    )
     started = time.process_time()
     result = run_session(
         config=config, seed=seed, goal=goal, trials=trials, max_actions=cap, agent=agent
@@ -70,6 +92,7 @@ def job(
             for t in result.trials
         ],
         "seconds": seconds,
+        "decision_seconds": agent.decision_seconds,
         "rules": len(agent.learner.rules),
     }
 
@@ -125,6 +148,7 @@ def main() -> int:
         first = [r["trials"][0] for r in runs]
         actions = sum(t["actions"] for r in runs for t in r["trials"])
         ms = 1000 * sum(r["seconds"] for r in runs) / max(1, actions)
+        decide = 1000 * sum(r["decision_seconds"] for r in runs) / max(1, actions)
         figures["worlds"][name] = {
             "median_ratio": median,
             "interval": [lo, hi],
@@ -132,14 +156,16 @@ def main() -> int:
             "later_trials": len(later),
             "trial1_reached": sum(t["reached"] for t in first),
             "ms_per_action": ms,
+            "decision_ms_per_action": decide,
             "runs": runs,
         }
         print(
             f"{args.goal:7} {name:9} {args.model:7} seeds {seeds.start}-{seeds.stop - 1}: "
             f"trials 2-{args.trials} median actions/oracle {median:.2f} [{lo:.2f}, {hi:.2f}], "
             f"reached {sum(t['reached'] for t in later)}/{len(later)}; trial 1 reached "
-            f"{sum(t['reached'] for t in first)}/{len(first)}; {ms:.1f} ms/action (agent+arena, "
-            f"CPU); {time.perf_counter() - started:.0f} s",
+            f"{sum(t['reached'] for t in first)}/{len(first)}; per action {decide:.1f} ms deciding "
+            f"(plan + learn), {ms - decide:.1f} ms in the arena and runner (CPU); "
+            f"{time.perf_counter() - started:.0f} s",
             flush=True,
         )
     if args.out is not None:

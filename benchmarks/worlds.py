@@ -45,8 +45,11 @@ def world(name: str) -> ArenaConfig:
 class PerfectPredictor:
     """The noise-free scene after each action, from the true pose at the start of a plan."""
 
-    def __init__(self, env: ArenaEnv, pose: Pose, scene: Scene) -> None:
+    def __init__(
+        self, env: ArenaEnv, pose: Pose, scene: Scene, renders: dict[tuple[float, ...], Scene]
+    ) -> None:
         self._env = env
+        self._renders = renders  # noise-free views by pose, shared by every plan of a run
         self._poses: dict[int, Pose] = {id(scene): pose}
         self._alive: list[Scene] = [scene]  # keeps the ids of the scenes handed out valid
 
@@ -58,7 +61,10 @@ class PerfectPredictor:
             return None
         config = self._env.config
         nxt = apply_motion(pose, action_motion(action, config), config, 1.0)
-        predicted = self._env.scene_at(nxt, noise=False, faults=True)
+        key = (round(nxt.x, 6), round(nxt.y, 6), round(nxt.heading, 6))
+        predicted = self._renders.get(key)
+        if predicted is None:
+            predicted = self._renders[key] = self._env.scene_at(nxt, noise=False, faults=True)
         self._poses[id(predicted)] = nxt
         self._alive.append(predicted)
         return predicted, {}
@@ -68,8 +74,9 @@ def perfect_factory(config: ArenaConfig) -> Callable[[Mapping[str, Any]], Perfec
     """A predictor factory for :class:`sbl.agent.SblAgent` that knows the true pose."""
     env = ArenaEnv(config)
     env.reset(seed=0)
+    renders: dict[tuple[float, ...], Scene] = {}
 
     def factory(info: Mapping[str, Any]) -> PerfectPredictor:
-        return PerfectPredictor(env, Pose(*info["pose"]), info["scene"])
+        return PerfectPredictor(env, Pose(*info["pose"]), info["scene"], renders)
 
     return factory

@@ -148,6 +148,7 @@ class SblAgent:
         self._dwell_stats: dict[str, tuple[int, int]] = {}
         self._dwelling: str | None = None
 
+        self._idle: set[str] = set()
         self._run_action: str | None = None
         self._run_left = 0
         self._controllable_cache: tuple[tuple[int, int], set[str]] = ((0, -1), set())
@@ -181,7 +182,12 @@ class SblAgent:
             return self._random_action()
         if self.config.planner_kind == "regression":
             chosen = regression_action(
-                self.learner, scene, targets, self.scales, percepts=self._controllable()
+                self.learner,
+                scene,
+                targets,
+                self.scales,
+                percepts=self._controllable(),
+                avoid=self._idle,
             )
             if chosen is None:
                 return self._random_action()
@@ -214,8 +220,12 @@ class SblAgent:
             tried, stayed = self._dwell_stats.get(self._dwelling, (0, 0))
             self._dwell_stats[self._dwelling] = (tried + 1, stayed + int(reward > 0))
             self._dwelling = None
-        if action == self._run_action and scene_distance(after, before, self.scales) < 0.05:
-            self._run_left = 0  # blocked: this run is over
+        if scene_distance(after, before, self.scales) < 0.05:
+            self._idle.add(action)  # it changed nothing here (blocked): try another
+            if action == self._run_action:
+                self._run_left = 0  # this run is over
+        else:
+            self._idle = set()
         self.scales.observe(after)
         self._follow_up(action, after)
         if reward > 0:

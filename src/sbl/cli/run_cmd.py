@@ -6,6 +6,7 @@ seen through :class:`sbl.adapters.SceneAdapter`; its reward is the goal signal.
 
 from __future__ import annotations
 
+import dataclasses
 import json
 from collections.abc import Callable
 from pathlib import Path
@@ -13,10 +14,19 @@ from pathlib import Path
 import click
 from tqdm import tqdm
 
+from sbl.agent import ARENA_AGENT
+from sbl.agent.agent import PLANNERS
 from sbl.arena import ArenaConfig
 from sbl.errors import ConfigError
 from sbl.runner import StepRecord
-from sbl.session import SessionResult, run_env_session, run_session, summary, write_outputs
+from sbl.session import (
+    DWELL,
+    SessionResult,
+    run_env_session,
+    run_session,
+    summary,
+    write_outputs,
+)
 
 
 @click.command()
@@ -58,6 +68,21 @@ from sbl.session import SessionResult, run_env_session, run_session, summary, wr
     show_default=True,
     help="Folder for rules, log, trace and plots.",
 )
+@click.option(
+    "--planner",
+    type=click.Choice(PLANNERS),
+    default="search",
+    show_default=True,
+    help="search: best-first over the scenes the rules predict; regression: the paper's goal "
+    "regression over abstracted rules.",
+)
+@click.option(
+    "--dwell",
+    type=click.IntRange(min=0),
+    default=DWELL,
+    show_default=True,
+    help="Actions spent on a found hidden platform looking around (not counted).",
+)
 @click.option("--json", "as_json", is_flag=True, help="End with one JSON summary line.")
 @click.option(
     "--env",
@@ -92,6 +117,8 @@ def run(
     model_in: Path | None,
     model_out: Path | None,
     out: Path,
+    planner: str,
+    dwell: int,
     as_json: bool,
     env_id: str | None,
     palette: str | None,
@@ -148,6 +175,8 @@ def run(
                 trials=trials,
                 model_in=model_in,
                 on_step=on_step,
+                agent_config=dataclasses.replace(ARENA_AGENT, planner_kind=planner),
+                dwell=dwell,
             )
     files = write_outputs(result, out, config, model_out)
     obj = summary(result)

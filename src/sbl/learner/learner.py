@@ -82,6 +82,9 @@ class LearnerConfig:
     or dies by its record. Bounds how deep a condition can nest (each refinement of the other
     rule of a pair wraps it in one more negation), and so the cost of matching it and the
     recursion depth; 48 predicted as well as no bound on 5,000-step arena walks."""
+    max_condition_atoms: int = 10
+    """A refinement that would give a condition more atoms than this is not made: the pair keeps
+    its conditions and lives or dies by its record, and every printed rule stays readable."""
     surprise_min_probability: float = 0.0
     """A failed prediction is a surprise when the rule's success rate before it was at least this
     (0.0: every failure is a surprise, as in the paper's experiments)."""
@@ -98,6 +101,7 @@ class LearnerConfig:
             "contradictions_to_irrelevant",
             "max_causes",
             "max_refinements",
+            "max_condition_atoms",
         ):
             if not isinstance(getattr(self, name), int) or getattr(self, name) < 1:
                 raise ConfigError(f"learner config {name}: expected an integer >= 1")
@@ -513,6 +517,8 @@ class Learner:
         phi: tuple[ConditionExpr, ...] = rule.conditions[1:]
         for cause in causes:
             phi = (*phi, cause.condition)
+        if 1 + sum(len(condition_atoms(c)) for c in phi) > self.config.max_condition_atoms:
+            return
         rule.conditions = (rule.c0, *phi)
         sibling.conditions = (sibling.c0, *complement(phi))
         rule.refinements = sibling.refinements = rule.refinements + 1

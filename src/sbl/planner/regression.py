@@ -7,15 +7,15 @@ change when ``P_X`` is that change; it applies when ``C0`` holds now. The planne
 changes largest first and, for each, the most reliable rule that achieves it: if it applies, its
 action is the next one; if not, making its ``C0`` true becomes the wanted change (the regression),
 to a bounded depth. A rule whose full condition (not only ``C0``) matches the scene is preferred:
-it predicts the change in this very situation. Greedy: one action is chosen, carried out, and the
-plan made again.
+it predicts the change in this very situation; a rule whose mean change is more than twice the one
+wanted is passed over (it would overshoot, and the next step undo it). Greedy: one action is
+chosen, carried out, and the plan made again.
 
 >>> from types import SimpleNamespace as NS
->>> from sbl.percepts import Blob, Scene
->>> red = lambda attr: NS(percept="Red", attr=attr)
+>>> from sbl.percepts import Blob, Feature, Scene
 >>> grow = NS(c0=NS(holds=lambda scene, tol: "Red" in scene), action="forward",
-...           prediction=NS(feature=red("size"), op=NS(value="gt")), source=1)
->>> source = NS(successes=3, failures=0, matches=lambda scene: True)
+...           prediction=NS(feature=Feature("Red", "size"), op=NS(value="gt")), source=1)
+>>> source = NS(successes=3, failures=0, matches=lambda scene: True, effects={})
 >>> model = NS(abstracted_rules=lambda: [grow], rule=lambda i: source, tolerance=None)
 >>> regression_action(model, Scene({"Red": Blob(100, 32, 20)}), [Scene({"Red": Blob(900, 32, 20)})],
 ...                   FeatureScales())
@@ -51,12 +51,14 @@ class AbstractModel(Protocol):
 @dataclass(frozen=True, slots=True)
 class Want:
     """A wanted change: ``percept``'s ``attr`` should go ``way`` (``up``, ``down``, ``present``,
-    ``absent``); ``weight`` is how much of the distance to the goal it accounts for."""
+    ``absent``); ``weight`` is how much of the distance to the goal it accounts for, ``amount``
+    the change wanted in the attribute's own units."""
 
     percept: str
     attr: str
     way: str
     weight: float
+    amount: float = math.inf
 
 
 def wanted_changes(
@@ -75,17 +77,19 @@ def wanted_changes(
             wants.append(Want(name, "exists", "present", 1.0))
         elif isinstance(want, Blob) and isinstance(have, Blob):
             ratio = math.log((want.size + 1.0) / (have.size + 1.0)) / 2.0
-            for attr, delta in (
-                ("size", ratio),
-                ("x", (want.x - have.x) / scales.x_span),
-                ("y", (want.y - have.y) / scales.y_span),
+            for attr, delta, amount in (
+                ("size", ratio, want.size - have.size),
+                ("x", (want.x - have.x) / scales.x_span, want.x - have.x),
+                ("y", (want.y - have.y) / scales.y_span, want.y - have.y),
             ):
                 if abs(delta) > 0.02:
-                    wants.append(Want(name, attr, "up" if delta > 0 else "down", abs(delta)))
+                    way = "up" if delta > 0 else "down"
+                    wants.append(Want(name, attr, way, abs(delta), abs(amount)))
         elif isinstance(want, Sensor) and isinstance(have, Sensor):
             delta = (want.value - have.value) / scales.value_span(name)
             if abs(delta) > 0.02:
-                wants.append(Want(name, "value", "up" if delta > 0 else "down", abs(delta)))
+                way = "up" if delta > 0 else "down"
+                wants.append(Want(name, "value", way, abs(delta), abs(want.value - have.value)))
     wants.sort(key=lambda w: (-w.weight, w.percept, w.attr))
     return wants
 
@@ -114,8 +118,12 @@ def regression_action(
     *,
     percepts: Collection[str] | None = None,
     depth: int = 3,
+    avoid: Collection[str] = (),
 ) -> str | None:
-    """The next action towards the nearest goal scene, or ``None`` where no rule helps."""
+    """The next action towards the nearest goal scene, or ``None`` where no rule helps.
+
+    ``avoid`` names actions not to take (the agent's: those that just changed nothing here).
+    """
     if not goals:
         return None
     goal = min(goals, key=lambda g: scene_distance(scene, g, scales, percepts=percepts))
@@ -126,8 +134,19 @@ def regression_action(
     )
     tolerance = model.tolerance
 
+    def overshoots(rule: Any, want: Want) -> bool:
+        # A change much bigger than the one wanted would only have to be undone next.
+        stats = model.rule(rule.source).effects.get(rule.prediction.feature)
+        return stats is not None and stats.n > 0 and abs(stats.mean_delta) > 2.0 * want.amount
+
     def solve(want: Want, left: int) -> str | None:
-        achieving = [rule for rule, _ in ranked if _achieves(rule.prediction, want)]
+        achieving = [
+            rule
+            for rule, _ in ranked
+            if _achieves(rule.prediction, want)
+            and rule.action not in avoid
+            and not overshoots(rule, want)
+        ]
         # An abstracted rule whose full rule matches too predicts its change here and now.
         for rule in achieving:
             if model.rule(rule.source).matches(scene):
