@@ -15,7 +15,8 @@ Prints:
 2. **the floor** -- every learning baseline against ``random`` over the water maze of
    ``results/``: fig6a and fig6b with their default parameters (9 trials, cap 300) and seeds
    ``0 … --maze-seeds - 1``, the very runs ``sbl experiment fig6a`` / ``fig6b`` make. Target: total
-   actions at most random's, in each panel.
+   actions at most random's, in each panel; with the mean difference per seed against random
+   (paired: the same seed is the same layout and world) and its 95% t-interval.
 3. **why the percept learners cannot do much better** -- the percept states of ``qlearning`` and
    ``dynaq`` over a grid of poses (every 5 cm, every 15°, noise-free views): how many states there
    are, the share of the poses sharing a state with a pose on the platform that are on it, and how
@@ -41,7 +42,7 @@ from joblib import Parallel, delayed
 
 from sbl.arena import ArenaConfig, ArenaEnv
 from sbl.baselines import make_agent
-from sbl.experiments.common import Job, build, pose_rad, seeds_for
+from sbl.experiments.common import Job, build, mean_ci, pose_rad, seeds_for
 from sbl.experiments.watermaze import WaterMazeParams, run_maze
 from sbl.io import atomic_write_json
 from sbl.runner import arena_oracle, run_trials
@@ -157,11 +158,20 @@ def learning_figures(runs: Sequence[dict[str, Any]], trials: int) -> dict[str, A
 def maze_figures(runs: Sequence[dict[str, Any]]) -> dict[str, Any]:
     figures: dict[str, Any] = {}
     for moving, panel in (("start", "fig6a"), ("platform", "fig6b")):
-        totals = {
-            agent: sum(
-                sum(r["actions"]) for r in runs if r["agent"] == agent and r["moving"] == moving
-            )
+        per_seed = {
+            agent: {
+                r["seed"]: sum(r["actions"])
+                for r in runs
+                if r["agent"] == agent and r["moving"] == moving
+            }
             for agent in ("random", *LEARNERS)
+        }
+        totals = {agent: sum(seeds.values()) for agent, seeds in per_seed.items()}
+        # Paired over seeds: the agent's total minus random's on the same seed (same layout).
+        differences = {
+            agent: mean_ci([float(per_seed[agent][s] - per_seed["random"][s]) for s in seeds])
+            for agent, seeds in per_seed.items()
+            if agent != "random"
         }
         reached = {
             agent: sum(
@@ -169,7 +179,7 @@ def maze_figures(runs: Sequence[dict[str, Any]]) -> dict[str, Any]:
             )
             for agent in ("random", *LEARNERS)
         }
-        figures[panel] = {"totals": totals, "reached": reached}
+        figures[panel] = {"totals": totals, "reached": reached, "differences": differences}
     return figures
 
 
@@ -199,9 +209,11 @@ def report(learning: dict[str, Any], maze: dict[str, Any], alias: dict[str, Any]
         for agent in LEARNERS:
             mine = f["totals"][agent]
             verdict = "PASS" if mine <= floor else "FAIL"
+            mean, lo, hi = f["differences"][agent]
             lines.append(
                 f"    {agent:15s} {mine:6d} actions ({mine / floor:.2f}× random's), "
-                f"{f['reached'][agent]} reached  [{verdict}: at most random's]"
+                f"{f['reached'][agent]} reached; per seed {mean:+.0f} [{lo:+.0f}, {hi:+.0f}] "
+                f"against random  [{verdict}: at most random's]"
             )
     a = alias
     lines += [

@@ -137,6 +137,7 @@ def test_maze_fractions_compare_sbl_with_each_baseline_on_the_same_seeds() -> No
     assert "| random | 0.25 | - |" in text
     assert "| qlearning | - | 1.50 |" in text  # seed 1 has no SBL run: left out
     assert "SBL does not win against `qlearning` in fig6b" in text
+    assert maze_fractions({"fig6a": fig6a[2:]}) == ""  # no SBL: nothing to compare
 
 
 def test_all_runs_a_smaller_training_and_says_so() -> None:

@@ -23,15 +23,16 @@ zero-initialised table is optimism: every action tried looks worse than one neve
 agent seeks what it has not done yet; on the pose that is systematic exploration of places. Blob
 centres fall into 5 image columns (3 left ``qlearning`` with fewer views to tell places apart).
 On the pose, a discount of 0.9 (0.95 on percepts) keeps the values of neighbouring cells apart
-where slip and the grid blur them: from a fixed start, ``dynaq-pose``'s late trials took 1.9× the
-oracle's actions with 0.9 and 2.5× with 0.95.
+where slip and the grid blur them (from a fixed start, ``dynaq-pose``'s last 30 of 300 trials took
+1.9× the oracle's actions with 0.9, 2.5× with 0.95).
 
 **What the percept learners cannot do.** A view stands for many places: over a grid of poses
-(every 5 cm and 15°, noise-free), about a third of the poses more than 0.5 m from the platform
-show a view also seen on it, so no policy on these states can head for the platform from
-everywhere. On the 9 trials of the water maze ``qlearning`` is therefore about as good as a random
-walk and no better; ``dynaq``, on the same states with the same values, does better than random
-because its replays spread the little it learns further.
+(every 5 cm and 15°, noise-free), two in five of the poses more than 0.5 m from the platform show
+a view also seen on it, so no policy on these states can head for the platform from everywhere.
+On the 9 trials of the water maze ``qlearning`` is about as good as a random walk and no better
+(a step cost or none, 3 or 5 columns: within a few per cent of random's actions either way);
+``dynaq``, on the same states with the same values, does better than random, its replays
+spreading the little it learns further.
 """
 
 from __future__ import annotations

@@ -116,9 +116,8 @@ def _training_extra(results: Sequence[ExperimentResult]) -> list[str]:
     from sbl.experiments.training import maze_fractions
 
     panels = {r.name: read_csv(r.csv) for r in results if r.name in ("fig6a", "fig6b")}
-    if not panels:
-        return []
-    return ["", maze_fractions(panels)]
+    text = maze_fractions(panels) if panels else ""
+    return ["", text] if text else []
 
 
 def write_report(

@@ -283,7 +283,7 @@ def _summarize(rows: list[dict[str, str]], params: TrainingParams) -> Summary:
         "trials to criterion: median (range)",
         "actions to criterion",
         f"actions over {trials} trials",
-        "last 10 trials: actions / oracle",
+        f"last {min(10, trials)} trials: actions / oracle",
         "reached",
     ]
     table = []
@@ -417,7 +417,7 @@ def maze_fractions(panels: Mapping[str, Sequence[dict[str, str]]]) -> str:
 
     ``panels`` maps a panel's name (``fig6a``…) to its CSV rows. Totals are summed over the seeds
     both agents ran; the oracle is left out (it is the physical limit, not a learner). Ends with a
-    sentence for every panel where SBL does not win.
+    sentence for every panel where SBL does not win; empty when no panel has SBL.
     """
     baselines: list[str] = []
     fractions: dict[tuple[str, str], float] = {}
@@ -436,6 +436,8 @@ def maze_fractions(panels: Mapping[str, Sequence[dict[str, str]]]) -> str:
             shared = set(totals["sbl"]) & set(theirs)
             mine = sum(totals["sbl"][s] for s in shared)
             fractions[(agent, panel)] = mine / max(1.0, sum(theirs[s] for s in shared))
+    if not baselines:
+        return ""
     names = list(panels)
     table = [
         [agent, *(fmt(fractions.get((agent, p), math.nan), 2) for p in names)]
