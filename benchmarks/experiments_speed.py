@@ -227,6 +227,9 @@ def main() -> int:
     # other work, cpu / jobs estimates the wall time the run would take alone.
     cpu = (cpu_after.ru_utime - cpu_before.ru_utime) + (cpu_after.ru_stime - cpu_before.ru_stime)
     verdict = "PASS" if done.returncode == 0 and seconds < LIMIT_S else "FAIL"
+    if done.returncode != 0:
+        ended = f"signal {-done.returncode}" if done.returncode < 0 else f"status {done.returncode}"
+        print(f"the command ended with {ended}: the breakdown covers the finished experiments")
     print(
         f"{verdict}: {seconds:.0f} s wall (limit {LIMIT_S:.0f} s), {cpu:.0f} s CPU "
         f"(~{cpu / max(1, args.jobs):.0f} s on {args.jobs} idle cores; this machine has "
