@@ -96,11 +96,14 @@ class AgentConfig:
     planner_kind: str = "search"
 
 
-ARENA_AGENT = AgentConfig(explore_run=8)
-"""The SBL agent's parameters in the arena: it explores in runs, which find a hidden platform
+ARENA_AGENT = AgentConfig(explore_run=8, planner=PlannerConfig(expansions=60))
+"""The SBL agent's parameters in the arena. It explores in runs, which find a hidden platform
 more often there (``benchmarks/agent_quality.py --goal hidden``, 20 seeds: trial 1 found on 13
 against 10 of 20, trials 2-3 at 16.7× against 24.6× the oracle); in MiniGrid's small grid, runs of
-turns are wasted, and a coin flip per step does better (``tests/runner/test_any_env.py``)."""
+turns are wasted, and a coin flip per step does better (``tests/runner/test_any_env.py``). It
+plans with 60 expansions, not 150: on 10 seeds of the visible goal 7.4× against 6.1× the oracle,
+at a third of the decision time (18 against about 54 ms an action), which keeps ``sbl experiment
+all`` within its budget; in MiniGrid 150 are needed (later trials' median 17 against 32.5)."""
 
 
 @dataclass

@@ -39,7 +39,7 @@ class PlannerConfig:
         grid_value: Scalar-sensor bin of that grid.
     """
 
-    expansions: int = 60
+    expansions: int = 150
     max_depth: int = 12
     step_cost: float = 0.1
     min_gain: float = 0.02
