@@ -63,8 +63,8 @@ class DynaQConfig(QLearningConfig):
             raise ConfigError(f"planning_steps must be >= 0, got {self.planning_steps}")
 
 
-#: ``dynaq``'s values: as ``qlearning``'s.
-DYNAQ: Final = DynaQConfig()
+#: ``dynaq``'s values: as ``qlearning``'s, ε staying at 0.3 on percepts.
+DYNAQ: Final = DynaQConfig(epsilon_end=0.3)
 #: ``dynaq-pose``'s values: as ``qlearning-pose``'s, and a learning rate of 0.2.
 DYNAQ_POSE: Final = DynaQConfig(alpha=0.2, gamma=0.9)
 

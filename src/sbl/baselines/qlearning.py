@@ -26,13 +26,19 @@ On the pose, a discount of 0.9 (0.95 on percepts) keeps the values of neighbouri
 where slip and the grid blur them (from a fixed start, ``dynaq-pose``'s last 30 of 300 trials took
 1.9× the oracle's actions with 0.9, 2.5× with 0.95).
 
-**What the percept learners cannot do.** A view stands for many places: over a grid of poses
-(every 5 cm and 15°, noise-free), two in five of the poses more than 0.5 m from the platform show
-a view also seen on it, so no policy on these states can head for the platform from everywhere.
-On the 9 trials of the water maze ``qlearning`` is about as good as a random walk and no better
-(a step cost or none, 3 or 5 columns: within a few per cent of random's actions either way);
-``dynaq``, on the same states with the same values, does better than random, its replays
-spreading the little it learns further.
+**What the percept learners cannot do, and what they keep.** A view stands for many places: over
+a grid of poses (every 5 cm and 15°, noise-free), two in five of the poses more than 0.5 m from the
+platform show a view also seen on it, so no policy on these states can head for the platform from
+everywhere. A nearly greedy policy on such states is worse than a random walk: it repeats the one
+action it prefers in a view wherever the view is seen, and gets stuck (with ε falling to 0.05,
+``qlearning`` took 1.12× random's actions over the 50 trials of ``sbl experiment training``,
+10 seeds). Without state, a stochastic policy can do better than any deterministic one (Singh,
+Jaakkola & Jordan, *Learning without state-estimation in partially observable Markovian decision
+processes*, ICML 1994), so on percepts ε stays at 0.3 (0.88× random's actions there). On the 9
+trials of the water maze ``qlearning`` is about as good as a random walk whatever its values (a
+step cost or none, 3 or 5 columns, ε 0.05 or 0.3: within a few per cent of random's actions);
+``dynaq``, on the same states with the same values, does better, its replays spreading the
+little it learns further.
 """
 
 from __future__ import annotations
@@ -104,8 +110,8 @@ class QLearningConfig:
                 raise ConfigError(f"{name} must be >= 1, got {getattr(self, name)}")
 
 
-#: ``qlearning``'s values: the defaults.
-QLEARNING: Final = QLearningConfig()
+#: ``qlearning``'s values: ε stays at 0.3 on aliased percepts (see the module's docstring).
+QLEARNING: Final = QLearningConfig(epsilon_end=0.3)
 #: ``qlearning-pose``'s values: a discount of 0.9 (see the module's docstring).
 QLEARNING_POSE: Final = QLearningConfig(gamma=0.9)
 
