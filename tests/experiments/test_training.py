@@ -111,7 +111,7 @@ def test_training_writes_csv_plots_and_summary(sbl_is_the_oracle: None, tmp_path
     assert [runs["random"][s].trials for s in (0, 1)] == [None, None]
     assert "| sbl | 2/2 | 3 (3-3) |" in summary
     assert "| random | 0/2 | not within 4 |" in summary
-    assert "SBL wins against every baseline" in summary
+    assert "SBL needs less training than every baseline." in summary
 
 
 def test_the_summary_says_where_sbl_does_not_win(sbl_is_random: None, tmp_path: Path) -> None:
@@ -123,8 +123,11 @@ def test_the_summary_says_where_sbl_does_not_win(sbl_is_random: None, tmp_path: 
         progress=False,
         params=TINY,
     )
-    assert "SBL does not win against `oracle`" in result.summary.markdown
-    assert "| oracle |" in result.summary.markdown and "**no**" in result.summary.markdown
+    assert "SBL does not need less training than `oracle`" in result.summary.markdown
+    assert "| oracle | not within 4 vs 3 | 0/1 vs 1/1 |" in result.summary.markdown
+    assert "**no**" in result.summary.markdown
+    check = next(c for c in result.summary.checks if "than oracle" in c.claim)
+    assert check.passed is False
 
 
 def test_maze_fractions_compare_sbl_with_each_baseline_on_the_same_seeds() -> None:
@@ -148,3 +151,38 @@ def test_all_runs_a_smaller_training_and_says_so() -> None:
     assert params.max_actions == TrainingParams().max_actions
     assert f"runs {ALL_TRAINING_TRIALS} trials (not 50)" in note
     assert _training_budget(TrainingParams(), 2)[1] == 2
+
+
+def _rows(agent: str, seed: int, within: list[bool], actions: int) -> list[dict[str, str]]:
+    return [
+        {
+            "agent": agent,
+            "seed": str(seed),
+            "trial": str(k),
+            "within": "true" if ok else "false",
+            "reached": "true" if ok else "false",
+            "actions": str(actions),
+            "oracle_actions": "7",
+        }
+        for k, ok in enumerate(within)
+    ]
+
+
+def test_at_a_median_tie_more_seeds_trained_is_less_training() -> None:
+    from sbl.experiments.training import EXPERIMENT
+
+    never, late = [False] * 6, [False, False, False, True, True, True]
+    rows = [
+        *_rows("sbl", 0, late, 50),
+        *_rows("sbl", 1, never, 50),
+        *_rows("qlearning", 0, never, 40),
+        *_rows("qlearning", 1, never, 40),
+    ]
+    summary = EXPERIMENT.summarize(rows, TrainingParams(trials=6))
+    # Both medians are "not within 6"; SBL is trained on one seed, so it needs less training
+    # although it spent more actions.
+    assert "| sbl | 1/2 | not within 6 (1 trained: 6-6) |" in summary.markdown
+    assert "| qlearning | not within 6 vs not within 6 | 1/2 vs 0/2 | 1.25 | 1.25 | yes |" in (
+        summary.markdown
+    )
+    assert [c.passed for c in summary.checks if c.claim.startswith("sbl:")] == [True]

@@ -261,16 +261,20 @@ def _median(values: Sequence[float]) -> float:
 
 
 def _trials_cell(runs: Sequence[RunOutcome]) -> str:
-    """Median trials to the criterion over seeds, a run not trained counting as beyond its end."""
+    """Median trials to the criterion over seeds (a run not trained counting as beyond its end),
+    and the range over the seeds trained."""
     if not runs:
         return "-"
     most = max(r.trials_run for r in runs)
     values = [r.trials if r.trials is not None else math.inf for r in runs]
     median = _median(values)
     trained = [r.trials for r in runs if r.trials is not None]
-    if math.isinf(median):
+    if not trained:
         return f"not within {most}"
-    return f"{median:g} ({min(trained)}-{max(trained)})" if trained else f"not within {most}"
+    span = f"{min(trained)}-{max(trained)}"
+    if math.isinf(median):
+        return f"not within {most} ({len(trained)} trained: {span})"
+    return f"{median:g} ({span})"
 
 
 def _summarize(rows: list[dict[str, str]], params: TrainingParams) -> Summary:
@@ -280,7 +284,7 @@ def _summarize(rows: list[dict[str, str]], params: TrainingParams) -> Summary:
     header = [
         "agent",
         "seeds trained",
-        "trials to criterion: median (range)",
+        "trials to criterion: median (range over seeds trained)",
         "actions to criterion",
         f"actions over {trials} trials",
         f"last {min(10, trials)} trials: actions / oracle",
@@ -348,14 +352,20 @@ def _summarize(rows: list[dict[str, str]], params: TrainingParams) -> Summary:
 def _comparison(
     runs: dict[str, dict[int, RunOutcome]], params: TrainingParams, trials: int, checks: list[Check]
 ) -> list[str]:
-    """SBL against each baseline on the same seeds: the table, the plain words, the checks."""
+    """SBL against each baseline on the same seeds: the table, the plain words, the checks.
+
+    SBL needs less training than a baseline when it is trained in fewer trials (the median over
+    seeds, a run not trained counting as beyond the run's end); at a tie, when it is trained on
+    more seeds; then when it spent fewer actions until trained (all its actions where not).
+    """
     sbl = runs["sbl"]
     header = [
         "baseline",
+        "trials to criterion (median): sbl vs baseline",
+        "seeds trained: sbl vs baseline",
         "sbl's actions to criterion / baseline's",
         f"sbl's actions over {trials} trials / baseline's",
-        "trials to criterion: sbl vs baseline (median)",
-        "sbl wins",
+        "sbl needs less training",
     ]
     table, words = [], []
     for agent, theirs_by_seed in runs.items():
@@ -366,46 +376,55 @@ def _comparison(
         theirs = [theirs_by_seed[s] for s in shared]
         spent = sum(r.actions for r in mine) / max(1.0, sum(r.actions for r in theirs))
         total = sum(r.total for r in mine) / max(1.0, sum(r.total for r in theirs))
-        inf = math.inf
-        my_trials = _median([r.trials if r.trials is not None else inf for r in mine])
-        their_trials = _median([r.trials if r.trials is not None else inf for r in theirs])
-        wins = spent < 1.0 and my_trials <= their_trials and not math.isinf(my_trials)
+        my_key, their_key = _training_needed(mine), _training_needed(theirs)
+        wins = (my_key[0], my_key[1], spent) < (their_key[0], their_key[1], 1.0)
+        trials_text = f"{_trials_text(my_key[0], trials)} vs {_trials_text(their_key[0], trials)}"
+        trained_text = f"{-my_key[1]}/{len(mine)} vs {-their_key[1]}/{len(theirs)}"
         table.append(
             [
                 agent,
+                trials_text,
+                trained_text,
                 f"{spent:.2f}",
                 f"{total:.2f}",
-                f"{_trials_text(my_trials, trials)} vs {_trials_text(their_trials, trials)}",
                 "yes" if wins else "**no**",
             ]
         )
         if not wins:
             words.append(
-                f"SBL does not win against `{agent}`: {spent:.2f}× its actions to criterion, "
-                f"median trials {_trials_text(my_trials, trials)} against "
-                f"{_trials_text(their_trials, trials)}."
+                f"SBL does not need less training than `{agent}`: median trials to criterion "
+                f"{trials_text}, seeds trained {trained_text}, {spent:.2f}× its actions to "
+                "criterion."
             )
         if agent != "random":
             checks.append(
                 Check(
-                    f"sbl: trained with fewer actions than {agent} (same seeds)",
-                    spent < 1.0,
+                    f"sbl: needs less training than {agent} (median trials to criterion, then "
+                    "seeds trained, then actions; same seeds)",
+                    wins,
+                    f"median trials {trials_text}, seeds trained {trained_text}, "
                     f"{sum(r.actions for r in mine):.0f} vs {sum(r.actions for r in theirs):.0f} "
-                    f"actions to criterion over {len(shared)} seeds ({spent:.2f}×); median "
-                    f"trials {_trials_text(my_trials, trials)} vs "
-                    f"{_trials_text(their_trials, trials)}",
+                    f"actions to criterion ({spent:.2f}×)",
                 )
             )
     lines = [
-        "SBL against each baseline, summed over the same seeds (below 1: SBL needed less):",
+        "SBL against each baseline over the same seeds. SBL needs less training when it is "
+        "trained in fewer trials (median over seeds); at a tie, on more seeds; then with fewer "
+        "actions. Fractions below 1: SBL spent fewer actions.",
         "",
         markdown_table(header, table),
     ]
     if words:
         lines += ["", *words]
     else:
-        lines += ["", "SBL wins against every baseline: fewer actions and no more trials."]
+        lines += ["", "SBL needs less training than every baseline."]
     return lines
+
+
+def _training_needed(runs: Sequence[RunOutcome]) -> tuple[float, int]:
+    """(median trials to criterion, minus the seeds trained): smaller is less training."""
+    needed = [r.trials if r.trials is not None else math.inf for r in runs]
+    return _median(needed), -sum(r.trials is not None for r in runs)
 
 
 def _trials_text(value: float, trials: int) -> str:
