@@ -186,3 +186,22 @@ def test_at_a_median_tie_more_seeds_trained_is_less_training() -> None:
         summary.markdown
     )
     assert [c.passed for c in summary.checks if c.claim.startswith("sbl:")] == [True]
+
+
+def test_maze_floor_says_where_a_baseline_is_worse_than_random() -> None:
+    from sbl.experiments.training import maze_floor
+
+    def row(agent: str, seed: int, actions: int) -> dict[str, str]:
+        return {"agent": agent, "seed": str(seed), "actions": str(actions)}
+
+    fig6a = [row("random", s, 100) for s in range(3)] + [
+        row("qlearning", 0, 110),
+        row("qlearning", 1, 120),
+        row("qlearning", 2, 130),
+        *(row("dynaq-pose", s, 50) for s in range(3)),
+    ]
+    text = maze_floor({"fig6a": fig6a})
+    assert "| dynaq-pose | 0.50 (-50 [-50, -50]) |" in text
+    assert "`qlearning` took more actions than `random` in fig6a: 1.20 (+20 [-5, +45])." in text
+    assert "a view stands for many places" in text
+    assert maze_floor({"fig6a": fig6a[3:]}) == ""  # no random: no floor to compare with

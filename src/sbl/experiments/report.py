@@ -111,13 +111,14 @@ def _timing_check(
 
 
 def _training_extra(results: Sequence[ExperimentResult]) -> list[str]:
-    """The training section's closing: SBL against each baseline over the water maze's panels."""
+    """The training section's closing: SBL against each baseline over the water maze's panels,
+    and each baseline against a random walk there."""
     from sbl.experiments.common import read_csv
-    from sbl.experiments.training import maze_fractions
+    from sbl.experiments.training import maze_floor, maze_fractions
 
     panels = {r.name: read_csv(r.csv) for r in results if r.name in ("fig6a", "fig6b")}
-    text = maze_fractions(panels) if panels else ""
-    return ["", text] if text else []
+    texts = [maze_fractions(panels), maze_floor(panels)] if panels else []
+    return [line for text in texts if text for line in ("", text)]
 
 
 def write_report(

@@ -43,6 +43,7 @@ from sbl.experiments.common import (
     fmt_ci,
     group_by,
     markdown_table,
+    mean_ci,
     plot_lines,
     seeds_for,
     trial_row,
@@ -53,8 +54,10 @@ __all__ = [
     "COLUMNS",
     "EXPERIMENT",
     "LEARNERS",
+    "PERCEPT_LEARNERS",
     "RunOutcome",
     "TrainingParams",
+    "maze_floor",
     "maze_fractions",
     "outcomes",
     "starts",
@@ -474,6 +477,77 @@ def maze_fractions(panels: Mapping[str, Sequence[dict[str, str]]]) -> str:
         if value >= 1.0
     ]
     return "\n".join([*lines, "", *losses] if losses else lines)
+
+
+#: The baselines that see what SBL sees (percepts), not the true pose.
+PERCEPT_LEARNERS: tuple[str, ...] = ("qlearning", "dynaq")
+
+
+def maze_floor(panels: Mapping[str, Sequence[dict[str, str]]]) -> str:
+    """Each learning baseline's total actions over each water-maze panel against ``random``'s.
+
+    A baseline worse than a random walk is no evidence for or against SBL, so the report says
+    where one is: the fraction of random's actions, and the mean difference per seed (paired: a
+    seed is the same layout and world for both) with its 95% t-interval. Empty without random.
+    """
+    names, table, worse = list(panels), [], []
+    per_panel: dict[str, dict[str, dict[str, float]]] = {}
+    for panel, rows in panels.items():
+        totals: dict[str, dict[str, float]] = {}
+        for row in rows:
+            seeds = totals.setdefault(row["agent"], {})
+            seeds[row["seed"]] = seeds.get(row["seed"], 0.0) + as_float(row["actions"])
+        per_panel[panel] = totals
+    learners = list(
+        dict.fromkeys(
+            agent
+            for totals in per_panel.values()
+            if "random" in totals
+            for agent in totals
+            if agent not in ("sbl", "random", "oracle")
+        )
+    )
+    for agent in learners:
+        cells = []
+        for panel in names:
+            totals = per_panel[panel]
+            if agent not in totals or "random" not in totals:
+                cells.append("-")
+                continue
+            shared = sorted(set(totals[agent]) & set(totals["random"]))
+            differences = [totals[agent][s] - totals["random"][s] for s in shared]
+            fraction = sum(totals[agent][s] for s in shared) / max(
+                1.0, sum(totals["random"][s] for s in shared)
+            )
+            mean, lo, hi = mean_ci(differences)
+            cell = f"{fraction:.2f} ({mean:+.0f} [{lo:+.0f}, {hi:+.0f}])"
+            cells.append(cell)
+            if fraction > 1.0:
+                worse.append(f"`{agent}` took more actions than `random` in {panel}: {cell}.")
+        table.append([agent, *cells])
+    if not table:
+        return ""
+    lines = [
+        "Are the baselines sound? Each learning baseline's total actions over the water maze as a "
+        "fraction of `random`'s (same seeds), and its mean difference per seed against random "
+        "[95% t-interval]:",
+        "",
+        markdown_table(["baseline", *names], table),
+    ]
+    if worse:
+        lines += ["", *worse]
+    if any(agent in text for agent in PERCEPT_LEARNERS for text in worse):
+        lines += [
+            "",
+            "`qlearning` and `dynaq` see the percepts SBL sees, and a view stands for many "
+            "places: two in five of the poses more than 0.5 m from the platform show a view also "
+            "seen on it (`benchmarks/baselines_soundness.py`), so a table of views cannot point "
+            "to the platform from everywhere, and in 9 trials these learners search about as a "
+            "random walk does; the interval of the difference says whether they are worse. "
+            "`qlearning-pose` and `dynaq-pose` learn the task: from a fixed start their late "
+            "trials take about twice the oracle's actions (the same benchmark).",
+        ]
+    return "\n".join(lines)
 
 
 EXPERIMENT = Experiment(
