@@ -23,9 +23,10 @@ __all__ = ["TIME_LIMIT_S", "run_all", "write_report"]
 TIME_LIMIT_S = 600.0
 
 #: The training experiment in ``all``: its trials and most seeds. Fifty trials of every learner
-#: on ten seeds take about as long as the rest of ``all`` three times over (SBL plans at every
-#: step), so ``all`` runs fewer, and its report says so; ``sbl experiment training`` runs them all.
-ALL_TRAINING_TRIALS = 25
+#: on ten seeds took 630 s of processor time (520 of them SBL's, which plans at every step): more
+#: than the rest of ``all`` together, so ``all`` runs fewer, and its report says so;
+#: ``sbl experiment training`` runs them all.
+ALL_TRAINING_TRIALS = 30
 ALL_TRAINING_SEEDS = 4
 
 
