@@ -11,8 +11,7 @@ and is then scored, without learning, on the next ``--test`` transitions: the me
 predicts to the one that came. Beside it, two references on the same transitions: "nothing
 changes" (the scene before) and a per-action ridge regression over every feature (existence and
 attributes of every percept, trained on the same actions; it is no rule model, only a yardstick).
-Also printed: how often the model's best action for reaching a random later scene is the one that
-truly brings it closest. Prints means over seeds with min-max; asserts nothing.
+Prints means over seeds with min-max; asserts nothing.
 """
 
 from __future__ import annotations

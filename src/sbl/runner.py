@@ -170,6 +170,22 @@ def _learner_counts(agent: Agent) -> tuple[int | None, int | None, int | None]:
     return len(learner.rules), int(learner.rejected_count), int(learner.surprise_count)
 
 
+def _step(
+    env: TrialEnv,
+    agent: Agent,
+    scene: Scene,
+    action: str,
+    index: int,
+    platform: tuple[float, float] | None,
+) -> tuple[Scene, dict[str, Any], float, bool, bool]:
+    # One action in the world, and the agent told what came of it.
+    _, reward, terminated, truncated, step_info = env.step(index)
+    after_info = _with_platform(step_info, platform)
+    after = _scene(after_info, "a step")
+    agent.observe(scene, action, after, float(reward), after_info)
+    return after, after_info, float(reward), bool(terminated), bool(truncated)
+
+
 def run_trial(
     env: TrialEnv,
     agent: Agent,
@@ -260,10 +276,9 @@ def run_trial(
         action = agent.act(scene, info)
         if action not in index_of:
             raise ConfigError(f"agent {agent.name!r} chose unknown action {action!r} ({names})")
-        _, reward, terminated, truncated, step_info = env.step(index_of[action])
-        after_info = _with_platform(step_info, platform)
-        after = _scene(after_info, "a step")
-        agent.observe(scene, action, after, float(reward), after_info)
+        after, after_info, reward, terminated, truncated = _step(
+            env, agent, scene, action, index_of[action], platform
+        )
         log.append(LogEntry(scene, action, on_goal))
         actions += 1
         counts = _learner_counts(agent)
@@ -288,10 +303,9 @@ def run_trial(
         # around, so that it can remember the place by as many views as it can.
         for _ in range(dwell):
             action = agent.act(scene, {**info, "dwelling": True})
-            _, reward, _, _, step_info = env.step(index_of[action])
-            after_info = _with_platform(step_info, platform)
-            after = _scene(after_info, "a step")
-            agent.observe(scene, action, after, float(reward), after_info)
+            after, after_info, reward, _, _ = _step(
+                env, agent, scene, action, index_of[action], platform
+            )
             log.append(LogEntry(scene, action, on_goal))
             dwelt += 1
             scene, info = after, after_info

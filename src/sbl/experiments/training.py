@@ -29,6 +29,7 @@ from typing import Any
 
 import numpy as np
 
+from sbl.arena.starts import facing_angle
 from sbl.experiments.common import (
     TRIAL_COLUMNS,
     Check,
@@ -119,8 +120,7 @@ def starts(seed: int, params: TrainingParams, size: float) -> list[tuple[float, 
         if math.hypot(x - px, y - py) < params.min_distance:
             continue
         heading = float(rng.uniform(0.0, 2 * math.pi))
-        off = abs((heading - math.atan2(py - y, px - x) + math.pi) % (2 * math.pi) - math.pi)
-        if off > margin:
+        if facing_angle((x, y, heading), (px, py)) > margin:
             poses.append((x, y, heading))
     return poses
 
