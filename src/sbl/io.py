@@ -1,7 +1,10 @@
 """Files written so that a crash never leaves a half-written one behind.
 
 A file is written under a temporary name in its own folder, flushed to disk and renamed over the
-target in one step. The temporary file is created with mode ``0o666`` for the kernel to narrow by
+target in one step. Files are read through :func:`read_text` and :func:`loads_json`, which turn
+every way a file can fail to be what it claims (not UTF-8, nested thousands deep, integers of
+thousands of digits, NaN, numbers beyond :data:`MAX_MAGNITUDE`) into one :class:`SblError` that
+names the file. The temporary file is created with mode ``0o666`` for the kernel to narrow by
 the process umask, exactly as ``open(path, "w")`` would: under the common umask ``022`` every file
 comes out ``0644``, readable by the user's group.
 """
@@ -14,7 +17,28 @@ import secrets
 from pathlib import Path
 from typing import Any
 
-__all__ = ["atomic_write_bytes", "atomic_write_json", "atomic_write_text"]
+from sbl.errors import SblError
+
+__all__ = [
+    "MAX_DEPTH",
+    "MAX_INT_DIGITS",
+    "MAX_MAGNITUDE",
+    "atomic_write_bytes",
+    "atomic_write_json",
+    "atomic_write_text",
+    "check_depth",
+    "loads_json",
+    "read_text",
+]
+
+MAX_DEPTH = 64
+"""Deepest nesting of lists and objects that a file read by ``sbl`` may have."""
+
+MAX_INT_DIGITS = 20
+"""Most digits of an integer in a file read by ``sbl`` (a 64-bit seed has 20)."""
+
+MAX_MAGNITUDE = 1e12
+"""Largest magnitude of a number in a file read by ``sbl``; beyond it, statistics overflow."""
 
 _FLAGS = os.O_WRONLY | os.O_CREAT | os.O_EXCL | getattr(os, "O_BINARY", 0)
 
@@ -59,3 +83,97 @@ def atomic_write_json(path: str | os.PathLike[str], obj: Any, *, indent: int | N
     return atomic_write_text(
         path, json.dumps(obj, indent=indent, ensure_ascii=False, allow_nan=False) + "\n"
     )
+
+
+def read_text(path: str | os.PathLike[str], *, what: str, error: type[SblError]) -> str:
+    """The UTF-8 text of ``path``; ``error`` naming the file (and ``what`` it is) if it has none.
+
+    >>> import tempfile, pathlib
+    >>> bad = pathlib.Path(tempfile.mkdtemp()) / "c.toml"
+    >>> _ = bad.write_bytes(b"size = 1\xff")
+    >>> read_text(bad, what="config", error=SblError)  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    sbl.errors.SblError: ...c.toml: the config is not UTF-8 text (bad byte at offset 8)
+    """
+    name = os.fspath(path)
+    try:
+        data = Path(path).read_bytes()
+    except OSError as exc:
+        raise error(f"{name}: cannot read the {what} ({exc.strerror or exc})") from None
+    try:
+        return data.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise error(
+            f"{name}: the {what} is not UTF-8 text (bad byte at offset {exc.start})"
+        ) from None
+
+
+def check_depth(obj: Any, *, where: str, error: type[SblError], limit: int = MAX_DEPTH) -> None:
+    """Raise ``error`` if lists, tuples and dicts in ``obj`` nest deeper than ``limit``."""
+    stack: list[tuple[Any, int]] = [(obj, 1)]
+    while stack:
+        item, depth = stack.pop()
+        if isinstance(item, dict):
+            children: Any = item.values()
+        elif isinstance(item, list | tuple):
+            children = item
+        else:
+            continue
+        if depth > limit:
+            raise error(f"{where}: nested more than {limit} levels deep")
+        stack.extend((child, depth + 1) for child in children)
+
+
+def _parse_int(where: str, error: type[SblError]) -> Any:
+    def parse(text: str) -> int:
+        if len(text.lstrip("-")) > MAX_INT_DIGITS:
+            raise error(f"{where}: an integer of {len(text)} digits (at most {MAX_INT_DIGITS})")
+        return int(text)
+
+    return parse
+
+
+def _parse_float(where: str, error: type[SblError]) -> Any:
+    def parse(text: str) -> float:
+        value = float(text)
+        if not abs(value) <= MAX_MAGNITUDE:
+            raise error(f"{where}: the number {text} is beyond ±{MAX_MAGNITUDE:g}")
+        return value
+
+    return parse
+
+
+def _parse_constant(where: str, error: type[SblError]) -> Any:
+    def parse(text: str) -> float:
+        raise error(f"{where}: {text} is not a number sbl accepts")
+
+    return parse
+
+
+def loads_json(text: str, *, where: str, error: type[SblError]) -> Any:
+    """Parse JSON ``text``; every malformation is ``error`` with ``where`` (a file, ``file:line``).
+
+    Refused besides invalid JSON: NaN and infinities, floats beyond :data:`MAX_MAGNITUDE`,
+    integers of more than :data:`MAX_INT_DIGITS` digits, nesting deeper than :data:`MAX_DEPTH`.
+
+    >>> loads_json('{"a": [1, 2.5]}', where="x.json", error=SblError)
+    {'a': [1, 2.5]}
+    >>> loads_json('[NaN]', where="x.json", error=SblError)
+    Traceback (most recent call last):
+    sbl.errors.SblError: x.json: NaN is not a number sbl accepts
+    """
+    try:
+        obj = json.loads(
+            text,
+            parse_int=_parse_int(where, error),
+            parse_float=_parse_float(where, error),
+            parse_constant=_parse_constant(where, error),
+        )
+    except json.JSONDecodeError as exc:
+        raise error(
+            f"{where}: not valid JSON ({exc.msg} at line {exc.lineno} column {exc.colno})"
+        ) from None
+    except RecursionError:
+        raise error(f"{where}: nested more than {MAX_DEPTH} levels deep") from None
+    check_depth(obj, where=where, error=error)
+    return obj
