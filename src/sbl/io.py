@@ -90,7 +90,7 @@ def read_text(path: str | os.PathLike[str], *, what: str, error: type[SblError])
 
     >>> import tempfile, pathlib
     >>> bad = pathlib.Path(tempfile.mkdtemp()) / "c.toml"
-    >>> _ = bad.write_bytes(b"size = 1\xff")
+    >>> _ = bad.write_bytes(b"size = 1" + bytes([255]))
     >>> read_text(bad, what="config", error=SblError)  # doctest: +ELLIPSIS
     Traceback (most recent call last):
     sbl.errors.SblError: ...c.toml: the config is not UTF-8 text (bad byte at offset 8)
