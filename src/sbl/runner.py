@@ -386,7 +386,7 @@ def run_trials(
 
 def arena_oracle(config: ArenaConfig) -> OracleFn:
     """The arena's noise-free shortest-path length as an :data:`OracleFn` for ``config``."""
-    radius = config.platform.radius if config.platform is not None else 0.15
+    radius = config.platform_radius
 
     def oracle(start: Pose, platform: tuple[float, float]) -> int | None:
         return shortest_length(config, start, platform, radius)

@@ -220,7 +220,7 @@ def _plot_traces(result: SessionResult, config: ArenaConfig, path: Path) -> Path
         f"trial {k + 1}: {t.actions} actions{'' if t.reached else ' (not reached)'}"
         for k, t in enumerate(result.trials)
     ]
-    radius = config.platform.radius if config.platform is not None else 0.1
+    radius = config.platform_radius
     platforms = sorted({(*t.platform, radius) for t in result.trials if t.platform is not None})
     draw_arena(ax, config, traces=traces, platforms=platforms, labels=labels)
     ax.set_title(f"sbl run: {result.goal} goal, seed {result.seed}")

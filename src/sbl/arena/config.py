@@ -194,6 +194,11 @@ class ArenaConfig:
         """The percept names of the colour classes: the four walls, then the floor."""
         return (*(percept_name(c) for c in self.arena.walls), percept_name(self.arena.floor))
 
+    @property
+    def platform_radius(self) -> float:
+        """The platform's radius; the default platform's where there is none (for relocations)."""
+        return (self.platform or PlatformConfig()).radius
+
     @classmethod
     def from_mapping(cls, raw: Mapping[str, Any], *, source: str = "config") -> ArenaConfig:
         """Build a config from parsed TOML/JSON; errors read ``source: section.key: problem``."""

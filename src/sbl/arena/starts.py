@@ -75,7 +75,7 @@ def platform_places(
     """``count`` platform centres clear of the walls and ``min_apart`` metres apart (default: a
     third of the arena's side), so that a moved platform is somewhere else."""
     size = config.arena.size
-    radius = config.platform.radius if config.platform is not None else 0.15
+    radius = config.platform_radius
     margin = _margin(config) + radius
     apart = size / 3.0 if min_apart is None else min_apart
     places: list[tuple[float, float]] = []

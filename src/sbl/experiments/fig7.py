@@ -77,7 +77,7 @@ def _plot(rows: list[dict[str, str]], out_dir: Path) -> list[Path]:
     from sbl.arena.topdown import draw_arena
 
     config = arena_config()
-    radius = config.platform.radius if config.platform is not None else 0.15
+    radius = config.platform_radius
     paths = []
     for (agent,), agent_rows in group_by(rows, "agent").items():
         trials = group_by(agent_rows, "trial")
