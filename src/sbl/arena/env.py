@@ -20,6 +20,7 @@ from numpy.typing import NDArray
 from sbl.arena.camera import Camera
 from sbl.arena.config import ArenaConfig, PlatformConfig
 from sbl.arena.faults import Fault, apply_faults, parse_faults
+from sbl.arena.goal import goal_pose
 from sbl.arena.perception import Perceiver, misclassify
 from sbl.arena.topdown import topdown_image
 from sbl.arena.world import (
@@ -533,3 +534,16 @@ class ArenaEnv(gym.Env[Observation, np.int64]):
         """
         look: Callable[..., Scene] = self._env.get_wrapper_attr("scene_at")
         return look(pose, noise=noise, faults=faults)
+
+    def goal_scene(self, heading: float | None = None) -> Scene | None:
+        """What the visible goal looks like now; None without a platform.
+
+        The noise-free view (with the faults active now) from the platform's centre, facing
+        ``heading`` (radians), by default :func:`~sbl.arena.goal.goal_heading`: the nearest corner.
+        """
+        platform = self.platform
+        if platform is None:
+            return None
+        centre = (platform[0], platform[1])
+        pose = goal_pose(self.config, centre) if heading is None else (*centre, heading)
+        return self.scene_at(pose, noise=False, faults=True)
