@@ -38,4 +38,4 @@ def goal_heading(config: ArenaConfig, platform: tuple[float, float] | None = Non
 
 def goal_pose(config: ArenaConfig, platform: tuple[float, float]) -> Pose:
     """The pose whose view is the visible goal: on ``platform``, facing :func:`goal_heading`."""
-    return (platform[0], platform[1], goal_heading(config, platform))
+    return Pose(platform[0], platform[1], goal_heading(config, platform))

@@ -8,10 +8,10 @@ about are assumed unchanged (the frame assumption).
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
-from typing import Protocol
+from collections.abc import Mapping
 
-from sbl.percepts import BLOB_ATTRIBUTES, Blob, Feature, Percept, Scene, Sensor
+from sbl.contracts import ChangeLike, PredictiveModel, RuleLike, ScenePredictor
+from sbl.percepts import BLOB_ATTRIBUTES, Blob, Percept, Scene, Sensor
 
 __all__ = [
     "ChangeLike",
@@ -21,43 +21,6 @@ __all__ = [
     "ScenePredictor",
     "predict_scene",
 ]
-
-
-class ChangeLike(Protocol):
-    """The running statistics one rule keeps about one feature (``sbl.learner.ChangeStats``)."""
-
-    @property
-    def n(self) -> int: ...
-    @property
-    def mean_delta(self) -> float: ...
-    @property
-    def mean_after(self) -> float: ...
-    def expected_delta(self, before: float) -> float: ...
-
-
-class RuleLike(Protocol):
-    """What prediction needs of a learned rule."""
-
-    @property
-    def successes(self) -> int: ...
-    @property
-    def failures(self) -> int: ...
-    @property
-    def effects(self) -> Mapping[Feature, ChangeLike]: ...
-
-
-class ScenePredictor(Protocol):
-    """Anything that predicts the next scene and how likely each percept is to be in it."""
-
-    def predict_with_presence(
-        self, scene: Scene, action: str
-    ) -> tuple[Scene, dict[str, float]] | None: ...
-
-
-class PredictiveModel(Protocol):
-    """A learned model that can say which of its rules apply to a scene and action."""
-
-    def matching(self, scene: Scene, action: str) -> Sequence[RuleLike]: ...
 
 
 def _reliability(rule: RuleLike) -> float:

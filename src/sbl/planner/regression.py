@@ -27,8 +27,9 @@ from __future__ import annotations
 import math
 from collections.abc import Collection, Sequence
 from dataclasses import dataclass
-from typing import Any, Protocol
+from typing import Any
 
+from sbl.contracts import AbstractModel
 from sbl.percepts import Blob, Scene, Sensor
 from sbl.planner.distance import FeatureScales, scene_distance
 
@@ -37,15 +38,6 @@ __all__ = ["AbstractModel", "Want", "regression_action", "wanted_changes"]
 # Prediction operators by their value names (``sbl.learner.Op``): what each says happens.
 _RISES = ("gt", "ge")
 _FALLS = ("lt", "le")
-
-
-class AbstractModel(Protocol):
-    """What goal regression needs of a learned model (:class:`sbl.learner.Learner` has it)."""
-
-    def abstracted_rules(self) -> Sequence[Any]: ...
-    def rule(self, rule_id: int) -> Any: ...
-    @property
-    def tolerance(self) -> Any: ...
 
 
 @dataclass(frozen=True, slots=True)

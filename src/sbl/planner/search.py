@@ -17,9 +17,10 @@ import heapq
 from collections.abc import Collection, Mapping, Sequence
 from dataclasses import dataclass
 
+from sbl.contracts import PredictiveModel, ScenePredictor
 from sbl.percepts import Blob, Scene
 from sbl.planner.distance import FeatureScales, scene_distance
-from sbl.planner.prediction import CompiledModel, PredictiveModel, ScenePredictor
+from sbl.planner.prediction import CompiledModel
 
 __all__ = ["Plan", "PlannerConfig", "goal_distance", "plan"]
 
