@@ -17,8 +17,8 @@ sbl.errors.ConfigError: arena.toml: camera.width: expected an integer, got 'abc'
 from __future__ import annotations
 
 import dataclasses
-import json
 import math
+import reprlib
 import tomllib
 from collections.abc import Mapping
 from dataclasses import dataclass, field
@@ -26,11 +26,20 @@ from pathlib import Path
 from typing import Any, Final
 
 from sbl.errors import ConfigError
+from sbl.io import MAX_DEPTH, MAX_INT_DIGITS, MAX_MAGNITUDE, check_depth, loads_json, read_text
 
 __all__ = [
     "ACTION_NAMES",
     "BACKGROUND_RGB",
     "DEFAULT_ACTIONS",
+    "MAX_ANGLE_DEG",
+    "MAX_ARENA_SIZE",
+    "MAX_CAMERA_PIXELS",
+    "MAX_CAMERA_SIDE",
+    "MAX_LENGTH",
+    "MAX_SLIP",
+    "MIN_ARENA_RADII",
+    "MIN_ARENA_SIZE",
     "NAMED_COLOURS",
     "ArenaConfig",
     "ArenaGeometry",
@@ -71,6 +80,26 @@ ACTION_NAMES: Final[tuple[str, ...]] = (
     "stay",
 )
 DEFAULT_ACTIONS: Final[tuple[str, ...]] = ("forward", "backward", "left", "right")
+
+# -- the limits a config is held to (every world that validates can be run) ----------------------
+
+MIN_ARENA_SIZE: Final = 0.1
+"""Smallest side of the arena, metres."""
+MAX_ARENA_SIZE: Final = 10.0
+"""Largest side of the arena, metres: the oracle's search grid over it stays under 100 MB."""
+MIN_ARENA_RADII: Final = 4.0
+"""The arena's side is at least this many robot radii: later trials start two radii off a wall."""
+MAX_LENGTH: Final = MAX_ARENA_SIZE
+"""Largest of every other length (wall height, step, range, range noise, platform radius)."""
+MAX_ANGLE_DEG: Final = 360.0
+"""Largest turn and largest magnitude of a start heading, degrees."""
+MAX_SLIP: Final = 1.0
+"""Largest slip: a standard deviation of the whole move."""
+MAX_CAMERA_SIDE: Final = 4096
+"""Widest and tallest camera image, pixels."""
+MAX_CAMERA_PIXELS: Final = 1 << 20
+"""Most pixels of a camera image (1,048,576, such as 1280×720 or 1024×1024); every step
+renders and perceives one, through arrays of a few dozen bytes a pixel."""
 
 
 def percept_name(colour: str) -> str:
@@ -201,34 +230,39 @@ class ArenaConfig:
 
     @classmethod
     def from_mapping(cls, raw: Mapping[str, Any], *, source: str = "config") -> ArenaConfig:
-        """Build a config from parsed TOML/JSON; errors read ``source: section.key: problem``."""
+        """Build a config from parsed TOML/JSON; errors read ``source: section.key: problem``.
+
+        Raises:
+            ConfigError: a key is unknown, a value of the wrong type or out of range, or the
+                mapping nests deeper than :data:`sbl.io.MAX_DEPTH`.
+        """
         try:
+            if isinstance(raw, Mapping):
+                for key, value in raw.items():
+                    check_depth(value, where=_text(key), error=ConfigError, limit=MAX_DEPTH - 1)
             return _from_mapping(raw)
         except ConfigError as exc:
             raise ConfigError(f"{source}: {exc}") from None
 
     @classmethod
     def from_file(cls, path: str | Path) -> ArenaConfig:
-        """Read a ``.toml`` or ``.json`` file."""
+        """Read a ``.toml`` or ``.json`` file.
+
+        Raises:
+            ConfigError: naming the file (and the key, where there is one): it cannot be read,
+                is not UTF-8, is not valid TOML or JSON, nests deeper than
+                :data:`sbl.io.MAX_DEPTH`, holds an integer of more than
+                :data:`sbl.io.MAX_INT_DIGITS` digits or a number beyond
+                :data:`sbl.io.MAX_MAGNITUDE`, or is not a valid config.
+        """
         where = str(path)
         file = Path(path)
-        try:
-            text = file.read_text(encoding="utf-8")
-        except OSError as exc:
-            raise ConfigError(f"{where}: cannot read ({exc.strerror})") from None
+        text = read_text(file, what="config", error=ConfigError)
         raw: Any
         if file.suffix.lower() == ".json":
-            try:
-                raw = json.loads(text)
-            except json.JSONDecodeError as exc:
-                raise ConfigError(
-                    f"{where}: not valid JSON ({exc.msg}, line {exc.lineno})"
-                ) from None
+            raw = loads_json(text, where=where, error=ConfigError)
         elif file.suffix.lower() == ".toml":
-            try:
-                raw = tomllib.loads(text)
-            except tomllib.TOMLDecodeError as exc:
-                raise ConfigError(f"{where}: not valid TOML ({exc})") from None
+            raw = _loads_toml(text, where)
         else:
             raise ConfigError(f"{where}: expected a .toml or .json file")
         if not isinstance(raw, Mapping):
@@ -236,8 +270,60 @@ class ArenaConfig:
         return cls.from_mapping(raw, source=where)
 
 
+def _loads_toml(text: str, where: str) -> dict[str, Any]:
+    try:
+        raw = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise ConfigError(f"{where}: not valid TOML ({exc})") from None
+    except RecursionError:
+        raise ConfigError(f"{where}: nested more than {MAX_DEPTH} levels deep") from None
+    except ValueError as exc:
+        # int() refuses thousands of digits (sys.get_int_max_str_digits) with a bare ValueError.
+        if "integer string conversion" not in str(exc):
+            raise  # pragma: no cover - tomllib raises nothing else
+        raise ConfigError(
+            f"{where}: an integer of thousands of digits (at most {MAX_INT_DIGITS})"
+        ) from None
+    # What loads_json refuses as it parses, refused here by key.
+    stack: list[tuple[str, Any]] = [(key, value) for key, value in raw.items()]
+    for key, value in stack:
+        check_depth(value, where=f"{where}: {key}", error=ConfigError, limit=MAX_DEPTH - 1)
+    while stack:
+        key, value = stack.pop()
+        if isinstance(value, dict):
+            stack.extend((f"{key}.{k}", v) for k, v in value.items())
+        elif isinstance(value, list):
+            stack.extend((f"{key}[{i}]", v) for i, v in enumerate(value))
+        elif isinstance(value, bool):
+            continue
+        elif isinstance(value, int) and abs(value) >= 10**MAX_INT_DIGITS:
+            raise ConfigError(
+                f"{where}: {key}: an integer of more than {MAX_INT_DIGITS} digits"
+            )
+        elif isinstance(value, float) and math.isfinite(value) and abs(value) > MAX_MAGNITUDE:
+            raise ConfigError(f"{where}: {key}: the number {value:g} is beyond ±{MAX_MAGNITUDE:g}")
+    return raw
+
+
+_REPR = reprlib.Repr()
+_REPR.maxstring = 60
+_REPR.maxother = 60
+_REPR.maxlevel = 3
+
+
+def _text(key: object) -> str:
+    # A key as the message names it: itself if a string, else described.
+    return key if isinstance(key, str) else _describe(key)
+
+
 def _describe(value: object) -> str:
-    return repr(value)
+    # Short and on one line, whatever the value (a huge integer, a deep list, a long string).
+    if isinstance(value, int) and not isinstance(value, bool) and abs(value) >= 10**MAX_INT_DIGITS:
+        return f"an integer of more than {MAX_INT_DIGITS} digits"
+    try:
+        return _REPR.repr(value)
+    except (ValueError, RecursionError):
+        return f"a {type(value).__name__}"
 
 
 def _parse_value(value: object, type_name: str, key: str) -> object:
@@ -269,7 +355,9 @@ def _parse_section(name: str, cls: type, raw: object) -> object:
     values: dict[str, object] = {}
     for key, value in raw.items():
         if key not in fields:
-            raise ConfigError(f"{name}.{key}: unknown key (known: {', '.join(sorted(fields))})")
+            raise ConfigError(
+                f"{name}.{_text(key)}: unknown key (known: {', '.join(sorted(fields))})"
+            )
         values[key] = _parse_value(value, str(fields[key].type), f"{name}.{key}")
     return cls(**values)
 
@@ -288,18 +376,48 @@ def _from_mapping(raw: Mapping[str, Any]) -> ArenaConfig:
             parts[key] = _parse_section(key, _SECTIONS[key], value)
         else:
             known = ", ".join(sorted([*_SECTIONS, "actions"]))
-            raise ConfigError(f"{key}: unknown key (known: {known})")
+            raise ConfigError(f"{_text(key)}: unknown key (known: {known})")
     return ArenaConfig(**parts)
 
 
-def _positive(value: float, key: str) -> None:
+def _positive(value: float, key: str, high: float = MAX_LENGTH) -> None:
     if not value > 0:
         raise ConfigError(f"{key}: must be positive, got {value}")
+    if not value <= high:
+        raise ConfigError(f"{key}: must be at most {high:g}, got {value:g}")
 
 
-def _non_negative(value: float, key: str) -> None:
+def _non_negative(value: float, key: str, high: float = MAX_LENGTH) -> None:
     if not value >= 0:
         raise ConfigError(f"{key}: must not be negative, got {value}")
+    if not value <= high:
+        raise ConfigError(f"{key}: must be at most {high:g}, got {value:g}")
+
+
+def _check_camera(camera: CameraConfig, wall_height: float) -> None:
+    for key, side in (("camera.width", camera.width), ("camera.height", camera.height)):
+        if not 2 <= side <= MAX_CAMERA_SIDE:
+            raise ConfigError(
+                f"{key}: must be 2 to {MAX_CAMERA_SIDE} pixels, got {_describe(side)}"
+            )
+    pixels = camera.width * camera.height
+    if pixels > MAX_CAMERA_PIXELS:
+        raise ConfigError(
+            f"camera.width: a {camera.width}×{camera.height} image has {pixels:,} pixels "
+            f"(at most {MAX_CAMERA_PIXELS:,})"
+        )
+    if not 0 < camera.fov_deg < 180:
+        raise ConfigError(f"camera.fov_deg: must be between 0 and 180, got {camera.fov_deg}")
+    if not 0 < camera.mount_height < wall_height:
+        raise ConfigError(
+            f"camera.mount_height: must be above 0 and below arena.wall_height, "
+            f"got {camera.mount_height}"
+        )
+    if not 1 <= camera.min_blob_pixels <= pixels:
+        raise ConfigError(
+            f"camera.min_blob_pixels: must be 1 to the image's {pixels} pixels, "
+            f"got {_describe(camera.min_blob_pixels)}"
+        )
 
 
 def _check_types(config: ArenaConfig) -> None:
@@ -319,8 +437,12 @@ def _check_types(config: ArenaConfig) -> None:
 
 def _validate(config: ArenaConfig) -> None:
     _check_types(config)
-    arena, camera, robot = config.arena, config.camera, config.robot
-    _positive(arena.size, "arena.size")
+    arena, robot = config.arena, config.robot
+    if not MIN_ARENA_SIZE <= arena.size <= MAX_ARENA_SIZE:
+        raise ConfigError(
+            f"arena.size: must be {MIN_ARENA_SIZE:g} to {MAX_ARENA_SIZE:g} metres, "
+            f"got {arena.size:g}"
+        )
     _positive(arena.wall_height, "arena.wall_height")
     if len(arena.walls) != 4:
         raise ConfigError(f"arena.walls: expected 4 colours (N, E, S, W), got {len(arena.walls)}")
@@ -334,26 +456,16 @@ def _validate(config: ArenaConfig) -> None:
             raise ConfigError(f"arena.walls: two walls have the colour {colour!r}")
     if arena.floor in arena.walls:
         raise ConfigError(f"arena.floor: the floor has the colour of a wall ({arena.floor!r})")
-    if camera.width < 2 or camera.height < 2:
-        key = "camera.width" if camera.width < 2 else "camera.height"
-        raise ConfigError(f"{key}: must be at least 2 pixels")
-    if not 0 < camera.fov_deg < 180:
-        raise ConfigError(f"camera.fov_deg: must be between 0 and 180, got {camera.fov_deg}")
-    if not 0 < camera.mount_height < arena.wall_height:
-        raise ConfigError(
-            f"camera.mount_height: must be above 0 and below arena.wall_height, "
-            f"got {camera.mount_height}"
-        )
-    if camera.min_blob_pixels < 1:
-        raise ConfigError(
-            f"camera.min_blob_pixels: must be at least 1, got {camera.min_blob_pixels}"
-        )
+    _check_camera(config.camera, arena.wall_height)
     _positive(robot.radius, "robot.radius")
-    if not robot.radius < arena.size / 2:
-        raise ConfigError(f"robot.radius: must be below half the arena size, got {robot.radius}")
+    if not robot.radius * MIN_ARENA_RADII <= arena.size:
+        raise ConfigError(
+            f"robot.radius: must be at most arena.size / {MIN_ARENA_RADII:g} "
+            f"({arena.size / MIN_ARENA_RADII:g}), got {robot.radius:g}"
+        )
     _positive(robot.step, "robot.step")
-    _positive(robot.turn_deg, "robot.turn_deg")
-    _non_negative(config.noise.slip, "noise.slip")
+    _positive(robot.turn_deg, "robot.turn_deg", MAX_ANGLE_DEG)
+    _non_negative(config.noise.slip, "noise.slip", MAX_SLIP)
     _non_negative(config.noise.range, "noise.range")
     if not 0 <= config.noise.misclassify <= 1:
         raise ConfigError(
@@ -362,6 +474,11 @@ def _validate(config: ArenaConfig) -> None:
     _positive(config.range_sensor.max_range, "range_sensor.max_range")
     low, high = robot.radius, arena.size - robot.radius
     start = config.start
+    if not abs(start.heading_deg) <= MAX_ANGLE_DEG:
+        raise ConfigError(
+            f"start.heading_deg: must be in [-{MAX_ANGLE_DEG:g}, {MAX_ANGLE_DEG:g}], "
+            f"got {start.heading_deg:g}"
+        )
     for key, value in (("start.x", start.x), ("start.y", start.y)):
         if not low <= value <= high:
             raise ConfigError(

@@ -5,6 +5,13 @@ time as numpy arrays. Poses are deduplicated on a fine grid (``grid_m`` metres, 
 degrees): two poses in one cell count as one, the first one found stays. The goal region is every
 centre within ``radius`` of ``goal_xy``, the same test the environment's platform uses.
 
+Memory is bounded for every arena a config allows. The cells seen are one bit each,
+``(⌈size / grid_m⌉ + 2)² × 360 / grid_deg`` bits: 3.7 MB for the default 2 m arena, 90 MB for
+the largest (:data:`~sbl.arena.config.MAX_ARENA_SIZE`, 10 m); a finer grid of more than
+:data:`MAX_GRID_CELLS` cells is refused. A search that would hold more than
+:data:`MAX_SEARCH_POSES` poses gives up: a search stays under 1 GB (0.72 GB measured at the
+cap, all eight actions in a 10 m arena; the default task's longest takes 50 MB).
+
 >>> from sbl.arena.config import ArenaConfig
 >>> config = ArenaConfig()
 >>> shortest_actions(config, (0.5, 1.0, 0.0), (1.1, 1.0), 0.05)
@@ -17,16 +24,32 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
+from typing import Final
 
 import numpy as np
 from numpy.typing import NDArray
 
 from sbl.arena.config import ArenaConfig
 from sbl.arena.world import action_motion, apply_motion_many
+from sbl.errors import ConfigError
 
-__all__ = ["next_action", "shortest_actions", "shortest_length"]
+__all__ = [
+    "MAX_GRID_CELLS",
+    "MAX_SEARCH_POSES",
+    "next_action",
+    "shortest_actions",
+    "shortest_length",
+]
 
 DEFAULT_MAX_DEPTH = 60
+MAX_GRID_CELLS: Final = 1_000_000_000
+"""Most cells of the search's deduplication grid: its bit set is at most 125 MB."""
+MAX_SEARCH_POSES: Final = 8_000_000
+"""Most poses a search holds: the ones kept so far plus the next depth's candidates.
+
+A search that would hold more gives up (``None``), as one beyond ``max_depth`` does. The
+default task's longest search (2 m arena, 30° turns, 60 actions deep) holds 0.4 million.
+"""
 
 
 def shortest_actions(
@@ -54,7 +77,10 @@ def shortest_actions(
 
     Returns:
         ``[]`` when the start is in the goal already, ``None`` when no path of at most
-        ``max_depth`` actions exists.
+        ``max_depth`` actions exists (or none was found among :data:`MAX_SEARCH_POSES` poses).
+
+    Raises:
+        ConfigError: the grid is not positive, or has more than :data:`MAX_GRID_CELLS` cells.
     """
     names = tuple(config.actions if actions is None else actions)
     motions = [action_motion(name, config) for name in names]
@@ -67,9 +93,29 @@ def shortest_actions(
     # The body keeps the centre off the walls; a goal beyond that band is never reached.
     if (min(high, max(low, gx)) - gx) ** 2 + (min(high, max(low, gy)) - gy) ** 2 > r2:
         return None
+    if not (grid_m > 0 and grid_deg > 0 and math.isfinite(grid_m) and math.isfinite(grid_deg)):
+        raise ConfigError(f"oracle: the grid must be positive, got {grid_m} m and {grid_deg}°")
     cells = math.ceil(config.arena.size / grid_m) + 2
-    headings = round(360.0 / grid_deg)
-    visited = np.zeros(cells * cells * headings, dtype=bool)
+    headings = max(1, round(360.0 / grid_deg))
+    total = cells * cells * headings
+    if total > MAX_GRID_CELLS:
+        raise ConfigError(
+            f"oracle: a grid of {grid_m} m and {grid_deg}° over a {config.arena.size:g} m arena "
+            f"has {total:,} cells (at most {MAX_GRID_CELLS:,})"
+        )
+    # One bit a cell, bit (key & 7) of byte (key >> 3).
+    visited = np.zeros((total + 7) // 8, dtype=np.uint8)
+
+    def seen(k: NDArray[np.int64]) -> NDArray[np.bool_]:
+        bits: NDArray[np.bool_] = (visited[k >> 3] >> (k & 7).astype(np.uint8)) & 1 != 0
+        return bits
+
+    def mark(k: NDArray[np.int64]) -> None:
+        # k is sorted and without repeats: the bits of one byte are next to each other.
+        byte = k >> 3
+        bit = np.left_shift(np.uint8(1), (k & 7).astype(np.uint8))
+        starts = np.flatnonzero(np.concatenate(([True], byte[1:] != byte[:-1])))
+        visited[byte[starts]] |= np.bitwise_or.reduceat(bit, starts)
 
     def keys(
         x: NDArray[np.float64], y: NDArray[np.float64], h: NDArray[np.float64]
@@ -83,10 +129,13 @@ def shortest_actions(
     fx = np.array([x0])
     fy = np.array([y0])
     fh = np.array([heading0 % (2 * math.pi)])
-    visited[keys(fx, fy, fh)] = True
+    mark(keys(fx, fy, fh))
     layers: list[tuple[NDArray[np.intp], NDArray[np.intp]]] = []
+    kept = 1
     for _ in range(max_depth):
         n = fx.size
+        if kept + n * len(motions) > MAX_SEARCH_POSES:
+            return None
         moved = [apply_motion_many(fx, fy, fh, motion, config) for motion in motions]
         nx = np.concatenate([m[0] for m in moved])
         ny = np.concatenate([m[1] for m in moved])
@@ -94,14 +143,15 @@ def shortest_actions(
         parents = np.tile(np.arange(n), len(motions))
         action_index = np.repeat(np.arange(len(motions)), n)
         new_keys = keys(nx, ny, nh)
-        fresh = np.flatnonzero(~visited[new_keys])
-        _, first = np.unique(new_keys[fresh], return_index=True)
+        fresh = np.flatnonzero(~seen(new_keys))
+        unseen, first = np.unique(new_keys[fresh], return_index=True)
         # Keep generation order (frontier order, then action order): ties break the same way
         # every time, whatever the grid.
         keep = np.sort(fresh[first])
         if keep.size == 0:
             return None
-        visited[new_keys[keep]] = True
+        mark(unseen)
+        kept += keep.size
         fx, fy, fh = nx[keep], ny[keep], nh[keep]
         layers.append((parents[keep], action_index[keep]))
         hits = np.flatnonzero((fx - gx) ** 2 + (fy - gy) ** 2 <= r2)
