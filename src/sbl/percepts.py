@@ -6,6 +6,16 @@ a scalar :class:`Sensor` reading (``value``: the range sensor, extra constant or
 A percept absent from a scene is not visible. A :class:`Feature` names one attribute of one percept
 (or its existence); it is what conditions and predictions of rules speak about.
 
+What a scene may hold (everything else is a :class:`~sbl.errors.SceneError`):
+
+* a **percept name** (and an action name, :func:`name_problem`) is a string of 1 to
+  :data:`MAX_NAME_LENGTH` characters, every one printable in the sense of ``str.isprintable``:
+  no newline, tab or other control character, no lone surrogate, no separator but the space. A
+  name is printed inside rules, one rule a line, and must print as one line on any terminal;
+* a **value** (size, x, y, sensor value) is a finite number of magnitude at most
+  :data:`sbl.io.MAX_MAGNITUDE` (1e12), beyond which the learned statistics (sums of squares)
+  overflow; a size is not negative.
+
 >>> scene = Scene.from_json({"Red": {"size": 1200, "x": 31.5, "y": 12}, "range": {"value": 0.8}})
 >>> scene["Red"].size, scene.value(Feature("range", "value"))
 (1200.0, 0.8)
@@ -22,10 +32,12 @@ from dataclasses import dataclass
 from typing import Any, Final, Literal
 
 from sbl.errors import SceneError
+from sbl.io import MAX_MAGNITUDE, loads_json
 
 __all__ = [
     "ATTRIBUTES",
     "BLOB_ATTRIBUTES",
+    "MAX_NAME_LENGTH",
     "SENSOR_ATTRIBUTES",
     "Attribute",
     "Blob",
@@ -33,6 +45,7 @@ __all__ = [
     "Percept",
     "Scene",
     "Sensor",
+    "name_problem",
 ]
 
 Attribute = Literal["exists", "size", "x", "y", "value"]
@@ -41,13 +54,47 @@ SENSOR_ATTRIBUTES: Final[tuple[Attribute, ...]] = ("value",)
 ATTRIBUTES: Final[tuple[Attribute, ...]] = ("exists", "size", "x", "y", "value")
 
 
+MAX_NAME_LENGTH: Final = 64
+"""The most characters a percept or action name may have."""
+
+# Names already found valid: scenes are built every step from the same few names.
+_VALID_NAMES: set[str] = set()
+_VALID_NAMES_KEPT: Final = 4096
+
+
+def name_problem(name: object) -> str | None:
+    """Why ``name`` is no valid percept or action name, or ``None`` when it is one.
+
+    >>> name_problem("Red"), name_problem("a" + chr(10) + "b")
+    (None, 'a name must be printable (no control character, newline or lone surrogate)')
+    """
+    if type(name) is str and name in _VALID_NAMES:
+        return None
+    if not isinstance(name, str):
+        return f"a name must be a string, got {type(name).__name__}"
+    if not name:
+        return "a name must not be empty"
+    if len(name) > MAX_NAME_LENGTH:
+        return f"a name has at most {MAX_NAME_LENGTH} characters, this one {len(name)}"
+    if not name.isprintable():
+        return "a name must be printable (no control character, newline or lone surrogate)"
+    if len(_VALID_NAMES) < _VALID_NAMES_KEPT:
+        _VALID_NAMES.add(name)
+    return None
+
+
 def _number(raw: object, where: str) -> float:
     # bool is an int subclass in Python, but True is no pixel count.
     if isinstance(raw, bool) or not isinstance(raw, int | float):
         raise SceneError(f"{where}: expected a number, got {raw!r}")
-    value = float(raw)
-    if not math.isfinite(value):
-        raise SceneError(f"{where}: expected a finite number, got {raw!r}")
+    try:
+        value = float(raw)
+    except OverflowError:  # an int beyond any float
+        value = math.inf
+    if not abs(value) <= MAX_MAGNITUDE:  # NaN fails this too
+        raise SceneError(
+            f"{where}: expected a finite number within ±{MAX_MAGNITUDE:g}, got {value!r}"
+        )
     return value
 
 
@@ -89,6 +136,7 @@ class Blob:
         return None
 
     def to_json(self) -> dict[str, float]:
+        """``{"size": …, "x": …, "y": …}``."""
         return {"size": self.size, "x": self.x, "y": self.y}
 
 
@@ -106,6 +154,7 @@ class Sensor:
         return self.value if attr == "value" else None
 
     def to_json(self) -> dict[str, float]:
+        """``{"value": …}``."""
         return {"value": self.value}
 
 
@@ -120,8 +169,9 @@ class Feature:
     attr: Attribute
 
     def __post_init__(self) -> None:
-        if not isinstance(self.percept, str) or not self.percept:
-            raise SceneError(f"feature percept: expected a non-empty name, got {self.percept!r}")
+        problem = name_problem(self.percept)
+        if problem is not None:
+            raise SceneError(f"feature percept {self.percept!r}: {problem}")
         if self.attr not in ATTRIBUTES:
             raise SceneError(
                 f"feature {self.percept!r}: unknown attribute {self.attr!r} "
@@ -168,8 +218,9 @@ class Scene(Mapping[str, Percept]):
     def __init__(self, percepts: Mapping[str, Percept] | None = None) -> None:
         items = dict(percepts or {})
         for name, percept in items.items():
-            if not isinstance(name, str) or not name:
-                raise SceneError(f"scene: percept names must be non-empty strings, got {name!r}")
+            problem = name_problem(name)
+            if problem is not None:
+                raise SceneError(f"scene: percept {name!r}: {problem}")
             if not isinstance(percept, Blob | Sensor):
                 raise SceneError(f"scene: percept {name!r} is not a Blob or Sensor: {percept!r}")
         object.__setattr__(self, "_percepts", dict(sorted(items.items())))
@@ -203,6 +254,7 @@ class Scene(Mapping[str, Percept]):
         return name in self._percepts
 
     def get(self, name: str, default: Percept | None = None) -> Percept | None:  # type: ignore[override]
+        """The percept called ``name``, or ``default`` when it is not in view."""
         # Mapping.get goes through __getitem__ and an exception; planning calls this a lot.
         return self._percepts.get(name, default)
 
@@ -250,6 +302,7 @@ class Scene(Mapping[str, Percept]):
         return {name: percept.to_json() for name, percept in self._percepts.items()}
 
     def dumps(self) -> str:
+        """The JSON text of :meth:`to_json` (NaN cannot occur: values are finite)."""
         return json.dumps(self.to_json(), allow_nan=False)
 
     @classmethod
@@ -259,16 +312,13 @@ class Scene(Mapping[str, Percept]):
             raise SceneError(f"{where}: expected an object of percepts, got {raw!r}")
         percepts: dict[str, Percept] = {}
         for name, value in raw.items():
-            if not isinstance(name, str) or not name:
-                raise SceneError(f"{where}: percept names must be non-empty strings, got {name!r}")
+            problem = name_problem(name)
+            if problem is not None:
+                raise SceneError(f"{where}: percept {name!r}: {problem}")
             percepts[name] = _percept_from_json(name, value, where)
         return cls(percepts)
 
     @classmethod
     def loads(cls, text: str, *, where: str = "scene") -> Scene:
-        """Parse a scene from JSON text."""
-        try:
-            raw = json.loads(text)
-        except json.JSONDecodeError as exc:
-            raise SceneError(f"{where}: not valid JSON ({exc.msg} at column {exc.colno})") from exc
-        return cls.from_json(raw, where=where)
+        """Parse a scene from JSON text (:func:`sbl.io.loads_json`'s limits apply)."""
+        return cls.from_json(loads_json(text, where=where, error=SceneError), where=where)

@@ -25,7 +25,7 @@ from types import TracebackType
 from typing import IO, Any
 
 from sbl.errors import LogError, SceneError
-from sbl.io import atomic_write_text
+from sbl.io import atomic_write_text, loads_json
 from sbl.percepts import Scene
 
 __all__ = ["LogEntry", "LogWriter", "entry_from_json", "read_log", "write_log"]
@@ -100,7 +100,7 @@ def read_log(path: str | os.PathLike[str]) -> list[LogEntry]:
             continue
         where = f"{name}:{number}"
         try:
-            raw = json.loads(line)
+            raw = loads_json(line, where=where, error=LogError)
         except json.JSONDecodeError as exc:
             raise LogError(f"{where}: not valid JSON ({exc.msg} at column {exc.colno})") from None
         entries.append(entry_from_json(raw, where=where))

@@ -1,11 +1,12 @@
-"""Hand-built scenes for the paper's worked examples (Figs. 3 and 4), shared by the tests."""
+"""Hand-built logs of the paper's worked examples (Figs. 3 and 4), shared by the tests.
+
+A log is a list of :class:`~sbl.runlog.LogEntry`, replayed by :func:`sbl.learner.replay`.
+"""
 
 from __future__ import annotations
 
-from itertools import pairwise
-
-from sbl.learner import Learner, StepReport
 from sbl.percepts import Scene
+from sbl.runlog import LogEntry
 
 
 def scene(**percepts: tuple[float, float, float] | float) -> Scene:
@@ -23,43 +24,28 @@ def scene(**percepts: tuple[float, float, float] | float) -> Scene:
 # shrinks and moves up, the range reading stays. A turn then loses the floor from view, and the
 # second forward (Red not growing, White still absent) surprises F1.
 FIG3 = [
-    (scene(Red=(1000, 32, 10), White=(1500, 32, 40), range=0.8), "forward"),
-    (scene(Red=(1300, 32, 14), White=(1200, 32, 36), range=0.8), "left"),
-    (scene(Red=(1300, 40, 14), range=0.8), "forward"),
-    (scene(Red=(1300, 40, 18), range=0.8), None),
+    LogEntry(scene(Red=(1000, 32, 10), White=(1500, 32, 40), range=0.8), "forward"),
+    LogEntry(scene(Red=(1300, 32, 14), White=(1200, 32, 36), range=0.8), "left"),
+    LogEntry(scene(Red=(1300, 40, 14), range=0.8), "forward"),
+    LogEntry(scene(Red=(1300, 40, 18), range=0.8)),
 ]
 
 # Fig. 4: turning right. Step 1 makes F5 (White moves up); step 2 surprises it (White's y stays)
 # and makes F5.1 / F5.2; step 3 (White moves up again) contradicts F5.2 on its first use.
 FIG4 = [
-    (scene(White=(1500, 32, 40), Red=(800, 20, 12), range=0.8), "right"),
-    (scene(White=(1500, 32, 36), Red=(900, 20, 12), range=0.8), "right"),
-    (scene(White=(1500, 32, 36), Red=(1000, 20, 12), range=0.8), "right"),
-    (scene(White=(1500, 32, 32), Red=(1100, 20, 12), range=0.8), None),
+    LogEntry(scene(White=(1500, 32, 40), Red=(800, 20, 12), range=0.8), "right"),
+    LogEntry(scene(White=(1500, 32, 36), Red=(900, 20, 12), range=0.8), "right"),
+    LogEntry(scene(White=(1500, 32, 36), Red=(1000, 20, 12), range=0.8), "right"),
+    LogEntry(scene(White=(1500, 32, 32), Red=(1100, 20, 12), range=0.8)),
 ]
 
 
-def log_lines(steps: list[tuple[Scene, str | None]]) -> list[dict[str, object]]:
+def log_lines(steps: list[LogEntry]) -> list[dict[str, object]]:
     """The steps as JSON-lines log objects."""
-    lines: list[dict[str, object]] = []
-    for here, action in steps:
-        line: dict[str, object] = {"scene": here.to_json()}
-        if action is not None:
-            line["action"] = action
-        lines.append(line)
-    return lines
+    return [entry.to_json() for entry in steps]
 
 
-def replay(steps: list[tuple[Scene, str | None]], learner: Learner) -> list[StepReport]:
-    """Observe every step that has an action; the reports."""
-    reports = []
-    for (before, action), (after, _) in pairwise(steps):
-        if action is not None:
-            reports.append(learner.observe(before, action, after))
-    return reports
-
-
-def synthetic_walk(seed: int, steps: int, sensors: int = 0) -> list[tuple[Scene, str | None]]:
+def synthetic_walk(seed: int, steps: int, sensors: int = 0) -> list[LogEntry]:
     """An arena-like random walk: four walls seen by heading, a floor, a range reading.
 
     Turning slides the visible walls sideways; going forward makes the wall ahead grow and the
@@ -71,7 +57,7 @@ def synthetic_walk(seed: int, steps: int, sensors: int = 0) -> list[tuple[Scene,
     heading, distance = 0.0, 1.0
     walls = ("Red", "Green", "Blue", "Yellow")
     actions = ("forward", "backward", "left", "right")
-    out: list[tuple[Scene, str | None]] = []
+    out: list[LogEntry] = []
     for step in range(steps + 1):
         raw: dict[str, dict[str, float]] = {}
         for i, wall in enumerate(walls):
@@ -85,7 +71,7 @@ def synthetic_walk(seed: int, steps: int, sensors: int = 0) -> list[tuple[Scene,
         for k in range(sensors):
             raw[f"rand{k + 1}"] = {"value": float(rng.random())}
         action = None if step == steps else actions[int(rng.integers(4))]
-        out.append((Scene.from_json(raw), action))
+        out.append(LogEntry(Scene.from_json(raw), action))
         if action == "forward":
             distance = max(0.2, distance - 0.15 * (1 + 0.05 * rng.standard_normal()))
         elif action == "backward":

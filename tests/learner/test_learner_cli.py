@@ -37,7 +37,7 @@ def test_json_output_shape(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -
     texts = [rule["text"] for rule in out["rules"] if rule["action"] == "forward"]
     assert "(Red,%,0) ∧ ¬(White,%,0) → FORWARD → ¬(Red,↑) ∧ (White,~)" in texts
     siblings = {rule["id"]: rule["sibling"] for rule in out["rules"]}
-    assert siblings[7] == 8 and siblings[8] == 7 and siblings[1 + 1] is None
+    assert siblings[7] == 8 and siblings[8] == 7 and siblings[2] is None
 
 
 def test_model_out_then_in_continues(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:

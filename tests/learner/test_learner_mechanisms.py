@@ -2,14 +2,21 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from itertools import pairwise
 
 import pytest
-from learner_paper_logs import FIG3, FIG4, replay, scene
+from learner_paper_logs import FIG3, FIG4, scene
 
 from sbl.errors import ConfigError
-from sbl.learner import ChangeStats, Learner, LearnerConfig, Op
-from sbl.learner.analysis import find_causes, observed_changes, observed_consequence
+from sbl.learner import ChangeStats, Learner, LearnerConfig, Op, replay
+from sbl.learner.analysis import (
+    Cause,
+    difference_candidates,
+    observed_changes,
+    observed_consequence,
+    select_causes,
+)
 from sbl.learner.expressions import (
     CondAnd,
     Condition,
@@ -23,10 +30,23 @@ from sbl.learner.expressions import (
     format_number,
 )
 from sbl.learner.operators import DeadBand, compare_change, compare_value, symbol
-from sbl.percepts import Feature
+from sbl.percepts import Feature, Scene
+from sbl.runlog import LogEntry
 
 TOL = LearnerConfig().tolerance
 RED_SIZE = Feature("Red", "size")
+
+
+def causes(
+    base: Scene,
+    surprised: Scene,
+    mentioned: frozenset[str],
+    limit: int,
+    usable: Callable[[Feature], bool] = lambda feature: True,
+) -> tuple[Cause, ...]:
+    """The causes the learner would pick, the way it picks them (no ranges seen yet)."""
+    candidates = difference_candidates(base, surprised, usable=usable, ranges={}, tolerance=TOL)
+    return select_causes(candidates, mentioned, limit)
 
 
 # -- operators and tolerance ------------------------------------------------------------------
@@ -154,25 +174,9 @@ def test_no_change_no_rule() -> None:
 def test_novel_causes_before_ordinary() -> None:
     base = scene(Red=(100, 10, 10), Blue=(50, 5, 5))
     surprised = scene(Red=(200, 10, 10), Blue=(90, 5, 5))
-    found = find_causes(
-        base,
-        surprised,
-        mentioned=frozenset({"Red"}),
-        usable=lambda feature: True,
-        ranges={},
-        tolerance=TOL,
-        limit=2,
-    )
+    found = causes(base, surprised, frozenset({"Red"}), 2)
     assert [cause.condition.text() for cause in found] == ["(Blue,↓,70)"]
-    only_ordinary = find_causes(
-        base,
-        surprised,
-        mentioned=frozenset({"Red", "Blue"}),
-        usable=lambda feature: True,
-        ranges={},
-        tolerance=TOL,
-        limit=2,
-    )
+    only_ordinary = causes(base, surprised, frozenset({"Red", "Blue"}), 2)
     assert [c.condition.text() for c in only_ordinary] == ["(Blue,↓,70)", "(Red,↓,150)"]
     assert not only_ordinary[0].novel
 
@@ -180,15 +184,7 @@ def test_novel_causes_before_ordinary() -> None:
 def test_cause_ranking_existence_then_difference_then_name() -> None:
     base = scene(Red=(100, 10, 10), Blue=(50, 5, 5), Green=(10, 1, 1))
     surprised = scene(Red=(100, 30, 12), Blue=(50, 25, 5))
-    found = find_causes(
-        base,
-        surprised,
-        mentioned=frozenset(),
-        usable=lambda feature: True,
-        ranges={},
-        tolerance=TOL,
-        limit=5,
-    )
+    found = causes(base, surprised, frozenset(), 5)
     # Ties of normalised difference (1.0 each) break by name.
     assert [c.condition.text() for c in found] == [
         "(Green,%,0)",
@@ -201,14 +197,12 @@ def test_cause_ranking_existence_then_difference_then_name() -> None:
 def test_irrelevant_feature_is_no_cause() -> None:
     base = scene(Red=(100, 10, 10), Blue=(50, 5, 5))
     surprised = scene(Red=(100, 10, 10), Blue=(90, 5, 5))
-    found = find_causes(
+    found = causes(
         base,
         surprised,
-        mentioned=frozenset({"Red"}),
+        frozenset({"Red"}),
+        2,
         usable=lambda feature: feature != Feature("Blue", "size"),
-        ranges={},
-        tolerance=TOL,
-        limit=2,
     )
     assert found == ()
 
@@ -235,7 +229,7 @@ def test_px_for_a_value_cause_without_change_is_equality() -> None:
 
 def test_refinement_of_the_surprised_rule_and_its_sibling() -> None:
     learner = Learner(LearnerConfig(max_causes=1))
-    replay(FIG3, learner)
+    replay(learner, FIG3)
     a, b = learner.rule(7), learner.rule(8)
     # B = (Red,%,0) ∧ ¬(White,%,0) predicts Red does not grow; here it grows while Blue shows.
     red_only = scene(Red=(1300, 40, 14), range=0.8)
@@ -278,7 +272,7 @@ def test_rejection_after_three_failures_in_a_row() -> None:
 
 def test_pair_rejected_after_three_failures_once_tested() -> None:
     learner = Learner(LearnerConfig(max_causes=1))
-    replay(FIG3, learner)
+    replay(learner, FIG3)
     red_only = scene(Red=(1300, 40, 14), range=0.8)
     # B's first use succeeds (Red does not grow, White stays away): the pair is tested.
     assert learner.observe(red_only, "forward", red_only).succeeded[-1] == 8
@@ -290,7 +284,7 @@ def test_pair_rejected_after_three_failures_once_tested() -> None:
 
 def test_abstracted_rules() -> None:
     learner = Learner()
-    replay(FIG3, learner)
+    replay(learner, FIG3)
     abstracted = {rule.source: str(rule) for rule in learner.abstracted_rules()}
     assert abstracted[8] == "(Red,%,0) → FORWARD → (White,~)"
     assert abstracted[2] == "(Red,%,0) → FORWARD → (Red,y↑)"
@@ -299,7 +293,7 @@ def test_abstracted_rules() -> None:
 
 def test_effects_are_running_means_over_successes() -> None:
     learner = Learner()
-    replay(FIG3, learner)
+    replay(learner, FIG3)
     f2 = learner.rule(2)
     assert f2.successes == 1 and f2.failures == 0
     red_y, red_size = f2.effects[Feature("Red", "y")], f2.effects[RED_SIZE]
@@ -362,7 +356,7 @@ def test_scenario1_a_feature_that_never_changed_is_no_cause() -> None:
 
 def test_scenario2_all_c0_rules_rejected() -> None:
     learner = Learner()
-    reports = replay(FIG4, learner)
+    reports = replay(learner, FIG4)
     assert learner.relevance.irrelevant("right") == [(Feature("White", "y"), "right")]
     assert reports[-1].irrelevant == ((Feature("White", "y"), "right"),)
     assert learner.relevance.is_relevant(Feature("White", "y"), "forward")
@@ -370,17 +364,17 @@ def test_scenario2_all_c0_rules_rejected() -> None:
 
 def test_scenario3_many_contradictions() -> None:
     steps = [
-        (scene(White=(1500, 32, 40), Red=(800, 20, 12), Blue=(300, 50, 12)), "right"),
-        (scene(White=(1500, 32, 36), Red=(900, 20, 12), Blue=(350, 50, 12)), "right"),
-        (scene(White=(1500, 32, 36), Red=(1000, 20, 12), Blue=(400, 50, 12)), "right"),
-        (scene(White=(1500, 32, 32), Red=(1100, 20, 12), Blue=(450, 50, 12)), None),
+        LogEntry(scene(White=(1500, 32, 40), Red=(800, 20, 12), Blue=(300, 50, 12)), "right"),
+        LogEntry(scene(White=(1500, 32, 36), Red=(900, 20, 12), Blue=(350, 50, 12)), "right"),
+        LogEntry(scene(White=(1500, 32, 36), Red=(1000, 20, 12), Blue=(400, 50, 12)), "right"),
+        LogEntry(scene(White=(1500, 32, 32), Red=(1100, 20, 12), Blue=(450, 50, 12))),
     ]
     gentle = Learner(LearnerConfig(max_causes=2))
-    reports = replay(steps, gentle)
+    reports = replay(gentle, steps)
     assert reports[1].pairs == ((4, 5), (6, 7))
     assert reports[2].rejected == (5, 4, 7, 6)  # each pair on its own
     strict = Learner(LearnerConfig(max_causes=2, contradictions_to_irrelevant=1))
-    reports = replay(steps, strict)
+    reports = replay(strict, steps)
     # The first contradiction makes White.y irrelevant for right and forgets the other pair too.
     assert reports[2].rejected == (5, 4, 6, 7)
     assert reports[2].irrelevant == ((Feature("White", "y"), "right"),)
@@ -388,7 +382,7 @@ def test_scenario3_many_contradictions() -> None:
 
 def test_scenario4_forced_relevance() -> None:
     learner = Learner()
-    replay(FIG4, learner)
+    replay(learner, FIG4)
     white_y = Feature("White", "y")
     assert not learner.relevance.is_relevant(white_y, "right")
     ys = [30, 28, 26, 24, 22, 20, 18]
@@ -404,7 +398,7 @@ def test_scenario4_forced_relevance() -> None:
 
 def test_refinements_are_bounded() -> None:
     learner = Learner(LearnerConfig(max_causes=1, max_refinements=1))
-    replay(FIG3, learner)
+    replay(learner, FIG3)
     red_only = scene(Red=(1300, 40, 14), range=0.8)
     learner.observe(red_only, "forward", red_only)  # the pair's first use succeeds
     blue = scene(Red=(1300, 40, 14), Blue=(400, 60, 12), range=0.8)

@@ -2,9 +2,9 @@
 
 from __future__ import annotations
 
-from learner_paper_logs import FIG3, FIG4, replay
+from learner_paper_logs import FIG3, FIG4
 
-from sbl.learner import Learner
+from sbl.learner import Learner, replay
 from sbl.percepts import Feature
 
 
@@ -14,7 +14,7 @@ def texts(learner: Learner, action: str) -> list[str]:
 
 def test_fig3_first_forward_creates_f1_to_f4() -> None:
     learner = Learner()
-    first = replay(FIG3[:2], learner)[0]
+    first = replay(learner, FIG3[:2])[0]
     assert texts(learner, "forward") == [
         "(Red,%,0) → FORWARD → (Red,↑)",
         "(Red,%,0) → FORWARD → (Red,y↑)",
@@ -24,13 +24,13 @@ def test_fig3_first_forward_creates_f1_to_f4() -> None:
     assert first.created == (1, 2, 3, 4)
     assert first.predicted == ()
     rule = learner.rule(1)
-    assert rule.base_condition_scene == FIG3[0][0]
-    assert rule.base_consequence_scene == FIG3[1][0]
+    assert rule.base_condition_scene == FIG3[0].scene
+    assert rule.base_consequence_scene == FIG3[1].scene
 
 
 def test_fig3_second_forward_makes_f1_1a_and_f1_2b() -> None:
     learner = Learner()
-    reports = replay(FIG3, learner)
+    reports = replay(learner, FIG3)
     second = reports[2]
     assert second.failed == (1,)
     assert second.succeeded == (2,)
@@ -51,13 +51,13 @@ def test_fig3_second_forward_makes_f1_1a_and_f1_2b() -> None:
     ]
     assert learner.rejected_count == 0
     # A reflects the old success, B the surprised situation.
-    assert a.base_condition_scene == FIG3[0][0]
-    assert b.base_condition_scene == FIG3[2][0] and b.base_consequence_scene == FIG3[3][0]
+    assert a.base_condition_scene == FIG3[0].scene
+    assert b.base_condition_scene == FIG3[2].scene and b.base_consequence_scene == FIG3[3].scene
 
 
 def test_fig3_ascii_form() -> None:
     learner = Learner()
-    replay(FIG3, learner)
+    replay(learner, FIG3)
     assert [rule.text(ascii=True) for rule in learner.rules if rule.kind != "single"] == [
         "(Red,%,0) ^ (White,%,0) -> FORWARD -> (Red,up) v (White,%)",
         "(Red,%,0) ^ !(White,%,0) -> FORWARD -> !(Red,up) ^ (White,~)",
@@ -66,7 +66,7 @@ def test_fig3_ascii_form() -> None:
 
 def test_fig4_pair_made_on_a_right_turn_then_rejected() -> None:
     learner = Learner()
-    first, second, third = replay(FIG4, learner)
+    first, second, third = replay(learner, FIG4)
     assert texts(learner, "right") == ["(Red,%,0) → RIGHT → (Red,↑)"]
     assert first.created == (1, 2)
     assert second.failed == (2,)
@@ -81,7 +81,7 @@ def test_fig4_pair_made_on_a_right_turn_then_rejected() -> None:
 
 def test_fig4_pair_text_before_rejection() -> None:
     learner = Learner()
-    replay(FIG4[:3], learner)
+    replay(learner, FIG4[:3])
     assert [str(rule) for rule in learner.rules if rule.kind != "single"] == [
         "(White,%,0) ∧ (Red,↓,850) → RIGHT → (White,y↓) ∨ ¬(Red,↑)",
         "(White,%,0) ∧ ¬(Red,↓,850) → RIGHT → ¬(White,y↓) ∧ (Red,↑)",

@@ -10,19 +10,18 @@ from pathlib import Path
 import pytest
 from hypothesis import given
 from hypothesis import strategies as st
-from learner_paper_logs import replay, synthetic_walk
+from learner_paper_logs import synthetic_walk
 
 from sbl.errors import ModelError
-from sbl.learner import Learner, LearnerConfig
+from sbl.learner import Learner, LearnerConfig, replay
 from sbl.learner.checks import check_learner
-from sbl.learner.model_io import dumps
 from sbl.percepts import Blob, Scene, Sensor
 
 
 @cache
 def learned(steps: int, max_causes: int = 1) -> Learner:
     learner = Learner(LearnerConfig(max_causes=max_causes))
-    replay(synthetic_walk(seed=3, steps=steps), learner)
+    replay(learner, synthetic_walk(seed=3, steps=steps))
     return learner
 
 
@@ -72,31 +71,22 @@ def test_every_pair_partitions_its_base_scenes() -> None:
             assert not sibling.matches(rule.base_condition_scene)
 
 
-def test_learning_is_deterministic() -> None:
-    walk = synthetic_walk(seed=5, steps=300, sensors=2)
-    first, second = Learner(), Learner()
-    replay(walk, first)
-    replay(walk, second)
-    assert json.dumps(first.to_json()) == json.dumps(second.to_json())
-    assert dumps(first) == dumps(second)
-
-
 @given(split=st.integers(0, 200))
 def test_save_load_continues_identically(split: int) -> None:
     walk = synthetic_walk(seed=7, steps=200, sensors=1)
     original = Learner()
-    replay(walk[: split + 1], original)
+    replay(original, walk[: split + 1])
     reloaded = Learner.from_json(json.loads(json.dumps(original.to_json())))
     assert reloaded.to_json() == original.to_json()
     rest = walk[split:]
-    assert replay(rest, original) == replay(rest, reloaded)
+    assert replay(original, rest) == replay(reloaded, rest)
     assert reloaded.to_json() == original.to_json()
 
 
 def test_save_and_load_files(tmp_path: Path) -> None:
     walk = synthetic_walk(seed=9, steps=150)
     learner = Learner(LearnerConfig(max_causes=2))
-    replay(walk, learner)
+    replay(learner, walk)
     path = tmp_path / "model.json"
     learner.save(path)
     text = path.read_text(encoding="utf-8")
@@ -109,7 +99,7 @@ def test_save_and_load_files(tmp_path: Path) -> None:
 
 def test_model_errors_name_file_and_line(tmp_path: Path) -> None:
     learner = Learner()
-    replay(synthetic_walk(seed=9, steps=60), learner)
+    replay(learner, synthetic_walk(seed=9, steps=60))
     path = tmp_path / "model.json"
     learner.save(path)
     text = path.read_text(encoding="utf-8")
@@ -152,7 +142,8 @@ def test_a_pair_that_is_not_complementary_is_refused() -> None:
 
 def test_matching_agrees_with_every_rules_own_test() -> None:
     learner = learned(400)
-    for scene, _ in synthetic_walk(seed=11, steps=100):
+    for entry in synthetic_walk(seed=11, steps=100):
+        scene = entry.scene
         for action in learner.actions:
             expected = [r for r in learner.rules if r.action == action and r.matches(scene)]
             assert learner.matching(scene, action) == expected
@@ -161,7 +152,7 @@ def test_matching_agrees_with_every_rules_own_test() -> None:
 @pytest.mark.parametrize("max_causes", [1, 2, 3])
 def test_long_walks_keep_every_invariant(max_causes: int) -> None:
     learner = Learner(LearnerConfig(max_causes=max_causes, max_refinements=6))
-    for index, report in enumerate(replay(synthetic_walk(seed=13, steps=1500, sensors=3), learner)):
+    for index, report in enumerate(replay(learner, synthetic_walk(seed=13, steps=1500, sensors=3))):
         if index % 100 == 0:
             assert check_learner(learner) == [], report.step
     assert check_learner(learner) == []
@@ -176,11 +167,10 @@ def test_learning_does_not_depend_on_the_hash_seed() -> None:
 
     script = (
         "import sys; sys.path.insert(0, sys.argv[1])\n"
-        "from learner_paper_logs import replay, synthetic_walk\n"
-        "from sbl.learner import Learner\n"
-        "from sbl.learner.model_io import dumps\n"
-        "learner = Learner(); replay(synthetic_walk(seed=21, steps=300, sensors=3), learner)\n"
-        "print(dumps(learner))\n"
+        "from learner_paper_logs import synthetic_walk\n"
+        "from sbl.learner import Learner, replay\n"
+        "learner = Learner(); replay(learner, synthetic_walk(seed=21, steps=300, sensors=3))\n"
+        "print(learner.dumps())\n"
     )
     here = str(Path(__file__).parent)
     outputs = {

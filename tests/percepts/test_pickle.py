@@ -38,7 +38,7 @@ def test_a_copied_scene_is_still_immutable_and_usable() -> None:
         assert list(copied) == ["Red", "White", "range"]
         assert copied.value(Feature("Red", "size")) == 1200.0
         with pytest.raises(AttributeError, match="immutable"):
-            copied._percepts = {}  # type: ignore[misc]
+            copied._percepts = {}
 
 
 def walk(steps: int, seed: int) -> list[tuple[Scene, str, Scene]]:
@@ -47,7 +47,7 @@ def walk(steps: int, seed: int) -> list[tuple[Scene, str, Scene]]:
     _, info = env.reset(seed=seed)
     transitions = []
     for _ in range(steps):
-        index = int(actions.integers(env.action_space.n))
+        index = int(actions.integers(len(env.action_names)))
         after = env.step(index)[4]["scene"]
         transitions.append((info["scene"], env.action_names[index], after))
         info = {"scene": after}

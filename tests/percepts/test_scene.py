@@ -55,9 +55,11 @@ def test_invalid_json_names_percept_and_attribute(raw: object, fragment: str) ->
 def test_scene_is_immutable_and_hashable() -> None:
     scene = Scene.from_json(EXAMPLE)
     with pytest.raises(AttributeError):
-        scene.foo = 1  # type: ignore[attr-defined]
+        scene.foo = 1
+    red = scene["Red"]
+    assert isinstance(red, Blob)
     with pytest.raises(AttributeError):
-        scene["Red"].size = 3  # type: ignore[misc]
+        red.size = 3  # type: ignore[misc]
     assert len({scene, Scene.from_json(EXAMPLE)}) == 1
 
 
@@ -69,16 +71,15 @@ def test_features_lists_existence_then_attributes() -> None:
 def test_with_and_without() -> None:
     scene = Scene.from_json(EXAMPLE)
     assert "Red" not in scene.without("Red")
-    assert scene.with_percept("Blue", Blob(5, 1, 1))["Blue"].size == 5.0
+    assert scene.with_percept("Blue", Blob(5, 1, 1))["Blue"] == Blob(5.0, 1.0, 1.0)
     assert "Blue" not in scene
 
 
-finite = st.floats(allow_nan=False, allow_infinity=False, width=32)
-blobs = st.builds(Blob, st.floats(0, 1e6, allow_nan=False, width=32), finite, finite)
+finite = st.floats(-1e12, 1e12)
+blobs = st.builds(Blob, st.floats(0, 1e6, width=32), finite, finite)
 sensors = st.builds(Sensor, finite)
-scenes = st.dictionaries(
-    st.text(min_size=1, max_size=8), st.one_of(blobs, sensors), max_size=6
-).map(Scene)
+names = st.text(min_size=1, max_size=8).filter(str.isprintable)
+scenes = st.dictionaries(names, st.one_of(blobs, sensors), max_size=6).map(Scene)
 
 
 @given(scenes)

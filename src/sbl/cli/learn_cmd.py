@@ -3,12 +3,11 @@
 from __future__ import annotations
 
 import json
-from itertools import pairwise
 from pathlib import Path
 
 import click
 
-from sbl.learner import Learner
+from sbl.learner import Learner, replay, rule_line
 from sbl.runlog import read_log
 
 __all__ = ["learn"]
@@ -33,10 +32,7 @@ def learn(
 ) -> None:
     """Replay ``log``; every step with an action is one ``observe``."""
     learner = Learner.load(model_in) if model_in is not None else Learner()
-    entries = read_log(log)  # validated whole before learning anything
-    for here, following in pairwise(entries):
-        if here.action is not None:
-            learner.observe(here.scene, here.action, following.scene)
+    replay(learner, read_log(log))  # the log is validated whole before anything is learned
     if model_out is not None:
         learner.save(model_out)
     if as_json:
@@ -58,8 +54,7 @@ def learn(
         click.echo(json.dumps(obj, ensure_ascii=False))
         return
     for rule in learner.rules:
-        counts = f"[{rule.successes} ok, {rule.failures} failed]"
-        click.echo(f"{rule.id:>5}  {rule.text(ascii=as_ascii)}  {counts}")
+        click.echo(rule_line(rule, ascii=as_ascii))
     click.echo(
         f"{len(learner.rules)} rules, {learner.rejected_count} rejected, "
         f"{learner.surprise_count} surprises, {learner.steps} steps"

@@ -1,6 +1,14 @@
 """The SBL learner: prediction rules learned from surprises (§IV of the paper).
 
-``Learner.observe(before, action, after)`` is one learning step; ``learner.rules`` is the model.
+``Learner.observe(before, action, after)`` is one learning step; ``learner.rules`` is the model;
+``replay(learner, entries)`` observes a recorded run; ``learner.state()`` is everything the
+learner knows, as one :class:`LearnerState` (``Learner.from_state`` rebuilds it, ``save`` and
+``load`` keep it in a file); ``rule_line(rule)`` is a rule as ``sbl`` lists it.
+
+Modules, one job each: ``config`` (thresholds), ``operators`` and ``expressions`` (the rules'
+language), ``rules`` (a rule and its statistics), ``analysis`` (changes and causes),
+``relevance`` (the relevance table), ``learner`` (the learning cycle), ``state`` (its snapshot),
+``model_io`` (the file format), ``checks`` (invariants).
 
 How we read the places where the paper leaves a choice:
 
@@ -32,10 +40,12 @@ How we read the places where the paper leaves a choice:
   ``b`` rule, whose effects measure ``P_X``), and every single rule as it is.
 """
 
+from sbl.learner.config import LearnerConfig
 from sbl.learner.expressions import Condition, Prediction
-from sbl.learner.learner import Learner, LearnerConfig, StepReport, Surprise
+from sbl.learner.learner import Learner, StepReport, Surprise, replay
 from sbl.learner.operators import Op, Tolerance
-from sbl.learner.rules import AbstractRule, ChangeStats, Rule, format_rule
+from sbl.learner.rules import AbstractRule, ChangeStats, Rule, format_rule, rule_line
+from sbl.learner.state import LearnerState
 
 __all__ = [
     "AbstractRule",
@@ -43,6 +53,7 @@ __all__ = [
     "Condition",
     "Learner",
     "LearnerConfig",
+    "LearnerState",
     "Op",
     "Prediction",
     "Rule",
@@ -50,4 +61,6 @@ __all__ = [
     "Surprise",
     "Tolerance",
     "format_rule",
+    "replay",
+    "rule_line",
 ]

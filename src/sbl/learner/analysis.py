@@ -1,12 +1,13 @@
 """What changed in a step, why a rule was surprised, and what it saw instead (§IV.I–III).
 
 * :func:`observed_changes` compares the scenes before and after an action with every operator.
-* :func:`find_causes` compares a rule's base-condition-scene with the surprised-condition-scene: a
-  cause is a condition true in the base and false in the surprised scene — the presence or absence
-  of a percept, or for a value a threshold at the midpoint of the two observed values. Of the
-  value operators that separate the two values, ``↓``/``↓=`` (or ``↑``/``↑=``) at the midpoint
-  are the same test on them and generalise furthest to either side, while ``= base`` is the
-  narrowest; one cause is kept per feature, the midpoint threshold.
+* :func:`difference_candidates` compares a rule's base-condition-scene with the
+  surprised-condition-scene: a cause is a condition true in the base and false in the surprised
+  scene — the presence or absence of a percept, or for a value a threshold at the midpoint of the
+  two observed values. Of the value operators that separate the two values, ``↓``/``↓=`` (or
+  ``↑``/``↑=``) at the midpoint are the same test on them and generalise furthest to either side,
+  while ``= base`` is the narrowest; one cause is kept per feature, the midpoint threshold.
+  :func:`select_causes` then takes the best of them for one surprised rule.
 * :func:`observed_consequence` is ``P_X``, the consequence newly observed for a cause.
 """
 
@@ -26,7 +27,6 @@ __all__ = [
     "Difference",
     "difference_candidates",
     "feature",
-    "find_causes",
     "observed_changes",
     "observed_consequence",
     "select_causes",
@@ -69,7 +69,7 @@ def observed_changes(before: Scene, after: Scene, tolerance: Tolerance) -> tuple
 
 @dataclass(frozen=True, slots=True)
 class Cause:
-    """A candidate cause ``C_X`` with what ranks it.
+    """A cause ``C_X`` of a surprise, as :func:`select_causes` picked it.
 
     Attributes:
         condition: True in the base-condition-scene, false in the surprised-condition-scene.
@@ -81,17 +81,6 @@ class Cause:
     condition: Condition
     novel: bool
     difference: float
-
-    def rank(self) -> tuple[int, int, float, str, str]:
-        """Novel before ordinary, existence before values, larger differences first, then name."""
-        feat = self.condition.feature
-        return (
-            0 if self.novel else 1,
-            0 if feat.attr == "exists" else 1,
-            -self.difference,
-            feat.percept,
-            feat.attr,
-        )
 
 
 class Difference(NamedTuple):
@@ -172,35 +161,6 @@ def select_causes(
     if novel:
         return tuple(candidate.cause(True) for candidate in novel)
     return tuple(candidate.cause(False) for candidate in ordinary)
-
-
-def find_causes(
-    base: Scene,
-    surprised: Scene,
-    *,
-    mentioned: frozenset[str],
-    usable: Callable[[Feature], bool],
-    ranges: Mapping[Feature, tuple[float, float]],
-    tolerance: Tolerance,
-    limit: int,
-) -> tuple[Cause, ...]:
-    """The best ``limit`` causes of a surprise, ranked; empty when none can be found.
-
-    Args:
-        base: The surprised rule's base-condition-scene.
-        surprised: The surprised-condition-scene (the scene before the surprising action).
-        mentioned: Percepts named in the rule's conditions (their causes are "ordinary").
-        usable: Whether a feature may be a cause (relevant to the action, has ever changed).
-        ranges: The observed (min, max) of each feature, to normalise differences.
-        tolerance: Differences within the dead-band are no cause.
-        limit: The most causes returned.
-
-    Ordinary causes are returned only when no novel one exists, as the paper's analysis does.
-    """
-    candidates = difference_candidates(
-        base, surprised, usable=usable, ranges=ranges, tolerance=tolerance
-    )
-    return select_causes(candidates, mentioned, limit)
 
 
 def observed_consequence(

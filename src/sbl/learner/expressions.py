@@ -24,6 +24,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from sbl.errors import ModelError
 from sbl.learner.operators import (
     EXISTENCE_OPS,
     Op,
@@ -70,7 +71,7 @@ def format_number(value: float) -> str:
 
 def _check(feature: Feature, op: Op) -> None:
     if (feature.attr == "exists") != (op in EXISTENCE_OPS):
-        raise ValueError(f"operator {op.value!r} does not apply to feature {feature}")
+        raise ModelError(f"operator {op.value!r} does not apply to feature {feature}")
 
 
 @dataclass(frozen=True, slots=True)
@@ -134,8 +135,11 @@ class CondAnd:
 
 @dataclass(frozen=True, slots=True)
 class CondOr:
-    """``t1 ∨ t2 ∨ …``: true where some term is (the complement of a conjunction that holds a
-    negated group, by De Morgan, so that no negation nests inside another negation's group)."""
+    """``t1 ∨ t2 ∨ …``: true where some term is.
+
+    It is the complement of a conjunction that holds a negated group, by De Morgan, so that no
+    negation nests inside another negation's group.
+    """
 
     terms: tuple[ConditionExpr, ...]
 
@@ -158,9 +162,11 @@ ConditionExpr = Condition | CondNot | CondAnd | CondOr
 def evaluate(
     expr: ConditionExpr, scene: Scene, tolerance: Tolerance, memo: dict[int, bool]
 ) -> bool:
-    """``expr.holds(scene, tolerance)``, with each atom's truth kept in ``memo`` (one scene's,
-    by the atom's identity): the rules of a lineage share their atoms, so matching them all tests
-    each atom once."""
+    """``expr.holds(scene, tolerance)``, with each atom's truth kept in ``memo``.
+
+    ``memo`` is one scene's, by the atom's identity: the rules of a lineage share their atoms, so
+    matching them all tests each atom once.
+    """
     if isinstance(expr, Condition):
         key = id(expr)
         truth = memo.get(key)
@@ -201,6 +207,9 @@ def _negated(expr: ConditionExpr) -> tuple[ConditionExpr, ...]:
 def complement(phi: tuple[ConditionExpr, ...]) -> tuple[ConditionExpr, ...]:
     """The conjuncts of ``¬(φ)`` for the conjunction ``φ`` (eqs. 6, 8, 10), simplified.
 
+    The one maker of complements: the learner's pairs and refinements, and the check that a
+    loaded pair is complementary (:func:`sbl.learner.rules.complementary`), all use it.
+
     ``¬(a)`` for one atom and ``¬(a ∧ b)`` for literals print as in the paper; a double negation
     is removed, and a group that holds a negated group is turned by De Morgan into an ``∨`` of
     the negated terms, so that a condition never nests one negation inside another's group.
@@ -216,7 +225,7 @@ def complement(phi: tuple[ConditionExpr, ...]) -> tuple[ConditionExpr, ...]:
     ['(((White,%,0) ∧ (Red,↓,1250)) ∨ ¬(Red,↓,1250))']
     """
     if not phi:
-        raise ValueError("complement: an empty condition has no complement here")
+        raise ModelError("complement: an empty condition has no complement here")
     return _negated(phi[0] if len(phi) == 1 else CondAnd(phi))
 
 

@@ -15,11 +15,13 @@
 from __future__ import annotations
 
 import os
-from collections.abc import Mapping
-from dataclasses import asdict, dataclass, field, fields
+from collections.abc import Iterable
+from dataclasses import dataclass, field
+from itertools import pairwise
 from typing import Any
 
-from sbl.errors import ConfigError
+from sbl.errors import ModelError, SceneError
+from sbl.learner import model_io
 from sbl.learner.analysis import (
     Cause,
     Difference,
@@ -29,6 +31,7 @@ from sbl.learner.analysis import (
     observed_consequence,
     select_causes,
 )
+from sbl.learner.config import LearnerConfig
 from sbl.learner.expressions import (
     Condition,
     ConditionExpr,
@@ -41,101 +44,14 @@ from sbl.learner.expressions import (
     evaluate,
     prediction_atoms,
 )
-from sbl.learner.operators import DeadBand, Op, Tolerance
+from sbl.learner.operators import Op, Tolerance
 from sbl.learner.relevance import RelevanceTable
 from sbl.learner.rules import AbstractRule, Rule, fold_effects
-from sbl.percepts import Attribute, Blob, Feature, Scene
+from sbl.learner.state import LearnerState, copy_relevance
+from sbl.percepts import Attribute, Blob, Feature, Scene, name_problem
+from sbl.runlog import LogEntry
 
-__all__ = ["Learner", "LearnerConfig", "StepReport", "Surprise"]
-
-
-@dataclass(frozen=True, slots=True)
-class LearnerConfig:
-    """Every threshold of the learner. Defaults follow the paper where it gives one."""
-
-    size_abs_tol: float = 2.0
-    """A blob's size changes only by more than this many pixels (absolute dead-band)."""
-    size_rel_tol: float = 0.05
-    """…and by more than this fraction of its size before (relative dead-band)."""
-    location_abs_tol: float = 1.0
-    """A blob's x or y changes only by more than this many pixels."""
-    location_rel_tol: float = 0.0
-    """…and by more than this fraction of the coordinate before (0: locations are absolute)."""
-    value_abs_tol: float = 0.01
-    """A scalar sensor (range, extra sensors) changes only by more than this."""
-    value_rel_tol: float = 0.02
-    """…and by more than this fraction of its reading before."""
-    max_consecutive_failures: int = 3
-    """A rule (and its sibling) is rejected after this many failures in a row (§IV.D: 3)."""
-    contradictions_to_irrelevant: int = 3
-    """Scenario 3: after this many contradictions (pairs failing on their first use) for one
-    (feature, action) row, the feature is irrelevant to the action ("many")."""
-    forced_relevance_after: int = 5
-    """Scenario 4: after this many executions of an action in a row in which no relevant
-    feature changed, every feature is made relevant to it again."""
-    max_causes: int = 2
-    """The most causes taken per surprise: one complementary pair (or one refinement) each.
-    2 predicted better than 1 or 3 on 5,000-step arena walks (F1 of the abstracted rules'
-    predictions on the last fifth, ``benchmarks/learner_speed.py --quality``)."""
-    max_refinements: int = 48
-    """A pair refined this many times is not refined further: it keeps its conditions and lives
-    or dies by its record. Bounds how deep a condition can nest (each refinement of the other
-    rule of a pair wraps it in one more negation), and so the cost of matching it and the
-    recursion depth; 48 predicted as well as no bound on 5,000-step arena walks."""
-    max_condition_atoms: int = 10
-    """A refinement that would give a condition more atoms than this is not made: the pair keeps
-    its conditions and lives or dies by its record, and every printed rule stays readable."""
-    surprise_min_probability: float = 0.0
-    """A failed prediction is a surprise when the rule's success rate before it was at least this
-    (0.0: every failure is a surprise, as in the paper's experiments)."""
-
-    def __post_init__(self) -> None:
-        for item in fields(self):
-            value = getattr(self, item.name)
-            if isinstance(value, bool) or not isinstance(value, int | float) or value < 0:
-                raise ConfigError(
-                    f"learner config {item.name}: expected a number >= 0, got {value!r}"
-                )
-        for name in (
-            "max_consecutive_failures",
-            "contradictions_to_irrelevant",
-            "max_causes",
-            "max_refinements",
-            "max_condition_atoms",
-        ):
-            if not isinstance(getattr(self, name), int) or getattr(self, name) < 1:
-                raise ConfigError(f"learner config {name}: expected an integer >= 1")
-        if not isinstance(self.forced_relevance_after, int) or self.forced_relevance_after < 1:
-            raise ConfigError("learner config forced_relevance_after: expected an integer >= 1")
-        if self.surprise_min_probability > 1:
-            raise ConfigError("learner config surprise_min_probability: expected at most 1")
-
-    @property
-    def tolerance(self) -> Tolerance:
-        """The dead-bands as the operators use them."""
-        return Tolerance(
-            size=DeadBand(self.size_abs_tol, self.size_rel_tol),
-            location=DeadBand(self.location_abs_tol, self.location_rel_tol),
-            value=DeadBand(self.value_abs_tol, self.value_rel_tol),
-        )
-
-    def to_json(self) -> dict[str, Any]:
-        """The fields as a JSON object."""
-        return asdict(self)
-
-    @classmethod
-    def from_json(cls, raw: Any, *, where: str = "config") -> LearnerConfig:
-        """Validate and build a config; unknown or ill-typed fields raise :class:`ConfigError`."""
-        if not isinstance(raw, Mapping):
-            raise ConfigError(f"{where}: expected an object, got {raw!r}")
-        known = {item.name for item in fields(cls)}
-        for key in raw:
-            if key not in known:
-                raise ConfigError(f"{where}: unknown learner config field {key!r}")
-        try:
-            return cls(**raw)
-        except ConfigError as exc:
-            raise ConfigError(f"{where}: {exc}") from exc
+__all__ = ["Learner", "LearnerConfig", "StepReport", "Surprise", "replay"]
 
 
 @dataclass(frozen=True, slots=True)
@@ -291,13 +207,23 @@ class Learner:
     # -- one learning step -------------------------------------------------------------------
 
     def observe(self, before: Scene, action: str, after: Scene) -> StepReport:
-        """Learn from one transition ``before -> action -> after``."""
-        if not isinstance(action, str) or not action:
-            raise ValueError(f"observe: the action must be a non-empty string, got {action!r}")
+        """Learn from one transition ``before -> action -> after``.
+
+        Raises:
+            TypeError: ``before`` or ``after`` is not a :class:`~sbl.percepts.Scene` (build one
+                with ``Scene.from_json``), or ``action`` is not a string.
+            SceneError: ``action`` is not a valid name (what a percept name may be, see
+                :func:`sbl.percepts.name_problem`).
+        """
+        if type(before) is not Scene or type(after) is not Scene:
+            _check_scenes(before, after)
+        # An action is checked once, when it is new: observe is the hot path.
+        if type(action) is not str or action not in self._by_action:
+            _check_action(action)
+            self._by_action.setdefault(action, {})
         tolerance = self._tolerance
         self.steps += 1
         self._candidates.clear()
-        self._by_action.setdefault(action, {})
         self._note_ranges(before)
         self._note_ranges(after)
         changes = observed_changes(before, after, tolerance)
@@ -472,17 +398,17 @@ class Learner:
             px = observed_consequence(cause.condition, before, after, self._tolerance)
             a_id, b_id = self._new_id(), self._new_id()
             a = Rule(
-                a_id,
-                rule.action,
-                (c0, cause.condition),
-                PredOr((p0, PredNot(px))),
-                p0,
-                px,
-                "a",
-                b_id,
-                rule.base_condition_scene,
-                rule.base_consequence_scene,
-                self._tolerance,
+                id=a_id,
+                action=rule.action,
+                conditions=(c0, cause.condition),
+                predictions=PredOr((p0, PredNot(px))),
+                p0=p0,
+                px=px,
+                kind="a",
+                sibling=b_id,
+                base_condition_scene=rule.base_condition_scene,
+                base_consequence_scene=rule.base_consequence_scene,
+                tolerance=self._tolerance,
                 untested=True,
                 effects=dict(rule.effects),
             )
@@ -492,17 +418,17 @@ class Learner:
             )
             fold_effects(a.effects, new_percepts, a.base_condition_scene, a.base_consequence_scene)
             b = Rule(
-                b_id,
-                rule.action,
-                (c0, *complement((cause.condition,))),
-                PredAnd((PredNot(p0), px)),
-                p0,
-                px,
-                "b",
-                a_id,
-                before,
-                after,
-                self._tolerance,
+                id=b_id,
+                action=rule.action,
+                conditions=(c0, *complement((cause.condition,))),
+                predictions=PredAnd((PredNot(p0), px)),
+                p0=p0,
+                px=px,
+                kind="b",
+                sibling=a_id,
+                base_condition_scene=before,
+                base_consequence_scene=after,
+                tolerance=self._tolerance,
                 untested=True,
             )
             fold_effects(b.effects, b.predicted_percepts, before, after)
@@ -553,49 +479,128 @@ class Learner:
             ):
                 continue  # never a duplicate, even of a rule that did not match
             rule = Rule(
-                self._new_id(),
-                action,
-                (c0,),
-                change,
-                change,
-                None,
-                "single",
-                None,
-                before,
-                after,
-                self._tolerance,
+                id=self._new_id(),
+                action=action,
+                conditions=(c0,),
+                predictions=change,
+                p0=change,
+                px=None,
+                kind="single",
+                sibling=None,
+                base_condition_scene=before,
+                base_consequence_scene=after,
+                tolerance=self._tolerance,
             )
             fold_effects(rule.effects, rule.predicted_percepts, before, after)
             self._add(rule)
             done.created.append(rule.id)
 
-    # -- saving ------------------------------------------------------------------------------
+    # -- state and saving --------------------------------------------------------------------
+
+    def state(self) -> LearnerState:
+        """A snapshot of everything but the config (copies: learning on does not change it)."""
+        return LearnerState(
+            steps=self.steps,
+            next_id=self._next_id,
+            rejected_count=self.rejected_count,
+            surprise_count=self.surprise_count,
+            actions=self.actions,
+            ranges=dict(sorted(self._ranges.items())),
+            relevance=copy_relevance(self.relevance),
+            rules=tuple(rule.copy() for rule in self._rules.values()),
+        )
+
+    @classmethod
+    def from_state(cls, state: LearnerState, config: LearnerConfig | None = None) -> Learner:
+        """The learner ``state`` describes, with ``config``; it goes on exactly as one would.
+
+        Raises:
+            ModelError: the state breaks an invariant (:meth:`LearnerState.problems`).
+        """
+        problems = state.problems()
+        if problems:
+            raise ModelError(f"learner state: {problems[0][1]}")
+        learner = cls(config)
+        learner.steps = state.steps
+        learner._next_id = state.next_id
+        learner.rejected_count = state.rejected_count
+        learner.surprise_count = state.surprise_count
+        learner._by_action = {action: {} for action in state.actions}
+        learner._ranges = dict(state.ranges)
+        learner.relevance = copy_relevance(state.relevance)
+        for rule in state.rules:
+            learner._add(rule.copy(tolerance=learner._tolerance))
+        return learner
+
+    def index_problems(self) -> list[str]:
+        """Whether the lookup indexes (by action, by relevance row) hold exactly the rules."""
+        ids = sorted(self._rules)
+        problems = []
+        if sorted(rid for by_id in self._by_action.values() for rid in by_id) != ids:
+            problems.append("the by-action index does not hold exactly the active rules")
+        if sorted(rid for by_id in self._by_key.values() for rid in by_id) != ids:
+            problems.append("the by-row index does not hold exactly the active rules")
+        return problems
 
     def to_json(self) -> dict[str, Any]:
         """The whole learner as a JSON object (``{"format": "sbl-model", "version": 1, ...}``)."""
-        from sbl.learner import model_io
+        return model_io.to_json(self.config, self.state())
 
-        return model_io.learner_to_json(self)
+    def dumps(self) -> str:
+        """The saved text of :meth:`save`: the JSON object with one rule a line."""
+        return model_io.dumps(self.config, self.state())
 
     @classmethod
     def from_json(cls, obj: Any, *, where: str = "model") -> Learner:
         """Validate and rebuild a learner; ``ModelError`` (naming ``where``) if malformed."""
-        from sbl.learner import model_io
-
-        return model_io.learner_from_json(obj, where=where)
+        config, state = model_io.from_json(obj, where=where)
+        return cls.from_state(state, config)
 
     def save(self, path: str | os.PathLike[str]) -> None:
-        """Write the model atomically, one rule per line."""
-        from sbl.learner import model_io
-
-        model_io.save(self, path)
+        """Write the model atomically, one rule per line (``ModelError`` if it cannot)."""
+        model_io.save(path, self.config, self.state())
 
     @classmethod
     def load(cls, path: str | os.PathLike[str]) -> Learner:
         """Read a model written by :meth:`save`; errors name the file and line."""
-        from sbl.learner import model_io
+        config, state = model_io.load(path)
+        return cls.from_state(state, config)
 
-        return model_io.load(path)
+
+def replay(learner: Learner, entries: Iterable[LogEntry]) -> list[StepReport]:
+    """Observe every entry that has an action, with the next entry's scene as its outcome.
+
+    This is how ``sbl learn`` replays a log: an entry without an action (a trial's last) and the
+    last entry (whose outcome was never recorded) teach nothing.
+
+    >>> from sbl.percepts import Scene
+    >>> red = [Scene.from_json({"Red": {"size": s, "x": 32, "y": 10}}) for s in (100, 150)]
+    >>> reports = replay(Learner(), [LogEntry(red[0], "forward"), LogEntry(red[1])])
+    >>> [report.created for report in reports]
+    [(1,)]
+    """
+    return [
+        learner.observe(here.scene, here.action, following.scene)
+        for here, following in pairwise(entries)
+        if here.action is not None
+    ]
+
+
+def _check_action(action: object) -> None:
+    if not isinstance(action, str):
+        raise TypeError(f"observe: action must be a string, got {type(action).__name__}")
+    problem = name_problem(action)
+    if problem is not None:
+        raise SceneError(f"observe: action {action!r}: {problem}")
+
+
+def _check_scenes(before: object, after: object) -> None:
+    for name, value in (("before", before), ("after", after)):
+        if not isinstance(value, Scene):
+            raise TypeError(
+                f"observe: {name} must be a Scene (Scene.from_json builds one from a dict), "
+                f"got {type(value).__name__}"
+            )
 
 
 def _atoms_about(rule: Rule, percept: str) -> list[Prediction]:

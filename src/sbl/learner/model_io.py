@@ -1,9 +1,20 @@
-"""Saving and loading a learner as versioned JSON (never pickle).
+"""Saving and loading a learner's config and state as versioned JSON (never pickle).
 
 The file is one JSON object, ``{"format": "sbl-model", "version": 1, "config": …, "state": …,
 "rules": [...]}``, written with one rule per line so that an error can name the line it is on.
-Everything a learner needs to continue exactly as before is saved: ids, counters, base scenes,
-effects, the relevance table, the observed feature ranges.
+Everything a learner needs to continue exactly as before is saved: its
+:class:`~sbl.learner.state.LearnerState` (ids, counters, base scenes, effects, the relevance
+table, the observed feature ranges) and its :class:`~sbl.learner.config.LearnerConfig`. This
+module knows nothing of :class:`~sbl.learner.Learner` itself, which imports it.
+
+A model is refused (:class:`~sbl.errors.ModelError`, naming the file and line, or ``where``)
+unless every number is finite and within ±:data:`sbl.io.MAX_MAGNITUDE`, every count is an
+integer below 2**63, every name is one :func:`sbl.percepts.name_problem` accepts, and the state
+keeps :meth:`~sbl.learner.state.LearnerState.problems`' invariants.
+
+Why more than 400 lines: encoding and decoding of the one format stay side by side, so that a
+field cannot be added to one without the other in sight; the decoder is most of it, one small
+validating function per kind of value.
 """
 
 from __future__ import annotations
@@ -11,11 +22,11 @@ from __future__ import annotations
 import json
 import os
 from collections.abc import Mapping
-from pathlib import Path
-from typing import TYPE_CHECKING, Any, Final
+from typing import Any, Final
 
 from sbl.errors import ConfigError, ModelError, SceneError
-from sbl.io import atomic_write_text
+from sbl.io import MAX_MAGNITUDE, atomic_write_text, check_depth, loads_json, read_text
+from sbl.learner.config import LearnerConfig
 from sbl.learner.expressions import (
     CondAnd,
     Condition,
@@ -27,22 +38,23 @@ from sbl.learner.expressions import (
     PredictionExpr,
     PredNot,
     PredOr,
-    complement,
 )
-from sbl.learner.operators import Op
-from sbl.learner.relevance import RelevanceRow
+from sbl.learner.operators import Op, Tolerance
+from sbl.learner.relevance import RelevanceRow, RelevanceTable
 from sbl.learner.rules import ChangeStats, Rule
-from sbl.percepts import ATTRIBUTES, Feature, Scene
+from sbl.learner.state import LearnerState
+from sbl.percepts import ATTRIBUTES, Feature, Scene, name_problem
 
-if TYPE_CHECKING:
-    from sbl.learner.learner import Learner
-
-__all__ = ["FORMAT", "VERSION", "learner_from_json", "learner_to_json", "load", "save"]
+__all__ = ["FORMAT", "VERSION", "dumps", "from_json", "load", "save", "to_json"]
 
 FORMAT: Final = "sbl-model"
 VERSION: Final = 1
 _OPS: Final = {op.value: op for op in Op}
 _KINDS: Final = ("single", "a", "b")
+_MAX_COUNT: Final = 2**63 - 1
+# The effects' second moments are sums of squares (and of products) of changes: over fewer than
+# 2**63 observations of values within ±MAX_MAGNITUDE they stay below 4e43, far past 1e12.
+_MAX_MOMENT: Final = 1e50
 
 
 class _InvalidModelError(Exception):
@@ -113,22 +125,20 @@ def rule_to_json(rule: Rule) -> dict[str, Any]:
     }
 
 
-def learner_to_json(learner: Learner) -> dict[str, Any]:
-    """The learner as a JSON object; equal learners give equal objects (everything sorted)."""
-    relevance = learner.relevance
+def to_json(config: LearnerConfig, state: LearnerState) -> dict[str, Any]:
+    """The model as a JSON object; equal states give equal objects (everything sorted)."""
+    relevance = state.relevance
     return {
         "format": FORMAT,
         "version": VERSION,
-        "config": learner.config.to_json(),
+        "config": config.to_json(),
         "state": {
-            "steps": learner.steps,
-            "next_id": learner._next_id,
-            "rejected": learner.rejected_count,
-            "surprises": learner.surprise_count,
-            "actions": list(learner.actions),
-            "ranges": [
-                [f.percept, f.attr, lo, hi] for f, (lo, hi) in sorted(learner._ranges.items())
-            ],
+            "steps": state.steps,
+            "next_id": state.next_id,
+            "rejected": state.rejected_count,
+            "surprises": state.surprise_count,
+            "actions": list(state.actions),
+            "ranges": [[f.percept, f.attr, lo, hi] for f, (lo, hi) in sorted(state.ranges.items())],
             "changed": [_feature_json(feat) for feat in sorted(relevance.changed)],
             "quiet": dict(sorted(relevance.quiet.items())),
             "relevance": [
@@ -136,13 +146,13 @@ def learner_to_json(learner: Learner) -> dict[str, Any]:
                 for (feat, action), row in sorted(relevance.rows.items())
             ],
         },
-        "rules": [rule_to_json(rule) for rule in learner.rules],
+        "rules": [rule_to_json(rule) for rule in state.rules],
     }
 
 
-def dumps(learner: Learner) -> str:
+def dumps(config: LearnerConfig, state: LearnerState) -> str:
     """The saved text: the JSON object with each rule on a line of its own."""
-    obj = learner_to_json(learner)
+    obj = to_json(config, state)
     head = ",\n".join(
         f"{json.dumps(key)}: {json.dumps(obj[key], allow_nan=False)}"
         for key in ("format", "version", "config", "state")
@@ -162,52 +172,71 @@ def _get(raw: Mapping[str, Any], key: str, what: str) -> Any:
     return raw[key]
 
 
+def _shown(raw: Any) -> str:
+    """``raw`` for a message: its repr, cut short (an integer of thousands of digits, say)."""
+    if isinstance(raw, int) and not isinstance(raw, bool) and abs(raw) > _MAX_COUNT:
+        return "an integer of more than 19 digits"
+    text = repr(raw)
+    return text if len(text) <= 60 else text[:57] + "..."
+
+
 def _int(raw: Any, what: str) -> int:
-    if isinstance(raw, bool) or not isinstance(raw, int) or raw < 0:
-        raise _InvalidModelError(f"{what}: expected a non-negative integer, got {raw!r}")
+    if isinstance(raw, bool) or not isinstance(raw, int) or not 0 <= raw <= _MAX_COUNT:
+        raise _InvalidModelError(
+            f"{what}: expected a non-negative integer below 2**63, got {_shown(raw)}"
+        )
     return raw
 
 
-def _float(raw: Any, what: str) -> float:
+def _float(raw: Any, what: str, *, limit: float = MAX_MAGNITUDE) -> float:
     if isinstance(raw, bool) or not isinstance(raw, int | float):
-        raise _InvalidModelError(f"{what}: expected a number, got {raw!r}")
-    return float(raw)
+        raise _InvalidModelError(f"{what}: expected a number, got {_shown(raw)}")
+    if isinstance(raw, int) and abs(raw) > limit:
+        raise _InvalidModelError(f"{what}: {_shown(raw)} is beyond ±{limit:g}")
+    value = float(raw)
+    if not abs(value) <= limit:  # NaN fails this too
+        raise _InvalidModelError(
+            f"{what}: expected a finite number within ±{limit:g}, got {value!r}"
+        )
+    return value
 
 
 def _bool(raw: Any, what: str) -> bool:
     if not isinstance(raw, bool):
-        raise _InvalidModelError(f"{what}: expected true or false, got {raw!r}")
+        raise _InvalidModelError(f"{what}: expected true or false, got {_shown(raw)}")
     return raw
 
 
 def _str(raw: Any, what: str) -> str:
-    if not isinstance(raw, str) or not raw:
-        raise _InvalidModelError(f"{what}: expected a non-empty string, got {raw!r}")
+    problem = name_problem(raw)
+    if problem is not None:
+        raise _InvalidModelError(f"{what}: {_shown(raw)}: {problem}")
+    assert isinstance(raw, str)
     return raw
 
 
 def _object(raw: Any, what: str) -> Mapping[str, Any]:
     if not isinstance(raw, Mapping):
-        raise _InvalidModelError(f"{what}: expected an object, got {raw!r}")
+        raise _InvalidModelError(f"{what}: expected an object, got {_shown(raw)}")
     return raw
 
 
 def _list(raw: Any, what: str) -> list[Any]:
     if not isinstance(raw, list):
-        raise _InvalidModelError(f"{what}: expected a list, got {raw!r}")
+        raise _InvalidModelError(f"{what}: expected a list, got {_shown(raw)}")
     return raw
 
 
 def _feature(percept: Any, attr: Any, what: str) -> Feature:
     if attr not in ATTRIBUTES:
-        raise _InvalidModelError(f"{what}: unknown attribute {attr!r}", json.dumps(attr))
+        raise _InvalidModelError(f"{what}: unknown attribute {_shown(attr)}", json.dumps(attr))
     return Feature(_str(percept, what), attr)
 
 
 def _feature_pair(raw: Any, what: str) -> Feature:
     pair = _list(raw, what)
     if len(pair) != 2:
-        raise _InvalidModelError(f"{what}: expected [percept, attribute], got {raw!r}")
+        raise _InvalidModelError(f"{what}: expected [percept, attribute], got {_shown(raw)}")
     return _feature(pair[0], pair[1], what)
 
 
@@ -216,7 +245,7 @@ def _op(raw: Any, what: str) -> Op:
     if op is None:
         known = ", ".join(_OPS)
         raise _InvalidModelError(
-            f"{what}: unknown operator {raw!r} (known: {known})",
+            f"{what}: unknown operator {_shown(raw)} (known: {known})",
             f'"op": {json.dumps(raw)}',
             json.dumps(raw),
         )
@@ -268,7 +297,7 @@ def _scene(raw: Any, what: str) -> Scene:
         raise _InvalidModelError(str(exc)) from exc
 
 
-def _rule(raw: Any, index: int, learner: Learner) -> Rule:
+def _rule(raw: Any, index: int, tolerance: Tolerance) -> Rule:
     obj = _object(raw, f"rule #{index + 1}")
     rule_id = _int(_get(obj, "id", f"rule #{index + 1}"), f"rule #{index + 1} id")
     what = f"rule {rule_id}"
@@ -278,7 +307,9 @@ def _rule(raw: Any, index: int, learner: Learner) -> Rule:
             raise _InvalidModelError(f"{what}: the first condition must be a single condition (C0)")
         kind = _get(obj, "kind", what)
         if kind not in _KINDS:
-            raise _InvalidModelError(f"{what}: unknown kind {kind!r} (known: {', '.join(_KINDS)})")
+            raise _InvalidModelError(
+                f"{what}: unknown kind {_shown(kind)} (known: {', '.join(_KINDS)})"
+            )
         sibling = _get(obj, "sibling", what)
         if (sibling is None) != (kind == "single"):
             raise _InvalidModelError(
@@ -296,12 +327,15 @@ def _rule(raw: Any, index: int, learner: Learner) -> Rule:
             n, n_delta = _int(entry[2], f"{what} effects"), _int(entry[5], f"{what} effects")
             if n_delta > n:
                 raise _InvalidModelError(f"{what} effects: n_delta {n_delta} exceeds n {n}")
-            effects[_feature(entry[0], entry[1], f"{what} effects")] = ChangeStats(
+            here = f"{what} effects"
+            moments = [_float(value, here, limit=_MAX_MOMENT) for value in entry[7:]]
+            effects[_feature(entry[0], entry[1], here)] = ChangeStats(
                 n,
-                _float(entry[3], f"{what} effects"),
-                _float(entry[4], f"{what} effects"),
+                _float(entry[3], here),
+                _float(entry[4], here),
                 n_delta,
-                *(_float(value, f"{what} effects") for value in entry[6:]),
+                *[_float(value, here) for value in entry[6:7]],
+                *moments,
             )
         return Rule(
             id=rule_id,
@@ -314,7 +348,7 @@ def _rule(raw: Any, index: int, learner: Learner) -> Rule:
             sibling=None if sibling is None else _int(sibling, f"{what} sibling"),
             base_condition_scene=_scene(_get(obj, "base_condition_scene", what), what),
             base_consequence_scene=_scene(_get(obj, "base_consequence_scene", what), what),
-            tolerance=learner.tolerance,
+            tolerance=tolerance,
             successes=_int(_get(obj, "successes", what), f"{what} successes"),
             failures=_int(_get(obj, "failures", what), f"{what} failures"),
             consecutive_failures=_int(
@@ -329,39 +363,35 @@ def _rule(raw: Any, index: int, learner: Learner) -> Rule:
         raise _InvalidModelError(str(exc), *exc.needles, f'{{"id": {rule_id},') from exc
 
 
-def _decode(raw: Any) -> Learner:
-    from sbl.learner.learner import Learner, LearnerConfig
-
+def _decode(raw: Any) -> tuple[LearnerConfig, LearnerState]:
     obj = _object(raw, "model")
     if obj.get("format") != FORMAT:
         raise _InvalidModelError(
-            f"not an sbl model (format {obj.get('format')!r}, expected {FORMAT!r})"
+            f"not an sbl model (format {_shown(obj.get('format'))}, expected {FORMAT!r})"
         )
     if obj.get("version") != VERSION:
         raise _InvalidModelError(
-            f"unsupported model version {obj.get('version')!r} (this is {VERSION})"
+            f"unsupported model version {_shown(obj.get('version'))} (this is {VERSION})"
         )
     try:
         config = LearnerConfig.from_json(_get(obj, "config", "model"), where="config")
     except ConfigError as exc:
         raise _InvalidModelError(str(exc), '"config":') from exc
-    learner = Learner(config)
     state = _object(_get(obj, "state", "model"), "state")
-    learner.steps = _int(_get(state, "steps", "state"), "state steps")
-    learner._next_id = _int(_get(state, "next_id", "state"), "state next_id")
-    learner.rejected_count = _int(_get(state, "rejected", "state"), "state rejected")
-    learner.surprise_count = _int(_get(state, "surprises", "state"), "state surprises")
-    for action in _list(_get(state, "actions", "state"), "state actions"):
-        learner._by_action[_str(action, "state actions")] = {}
+    actions = tuple(
+        _str(action, "state actions")
+        for action in _list(_get(state, "actions", "state"), "state actions")
+    )
+    ranges: dict[Feature, tuple[float, float]] = {}
     for entry in _list(_get(state, "ranges", "state"), "state ranges"):
         item = _list(entry, "state ranges")
         if len(item) != 4:
             raise _InvalidModelError("state ranges: expected [percept, attr, low, high]")
-        learner._ranges[_feature(item[0], item[1], "state ranges")] = (
+        ranges[_feature(item[0], item[1], "state ranges")] = (
             _float(item[2], "state ranges"),
             _float(item[3], "state ranges"),
         )
-    relevance = learner.relevance
+    relevance = RelevanceTable()
     for entry in _list(_get(state, "changed", "state"), "state changed"):
         relevance.changed.add(_feature_pair(entry, "state changed"))
     for action, count in _object(_get(state, "quiet", "state"), "state quiet").items():
@@ -372,99 +402,83 @@ def _decode(raw: Any) -> Learner:
             raise _InvalidModelError(
                 "state relevance: expected [percept, attr, action, relevant, rej, contr]"
             )
-        key = (_feature(item[0], item[1], "state relevance"), _str(item[2], "state relevance"))
-        relevance.rows[key] = RelevanceRow(
+        row_key = (
+            _feature(item[0], item[1], "state relevance"),
+            _str(item[2], "state relevance"),
+        )
+        relevance.rows[row_key] = RelevanceRow(
             _bool(item[3], "state relevance"),
             _int(item[4], "state relevance"),
             _int(item[5], "state relevance"),
         )
-    last_id = 0
-    rules = [
-        _rule(raw_rule, i, learner)
+    tolerance = config.tolerance
+    rules = tuple(
+        _rule(raw_rule, i, tolerance)
         for i, raw_rule in enumerate(_list(_get(obj, "rules", "model"), "rules"))
-    ]
-    for rule in rules:
-        if rule.id <= last_id or rule.id >= learner._next_id:
-            raise _InvalidModelError(
-                f"rule {rule.id}: ids must increase and stay below next_id", f'{{"id": {rule.id},'
-            )
-        last_id = rule.id
-        if rule.action not in learner._by_action:
-            raise _InvalidModelError(
-                f"rule {rule.id}: action {rule.action!r} is not in state actions",
-                f'{{"id": {rule.id},',
-            )
-        learner._add(rule)
-    for rule in rules:
-        if rule.sibling is not None:
-            sibling = learner._rules.get(rule.sibling)
-            if sibling is None or sibling.sibling != rule.id:
-                raise _InvalidModelError(
-                    f"rule {rule.id}: sibling {rule.sibling} is not its pair", f'{{"id": {rule.id},'
-                )
-            if not _complementary(rule, sibling):
-                raise _InvalidModelError(
-                    f"rule {rule.id}: its condition is not the complement of rule {sibling.id}'s",
-                    f'{{"id": {rule.id},',
-                )
-    return learner
+    )
+    learner_state = LearnerState(
+        steps=_int(_get(state, "steps", "state"), "state steps"),
+        next_id=_int(_get(state, "next_id", "state"), "state next_id"),
+        rejected_count=_int(_get(state, "rejected", "state"), "state rejected"),
+        surprise_count=_int(_get(state, "surprises", "state"), "state surprises"),
+        actions=actions,
+        ranges=ranges,
+        relevance=relevance,
+        rules=rules,
+    )
+    for rule_id, message in learner_state.problems()[:1]:
+        raise _InvalidModelError(message, *([] if rule_id is None else [f'{{"id": {rule_id},']))
+    return config, learner_state
 
 
-def _complementary(rule: Rule, sibling: Rule) -> bool:
-    """Whether one rule's condition is ``C0 ∧ ¬(φ)`` for the other's ``C0 ∧ φ`` (eqs. 5–10)."""
-    if rule.c0 != sibling.c0:
-        return False
-    for first, second in ((rule, sibling), (sibling, rule)):
-        phi = first.conditions[1:]
-        if not phi:
-            continue
-        if second.conditions[1:] == complement(phi):
-            return True
-    return False
-
-
-def learner_from_json(obj: Any, *, where: str = "model") -> Learner:
-    """Validate and rebuild a learner from :func:`learner_to_json`'s object.
+def from_json(obj: Any, *, where: str = "model") -> tuple[LearnerConfig, LearnerState]:
+    """Validate a model object (:func:`to_json`'s) and return its config and state.
 
     Raises:
         ModelError: naming ``where`` and what is wrong.
     """
     try:
+        check_depth(obj, where=where, error=ModelError)
         return _decode(obj)
     except _InvalidModelError as exc:
         raise ModelError(f"{where}: {exc}") from None
 
 
-def save(learner: Learner, path: str | os.PathLike[str]) -> None:
-    """Write ``learner`` to ``path`` atomically.
+def save(path: str | os.PathLike[str], config: LearnerConfig, state: LearnerState) -> None:
+    """Write the model to ``path`` atomically.
 
     Raises:
         ModelError: when the file cannot be written (naming it).
     """
     try:
-        atomic_write_text(path, dumps(learner))
+        atomic_write_text(path, dumps(config, state))
     except OSError as exc:
         raise ModelError(f"{path}: cannot write the model ({exc.strerror or exc})") from None
 
 
-def load(path: str | os.PathLike[str]) -> Learner:
-    """Read a learner saved by :func:`save`.
+def load(path: str | os.PathLike[str]) -> tuple[LearnerConfig, LearnerState]:
+    """Read the config and state of a model saved by :func:`save`.
 
     Raises:
-        ModelError: naming the file and line of a syntax error, a truncation, an unknown operator
-            or any other malformed part.
+        ModelError: naming the file (and the line, where one is to blame) of a file that is not
+            UTF-8 JSON within :func:`sbl.io.loads_json`'s limits, a truncation, an unknown
+            operator or any other malformed part.
     """
     name = str(path)
-    try:
-        text = Path(path).read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as exc:
-        raise ModelError(f"{name}: cannot read the model ({exc})") from exc
+    text = read_text(path, what="model", error=ModelError)
+    # Parsed leniently first, so that a NaN, an infinity or a number out of range is refused
+    # by the decoder, which names its line (the rule's) and key; what the plain parser cannot
+    # survive (nesting thousands deep, integers of thousands of digits) is left to loads_json.
     try:
         raw = json.loads(text)
     except json.JSONDecodeError as exc:
         raise ModelError(
             f"{name}:{exc.lineno}: not valid JSON, truncated? ({exc.msg}, column {exc.colno})"
         ) from None
+    except (RecursionError, ValueError):
+        loads_json(text, where=name, error=ModelError)  # raises, naming the file
+        raise ModelError(f"{name}: the model cannot be read as JSON") from None
+    check_depth(raw, where=name, error=ModelError)
     try:
         return _decode(raw)
     except _InvalidModelError as exc:

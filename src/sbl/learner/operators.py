@@ -24,6 +24,7 @@ from dataclasses import dataclass
 from enum import Enum
 from typing import Final
 
+from sbl.errors import ModelError
 from sbl.percepts import Attribute
 
 __all__ = [
@@ -145,7 +146,7 @@ def compare_value(op: Op, value: float, threshold: float, band: DeadBand) -> boo
         return value >= threshold
     if op is Op.EQ:
         return abs(value - threshold) <= band.width(threshold)
-    raise ValueError(f"operator {op.value!r} does not compare values")
+    raise ModelError(f"operator {op.value!r} does not compare values")
 
 
 def compare_change(op: Op, before: float, after: float, band: DeadBand) -> bool:
@@ -162,4 +163,4 @@ def compare_change(op: Op, before: float, after: float, band: DeadBand) -> bool:
         return delta >= -width
     if op is Op.LE:
         return delta <= width
-    raise ValueError(f"operator {op.value!r} does not compare changes")
+    raise ModelError(f"operator {op.value!r} does not compare changes")

@@ -9,7 +9,7 @@ was created for; later conditions follow in the order they were added.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Literal
 
 from sbl.learner.analysis import feature as shared_feature
@@ -18,12 +18,21 @@ from sbl.learner.expressions import (
     ConditionExpr,
     Prediction,
     PredictionExpr,
+    complement,
     prediction_atoms,
 )
 from sbl.learner.operators import Tolerance
 from sbl.percepts import BLOB_ATTRIBUTES, SENSOR_ATTRIBUTES, Blob, Feature, Scene
 
-__all__ = ["AbstractRule", "ChangeStats", "Rule", "RuleKind", "format_rule"]
+__all__ = [
+    "AbstractRule",
+    "ChangeStats",
+    "Rule",
+    "RuleKind",
+    "complementary",
+    "format_rule",
+    "rule_line",
+]
 
 RuleKind = Literal["single", "a", "b"]
 """``single``: eq. 4; ``a``: the pair's rule that keeps the old prediction (eqs. 5, 7, 9);
@@ -84,9 +93,12 @@ class ChangeStats:
         return ChangeStats(n, mean_delta, mean_after, n_delta, mean_before, m2_before, co_moment)
 
     def expected_delta(self, before: float) -> float:
-        """The change expected from ``before``: the mean change, corrected by how it has varied
-        with the starting value (a least-squares slope, shrunk while evidence is thin and applied
-        only within two standard deviations of the values seen)."""
+        """The change expected from ``before``.
+
+        It is the mean change, corrected by how it has varied with the starting value: a
+        least-squares slope, shrunk while evidence is thin and applied only within two standard
+        deviations of the values seen.
+        """
         if self.n_delta < 3 or self.m2_before <= 1e-12:
             return self.mean_delta
         slope = self.co_moment / self.m2_before * (self.n_delta / (self.n_delta + 3.0))
@@ -119,9 +131,11 @@ def fold_effects(
             effects[feature] = effects.get(feature, _EMPTY).updated(previous, value)
 
 
-@dataclass(eq=False, slots=True)
+@dataclass(eq=False, slots=True, kw_only=True)
 class Rule:
     """``C0 ∧ … → ACTION → predictions``, with what it was learned from and how it fared.
+
+    Built with keywords only: the record has too many fields of alike types for positions.
 
     Attributes:
         id: Unique, increasing in creation order; never reused.
@@ -203,6 +217,14 @@ class Rule:
         """Whether the prediction holds of ``before -> after``."""
         return self.predictions.holds(before, after, self.tolerance)
 
+    def copy(self, *, tolerance: Tolerance | None = None) -> Rule:
+        """An independent copy (its own ``effects``), testing with ``tolerance`` if given."""
+        return replace(
+            self,
+            tolerance=self.tolerance if tolerance is None else tolerance,
+            effects=dict(self.effects),
+        )
+
     def text(self, *, ascii: bool = False) -> str:
         """The rule in the paper's notation (or ASCII)."""
         return format_rule(self, ascii=ascii)
@@ -225,6 +247,35 @@ def format_rule(rule: Rule | AbstractRule, *, ascii: bool = False) -> str:
     arrow = " -> " if ascii else " → "
     left = conj.join(condition.text(ascii=ascii) for condition in conditions)
     return f"{left}{arrow}{rule.action.upper()}{arrow}{predictions.text(ascii=ascii)}"
+
+
+def rule_line(rule: Rule, *, ascii: bool = False) -> str:
+    """The rule as one line of a listing: id, text, and its record.
+
+    >>> from sbl.learner import Learner
+    >>> from sbl.percepts import Scene
+    >>> learner = Learner()
+    >>> small, big = (Scene.from_json({"Red": {"size": s, "x": 32, "y": 10}}) for s in (100, 150))
+    >>> _ = learner.observe(small, "forward", big)
+    >>> rule_line(learner.rules[0], ascii=True)
+    '    1  (Red,%,0) -> FORWARD -> (Red,up)  [0 ok, 0 failed]'
+    """
+    counts = f"[{rule.successes} ok, {rule.failures} failed]"
+    return f"{rule.id:>5}  {rule.text(ascii=ascii)}  {counts}"
+
+
+def complementary(rule: Rule, sibling: Rule) -> bool:
+    """Whether the pair's conditions are ``C0 ∧ φ`` and ``C0 ∧ ¬(φ)`` (eqs. 5–10), either way.
+
+    ``¬(φ)`` is :func:`~sbl.learner.expressions.complement`'s, the one way a complement is made.
+    """
+    if rule.c0 != sibling.c0:
+        return False
+    for first, second in ((rule, sibling), (sibling, rule)):
+        phi = first.conditions[1:]
+        if phi and second.conditions[1:] == complement(phi):
+            return True
+    return False
 
 
 @dataclass(frozen=True, slots=True)
