@@ -26,9 +26,7 @@ def check_learner(learner: Learner) -> list[str]:
     problems = [message for _, message in state.problems()]
     problems += learner.index_problems()
     for rule in state.rules:
-        problems += [
-            f"rule {rule.id}: {message}" for message in _check_rule(state.relevance, rule)
-        ]
+        problems += [f"rule {rule.id}: {message}" for message in _check_rule(state.relevance, rule)]
     return problems
 
 

@@ -331,7 +331,7 @@ def _rule(raw: Any, index: int, tolerance: Tolerance) -> Rule:
             moments = [_float(value, here, limit=_MAX_MOMENT) for value in entry[7:]]
             effects[_feature(entry[0], entry[1], here)] = ChangeStats(
                 n,
-                _float(entry[3], here),
+                _float(entry[3], here, limit=2 * MAX_MAGNITUDE),  # a change spans twice
                 _float(entry[4], here),
                 n_delta,
                 *[_float(value, here) for value in entry[6:7]],

@@ -1,0 +1,65 @@
+"""What one learning step did: a :class:`StepReport`, with the :class:`Surprise` s it analysed."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from sbl.learner.expressions import Condition, Prediction
+from sbl.percepts import Feature
+
+__all__ = ["StepReport", "Surprise"]
+
+
+@dataclass(frozen=True, slots=True)
+class Surprise:
+    """A surprise and its analysis.
+
+    Attributes:
+        rule: The id of the surprised rule.
+        rule_text: The rule as it read when surprised (it may be replaced since).
+        causes: The causes found, best first; empty when the analysis found none.
+    """
+
+    rule: int
+    rule_text: str
+    causes: tuple[Condition, ...]
+
+    @property
+    def no_cause(self) -> bool:
+        """Whether the analysis found no cause (hidden features are out of scope)."""
+        return not self.causes
+
+
+@dataclass(frozen=True, slots=True)
+class StepReport:
+    """What one :meth:`Learner.observe` did.
+
+    Attributes:
+        step: The learner's step count after this step (1 for the first).
+        action: The action executed.
+        changes: Every change observed, as the prediction that describes it.
+        predicted: Ids of the rules that matched the scene before (they all predicted).
+        succeeded: Those of them whose prediction held.
+        failed: Those whose prediction failed.
+        surprises: The failures taken as surprises, with their causes.
+        created: Ids of single rules created for unpredicted changes (eq. 4).
+        pairs: (a, b) ids of complementary pairs made (eqs. 5–6).
+        refined: (surprised, sibling) ids of pairs refined (eqs. 9–10).
+        rejected: Ids of rules forgotten.
+        irrelevant: (feature, action) rows that became irrelevant.
+        reactivated: Features made relevant again for the action (forced relevance).
+    """
+
+    step: int
+    action: str
+    changes: tuple[Prediction, ...]
+    predicted: tuple[int, ...]
+    succeeded: tuple[int, ...]
+    failed: tuple[int, ...]
+    surprises: tuple[Surprise, ...] = ()
+    created: tuple[int, ...] = ()
+    pairs: tuple[tuple[int, int], ...] = ()
+    refined: tuple[tuple[int, int], ...] = ()
+    rejected: tuple[int, ...] = ()
+    irrelevant: tuple[tuple[Feature, str], ...] = ()
+    reactivated: tuple[Feature, ...] = ()
