@@ -29,6 +29,7 @@ __all__ = [
     "check_depth",
     "loads_json",
     "read_text",
+    "remove_stale_temporaries",
 ]
 
 MAX_DEPTH = 64
@@ -71,6 +72,21 @@ def atomic_write_bytes(path: str | os.PathLike[str], data: bytes) -> Path:
         tmp.unlink(missing_ok=True)
         raise
     return target
+
+
+def remove_stale_temporaries(folder: str | os.PathLike[str]) -> list[Path]:
+    """Remove the temporary files an interrupted atomic write left in ``folder``; return them.
+
+    Only names of this module's making (``.NAME.<12 hex digits>.tmp``) are touched.
+    """
+    removed = []
+    for path in Path(folder).glob(".*.tmp"):
+        stem = path.name[1:-4]
+        name, _, token = stem.rpartition(".")
+        if name and len(token) == 12 and all(c in "0123456789abcdef" for c in token):
+            path.unlink(missing_ok=True)
+            removed.append(path)
+    return removed
 
 
 def atomic_write_text(path: str | os.PathLike[str], text: str) -> Path:

@@ -29,16 +29,18 @@ from typing import Any, Protocol
 
 from sbl.arena.config import ArenaConfig
 from sbl.arena.oracle import shortest_length
-from sbl.contracts import Agent
+from sbl.contracts import Agent, LearningAgent, TrialEnv
 from sbl.errors import ConfigError
 from sbl.percepts import Scene
 from sbl.runlog import LogEntry
 
 __all__ = [
     "LogEntry",
+    "MemoryRecorder",
     "OracleFn",
     "StepRecord",
     "TrialEnv",
+    "TrialRecorder",
     "TrialResult",
     "arena_oracle",
     "run_trial",
@@ -50,21 +52,47 @@ Pose = tuple[float, float, float]
 OracleFn = Callable[[Pose, tuple[float, float]], int | None]
 
 
-class TrialEnv(Protocol):
-    """What the runner needs of an environment: Gymnasium's ``reset`` and ``step``.
+class TrialRecorder(Protocol):
+    """Where a trial's log, trace and learner counts go as they are made.
 
-    ``info`` of ``reset`` and ``step`` must carry ``"scene"`` (a :class:`Scene`), and the
-    environment (or a wrapper of it) must have ``action_names``, the name of each action index.
-    Optional, as the arena's :class:`~sbl.arena.ArenaEnv` has them: ``info["pose"]``
-    ``(x, y, heading)``, a ``platform`` attribute (the current platform ``(x, y, radius)`` or None)
-    and ``scene_at(pose, noise=False, faults=False)``, the scene seen from a pose.
+    :func:`run_trial` hands every log entry, pose and count to its recorder the moment it has
+    it: the default :class:`MemoryRecorder` keeps them for the :class:`TrialResult`; ``sbl run``
+    writes them to disk, so that a run of any length takes bounded memory.
     """
 
-    def reset(
-        self, *, seed: int | None = None, options: dict[str, Any] | None = None
-    ) -> tuple[Any, dict[str, Any]]: ...
+    def entry(self, entry: LogEntry) -> None:
+        """One line of the log (a scene, the action taken in it, the goal signal)."""
 
-    def step(self, action: Any) -> tuple[Any, Any, bool, bool, dict[str, Any]]: ...
+    def pose(self, pose: Pose) -> None:
+        """One pose of the trace (the start pose first)."""
+
+    def counts(self, rules: int, rejected: int, surprises: int) -> None:
+        """The learner's statistics after one step (learning agents only)."""
+
+
+class MemoryRecorder:
+    """A :class:`TrialRecorder` that keeps everything in lists (one trial's worth)."""
+
+    def __init__(self) -> None:
+        self.log: list[LogEntry] = []
+        self.poses: list[Pose] = []
+        self.rules: list[int] = []
+        self.rejected: list[int] = []
+        self.surprises: list[int] = []
+
+    def entry(self, entry: LogEntry) -> None:
+        """Keep a log entry."""
+        self.log.append(entry)
+
+    def pose(self, pose: Pose) -> None:
+        """Keep a pose."""
+        self.poses.append(pose)
+
+    def counts(self, rules: int, rejected: int, surprises: int) -> None:
+        """Keep the learner's counts."""
+        self.rules.append(rules)
+        self.rejected.append(rejected)
+        self.surprises.append(surprises)
 
 
 @dataclass(frozen=True, slots=True)
@@ -80,6 +108,7 @@ class StepRecord:
     rules: int | None
     rejected: int | None
     surprises: int | None
+    dwelling: bool = False
 
 
 @dataclass(frozen=True, slots=True)
@@ -94,7 +123,8 @@ class TrialResult:
             environment reports no pose or platform.
         platform: the platform centre (x, y) of this trial, None without a platform.
         poses: the trace, the start pose first (``actions + 1`` poses); empty where the
-            environment reports no pose.
+            environment reports no pose, or where a ``recorder`` was given to :func:`run_trial`
+            (it has them), as for ``log``, ``rules``, ``rejected`` and ``surprises``.
         dwelt: actions spent on the platform after reaching a hidden goal (not counted in
             ``actions``; see ``dwell`` of :func:`run_trial`).
         log: one :class:`~sbl.runlog.LogEntry` per scene (``actions + dwelt + 1`` entries): what
@@ -114,17 +144,18 @@ class TrialResult:
     rules: tuple[int, ...] = field(default=(), repr=False)
     rejected: tuple[int, ...] = field(default=(), repr=False)
     surprises: tuple[int, ...] = field(default=(), repr=False)
+    start_pose: Pose | None = None
 
     @property
     def start(self) -> Pose:
-        """The start pose (x, y, heading), the first of :attr:`poses`.
+        """The start pose (x, y, heading).
 
         Raises:
             ConfigError: the environment reports no pose.
         """
-        if not self.poses:
+        if self.start_pose is None:
             raise ConfigError("this trial's environment reports no pose (no info['pose'])")
-        return self.poses[0]
+        return self.start_pose
 
     def log_lines(self) -> list[dict[str, Any]]:
         """The trial as ``sbl learn`` JSON-lines records."""
@@ -164,10 +195,44 @@ def _with_platform(info: Mapping[str, Any], platform: tuple[float, float] | None
 
 
 def _learner_counts(agent: Agent) -> tuple[int | None, int | None, int | None]:
-    learner = getattr(agent, "learner", None)
-    if learner is None:
+    if not isinstance(agent, LearningAgent):
         return None, None, None
+    learner = agent.learner
     return len(learner.rules), int(learner.rejected_count), int(learner.surprise_count)
+
+
+def _goal_scene(
+    env: TrialEnv,
+    platform: tuple[float, float] | None,
+    goal_pose: Pose | None,
+    goal_heading: float | None,
+) -> Scene:
+    # The world owns what its goal looks like (goal_scene); a caller may ask for another pose.
+    world_goal = _extra(env, "goal_scene")
+    if goal_pose is None and goal_heading is None and world_goal is not None:
+        scene = world_goal()
+        if not isinstance(scene, Scene):
+            raise ConfigError("a visible goal needs a platform, and this world has none now")
+        return scene
+    scene_at = _extra(env, "scene_at")
+    if scene_at is None:
+        raise ConfigError(
+            "a visible goal is the view from the goal, and this environment has no "
+            "scene_at to show it: use a hidden goal (its reward is the goal signal)"
+        )
+    if goal_pose is None:
+        if platform is None:
+            raise ConfigError("a visible goal needs a goal pose or a platform")
+        if goal_heading is None:
+            raise ConfigError(
+                "this environment does not say what its goal looks like (no goal_scene): "
+                "give run_trial a goal_pose or a goal_heading"
+            )
+        goal_pose = (platform[0], platform[1], goal_heading)
+    # What the robot would see standing there now: no noise, but the faults active now.
+    scene = scene_at(goal_pose, noise=False, faults=True)
+    assert isinstance(scene, Scene)
+    return scene
 
 
 def _step(
@@ -193,12 +258,13 @@ def run_trial(
     max_actions: int,
     visible: bool = False,
     goal_pose: Pose | None = None,
-    goal_heading: float = 0.0,
+    goal_heading: float | None = None,
     options: dict[str, Any] | None = None,
     seed: int | None = None,
     oracle: OracleFn | None = None,
     on_step: Callable[[StepRecord], None] | None = None,
     dwell: int = 0,
+    recorder: TrialRecorder | None = None,
 ) -> TrialResult:
     """Run one trial of ``agent`` in ``env``.
 
@@ -209,11 +275,14 @@ def run_trial(
         env: the environment (reset here, with ``seed`` and ``options``).
         agent: the decision maker.
         max_actions: the action cap of this trial.
-        visible: give the agent the goal scene (the view from ``goal_pose``); else the goal is
-            hidden and only the platform's reward tells the agent where it is.
-        goal_pose: the pose whose noise-free view (with the faults active at the trial's start) is
-            the visible goal; default: the platform centre facing ``goal_heading`` (radians).
-        goal_heading: the heading of the default goal pose.
+        visible: give the agent the goal scene; else the goal is hidden and only the platform's
+            reward tells the agent where it is. The goal scene is the world's own
+            (``env.goal_scene()``: in the arena, the view from the platform towards its nearest
+            corner), unless ``goal_pose`` or ``goal_heading`` asks for another.
+        goal_pose: a pose whose noise-free view (with the faults active at the trial's start) is
+            the visible goal instead of the world's.
+        goal_heading: the heading (radians) of the goal pose on the platform's centre, instead
+            of the world's.
         options: passed to ``env.reset`` (e.g. ``{"start": (x, y, h), "platform": (x, y)}``).
         seed: passed to ``env.reset``; give it on an environment's first trial only.
         oracle: shortest-path oracle for :attr:`TrialResult.oracle_actions`.
@@ -221,7 +290,10 @@ def run_trial(
         dwell: after reaching a hidden goal, up to this many more actions on the platform (the
             dwell ends if the robot steps off), not counted in :attr:`TrialResult.actions` (the
             agent's ``info`` then has ``"dwelling": True``); they are in the log, which then
-            has more entries.
+            has more entries. Dwell steps reach ``on_step`` with ``dwelling`` set.
+        recorder: where the log, the trace and the learner counts go as they are made (see
+            :class:`TrialRecorder`); the result then leaves them empty. Default: kept in the
+            result.
 
     Returns:
         The :class:`TrialResult`.
@@ -244,31 +316,16 @@ def run_trial(
     info = _with_platform(raw_info, platform)
     scene = _scene(info, "reset")
     start = _pose(info)
-    goal: Scene | None = None
-    if visible:
-        scene_at = _extra(env, "scene_at")
-        if scene_at is None:
-            raise ConfigError(
-                "a visible goal is the view from the goal, and this environment has no "
-                "scene_at to show it: use a hidden goal (its reward is the goal signal)"
-            )
-        pose = goal_pose
-        if pose is None:
-            if platform is None:
-                raise ConfigError("a visible goal needs a goal pose or a platform")
-            pose = (platform[0], platform[1], goal_heading)
-        # What the robot would see standing there now: no noise, but the faults active now.
-        goal = scene_at(pose, noise=False, faults=True)
+    goal = _goal_scene(env, platform, goal_pose, goal_heading) if visible else None
     oracle_actions = None
     if oracle is not None and platform is not None and start is not None:
         oracle_actions = oracle(start, platform)
 
     agent.begin_trial(scene, info, goal)
-    poses = [] if start is None else [start]
-    log: list[LogEntry] = []
-    rules: list[int] = []
-    rejected: list[int] = []
-    surprises: list[int] = []
+    memory = MemoryRecorder()  # stays empty where the caller records
+    record: TrialRecorder = memory if recorder is None else recorder
+    if start is not None:
+        record.pose(start)
     on_goal = bool(info.get("on_platform", False))
     reached = on_goal
     actions = 0
@@ -279,18 +336,16 @@ def run_trial(
         after, after_info, reward, terminated, truncated = _step(
             env, agent, scene, action, index_of[action], platform
         )
-        log.append(LogEntry(scene, action, on_goal))
+        record.entry(LogEntry(scene, action, on_goal))
         actions += 1
         counts = _learner_counts(agent)
         if counts[0] is not None:
-            rules.append(counts[0])
-            rejected.append(counts[1] or 0)
-            surprises.append(counts[2] or 0)
+            record.counts(counts[0], counts[1] or 0, counts[2] or 0)
         if on_step is not None:
             on_step(StepRecord(actions, scene, action, after, float(reward), after_info, *counts))
         pose = _pose(after_info)
-        if pose is not None and poses:
-            poses.append(pose)
+        if pose is not None and start is not None:
+            record.pose(pose)
         scene, info = after, after_info
         # The goal signal: any reward (MiniGrid pays less than 1 for a slow arrival).
         on_goal = float(reward) > 0 or bool(info.get("on_platform", False))
@@ -306,25 +361,40 @@ def run_trial(
             after, after_info, reward, _, _ = _step(
                 env, agent, scene, action, index_of[action], platform
             )
-            log.append(LogEntry(scene, action, on_goal))
+            record.entry(LogEntry(scene, action, on_goal))
             dwelt += 1
+            if on_step is not None:
+                counts = _learner_counts(agent)
+                on_step(
+                    StepRecord(
+                        actions + dwelt,
+                        scene,
+                        action,
+                        after,
+                        float(reward),
+                        after_info,
+                        *counts,
+                        dwelling=True,
+                    )
+                )
             scene, info = after, after_info
             on_goal = float(reward) > 0 or bool(info.get("on_platform", False))
             if not on_goal:
                 break  # the robot stepped off: the dwell is over
-    log.append(LogEntry(scene, None, on_goal))
+    record.entry(LogEntry(scene, None, on_goal))
     agent.end_trial(reached)
     return TrialResult(
         reached=reached,
         actions=actions,
         oracle_actions=oracle_actions,
         platform=platform,
-        poses=tuple(poses),
-        log=tuple(log),
+        poses=tuple(memory.poses),
+        log=tuple(memory.log),
         dwelt=dwelt,
-        rules=tuple(rules),
-        rejected=tuple(rejected),
-        surprises=tuple(surprises),
+        rules=tuple(memory.rules),
+        rejected=tuple(memory.rejected),
+        surprises=tuple(memory.surprises),
+        start_pose=start,
     )
 
 
@@ -337,9 +407,11 @@ def run_trials(
     seed: int | None = None,
     schedule: Sequence[dict[str, Any] | None] | None = None,
     visible: bool = False,
-    goal_heading: float = 0.0,
+    goal_heading: float | None = None,
     oracle: OracleFn | None = None,
     dwell: int = 0,
+    on_step: Callable[[StepRecord], None] | None = None,
+    recorder: TrialRecorder | None = None,
 ) -> list[TrialResult]:
     """Run ``trials`` trials of one agent in one environment; the agent keeps what it learned.
 
@@ -352,9 +424,11 @@ def run_trials(
         schedule: reset options per trial (start / platform relocations); ``None`` entries (or a
             missing schedule) reset with the environment's defaults.
         visible: visible goal (see :func:`run_trial`).
-        goal_heading: heading of the visible goal pose.
+        goal_heading: heading of the visible goal pose, instead of the world's goal.
         oracle: shortest-path oracle for :attr:`TrialResult.oracle_actions`.
         dwell: actions on the platform after a hidden goal is reached (see :func:`run_trial`).
+        on_step: called after every step of every trial (see :func:`run_trial`).
+        recorder: where every trial's log, trace and counts go (see :func:`run_trial`).
 
     Returns:
         One :class:`TrialResult` per trial.
@@ -379,6 +453,8 @@ def run_trials(
                 seed=seed if k == 0 else None,
                 oracle=oracle,
                 dwell=dwell,
+                on_step=on_step,
+                recorder=recorder,
             )
         )
     return results

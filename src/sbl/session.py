@@ -1,13 +1,17 @@
 """The main job: an SBL agent learning from scratch in the arena and reaching a goal.
 
 :func:`run_session` is what ``sbl run`` does, as a library function: build the world and the agent
-from a seed, run the trials, and write the rules, the log, the trace and the learning curves.
+from a seed and run the trials; :func:`write_outputs` writes the rules, the model, the log, the
+trace and the learning curves. ``sbl run`` streams the log and the trace into the output folder
+while the trials run (``recorder=`` a :class:`sbl.runfiles.RunFolder`), so memory stays bounded.
 """
 
 from __future__ import annotations
 
+import io
 import math
-from collections.abc import Callable
+import os
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Literal
@@ -16,13 +20,23 @@ import numpy as np
 
 from sbl.agent import ARENA_AGENT, AgentConfig, SblAgent
 from sbl.arena import ArenaConfig, ArenaEnv, parse_faults
+from sbl.arena.goal import goal_heading
 from sbl.arena.starts import start_pose
 from sbl.errors import ConfigError
 from sbl.io import atomic_write_bytes, atomic_write_json, atomic_write_text
-from sbl.runlog import LogEntry, write_log
-from sbl.runner import StepRecord, TrialResult, arena_oracle, run_trial
+from sbl.runfiles import RunFolder
+from sbl.runner import StepRecord, TrialRecorder, TrialResult, arena_oracle, run_trials
 
-__all__ = ["GoalKind", "SessionResult", "goal_heading", "run_session", "summary"]
+__all__ = [
+    "DWELL",
+    "GoalKind",
+    "SessionResult",
+    "goal_heading",
+    "run_env_session",
+    "run_session",
+    "summary",
+    "write_outputs",
+]
 
 GoalKind = Literal["visible", "hidden"]
 
@@ -38,30 +52,22 @@ class SessionResult:
     goal: GoalKind
     trials: tuple[TrialResult, ...]
     agent: SblAgent
+    folder: RunFolder | None = None
+    """Where the log, trace and counts were streamed, if they were (the trials then lack them)."""
 
     @property
-    def rules_over_time(self) -> tuple[int, ...]:
+    def rules_over_time(self) -> Sequence[int]:
         """Active rules after each action, all trials in a row."""
+        if self.folder is not None:
+            return self.folder.rules
         return tuple(n for trial in self.trials for n in trial.rules)
 
     @property
-    def surprises_over_time(self) -> tuple[int, ...]:
+    def surprises_over_time(self) -> Sequence[int]:
         """Surprises so far after each action, all trials in a row."""
+        if self.folder is not None:
+            return self.folder.surprises
         return tuple(n for trial in self.trials for n in trial.surprises)
-
-
-def goal_heading(config: ArenaConfig) -> float:
-    """The heading of the visible goal pose: from the platform towards the nearest corner.
-
-    Two walls meet in that view, so where their boundary and sizes fall tells the pose apart;
-    a view of one wall filling the image would look the same all along that wall.
-    """
-    if config.platform is None:
-        raise ConfigError("a goal needs a platform: set [platform] in the arena config")
-    px, py, size = config.platform.x, config.platform.y, config.arena.size
-    corner_x = size if px >= size / 2 else 0.0
-    corner_y = size if py >= size / 2 else 0.0
-    return math.atan2(corner_y - py, corner_x - px) % (2 * math.pi)
 
 
 def _start_schedule(
@@ -99,12 +105,15 @@ def run_session(
     on_step: Callable[[StepRecord], None] | None = None,
     agent: SblAgent | None = None,
     dwell: int = DWELL,
+    folder: RunFolder | str | os.PathLike[str] | None = None,
 ) -> SessionResult:
     """Learn (from scratch, or from ``model_in``) and reach the goal ``trials`` times.
 
     ``agent``, where given, is used as it is instead of a new one (``agent_config`` and
     ``model_in`` are then ignored). After a hidden goal is found the robot dwells there
     for that many actions, not counted in the trial (see :func:`sbl.runner.run_trial`).
+    ``folder``, where given, receives the log, trace and counts as they are made (a path is
+    opened as a :class:`~sbl.runfiles.RunFolder` once every input has been checked).
 
     Raises:
         ConfigError: bad counts, faults or config.
@@ -124,25 +133,33 @@ def run_session(
         agent = SblAgent.load_or_adopt(model_in, env.action_names, seed=seed)
     else:
         agent = SblAgent(env.action_names, seed=seed, config=agent_config or ARENA_AGENT)
-    oracle = arena_oracle(config)
-    heading = goal_heading(config)
-    results: list[TrialResult] = []
-    for k, options in enumerate(_start_schedule(config, trials, seed, goal)):
-        results.append(
-            run_trial(
-                env,
-                agent,
-                max_actions=max_actions,
-                visible=goal == "visible",
-                goal_heading=heading,
-                options=options,
-                seed=seed if k == 0 else None,
-                oracle=oracle,
-                on_step=on_step,
-                dwell=dwell,
-            )
+    schedule = _start_schedule(config, trials, seed, goal)
+    recorder = _open(folder)
+    try:
+        results = run_trials(
+            env,
+            agent,
+            trials=trials,
+            max_actions=max_actions,
+            seed=seed,
+            schedule=schedule,
+            visible=goal == "visible",
+            oracle=arena_oracle(config),
+            dwell=dwell,
+            on_step=on_step,
+            recorder=recorder,
         )
-    return SessionResult(seed, goal, tuple(results), agent)
+    except BaseException:
+        if recorder is not None:
+            recorder.close()  # marked INCOMPLETE; the log so far is on disk
+        raise
+    return SessionResult(seed, goal, tuple(results), agent, recorder)
+
+
+def _open(folder: RunFolder | str | os.PathLike[str] | None) -> RunFolder | None:
+    if folder is None or isinstance(folder, RunFolder):
+        return folder
+    return RunFolder(folder)
 
 
 def summary(result: SessionResult) -> dict[str, Any]:
@@ -169,14 +186,45 @@ def summary(result: SessionResult) -> dict[str, Any]:
 
 
 def write_outputs(
-    result: SessionResult, out: Path, config: ArenaConfig | None, model_out: Path | None
+    result: SessionResult,
+    out: Path | RunFolder,
+    config: ArenaConfig | None,
+    model_out: Path | None,
 ) -> dict[str, Path]:
-    """Write rules, log, trace and learning curves into ``out``; return what was written.
+    """Write rules, model, log, trace and learning curves into ``out``; return what was written.
 
-    The trace needs the arena (``config``) and the poses it reports; another environment's run
-    (``config`` None) has none.
+    ``out`` is a folder, or the :class:`~sbl.runfiles.RunFolder` the run streamed into (its
+    log and trace are then written already). The folder is marked ``INCOMPLETE`` until the last
+    file is written. The trace picture needs the arena (``config``) and the poses it reports;
+    another environment's run (``config`` None) has none.
     """
-    out.mkdir(parents=True, exist_ok=True)
+    folder = out if isinstance(out, RunFolder) else _replayed(result, out)
+    try:
+        files = _write_files(result, folder, config, model_out)
+    finally:
+        folder.close()
+    folder.complete(trace="trace_csv" in files)
+    return files
+
+
+def _replayed(result: SessionResult, out: Path) -> RunFolder:
+    # A run kept in memory is written through the same folder a streamed run fills.
+    folder = RunFolder(out)
+    recorder: TrialRecorder = folder
+    for trial in result.trials:
+        for pose in trial.poses:
+            recorder.pose(pose)
+        for entry in trial.log:
+            recorder.entry(entry)
+        for counts in zip(trial.rules, trial.rejected, trial.surprises, strict=True):
+            recorder.counts(*counts)
+    return folder
+
+
+def _write_files(
+    result: SessionResult, folder: RunFolder, config: ArenaConfig | None, model_out: Path | None
+) -> dict[str, Path]:
+    out = folder.path
     learner = result.agent.learner
     files: dict[str, Path] = {}
     text = "\n".join(
@@ -185,37 +233,41 @@ def write_outputs(
     )
     files["rules"] = atomic_write_text(out / "rules.txt", text + "\n")
     files["model"] = atomic_write_json(out / "model.json", learner.to_json(), indent=None)
-    entries: list[LogEntry] = [
-        LogEntry(e.scene, e.action, e.goal) for t in result.trials for e in t.log
-    ]
-    files["log"] = write_log(out / "log.jsonl", entries)
-    files["summary"] = atomic_write_json(out / "summary.json", summary(result))
-    if config is not None and all(t.poses for t in result.trials):
-        files["trace"] = _plot_traces(result, config, out / "trace.png")
+    folder.close()  # the log and the trace are complete
+    files["log"] = folder.log_path
+    # The summary is written last (it says the run is whole), but listed where it always was.
+    files["summary"] = out / "summary.json"
+    traced = config is not None and all(t.start_pose is not None for t in result.trials)
+    if traced:
+        assert config is not None
+        files["trace"] = _plot_traces(result, folder.traces(), config, out / "trace.png")
     files["learning"] = _plot_learning(result, out / "learning.png")
     if model_out is not None:
         files["agent"] = result.agent.save(model_out)
+    if traced:
+        files["trace_csv"] = folder.trace_path  # put in place by RunFolder.complete
+    atomic_write_json(files["summary"], summary(result))
     return files
 
 
 def _png(figure: Any, path: Path) -> Path:
-    import io
-
     buffer = io.BytesIO()
     figure.savefig(buffer, format="png", dpi=110, bbox_inches="tight")
     return atomic_write_bytes(path, buffer.getvalue())
 
 
-def _plot_traces(result: SessionResult, config: ArenaConfig, path: Path) -> Path:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+def _plot_traces(
+    result: SessionResult,
+    traces: list[list[tuple[float, float]]],
+    config: ArenaConfig,
+    path: Path,
+) -> Path:
+    from matplotlib.figure import Figure
 
     from sbl.arena.topdown import draw_arena
 
-    figure, ax = plt.subplots(figsize=(5, 5))
-    traces = [[(p[0], p[1]) for p in t.poses] for t in result.trials]
+    figure = Figure(figsize=(5, 5))
+    ax = figure.subplots()
     labels = [
         f"trial {k + 1}: {t.actions} actions{'' if t.reached else ' (not reached)'}"
         for k, t in enumerate(result.trials)
@@ -224,22 +276,23 @@ def _plot_traces(result: SessionResult, config: ArenaConfig, path: Path) -> Path
     platforms = sorted({(*t.platform, radius) for t in result.trials if t.platform is not None})
     draw_arena(ax, config, traces=traces, platforms=platforms, labels=labels)
     ax.set_title(f"sbl run: {result.goal} goal, seed {result.seed}")
-    try:
-        return _png(figure, path)
-    finally:
-        plt.close(figure)
+    return _png(figure, path)
+
+
+def _thinned(values: Sequence[int], most: int = 20_000) -> tuple[np.ndarray, np.ndarray]:
+    # A curve of a million actions looks the same drawn from 20,000 of them.
+    every = max(1, math.ceil(len(values) / most))
+    steps = np.arange(1, len(values) + 1)[::every]
+    return steps, np.asarray(values)[::every]
 
 
 def _plot_learning(result: SessionResult, path: Path) -> Path:
-    import matplotlib
+    from matplotlib.figure import Figure
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    figure, ax = plt.subplots(figsize=(7, 3.5))
-    steps = np.arange(1, len(result.rules_over_time) + 1)
-    ax.plot(steps, result.rules_over_time, label="active rules")
-    ax.plot(steps, result.surprises_over_time, label="surprises (total)")
+    figure = Figure(figsize=(7, 3.5))
+    ax = figure.subplots()
+    ax.plot(*_thinned(result.rules_over_time), label="active rules")
+    ax.plot(*_thinned(result.surprises_over_time), label="surprises (total)")
     ends = np.cumsum([t.actions for t in result.trials])[:-1]
     for end in ends:
         ax.axvline(end, color="grey", linewidth=0.8, linestyle=":")
@@ -247,10 +300,7 @@ def _plot_learning(result: SessionResult, path: Path) -> Path:
     ax.set_ylabel("count")
     ax.legend(loc="upper left")
     ax.set_title("rules and surprises over time (dotted: trial boundaries)")
-    try:
-        return _png(figure, path)
-    finally:
-        plt.close(figure)
+    return _png(figure, path)
 
 
 def run_env_session(
@@ -261,6 +311,7 @@ def run_env_session(
     trials: int = 3,
     model_in: Path | None = None,
     on_step: Callable[[StepRecord], None] | None = None,
+    folder: RunFolder | str | os.PathLike[str] | None = None,
 ) -> SessionResult:
     """``sbl run --env``: learn in any environment with scenes and reach its goal ``trials`` times.
 
@@ -282,14 +333,19 @@ def run_env_session(
         agent = SblAgent.load_or_adopt(model_in, names, seed=seed)
     else:
         agent = SblAgent(names, seed=seed)
-    results = [
-        run_trial(
+    recorder = _open(folder)
+    try:
+        results = run_trials(
             env,
             agent,
+            trials=trials,
             max_actions=max_actions,
-            seed=seed if k == 0 else None,
+            seed=seed,
             on_step=on_step,
+            recorder=recorder,
         )
-        for k in range(trials)
-    ]
-    return SessionResult(seed, "hidden", tuple(results), agent)
+    except BaseException:
+        if recorder is not None:
+            recorder.close()
+        raise
+    return SessionResult(seed, "hidden", tuple(results), agent, recorder)

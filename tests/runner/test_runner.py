@@ -60,6 +60,9 @@ class Corridor:
     def scene_at(self, pose: Sequence[float], noise: bool = False, faults: bool = False) -> Scene:
         return self._scene(int(pose[0]))
 
+    def goal_scene(self, heading: float | None = None) -> Scene:
+        return self._scene(self.goal_cell)
+
 
 class Scripted:
     """Plays a fixed list of actions, recording what it is told."""

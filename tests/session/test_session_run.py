@@ -88,9 +88,23 @@ def test_run_session_summary_and_outputs(tmp_path: Path) -> None:
     ]
     assert obj["rules_max"] == max(result.rules_over_time)
     files = write_outputs(result, tmp_path / "out", config, tmp_path / "agent.json")
-    assert set(files) == {"rules", "model", "log", "summary", "trace", "learning", "agent"}
+    assert set(files) == {
+        "rules",
+        "model",
+        "log",
+        "summary",
+        "trace",
+        "trace_csv",
+        "learning",
+        "agent",
+    }
     for path in files.values():
         assert path.is_file() and path.stat().st_size > 0
+    assert not (tmp_path / "out" / "INCOMPLETE").exists()
+    rows = (tmp_path / "out" / "trace.csv").read_text().splitlines()
+    assert rows[0] == "trial,x,y,heading"
+    assert len(rows) - 1 == sum(len(t.poses) for t in result.trials)
+    assert [float(v) for v in rows[1].split(",")[1:]] == list(result.trials[0].poses[0])
     assert json.loads(files["summary"].read_text()) == obj
     entries = read_log(files["log"])
     assert len(entries) == sum(t.actions + 1 for t in result.trials)

@@ -1,13 +1,17 @@
 """The ``sbl`` command line: one subcommand a module, loaded only when it is used.
 
-Every :class:`~sbl.errors.SblError` becomes one line on standard error and exit status 2,
-never a traceback.
+Every :class:`~sbl.errors.SblError`, and every operating-system error on a file (a full disk, a
+folder that cannot be written), becomes one line on standard error and exit status 2, never a
+traceback. SIGTERM ends a command as Ctrl-C does, through its clean-up: no temporary file stays
+behind, and an output folder it did not finish stays marked ``INCOMPLETE``; the exit status is 143.
 """
 
 from __future__ import annotations
 
 import importlib
+import signal
 import sys
+from types import FrameType
 from typing import Any
 
 import click
@@ -54,8 +58,22 @@ def cli() -> None:
     """Surprise-Based Learning: learn a world model from surprises, then use it."""
 
 
+class _Terminated(BaseException):
+    """SIGTERM arrived: unwind (running every clean-up) and exit 143."""
+
+
+def _on_sigterm(signum: int, frame: FrameType | None) -> None:
+    raise _Terminated
+
+
+def _os_error_line(exc: OSError) -> str:
+    where = f"{exc.filename}: " if exc.filename is not None else ""
+    return f"{where}{exc.strerror or exc}"
+
+
 def main(argv: list[str] | None = None) -> Any:
     """Entry point of the ``sbl`` console script."""
+    previous = signal.signal(signal.SIGTERM, _on_sigterm)
     try:
         return cli.main(args=argv, prog_name="sbl", standalone_mode=False)
     except click.exceptions.Exit as exc:
@@ -69,3 +87,11 @@ def main(argv: list[str] | None = None) -> Any:
     except SblError as exc:
         click.echo(f"sbl: error: {exc}", err=True)
         sys.exit(2)
+    except OSError as exc:
+        click.echo(f"sbl: error: {_os_error_line(exc)}", err=True)
+        sys.exit(2)
+    except _Terminated:
+        click.echo("sbl: terminated", err=True)
+        sys.exit(143)
+    finally:
+        signal.signal(signal.SIGTERM, previous)

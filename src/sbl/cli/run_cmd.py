@@ -18,6 +18,7 @@ from sbl.agent import ARENA_AGENT
 from sbl.agent.agent import PLANNERS
 from sbl.arena import ArenaConfig
 from sbl.errors import ConfigError
+from sbl.runfiles import check_output_file, check_output_folder
 from sbl.runner import StepRecord
 from sbl.session import (
     DWELL,
@@ -28,6 +29,15 @@ from sbl.session import (
     write_outputs,
 )
 
+MAX_TRIALS = 100_000
+"""Most trials one ``sbl run`` takes (each needs its start drawn up front)."""
+
+MAX_ACTIONS = 10_000_000
+"""Most actions a trial of ``sbl run`` may be capped at."""
+
+MAX_SEED = 2**63 - 1
+"""Largest seed (seeds are 0 to 2**63 - 1)."""
+
 
 @click.command()
 @click.option(
@@ -36,7 +46,13 @@ from sbl.session import (
     type=click.Path(exists=True, dir_okay=False, path_type=Path),
     help="Arena config (TOML or JSON); defaults to the built-in arena.",
 )
-@click.option("--seed", type=int, default=0, show_default=True, help="Seed of world and agent.")
+@click.option(
+    "--seed",
+    type=int,
+    default=0,
+    show_default=True,
+    help="Seed of world and agent.",
+)
 @click.option(
     "--goal",
     type=click.Choice(["visible", "hidden"]),
@@ -49,8 +65,20 @@ from sbl.session import (
     default="",
     help="Faults and the step each starts, e.g. random-sensors=2,rotate-camera=90@150.",
 )
-@click.option("--max-actions", type=int, default=300, show_default=True, help="Cap per trial.")
-@click.option("--trials", type=int, default=3, show_default=True, help="Trials in a row.")
+@click.option(
+    "--max-actions",
+    type=int,
+    default=300,
+    show_default=True,
+    help="Cap per trial.",
+)
+@click.option(
+    "--trials",
+    type=int,
+    default=3,
+    show_default=True,
+    help="Trials in a row.",
+)
 @click.option(
     "--model-in",
     type=click.Path(exists=True, dir_okay=False, path_type=Path),
@@ -58,15 +86,17 @@ from sbl.session import (
 )
 @click.option(
     "--model-out",
-    type=click.Path(dir_okay=False, path_type=Path),
+    "model_out_text",
+    type=click.Path(),
     help="Save the agent's whole state (model, goal scenes, counters) here.",
 )
 @click.option(
     "--out",
-    type=click.Path(file_okay=False, path_type=Path),
-    default=Path("sbl-out"),
+    "out_text",
+    type=click.Path(),
+    default="sbl-out",
     show_default=True,
-    help="Folder for rules, log, trace and plots.",
+    help="Folder for rules, log, trace and plots; holds a file INCOMPLETE until it is whole.",
 )
 @click.option(
     "--planner",
@@ -115,8 +145,8 @@ def run(
     max_actions: int,
     trials: int,
     model_in: Path | None,
-    model_out: Path | None,
-    out: Path,
+    model_out_text: str | None,
+    out_text: str,
     planner: str,
     dwell: int,
     as_json: bool,
@@ -126,6 +156,12 @@ def run(
     wrapper_names: tuple[str, ...],
 ) -> None:
     """Learn a world model from surprises and use it to reach the goal, TRIALS times."""
+    _check_counts(seed, trials, max_actions)
+    # Every output is checked before any work starts: a bad path fails now, not after the run.
+    check_output_folder(out_text, option="--out")
+    model_out = (
+        None if model_out_text is None else check_output_file(model_out_text, option="--model-out")
+    )
     config: ArenaConfig | None = None
     if env_id is None:
         for given, name in ((palette, "--palette"), (actions_text, "--actions")):
@@ -148,7 +184,8 @@ def run(
     ) as bar:
 
         def on_step(record: StepRecord) -> None:
-            bar.update(1)
+            if not record.dwelling:
+                bar.update(1)
             bar.set_postfix(rules=record.rules, surprises=record.surprises, refresh=False)
 
         result: SessionResult
@@ -164,6 +201,7 @@ def run(
                 trials,
                 model_in,
                 on_step,
+                out_text,
             )
         else:
             result = run_session(
@@ -177,8 +215,11 @@ def run(
                 on_step=on_step,
                 agent_config=dataclasses.replace(ARENA_AGENT, planner_kind=planner),
                 dwell=dwell,
+                folder=out_text,
             )
-    files = write_outputs(result, out, config, model_out)
+    # The folder streamed the log and the trace; it is marked INCOMPLETE until this ends.
+    assert result.folder is not None
+    files = write_outputs(result, result.folder, config, model_out)
     obj = summary(result)
     for k, trial in enumerate(obj["trials"], start=1):
         status = "reached" if trial["reached"] else "NOT reached"
@@ -197,6 +238,20 @@ def run(
         click.echo(json.dumps(obj))
 
 
+def _check_counts(seed: int, trials: int, max_actions: int) -> None:
+    # One line, as every bad input ends (a click range error prints its usage too).
+    if not 0 <= seed <= MAX_SEED:
+        raise ConfigError(f"--seed must be between 0 and 2**63 - 1, got {seed}")
+    if trials < 1:
+        raise ConfigError(f"--trials must be at least 1, got {trials}")
+    if trials > MAX_TRIALS:
+        raise ConfigError(f"--trials must be at most {MAX_TRIALS:,}, got {trials:,}")
+    if max_actions < 1:
+        raise ConfigError(f"--max-actions must be at least 1, got {max_actions}")
+    if max_actions > MAX_ACTIONS:
+        raise ConfigError(f"--max-actions must be at most {MAX_ACTIONS:,}, got {max_actions:,}")
+
+
 def _run_env(
     env_id: str,
     palette: str | None,
@@ -208,6 +263,7 @@ def _run_env(
     trials: int,
     model_in: Path | None,
     on_step: Callable[[StepRecord], None],
+    folder: str,
 ) -> SessionResult:
     from sbl.adapters import SceneAdapter, make_env, parse_palette
     from sbl.arena.faults import apply_faults, parse_faults
@@ -229,6 +285,7 @@ def _run_env(
             trials=trials,
             model_in=model_in,
             on_step=on_step,
+            folder=folder,
         )
     finally:
         env.close()
