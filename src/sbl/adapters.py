@@ -45,9 +45,10 @@ import numpy as np
 from gymnasium import spaces
 from numpy.typing import NDArray
 
-from sbl.arena.env import scene_to_observation
+from sbl.arena.observation import scene_to_observation
 from sbl.arena.perception import Perceiver
-from sbl.errors import ConfigError
+from sbl.arena.simulator import action_index
+from sbl.errors import ConfigError, SceneError
 from sbl.percepts import Percept, Scene, Sensor
 from sbl.wrappers import ImageTransform
 
@@ -402,9 +403,7 @@ class SceneAdapter(gym.Wrapper[Any, Any, Any, Any], gym.utils.RecordConstructorA
         self, action: np.int64 | int
     ) -> tuple[dict[str, Any], SupportsFloat, bool, bool, dict[str, Any]]:
         """Run the offered action ``action`` (an index into :attr:`action_names`)."""
-        index = int(action)
-        if not 0 <= index < len(self._actions):
-            raise ValueError(f"action {action!r} is not in {self.action_space}")
+        index = action_index(action, len(self._actions))
         observation, reward, terminated, truncated, info = self.env.step(self._actions[index])
         self._steps += 1
         percepts, info = self._perceive(observation, info)
@@ -419,7 +418,7 @@ class SceneAdapter(gym.Wrapper[Any, Any, Any, Any], gym.utils.RecordConstructorA
     def camera_image(self) -> NDArray[np.uint8]:
         """A copy of the last image perceived (scaled and transformed)."""
         if self._image is None:
-            raise ValueError("reset() first")
+            raise SceneError("camera_image: there is no image yet: reset() first")
         return self._image.copy()
 
     # -- inside ----------------------------------------------------------------------------------
@@ -457,11 +456,12 @@ def make_env(env_id: str, *, wrappers: Sequence[str] = (), **kwargs: Any) -> gym
         raise ConfigError(f"--env {env_id}: {exc}") from None
     for entry_point in wrappers:
         module, colon, name = entry_point.partition(":")
+        if not colon or not module or not name:
+            raise ConfigError(f"--wrapper {entry_point}: expected module:Class")
         try:
-            if not colon:
-                raise ValueError("expected module:Class")
             wrapper = getattr(importlib.import_module(module), name)
         except (ImportError, AttributeError, ValueError) as exc:
+            # ValueError: import_module refuses a relative name such as ".x".
             raise ConfigError(f"--wrapper {entry_point}: cannot load it ({exc})") from None
         env = wrapper(env)
     return env

@@ -361,8 +361,10 @@ class SwapActions(_Fault):
         """Run ``action``, or the other one of the pair while the fault is on."""
         if self.active:
             action = self.swapped(action)
+        # Counted once the step has run: an action the environment refuses is no step.
+        result = self.env.step(action)
         self._steps += 1
-        return self.env.step(action)
+        return result
 
     def swapped(self, action: Any) -> Any:
         """The action that runs for ``action`` while the fault is on."""

@@ -29,7 +29,7 @@ from sbl.arena.env import (
     scene_to_observation,
 )
 from sbl.arena.faults import parse_faults
-from sbl.errors import ConfigError, SceneError
+from sbl.errors import ConfigError, SblError, SceneError
 from sbl.percepts import Blob, Scene, Sensor
 
 QUIET = ArenaConfig(noise=NoiseConfig(slip=0.0, range=0.0))
@@ -213,8 +213,78 @@ def test_actions_from_the_config() -> None:
     env.reset(seed=0)
     start = env.pose
     assert env.step(2)[4]["pose"] == start
-    with pytest.raises(ValueError, match="not in"):
+    with pytest.raises(ConfigError, match=r"^action: 3 is not in 0 to 2$"):
         env.step(3)
+    env.step(np.int64(1))
+    env.step(np.array(1))  # a policy's predict() returns a 0-d array
+    assert env.action_space.contains(np.int64(2))
+
+
+@pytest.mark.parametrize(
+    ("action", "kind"),
+    [
+        (1.5, "float"),
+        ("1", "str"),
+        (True, "bool"),
+        (np.float64(1.0), "float64"),
+        (np.bool_(True), "bool"),
+        (None, "NoneType"),
+        (np.array([1]), "ndarray"),
+    ],
+)
+def test_step_refuses_what_is_not_an_index(action: object, kind: str) -> None:
+    # Issue 12: step(1.5), step("1") and step(True) were truncated to an index silently.
+    env = ArenaEnv(faults="swap-left-right")
+    env.reset(seed=0)
+    with pytest.raises(
+        ConfigError, match=rf"^action: expected an integer 0 to 3, got .* \(a {kind};"
+    ):
+        env.step(action)  # type: ignore[arg-type]
+    assert env.global_step == 0  # nothing ran
+
+
+@pytest.mark.parametrize(
+    ("options", "message"),
+    [
+        ({"start": "abc"}, "reset options: start: expected (x, y, heading_rad), got 'abc'"),
+        ({"start": ("a", "b", "c")}, "reset options: start: expected a number, got 'a'"),
+        ({"start": (1.0, float("nan"), 0.0)}, "reset options: start: expected a finite number"),
+        ({"start": (1.0, 1.0, True)}, "reset options: start: expected a number, got True"),
+        ({"start": 5}, "reset options: start: expected (x, y, heading_rad), got 5"),
+        ({"platform": "xy"}, "reset options: platform: expected (x, y), (x, y, radius) or None"),
+        ({"platform": (1.0, 1.0, float("inf"))}, "reset options: platform: expected a finite"),
+        ({"platform": (1.0, 1.0, -1)}, "reset options: platform: the radius must be positive"),
+        ({1: 2}, "reset options: unknown option '1'"),
+        ("start", "reset options: expected a dict, got 'start'"),
+    ],
+)
+def test_reset_options_are_one_sbl_error(options: Any, message: str) -> None:
+    env = ArenaEnv()
+    with pytest.raises(SblError) as caught:
+        env.reset(seed=0, options=options)
+    assert str(caught.value).startswith(message)
+    assert isinstance(caught.value, ValueError)  # callers catching ValueError still do
+
+
+@pytest.mark.parametrize(
+    "pose",
+    [
+        (float("nan"), 1.0, 0.0),
+        (1.0, 1.0, float("inf")),
+        (-0.1, 1.0, 0.0),
+        (1.0, 2.5, 0.0),
+        (1.0, 1.0),
+        "abc",
+        (1.0, "1", 0.0),
+    ],
+)
+def test_scene_at_refuses_nan_and_poses_outside_the_arena(pose: Any) -> None:
+    env = ArenaEnv(faults="constant-sensors=1,rotate-camera=180")
+    env.reset(seed=0)
+    with pytest.raises(ConfigError, match=r"^scene_at: pose: "):
+        env.scene_at(pose)
+    # The edges of the room are inside it: a platform may sit closer to a wall than the body.
+    assert "range" in env.scene_at((0.0, 2.0, 1.0))
 
 
 def test_platform_can_be_resized_and_brought_back() -> None:

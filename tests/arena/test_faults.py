@@ -1,6 +1,7 @@
 """Faults: the parser, and what each fault does to the robot's senses and actions."""
 
 import math
+from collections.abc import Callable
 
 import numpy as np
 import pytest
@@ -36,7 +37,14 @@ def test_parse_faults() -> None:
         ("rotate-camera=45", "'rotate-camera=45': the rotation must be 90, 180 or 270"),
         ("rotate-camera", "'rotate-camera': say the angle"),
         ("constant-sensors=two", "'constant-sensors=two': the number of sensors must be a whole"),
-        ("random-sensors=0", "'random-sensors=0': the number of sensors must be at least 1"),
+        ("random-sensors=0", "'random-sensors=0': the number of sensors must be 1 to 64"),
+        # Issue 12: a minute for ten actions, a traceback, a 5,000-digit int() are one line now.
+        ("constant-sensors=20000", "'constant-sensors=20000': the number of sensors must be 1"),
+        ("random-sensors=\u00b2", "the number of sensors must be a whole number, got '\u00b2'"),
+        ("rotate-camera=\u0663", "the angle must be a whole number"),
+        ("rotate-camera=90@" + "9" * 5000, "the start step must be 0 to 1000000000"),
+        ("constant-sensors=40,random-sensors=30", "70 extra sensors in all (at most 64)"),
+        (",".join(["swap-left-right"] * 33), "33 faults (at most 32)"),
         ("random-sensors", "'random-sensors': say how many sensors"),
         ("swap-left-right=1", "'swap-left-right=1': swap-left-right takes no value"),
         ("swap-left-right@soon", "'swap-left-right@soon': the start step must be a whole"),
@@ -50,6 +58,29 @@ def test_parse_errors_name_the_bad_part(text: str, message: str) -> None:
     assert str(caught.value).startswith("faults: ")
     assert message in str(caught.value)
     assert "\n" not in str(caught.value)
+    assert len(str(caught.value)) < 200
+
+
+@pytest.mark.parametrize(
+    "make",
+    [
+        lambda: ConstantSensors(10**30),
+        lambda: RandomSensors("2"),  # type: ignore[arg-type]
+        lambda: SwapLeftRight(-1),
+        lambda: RotateCamera(True),
+        lambda: RandomSensors(65),
+    ],
+)
+def test_fault_objects_are_validated_when_made(make: Callable[[], object]) -> None:
+    with pytest.raises(ConfigError, match=r"^faults: "):
+        make()
+
+
+def test_too_many_sensors_from_python_are_refused() -> None:
+    with pytest.raises(ConfigError, match="80 extra sensors in all"):
+        ArenaEnv(faults=(ConstantSensors(40), RandomSensors(40)))
+    with pytest.raises(ConfigError, match="not a fault"):
+        ArenaEnv(faults=("random-sensors=2",))  # type: ignore[arg-type]
 
 
 def test_constant_sensors_read_constant_values() -> None:

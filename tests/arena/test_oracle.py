@@ -73,3 +73,39 @@ def test_default_task_is_solved_fast_and_the_path_really_arrives() -> None:
 def test_a_restricted_action_set() -> None:
     path = shortest_actions(CONFIG, (1.0, 0.5, 0.0), (1.0, 1.1), 0.05, actions=("forward", "right"))
     assert path == ["right"] * 9 + ["forward"] * 3
+
+
+# -- issue 12: the oracle's memory is bounded for every config that validates ------------------
+
+
+def test_the_largest_arena_has_a_bounded_grid_and_a_quick_near_goal() -> None:
+    from sbl.arena import oracle
+    from sbl.arena.config import MAX_ARENA_SIZE, ArenaGeometry
+
+    cells = (math.ceil(MAX_ARENA_SIZE / 0.01) + 2) ** 2 * round(360 / 0.5)
+    assert cells <= oracle.MAX_GRID_CELLS  # one bit each: 90 MB at 10 m (100 m asked 67 GiB)
+    big = ArenaConfig(arena=ArenaGeometry(size=MAX_ARENA_SIZE), noise=NoiseConfig(slip=0.0))
+    assert shortest_actions(big, (5.0, 5.0, 0.0), (5.4, 5.0), 0.05) == ["forward"] * 2
+
+
+def test_a_finer_grid_than_the_bound_is_refused() -> None:
+    from sbl.errors import ConfigError
+
+    with pytest.raises(ConfigError, match="cells \\(at most 1,000,000,000\\)"):
+        shortest_actions(CONFIG, (1.0, 1.0, 0.0), (1.5, 1.0), 0.05, grid_m=0.0001)
+    with pytest.raises(ConfigError, match="the grid must be positive"):
+        shortest_actions(CONFIG, (1.0, 1.0, 0.0), (1.5, 1.0), 0.05, grid_deg=float("nan"))
+
+
+def test_a_search_beyond_its_pose_budget_gives_up(monkeypatch: pytest.MonkeyPatch) -> None:
+    from sbl.arena import oracle
+
+    far = ((0.4, 1.0, 0.0), (1.6, 1.6), 0.05)
+    assert shortest_actions(CONFIG, *far) is not None
+    monkeypatch.setattr(oracle, "MAX_SEARCH_POSES", 2_000)
+    assert shortest_actions(CONFIG, *far) is None
+    # A goal within the budget is still found, and is the same path.
+    monkeypatch.undo()
+    near = shortest_actions(CONFIG, (0.4, 1.0, 0.0), (0.8, 1.0), 0.05)
+    monkeypatch.setattr(oracle, "MAX_SEARCH_POSES", 2_000)
+    assert shortest_actions(CONFIG, (0.4, 1.0, 0.0), (0.8, 1.0), 0.05) == near == ["forward"] * 2

@@ -6,6 +6,7 @@ import pytest
 from scipy import ndimage
 
 from sbl.arena.perception import Perceiver, misclassify
+from sbl.errors import ConfigError, SceneError
 from sbl.percepts import Blob
 
 PALETTE = np.array([[0, 0, 0], [255, 0, 0], [0, 0, 255], [255, 255, 255]], dtype=np.uint8)
@@ -54,8 +55,10 @@ def test_off_palette_colours_go_to_the_nearest_class() -> None:
 def test_an_empty_image_has_no_blobs() -> None:
     image = np.zeros((5, 5, 3), dtype=np.uint8)
     assert Perceiver(PALETTE, NAMES, min_pixels=1).perceive(image) == {}
-    with pytest.raises(ValueError, match="H×W×3"):
+    with pytest.raises(SceneError, match="H×W×3"):
         Perceiver(PALETTE, NAMES, min_pixels=1).perceive(np.zeros((5, 5), dtype=np.uint8))
+    with pytest.raises(SceneError, match="H×W×3 image, got list"):
+        Perceiver(PALETTE, NAMES, min_pixels=1).perceive([[1, 2, 3]])  # type: ignore[arg-type]
 
 
 def test_misclassification_flips_about_the_fraction_to_other_classes() -> None:
@@ -159,5 +162,7 @@ def test_misclassification_keeps_the_label_type() -> None:
 
 
 def test_a_palette_has_at_most_256_colours() -> None:
-    with pytest.raises(ValueError, match="256"):
+    with pytest.raises(ConfigError, match=r"^palette: expected 1 to 256 colours"):
         Perceiver(np.zeros((257, 3), dtype=np.uint8), ("",) * 257, min_pixels=1)
+    with pytest.raises(ConfigError, match=r"^palette: one class name per colour"):
+        Perceiver(np.zeros((3, 3), dtype=np.uint8), ("", "A"), min_pixels=1)

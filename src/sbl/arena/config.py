@@ -239,7 +239,8 @@ class ArenaConfig:
         try:
             if isinstance(raw, Mapping):
                 for key, value in raw.items():
-                    check_depth(value, where=_text(key), error=ConfigError, limit=MAX_DEPTH - 1)
+                    # The file's depth (as loads_json counts it), named by its top-level key.
+                    check_depth({key: value}, where=_text(key), error=ConfigError)
             return _from_mapping(raw)
         except ConfigError as exc:
             raise ConfigError(f"{source}: {exc}") from None
@@ -287,7 +288,7 @@ def _loads_toml(text: str, where: str) -> dict[str, Any]:
     # What loads_json refuses as it parses, refused here by key.
     stack: list[tuple[str, Any]] = [(key, value) for key, value in raw.items()]
     for key, value in stack:
-        check_depth(value, where=f"{where}: {key}", error=ConfigError, limit=MAX_DEPTH - 1)
+        check_depth({key: value}, where=f"{where}: {key}", error=ConfigError)
     while stack:
         key, value = stack.pop()
         if isinstance(value, dict):
@@ -297,9 +298,7 @@ def _loads_toml(text: str, where: str) -> dict[str, Any]:
         elif isinstance(value, bool):
             continue
         elif isinstance(value, int) and abs(value) >= 10**MAX_INT_DIGITS:
-            raise ConfigError(
-                f"{where}: {key}: an integer of more than {MAX_INT_DIGITS} digits"
-            )
+            raise ConfigError(f"{where}: {key}: an integer of more than {MAX_INT_DIGITS} digits")
         elif isinstance(value, float) and math.isfinite(value) and abs(value) > MAX_MAGNITUDE:
             raise ConfigError(f"{where}: {key}: the number {value:g} is beyond ±{MAX_MAGNITUDE:g}")
     return raw

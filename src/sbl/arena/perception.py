@@ -31,6 +31,7 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy import ndimage
 
+from sbl.errors import ConfigError, SceneError
 from sbl.percepts import Blob
 
 __all__ = ["Perceiver", "misclassify"]
@@ -48,16 +49,22 @@ class Perceiver:
         palette: K×3 uint8 colours, one per class label.
         class_names: the percept name of each class; the empty name marks a class with no percept.
         min_pixels: smaller components are specks and are ignored.
+
+    Raises:
+        ConfigError: not one name per colour, or not 1 to 256 colours.
     """
 
     def __init__(
         self, palette: NDArray[np.uint8], class_names: tuple[str, ...], min_pixels: int
     ) -> None:
         if len(class_names) != len(palette):
-            raise ValueError("one class name per palette colour is needed")
+            raise ConfigError(
+                f"palette: one class name per colour is needed, got {len(class_names)} names "
+                f"for {len(palette)} colours"
+            )
         if not 0 < len(palette) <= 256:
-            raise ValueError(
-                f"expected 1 to 256 palette colours (labels are uint8), not {len(palette)}"
+            raise ConfigError(
+                f"palette: expected 1 to 256 colours (labels are uint8), not {len(palette)}"
             )
         self.palette = np.asarray(palette, dtype=np.uint8)
         self.class_names = class_names
@@ -95,9 +102,14 @@ class Perceiver:
         return code
 
     def classify(self, image: NDArray[np.uint8]) -> NDArray[np.uint8]:
-        """The class label of every pixel (H×W, uint8): its palette colour, or the nearest one."""
-        if image.ndim != 3 or image.shape[2] != 3:
-            raise ValueError(f"expected an H×W×3 image, got shape {image.shape}")
+        """The class label of every pixel (H×W, uint8): its palette colour, or the nearest one.
+
+        Raises:
+            SceneError: ``image`` is not an H×W×3 array.
+        """
+        if getattr(image, "ndim", None) != 3 or image.shape[2] != 3:
+            shape = getattr(image, "shape", type(image).__name__)
+            raise SceneError(f"image: expected an H×W×3 image, got {shape}")
         image = np.asarray(image, dtype=np.uint8)
         labels: NDArray[np.uint8]
         if self._channel_bits is not None:

@@ -40,6 +40,15 @@ def _margin(config: ArenaConfig) -> float:
     return 2.0 * config.robot.radius
 
 
+def _check_room(size: float, margin: float, what: str) -> None:
+    # Places are drawn from [margin, size - margin]: it must not be empty.
+    if not margin <= size - margin:
+        raise ConfigError(
+            f"{what} fits {margin:g} m off the walls of a {size:g} m arena (robot.radius, "
+            "platform.radius)"
+        )
+
+
 def start_pose(
     config: ArenaConfig,
     rng: np.random.Generator,
@@ -56,6 +65,7 @@ def start_pose(
         ConfigError: no such pose exists in this arena (it is too small for the platforms).
     """
     size, margin = config.arena.size, _margin(config)
+    _check_room(size, margin, "no start pose")
     far = size / 4.0 if min_distance is None else min_distance
     limit = math.radians(min_angle_deg)
     for _ in range(_TRIES):
@@ -72,12 +82,19 @@ def start_pose(
 def platform_places(
     config: ArenaConfig, rng: np.random.Generator, count: int, *, min_apart: float | None = None
 ) -> list[tuple[float, float]]:
-    """``count`` platform centres clear of the walls and ``min_apart`` metres apart (default: a
-    third of the arena's side), so that a moved platform is somewhere else."""
+    """``count`` platform centres clear of the walls and ``min_apart`` metres apart.
+
+    ``min_apart`` defaults to a third of the arena's side, so that a moved platform is somewhere
+    else.
+
+    Raises:
+        ConfigError: the platforms do not fit in this arena.
+    """
     size = config.arena.size
     radius = config.platform_radius
     margin = _margin(config) + radius
     apart = size / 3.0 if min_apart is None else min_apart
+    _check_room(size, margin, f"no platform of radius {radius:g}")
     places: list[tuple[float, float]] = []
     for _ in range(_TRIES):
         if len(places) == count:

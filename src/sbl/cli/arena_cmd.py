@@ -5,6 +5,10 @@ last line without ``"action"``, ``"goal": true`` where the platform signal was o
 ``camera.png`` (the first and the last camera frames side by side, upscaled) and ``topdown.png``
 (the arena from above with the robot's trace). The walk ignores termination: it is one unbroken
 run, so every line's scene is the one its action was taken in.
+
+A bad ``--config`` (or ``--out`` that is a file) ends before any work with one line and exit
+status 2. Every output is made in memory first and each file is written whole (atomically), so
+a failure leaves no file half-written.
 """
 
 from __future__ import annotations
@@ -23,6 +27,8 @@ from sbl.io import atomic_write_bytes, atomic_write_text
 __all__ = ["arena"]
 
 _UPSCALE = 6
+# camera.png's longer side is upscaled to about this many pixels at most (a 64-pixel camera: 6×).
+_PICTURE_SIDE = 400
 
 
 def _png_bytes(image: NDArray[np.uint8]) -> bytes:
@@ -36,7 +42,8 @@ def _png_bytes(image: NDArray[np.uint8]) -> bytes:
 def _side_by_side(first: NDArray[np.uint8], last: NDArray[np.uint8]) -> NDArray[np.uint8]:
     gap = np.full((first.shape[0], 2, 3), 255, dtype=np.uint8)
     both = np.concatenate([first, gap, last], axis=1)
-    upscaled: NDArray[np.uint8] = np.repeat(np.repeat(both, _UPSCALE, axis=0), _UPSCALE, axis=1)
+    scale = max(1, min(_UPSCALE, _PICTURE_SIDE // max(first.shape[:2])))
+    upscaled: NDArray[np.uint8] = np.repeat(np.repeat(both, scale, axis=0), scale, axis=1)
     return upscaled
 
 
@@ -63,8 +70,11 @@ def arena(config_path: Path | None, seed: int, steps: int, out: Path) -> None:
     """Random walk in the arena; write the blobs seen and pictures of the run."""
     from sbl.arena.config import ArenaConfig
     from sbl.arena.env import ArenaEnv
+    from sbl.errors import ConfigError
 
     config = ArenaConfig.from_file(config_path) if config_path is not None else ArenaConfig()
+    if out.exists() and not out.is_dir():
+        raise ConfigError(f"--out {out}: exists and is not a folder")
     env = ArenaEnv(config, render_mode="rgb_array")
     # The walk's choices have a generator of their own, apart from the world's noise.
     choices = np.random.default_rng([seed, 1])
@@ -89,12 +99,11 @@ def arena(config_path: Path | None, seed: int, steps: int, out: Path) -> None:
 
     from sbl.arena.topdown import topdown_image
 
+    camera_png = _png_bytes(_side_by_side(first_image, last_image))
+    topdown_png = _png_bytes(topdown_image(config, env.pose, positions, env.platform, pixels=400))
     frames = atomic_write_text(out / "frames.jsonl", "\n".join(lines) + "\n")
-    camera = atomic_write_bytes(
-        out / "camera.png", _png_bytes(_side_by_side(first_image, last_image))
-    )
-    overhead = topdown_image(config, env.pose, positions, env.platform, pixels=400)
-    topdown = atomic_write_bytes(out / "topdown.png", _png_bytes(overhead))
+    camera = atomic_write_bytes(out / "camera.png", camera_png)
+    topdown = atomic_write_bytes(out / "topdown.png", topdown_png)
     goals = sum(1 for line in lines if '"goal": true' in line)
     click.echo(f"{steps} steps, {goals} frames on the platform")
     for path in (frames, camera, topdown):
