@@ -83,6 +83,12 @@ def name_problem(name: object) -> str | None:
     return None
 
 
+def _shown(name: object) -> str:
+    """``name`` for a message: its repr (which escapes what cannot print), cut short."""
+    text = repr(name)
+    return text if len(text) <= 60 else text[:57] + "..."
+
+
 def _number(raw: object, where: str) -> float:
     # bool is an int subclass in Python, but True is no pixel count.
     if isinstance(raw, bool) or not isinstance(raw, int | float):
@@ -171,7 +177,7 @@ class Feature:
     def __post_init__(self) -> None:
         problem = name_problem(self.percept)
         if problem is not None:
-            raise SceneError(f"feature percept {self.percept!r}: {problem}")
+            raise SceneError(f"feature percept {_shown(self.percept)}: {problem}")
         if self.attr not in ATTRIBUTES:
             raise SceneError(
                 f"feature {self.percept!r}: unknown attribute {self.attr!r} "
@@ -220,7 +226,7 @@ class Scene(Mapping[str, Percept]):
         for name, percept in items.items():
             problem = name_problem(name)
             if problem is not None:
-                raise SceneError(f"scene: percept {name!r}: {problem}")
+                raise SceneError(f"scene: percept {_shown(name)}: {problem}")
             if not isinstance(percept, Blob | Sensor):
                 raise SceneError(f"scene: percept {name!r} is not a Blob or Sensor: {percept!r}")
         object.__setattr__(self, "_percepts", dict(sorted(items.items())))
@@ -314,7 +320,7 @@ class Scene(Mapping[str, Percept]):
         for name, value in raw.items():
             problem = name_problem(name)
             if problem is not None:
-                raise SceneError(f"{where}: percept {name!r}: {problem}")
+                raise SceneError(f"{where}: percept {_shown(name)}: {problem}")
             percepts[name] = _percept_from_json(name, value, where)
         return cls(percepts)
 

@@ -76,7 +76,10 @@ def _check(feature: Feature, op: Op) -> None:
 
 @dataclass(frozen=True, slots=True)
 class Condition:
-    """``(feature, op, value)``: the percept is present or absent, or its value compares so."""
+    """``(feature, op, value)``: the percept is present or absent, or its value compares so.
+
+    ``ModelError`` if ``op`` does not fit the feature (``%``/``~`` go with ``exists`` only).
+    """
 
     feature: Feature
     op: Op
@@ -244,7 +247,10 @@ def condition_depth(expr: ConditionExpr) -> int:
 
 @dataclass(frozen=True, slots=True)
 class Prediction:
-    """``(feature, op)``: afterwards the percept is present or absent, or its value changed so."""
+    """``(feature, op)``: afterwards the percept is present or absent, or its value changed so.
+
+    ``ModelError`` if ``op`` does not fit the feature (``%``/``~`` go with ``exists`` only).
+    """
 
     feature: Feature
     op: Op

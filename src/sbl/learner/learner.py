@@ -542,7 +542,8 @@ def _check_action(action: object) -> None:
         raise TypeError(f"observe: action must be a string, got {type(action).__name__}")
     problem = name_problem(action)
     if problem is not None:
-        raise SceneError(f"observe: action {action!r}: {problem}")
+        shown = repr(action) if len(action) <= 40 else repr(action[:40]) + "..."
+        raise SceneError(f"observe: action {shown}: {problem}")
 
 
 def _check_scenes(before: object, after: object) -> None:
