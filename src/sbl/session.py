@@ -24,6 +24,7 @@ from sbl.arena.goal import goal_heading
 from sbl.arena.starts import start_pose
 from sbl.errors import ConfigError
 from sbl.io import atomic_write_bytes, atomic_write_json, atomic_write_text
+from sbl.learner import rule_line
 from sbl.runfiles import RunFolder
 from sbl.runner import StepRecord, TrialRecorder, TrialResult, arena_oracle, run_trials
 
@@ -227,10 +228,7 @@ def _write_files(
     out = folder.path
     learner = result.agent.learner
     files: dict[str, Path] = {}
-    text = "\n".join(
-        f"{rule.id:>5}  {rule.text()}  [{rule.successes} ok, {rule.failures} failed]"
-        for rule in learner.rules
-    )
+    text = "\n".join(rule_line(rule) for rule in learner.rules)
     files["rules"] = atomic_write_text(out / "rules.txt", text + "\n")
     files["model"] = atomic_write_json(out / "model.json", learner.to_json(), indent=None)
     folder.close()  # the log and the trace are complete
