@@ -1,5 +1,6 @@
 """The fault wrappers of ``sbl.wrappers``: on CartPole, on images, on the arena, as its faults."""
 
+import re
 import warnings
 from collections.abc import Callable
 from typing import Any
@@ -95,7 +96,7 @@ def test_rotate_camera_passes_check_env_on_images(as_dict: bool) -> None:
 
 
 def run(env: gym.Env[Any, Any], actions: list[int], seed: int) -> list[Any]:
-    records = [env.reset(seed=seed)]
+    records: list[Any] = [env.reset(seed=seed)]
     records.extend(env.step(action) for action in actions)
     return records
 
@@ -135,6 +136,7 @@ def test_random_sensors_have_a_generator_of_their_own() -> None:
 
 def test_sensors_are_new_keys_of_a_dict() -> None:
     env = ConstantSensors(RandomSensors(Picture(as_dict=True), 1, start_step=1), 2)
+    assert isinstance(env.observation_space, spaces.Dict)
     assert set(env.observation_space.spaces) == {"image", "direction", "rand1", "const1", "const2"}
     observation, _ = env.reset(seed=0)
     assert observation in env.observation_space
@@ -164,6 +166,7 @@ def test_rotate_camera_turns_the_image_from_its_start(degrees: int) -> None:
 
 def test_a_quarter_turn_of_a_wide_image_has_the_turned_shape_from_the_start() -> None:
     env = RotateCamera(Picture(as_dict=True), 90)
+    assert isinstance(env.observation_space, spaces.Dict)
     assert env.observation_space["image"].shape == (8, 6, 3)
     observation, _ = env.reset(seed=0)
     assert observation["image"].shape == (8, 6, 3)
@@ -194,7 +197,9 @@ def test_the_arenas_faults_are_these_wrappers() -> None:
     config = ArenaConfig(noise=NoiseConfig(slip=0.1, range=0.02, misclassify=0.01))
     built = ArenaEnv(config, faults="constant-sensors=1@3,random-sensors=2@5,swap-left-right@4")
     left, right = built.action_names.index("left"), built.action_names.index("right")
-    by_hand = RandomSensors(ConstantSensors(ArenaEnv(config), 1, 3), 2, start_step=5)
+    by_hand: gym.Env[Any, Any] = RandomSensors(
+        ConstantSensors(ArenaEnv(config), 1, 3), 2, start_step=5
+    )
     by_hand = SwapActions(by_hand, left, right, start_step=4)
     actions = [int(a) for a in np.random.default_rng(0).integers(4, size=40)]
     first, second = run(built, actions, seed=8), run(by_hand, actions, seed=8)
@@ -211,3 +216,39 @@ def test_a_turned_arena_camera_turns_what_the_arena_perceives() -> None:
     assert all(data_equivalence(a, b, exact=True) for a, b in zip(first, second, strict=True))
     assert by_hand.unwrapped.camera_image().shape == (64, 48, 3)  # type: ignore[attr-defined]
     assert built.observation_space == by_hand.observation_space
+
+
+# -- issue 12: what a caller hands the wrappers and the adapter is one SblError ------------------
+
+
+def test_a_refused_action_is_no_step_of_the_swap_fault() -> None:
+    env = SwapActions(ArenaEnv(QUIET), 2, 3, start_step=1)
+    env.reset(seed=0)
+    with pytest.raises(ConfigError, match=r"^action: expected an integer 0 to 3, got 1\.5"):
+        env.step(1.5)
+    assert env.fault_step == 0  # the fault's schedule did not move
+    env.step(0)
+    assert env.fault_step == 1
+
+
+def test_the_scene_adapter_refuses_what_is_not_an_action_and_a_camera_before_reset() -> None:
+    from sbl.adapters import SceneAdapter
+    from sbl.errors import SceneError
+
+    adapter = SceneAdapter(Picture(), {"Red": (255, 0, 0), "Black": (0, 0, 0)}, min_pixels=1)
+    with pytest.raises(SceneError, match=r"^camera_image: there is no image yet: reset\(\) first"):
+        adapter.camera_image()
+    adapter.reset(seed=0)
+    for action in (1.5, "1", True, 2):
+        with pytest.raises(ConfigError, match=r"^action: "):
+            adapter.step(action)  # type: ignore[arg-type]
+    adapter.step(np.int64(1))
+    assert adapter.camera_image().shape == (48, 64, 3)
+
+
+@pytest.mark.parametrize("entry", ["minigrid.wrappers", ":Class", "module:", ".x:Y"])
+def test_a_wrapper_entry_point_that_is_not_module_class_is_one_config_error(entry: str) -> None:
+    from sbl.adapters import make_env
+
+    with pytest.raises(ConfigError, match=rf"^--wrapper {re.escape(entry)}: "):
+        make_env("CartPole-v1", wrappers=[entry])

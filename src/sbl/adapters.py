@@ -15,6 +15,12 @@ passes through unchanged: any reward above 0 is the goal signal. Without ``scene
 ``platform`` or a pose in ``info`` (the arena's extras for its oracle and its pictures) a run has
 no shortest-path figure and no trace.
 
+Why one module of about 490 lines: it has one job, another environment made into a world the
+agent can learn in, and its parts are that job's steps in order: the palette (given, parsed from
+``--palette``, or found by :func:`discover_palette`, the adapter's default), the action names, the
+adapter, and :func:`make_env`, the ``--env``/``--wrapper`` entry point that builds what is
+adapted. Split, each part would be a module that only :class:`SceneAdapter` uses.
+
 >>> import numpy as np
 >>> from gymnasium import spaces
 >>> class Flag(gym.Env):
@@ -400,9 +406,14 @@ class SceneAdapter(gym.Wrapper[Any, Any, Any, Any], gym.utils.RecordConstructorA
         return self._perceive(observation, info)
 
     def step(
-        self, action: np.int64 | int
+        self, action: int | np.integer[Any] | NDArray[np.integer[Any]]
     ) -> tuple[dict[str, Any], SupportsFloat, bool, bool, dict[str, Any]]:
-        """Run the offered action ``action`` (an index into :attr:`action_names`)."""
+        """Run the offered action ``action`` (an index into :attr:`action_names`).
+
+        Raises:
+            ConfigError: ``action`` is not an index (a float, a ``bool``, a string) or is out
+                of range.
+        """
         index = action_index(action, len(self._actions))
         observation, reward, terminated, truncated, info = self.env.step(self._actions[index])
         self._steps += 1
@@ -416,7 +427,11 @@ class SceneAdapter(gym.Wrapper[Any, Any, Any, Any], gym.utils.RecordConstructorA
         self._transforms.append(transform)
 
     def camera_image(self) -> NDArray[np.uint8]:
-        """A copy of the last image perceived (scaled and transformed)."""
+        """A copy of the last image perceived (scaled and transformed).
+
+        Raises:
+            SceneError: there is none yet (``reset`` first).
+        """
         if self._image is None:
             raise SceneError("camera_image: there is no image yet: reset() first")
         return self._image.copy()
@@ -460,8 +475,8 @@ def make_env(env_id: str, *, wrappers: Sequence[str] = (), **kwargs: Any) -> gym
             raise ConfigError(f"--wrapper {entry_point}: expected module:Class")
         try:
             wrapper = getattr(importlib.import_module(module), name)
-        except (ImportError, AttributeError, ValueError) as exc:
-            # ValueError: import_module refuses a relative name such as ".x".
+        except (ImportError, AttributeError, ValueError, TypeError) as exc:
+            # TypeError: import_module refuses a relative name such as ".x" (no package).
             raise ConfigError(f"--wrapper {entry_point}: cannot load it ({exc})") from None
         env = wrapper(env)
     return env

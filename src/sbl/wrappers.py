@@ -18,6 +18,11 @@ first reset on); :class:`SwapActions` changes the ``(start_step + 1)``-th action
   environment that turns its own camera images into percepts (the arena, the adapter) offers
   :meth:`CameraEnv.add_image_transform` instead, and its percepts are made from the turned image.
 
+Why one module of about 500 lines: the four wrappers are one job, the paper's faults, and share
+one base (:class:`_Fault`'s start step and step count, :class:`_Sensors` for both kinds of
+sensors) and the helpers that find a camera env down a wrapper chain; each wrapper is about 80
+lines of that shared machinery's use, and apart they would import each other's privates.
+
 They pass Gymnasium's ``check_env`` on the arena and on classic-control environments:
 
 >>> import gymnasium as gym

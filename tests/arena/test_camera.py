@@ -109,7 +109,10 @@ def test_rendering_matches_the_plain_ray_caster(config: ArenaConfig) -> None:
     camera = Camera(config)
     rng = np.random.default_rng(5)
     size = config.arena.size
-    poses = [Pose(*rng.uniform(0.05, size - 0.05, 2), rng.uniform(-1.0, 7.0)) for _ in range(300)]
+    poses = []
+    for _ in range(300):
+        x, y = (float(v) for v in rng.uniform(0.05, size - 0.05, 2))
+        poses.append(Pose(x, y, float(rng.uniform(-1.0, 7.0))))
     # Headings along the axes and the diagonals, at the centre, in corners, against walls.
     poses += [Pose(x, y, k * math.pi / 4) for k in range(8) for x, y in [(1.0, 1.0), (0.1, 0.1)]]
     poses += [Pose(size - 1e-4, 1.0, 0.0), Pose(1e-4, 1e-4, math.pi * 1.25), Pose(0.0, 0.5, 2.0)]
@@ -129,9 +132,8 @@ def test_camera_and_perception_outputs_are_pinned() -> None:
     rng = np.random.default_rng(2024)
     digest = hashlib.sha256()
     for i in range(500):
-        pose = Pose(
-            *(float(v) for v in rng.uniform(0.1, 1.9, 2)), float(rng.uniform(0, 2 * math.pi))
-        )
+        x, y = (float(v) for v in rng.uniform(0.1, 1.9, 2))
+        pose = Pose(x, y, float(rng.uniform(0, 2 * math.pi)))
         image = camera.render(pose)
         digest.update(np.ascontiguousarray(image).tobytes())
         labels = PERCEIVER.classify(image)

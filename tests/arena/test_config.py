@@ -116,7 +116,7 @@ def test_python_construction_checks_types() -> None:
         ("dotted.toml", ("[" + ".".join(["a"] * 3000) + "]\n").encode(), "a: nested more"),
         ("deep.json", ('{"x": ' + "[" * 5000 + "]" * 5000 + "}").encode(), "nested more"),
         ("big.toml", b"[camera]\nwidth = " + b"9" * 5000, "an integer of thousands of digits"),
-        ("big25.toml", b"[camera]\nwidth = " + b"9" * 25, "camera.width: an integer of more"),
+        ("big45.toml", b"[camera]\nwidth = " + b"9" * 45, "camera.width: an integer of more"),
         ("big.json", b'{"camera": {"width": ' + b"9" * 5000 + b"}}", "an integer of 5000 digits"),
         ("huge.toml", b"[arena]\nsize = 1e308\n", "arena.size: the number 1e+308 is beyond"),
         ("huge.json", b'{"robot": {"step": -1e308}}', "the number -1e308 is beyond"),

@@ -97,7 +97,7 @@ def test_observation_converts_losslessly_to_the_scene() -> None:
         scene = observation_to_scene(observation)
         assert scene == info["scene"]
         assert data_equivalence(scene_to_observation(scene, env.observation_space), observation)
-        assert observation in env.observation_space
+        assert env.observation_space.contains(observation)
         observation, _, _, _, info = env.step(0)
 
 
@@ -119,7 +119,7 @@ def test_hand_made_scenes_round_trip(
         percepts["range"] = Sensor(range_value)
     scene = Scene(percepts)
     observation = scene_to_observation(scene, space)
-    assert observation in space
+    assert space.contains(observation)
     assert observation_to_scene(observation) == scene
 
 
@@ -377,8 +377,9 @@ def test_an_async_vector_env_steps_and_closes() -> None:
     envs = gym.make_vec("sbl/Arena-v0", num_envs=4, vectorization_mode="async", faults=faults)
     same = gym.make_vec("sbl/Arena-v0", num_envs=4, vectorization_mode="sync", faults=faults)
     try:
-        observations, infos = envs.reset(seed=[0, 1, 2, 3])
-        expected, _ = same.reset(seed=[0, 1, 2, 3])
+        # A vector env takes one seed per env (its stubs say int only).
+        observations, infos = envs.reset(seed=[0, 1, 2, 3])  # type: ignore[arg-type]
+        expected, _ = same.reset(seed=[0, 1, 2, 3])  # type: ignore[arg-type]
         for _ in range(5):
             actions = np.array([0, 1, 2, 3])
             observations, _, _, _, infos = envs.step(actions)
@@ -399,7 +400,7 @@ def test_an_async_vector_env_steps_and_closes() -> None:
 def test_flattened_arena_infos_deep_copy_as_rl_libraries_need() -> None:
     env = FlattenObservation(gym.make("sbl/Arena-v0"))
     observation, info = env.reset(seed=0)
-    assert observation in env.observation_space
+    assert env.observation_space.contains(observation)
     observation, _, _, _, info = env.step(0)
     assert observation.shape == env.observation_space.shape
     copied = copy.deepcopy(info)

@@ -95,7 +95,8 @@ def reference_blobs(
 def reference_classes(palette: np.ndarray, image: np.ndarray) -> np.ndarray:
     """The definition: the nearest palette colour (the first of equals), by squared distance."""
     wide = image.astype(np.int64)[..., None, :] - palette.astype(np.int64)
-    return np.argmin((wide**2).sum(-1), axis=-1)
+    nearest: np.ndarray = np.argmin((wide**2).sum(-1), axis=-1)
+    return nearest
 
 
 def exact(blobs: dict[str, Blob]) -> list[tuple[str, str, str, str]]:

@@ -65,6 +65,7 @@ def test_a_labelled_trace_picture_has_units_and_a_legend_beside_the_arena() -> N
     assert ax.get_xlabel() == "x (m, west to east)"
     assert ax.get_ylabel() == "y (m, south to north)"
     legend = ax.get_legend()
+    assert legend is not None
     texts = [text.get_text() for text in legend.get_texts()]
     assert texts == ["trial 1: 1 actions", "trial 2: 1 actions", "start", "end", "platform"]
     figure.canvas.draw()

@@ -5,6 +5,11 @@ table a sub-config (``[arena]``, ``[camera]``, ``[robot]``, ``[noise]``, ``[rang
 ``[start]``, ``[platform]``) plus a top-level ``actions`` list; keys left out keep their defaults.
 Every mistake is one :class:`~sbl.errors.ConfigError` line naming the file and the key.
 
+A config is held to stated limits (``MIN_ARENA_SIZE`` … ``MAX_CAMERA_PIXELS`` below), so that every
+world that validates can be run: no arena too small for a second trial's start, no camera too
+large to render, no search grid of the oracle beyond memory. Files are read by
+:mod:`sbl.arena.config_files`.
+
 >>> config = ArenaConfig.from_mapping({"camera": {"width": 32, "height": 24}})
 >>> config.camera.width, config.arena.size, config.actions
 (32, 2.0, ('forward', 'backward', 'left', 'right'))
@@ -19,14 +24,13 @@ from __future__ import annotations
 import dataclasses
 import math
 import reprlib
-import tomllib
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Final
 
 from sbl.errors import ConfigError
-from sbl.io import MAX_DEPTH, MAX_INT_DIGITS, MAX_MAGNITUDE, check_depth, loads_json, read_text
+from sbl.io import MAX_INT_DIGITS
 
 __all__ = [
     "ACTION_NAMES",
@@ -188,7 +192,8 @@ class PlatformConfig:
     radius: float = 0.15
 
 
-_SECTIONS: Final[dict[str, type]] = {
+#: The tables of a config file and the class of each (shared with :mod:`sbl.arena.config_files`).
+SECTIONS: Final[dict[str, type]] = {
     "arena": ArenaGeometry,
     "camera": CameraConfig,
     "robot": RobotConfig,
@@ -236,14 +241,9 @@ class ArenaConfig:
             ConfigError: a key is unknown, a value of the wrong type or out of range, or the
                 mapping nests deeper than :data:`sbl.io.MAX_DEPTH`.
         """
-        try:
-            if isinstance(raw, Mapping):
-                for key, value in raw.items():
-                    # The file's depth (as loads_json counts it), named by its top-level key.
-                    check_depth({key: value}, where=_text(key), error=ConfigError)
-            return _from_mapping(raw)
-        except ConfigError as exc:
-            raise ConfigError(f"{source}: {exc}") from None
+        from sbl.arena.config_files import config_from_mapping
+
+        return config_from_mapping(raw, source)
 
     @classmethod
     def from_file(cls, path: str | Path) -> ArenaConfig:
@@ -256,52 +256,9 @@ class ArenaConfig:
                 :data:`sbl.io.MAX_INT_DIGITS` digits or a number beyond
                 :data:`sbl.io.MAX_MAGNITUDE`, or is not a valid config.
         """
-        where = str(path)
-        file = Path(path)
-        text = read_text(file, what="config", error=ConfigError)
-        raw: Any
-        if file.suffix.lower() == ".json":
-            raw = loads_json(text, where=where, error=ConfigError)
-        elif file.suffix.lower() == ".toml":
-            raw = _loads_toml(text, where)
-        else:
-            raise ConfigError(f"{where}: expected a .toml or .json file")
-        if not isinstance(raw, Mapping):
-            raise ConfigError(f"{where}: expected a table of settings at the top level")
-        return cls.from_mapping(raw, source=where)
+        from sbl.arena.config_files import config_from_file
 
-
-def _loads_toml(text: str, where: str) -> dict[str, Any]:
-    try:
-        raw = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise ConfigError(f"{where}: not valid TOML ({exc})") from None
-    except RecursionError:
-        raise ConfigError(f"{where}: nested more than {MAX_DEPTH} levels deep") from None
-    except ValueError as exc:
-        # int() refuses thousands of digits (sys.get_int_max_str_digits) with a bare ValueError.
-        if "integer string conversion" not in str(exc):
-            raise  # pragma: no cover - tomllib raises nothing else
-        raise ConfigError(
-            f"{where}: an integer of thousands of digits (at most {MAX_INT_DIGITS})"
-        ) from None
-    # What loads_json refuses as it parses, refused here by key.
-    stack: list[tuple[str, Any]] = [(key, value) for key, value in raw.items()]
-    for key, value in stack:
-        check_depth({key: value}, where=f"{where}: {key}", error=ConfigError)
-    while stack:
-        key, value = stack.pop()
-        if isinstance(value, dict):
-            stack.extend((f"{key}.{k}", v) for k, v in value.items())
-        elif isinstance(value, list):
-            stack.extend((f"{key}[{i}]", v) for i, v in enumerate(value))
-        elif isinstance(value, bool):
-            continue
-        elif isinstance(value, int) and abs(value) >= 10**MAX_INT_DIGITS:
-            raise ConfigError(f"{where}: {key}: an integer of more than {MAX_INT_DIGITS} digits")
-        elif isinstance(value, float) and math.isfinite(value) and abs(value) > MAX_MAGNITUDE:
-            raise ConfigError(f"{where}: {key}: the number {value:g} is beyond ±{MAX_MAGNITUDE:g}")
-    return raw
+        return config_from_file(path)
 
 
 _REPR = reprlib.Repr()
@@ -310,13 +267,8 @@ _REPR.maxother = 60
 _REPR.maxlevel = 3
 
 
-def _text(key: object) -> str:
-    # A key as the message names it: itself if a string, else described.
-    return key if isinstance(key, str) else _describe(key)
-
-
-def _describe(value: object) -> str:
-    # Short and on one line, whatever the value (a huge integer, a deep list, a long string).
+def describe(value: object) -> str:
+    """A value as an error message shows it: short, on one line, whatever the value."""
     if isinstance(value, int) and not isinstance(value, bool) and abs(value) >= 10**MAX_INT_DIGITS:
         return f"an integer of more than {MAX_INT_DIGITS} digits"
     try:
@@ -325,58 +277,27 @@ def _describe(value: object) -> str:
         return f"a {type(value).__name__}"
 
 
-def _parse_value(value: object, type_name: str, key: str) -> object:
+def parse_value(value: object, type_name: str, key: str) -> object:
+    """``value`` checked against a field's type (``"int"``, ``"float"``, …); ``key`` names it."""
     if type_name == "int":
         if isinstance(value, bool) or not isinstance(value, int):
-            raise ConfigError(f"{key}: expected an integer, got {_describe(value)}")
+            raise ConfigError(f"{key}: expected an integer, got {describe(value)}")
         return value
     if type_name == "float":
         if isinstance(value, bool) or not isinstance(value, int | float):
-            raise ConfigError(f"{key}: expected a number, got {_describe(value)}")
+            raise ConfigError(f"{key}: expected a number, got {describe(value)}")
         if not math.isfinite(value):
-            raise ConfigError(f"{key}: expected a finite number, got {_describe(value)}")
+            raise ConfigError(f"{key}: expected a finite number, got {describe(value)}")
         return float(value)
     if type_name == "str":
         if not isinstance(value, str):
-            raise ConfigError(f"{key}: expected a string, got {_describe(value)}")
+            raise ConfigError(f"{key}: expected a string, got {describe(value)}")
         return value
     if type_name == "tuple[str, ...]":
         if not isinstance(value, list | tuple) or not all(isinstance(v, str) for v in value):
-            raise ConfigError(f"{key}: expected a list of strings, got {_describe(value)}")
+            raise ConfigError(f"{key}: expected a list of strings, got {describe(value)}")
         return tuple(value)
     raise AssertionError(f"no parser for field type {type_name}")  # pragma: no cover
-
-
-def _parse_section(name: str, cls: type, raw: object) -> object:
-    if not isinstance(raw, Mapping):
-        raise ConfigError(f"{name}: expected a table of settings, got {_describe(raw)}")
-    fields = {f.name: f for f in dataclasses.fields(cls)}
-    values: dict[str, object] = {}
-    for key, value in raw.items():
-        if key not in fields:
-            raise ConfigError(
-                f"{name}.{_text(key)}: unknown key (known: {', '.join(sorted(fields))})"
-            )
-        values[key] = _parse_value(value, str(fields[key].type), f"{name}.{key}")
-    return cls(**values)
-
-
-def _from_mapping(raw: Mapping[str, Any]) -> ArenaConfig:
-    if not isinstance(raw, Mapping):
-        raise ConfigError(f"expected a table of settings, got {_describe(raw)}")
-    parts: dict[str, Any] = {}
-    for key, value in raw.items():
-        if key == "actions":
-            parts["actions"] = _parse_value(value, "tuple[str, ...]", "actions")
-        elif key == "platform" and (value is None or value is False):
-            # JSON says null, TOML (which has no null) says false: no platform at all.
-            parts["platform"] = None
-        elif key in _SECTIONS:
-            parts[key] = _parse_section(key, _SECTIONS[key], value)
-        else:
-            known = ", ".join(sorted([*_SECTIONS, "actions"]))
-            raise ConfigError(f"{_text(key)}: unknown key (known: {known})")
-    return ArenaConfig(**parts)
 
 
 def _positive(value: float, key: str, high: float = MAX_LENGTH) -> None:
@@ -396,9 +317,7 @@ def _non_negative(value: float, key: str, high: float = MAX_LENGTH) -> None:
 def _check_camera(camera: CameraConfig, wall_height: float) -> None:
     for key, side in (("camera.width", camera.width), ("camera.height", camera.height)):
         if not 2 <= side <= MAX_CAMERA_SIDE:
-            raise ConfigError(
-                f"{key}: must be 2 to {MAX_CAMERA_SIDE} pixels, got {_describe(side)}"
-            )
+            raise ConfigError(f"{key}: must be 2 to {MAX_CAMERA_SIDE} pixels, got {describe(side)}")
     pixels = camera.width * camera.height
     if pixels > MAX_CAMERA_PIXELS:
         raise ConfigError(
@@ -415,23 +334,23 @@ def _check_camera(camera: CameraConfig, wall_height: float) -> None:
     if not 1 <= camera.min_blob_pixels <= pixels:
         raise ConfigError(
             f"camera.min_blob_pixels: must be 1 to the image's {pixels} pixels, "
-            f"got {_describe(camera.min_blob_pixels)}"
+            f"got {describe(camera.min_blob_pixels)}"
         )
 
 
 def _check_types(config: ArenaConfig) -> None:
     # from_mapping checks types as it reads; this catches the same mistakes made from Python.
-    for name, cls in _SECTIONS.items():
+    for name, cls in SECTIONS.items():
         section = getattr(config, name)
         if section is None and name == "platform":
             continue
         if not isinstance(section, cls):
-            raise ConfigError(f"{name}: expected a {cls.__name__}, got {_describe(section)}")
+            raise ConfigError(f"{name}: expected a {cls.__name__}, got {describe(section)}")
         for item in dataclasses.fields(cls):
-            _parse_value(getattr(section, item.name), str(item.type), f"{name}.{item.name}")
+            parse_value(getattr(section, item.name), str(item.type), f"{name}.{item.name}")
     if not isinstance(config.actions, tuple):
-        raise ConfigError(f"actions: expected a tuple of names, got {_describe(config.actions)}")
-    _parse_value(config.actions, "tuple[str, ...]", "actions")
+        raise ConfigError(f"actions: expected a tuple of names, got {describe(config.actions)}")
+    parse_value(config.actions, "tuple[str, ...]", "actions")
 
 
 def _validate(config: ArenaConfig) -> None:

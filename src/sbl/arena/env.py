@@ -57,9 +57,7 @@ def observation_space_for(config: ArenaConfig, faults: Sequence[Fault] = ()) -> 
     holds a Python float exactly, so the observation converts to a :class:`Scene` losslessly).
     Sensor faults add sensor percepts; a turned camera lets ``x`` and ``y`` reach the longer side.
     """
-    space = ArenaEnv(config, faults).observation_space
-    assert isinstance(space, spaces.Dict)
-    return space
+    return ArenaEnv(config, faults).observation_space
 
 
 def arena_config(
@@ -143,6 +141,8 @@ class ArenaEnv(gym.Env[Observation, np.int64]):
     """
 
     metadata: dict[str, Any] = {"render_modes": ["rgb_array"], "render_fps": 4}  # noqa: RUF012
+    action_space: spaces.Discrete
+    observation_space: spaces.Dict
 
     def __init__(
         self,
@@ -166,7 +166,9 @@ class ArenaEnv(gym.Env[Observation, np.int64]):
         self.action_names: tuple[str, ...] = self._world.action_names
         self._env = apply_faults(self._world, self.faults, self.action_names)
         self.action_space = self._world.action_space
-        self.observation_space = self._env.observation_space
+        space = self._env.observation_space
+        assert isinstance(space, spaces.Dict)  # the world's, with the faults' percepts added
+        self.observation_space = space
 
     # -- the Gymnasium API -------------------------------------------------------------------
 
@@ -178,9 +180,16 @@ class ArenaEnv(gym.Env[Observation, np.int64]):
         return observation, info
 
     def step(
-        self, action: np.int64 | int
+        self, action: int | np.integer[Any] | NDArray[np.integer[Any]]
     ) -> tuple[Observation, SupportsFloat, bool, bool, dict[str, Any]]:
-        """Run one action (an index into :attr:`action_names`)."""
+        """Run one action: an index into :attr:`action_names`.
+
+        An ``int``, a numpy integer or a 0-d integer array; ``bool``, floats and strings are
+        refused (:func:`~sbl.arena.simulator.action_index`), never truncated.
+
+        Raises:
+            ConfigError: the action is not an index of one of the actions.
+        """
         observation, reward, terminated, truncated, info = self._env.step(action)
         return observation, reward, terminated, truncated, info
 

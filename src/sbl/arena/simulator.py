@@ -150,7 +150,7 @@ class World(gym.Env[Observation, np.int64]):
         self.config = config
         self.render_mode = render_mode
         self.action_names: tuple[str, ...] = self.config.actions
-        self.action_space = spaces.Discrete(len(self.action_names))
+        self.action_space: spaces.Discrete = spaces.Discrete(len(self.action_names))
         self._observation_dict = world_space(self.config)
         self.observation_space = self._observation_dict
         self._motions: dict[str, Motion] = {
@@ -212,7 +212,7 @@ class World(gym.Env[Observation, np.int64]):
         return scene_to_observation(scene, self._observation_dict), self._info(scene)
 
     def step(
-        self, action: np.int64 | int
+        self, action: int | np.integer[Any] | NDArray[np.integer[Any]]
     ) -> tuple[Observation, SupportsFloat, bool, bool, dict[str, Any]]:
         """Run one action (an index into :attr:`action_names`)."""
         motion = self._motions[self.action_names[action_index(action, len(self.action_names))]]
