@@ -18,7 +18,8 @@ import pytest
 
 from sbl.cli import main
 from sbl.experiments import get_experiment
-from sbl.experiments.common import RAY_MISSING, run_experiment
+from sbl.experiments.backends import RAY_MISSING
+from sbl.experiments.sweep import run_experiment
 from sbl.experiments.watermaze import WaterMazeParams
 
 HAS_RAY = importlib.util.find_spec("ray") is not None
@@ -121,7 +122,7 @@ def test_the_joblib_backend_never_imports_ray(tmp_path: Path) -> None:
 import sys
 from sbl.cli import experiment_cmd
 from sbl.experiments import get_experiment
-from sbl.experiments.common import run_experiment
+from sbl.experiments.sweep import run_experiment
 from sbl.experiments.watermaze import WaterMazeParams
 params = WaterMazeParams(trials=2, block=1, max_actions=5)
 result = run_experiment(get_experiment("fig6b"), seeds=1, out={str(tmp_path)!r},

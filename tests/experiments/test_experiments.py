@@ -17,10 +17,12 @@ import pytest
 import sbl.baselines
 from sbl.cli import main
 from sbl.experiments import EXPERIMENT_NAMES, get_experiment
-from sbl.experiments.common import mean_ci, read_csv, run_experiment
+from sbl.experiments.csvio import read_csv
 from sbl.experiments.fig5a import Fig5aParams
 from sbl.experiments.fig5b import Fig5bParams, action_sequence
 from sbl.experiments.report import run_all
+from sbl.experiments.stats import mean_ci
+from sbl.experiments.sweep import run_experiment
 from sbl.experiments.table1 import Table1Params
 from sbl.experiments.training import TrainingParams
 from sbl.experiments.watermaze import WaterMazeParams

@@ -12,11 +12,12 @@ import sbl.baselines
 from sbl.baselines.oracle import OracleAgent
 from sbl.baselines.random_agent import RandomAgent
 from sbl.experiments import EXPERIMENT_NAMES, get_experiment
-from sbl.experiments.common import read_csv, run_experiment
+from sbl.experiments.csvio import read_csv
+from sbl.experiments.maze_comparison import maze_fractions
+from sbl.experiments.sweep import run_experiment
 from sbl.experiments.training import (
     LEARNERS,
     TrainingParams,
-    maze_fractions,
     outcomes,
     starts,
     trials_to_criterion,
@@ -189,7 +190,7 @@ def test_at_a_median_tie_more_seeds_trained_is_less_training() -> None:
 
 
 def test_maze_floor_says_where_a_baseline_is_worse_than_random() -> None:
-    from sbl.experiments.training import maze_floor
+    from sbl.experiments.maze_comparison import maze_floor
 
     def row(agent: str, seed: int, actions: int) -> dict[str, str]:
         return {"agent": agent, "seed": str(seed), "actions": str(actions)}

@@ -1,16 +1,60 @@
-"""``sbl experiment NAME``: reproduce one of the paper's experiments (or ``all``) with baselines."""
+"""``sbl experiment NAME``: reproduce one of the paper's experiments (or ``all``) with baselines.
+
+Every failure is one line on standard error and exit status 2: bad options (``--seeds`` outside
+1..10000, ``--jobs`` outside 1..1024, an empty ``--out``), an output folder that cannot be
+written (checked before any work starts) or fills up on the way, a stored run that is not valid.
+SIGTERM ends the command as Ctrl-C does, through its clean-up: workers stopped, temporary files
+removed, the output folder left marked ``INCOMPLETE`` (:mod:`sbl.experiments.outputs`); its exit
+status is 143, and running the command again resumes from the stored runs.
+"""
 
 from __future__ import annotations
 
-from pathlib import Path
+import signal
+import sys
+import threading
+from collections.abc import Iterator
+from contextlib import contextmanager
+from types import FrameType
 
 import click
 
 from sbl.baselines import AGENTS, parse_agents
+from sbl.errors import ConfigError
 from sbl.experiments import EXPERIMENT_NAMES, get_experiment
-from sbl.experiments.common import BACKENDS, run_experiment
+from sbl.experiments.backends import BACKENDS
+from sbl.experiments.outputs import reason
+from sbl.experiments.sweep import MAX_JOBS, MAX_SEEDS, run_experiment
 
 __all__ = ["experiment"]
+
+
+class _Terminated(BaseException):
+    """SIGTERM arrived: unwind the command, running every clean-up on the way."""
+
+
+def _on_sigterm(signum: int, frame: FrameType | None) -> None:
+    raise _Terminated
+
+
+@contextmanager
+def _sigterm_unwinds() -> Iterator[None]:
+    """While the command runs, SIGTERM raises :class:`_Terminated` (the previous handler after).
+
+    Left alone where a handler is installed already (``sbl.cli.main`` may install its own, which
+    unwinds the same way) or off the main thread (where no handler can be installed).
+    """
+    if (
+        threading.current_thread() is not threading.main_thread()
+        or signal.getsignal(signal.SIGTERM) is not signal.SIG_DFL
+    ):
+        yield
+        return
+    previous = signal.signal(signal.SIGTERM, _on_sigterm)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, previous)
 
 
 @click.command(
@@ -23,13 +67,20 @@ __all__ = ["experiment"]
     ),
 )
 @click.argument("name")
-@click.option("--seeds", default=10, show_default=True, type=int, help="Seeds 0..K-1.")
+@click.option(
+    "--seeds",
+    default=10,
+    show_default=True,
+    type=int,
+    help=f"Seeds 0..K-1, K from 1 to {MAX_SEEDS}.",
+)
 @click.option(
     "--jobs",
     default=1,
     show_default=True,
     type=int,
-    help="Runs at once: worker processes (joblib), or tasks on the Ray cluster (ray).",
+    help=f"Runs at once (1 to {MAX_JOBS}): worker processes (joblib), or tasks on the Ray "
+    "cluster (ray).",
 )
 @click.option(
     "--backend",
@@ -49,8 +100,7 @@ __all__ = ["experiment"]
     "--out",
     default="sbl-experiments",
     show_default=True,
-    type=click.Path(file_okay=False, path_type=Path),
-    help="Output folder.",
+    help="Output folder; each experiment's folder in it holds a file INCOMPLETE until it is whole.",
 )
 @click.option(
     "--agents",
@@ -70,12 +120,38 @@ def experiment(
     jobs: int,
     backend: str,
     address: str | None,
-    out: Path,
+    out: str,
     agents: str | None,
     progress: bool,
     fresh: bool,
 ) -> None:
     """Run NAME and print where its outputs went."""
+    try:
+        with _sigterm_unwinds():
+            _experiment(name, seeds, jobs, backend, address, out, agents, progress, fresh)
+    except _Terminated:
+        click.echo(
+            "sbl: terminated (SIGTERM): the runs stored so far are kept; run the command again "
+            "to resume",
+            err=True,
+        )
+        sys.exit(143)
+    except OSError as exc:  # the experiments name their files; this is the last resort
+        where = f"{exc.filename}: " if exc.filename is not None else ""
+        raise ConfigError(f"{where}{reason(exc)}") from None
+
+
+def _experiment(
+    name: str,
+    seeds: int,
+    jobs: int,
+    backend: str,
+    address: str | None,
+    out: str,
+    agents: str | None,
+    progress: bool,
+    fresh: bool,
+) -> None:
     chosen = parse_agents(agents) if agents is not None else None
     if name == "all":
         from sbl.experiments.report import run_all

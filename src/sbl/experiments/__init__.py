@@ -1,4 +1,4 @@
-"""The paper's experiments (§V), each a module defining one :class:`~.common.Experiment`.
+"""The paper's experiments (§V), each a module defining one :class:`~.spec.Experiment`.
 
 * ``fig5a`` -- model size against the number of available actions;
 * ``fig5b`` -- rules over a fixed sequence of 50 actions with constant and random sensors;
@@ -15,7 +15,7 @@ import importlib
 from typing import Final
 
 from sbl.errors import ConfigError
-from sbl.experiments.common import Experiment
+from sbl.experiments.spec import Experiment
 
 __all__ = ["EXPERIMENT_NAMES", "get_experiment"]
 

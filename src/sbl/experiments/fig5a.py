@@ -22,21 +22,13 @@ from typing import Any
 import numpy as np
 
 from sbl.arena.config import ACTION_NAMES
-from sbl.experiments.common import (
-    Experiment,
-    Job,
-    Summary,
-    arena_config,
-    as_float,
-    build,
-    fmt_ci,
-    group_by,
-    markdown_table,
-    plot_lines,
-    seeds_for,
-    step_row,
-)
+from sbl.experiments.csvio import as_float, group_by
 from sbl.experiments.fig5b import ScriptedActions
+from sbl.experiments.plots import plot_lines
+from sbl.experiments.rows import step_row
+from sbl.experiments.spec import Experiment, Job, Summary
+from sbl.experiments.tables import fmt_ci, markdown_table
+from sbl.experiments.worlds import arena_config, build, seeds_for
 from sbl.runner import StepRecord, run_trial
 
 __all__ = ["EXPERIMENT", "Fig5aParams", "run_rows_summary"]

@@ -21,22 +21,13 @@ import numpy as np
 
 from sbl.arena.config import DEFAULT_ACTIONS
 from sbl.contracts import Agent
-from sbl.experiments.common import (
-    Check,
-    Experiment,
-    Job,
-    Summary,
-    arena_config,
-    as_float,
-    build,
-    fmt_ci,
-    group_by,
-    markdown_table,
-    mean_ci,
-    seeds_for,
-    step_row,
-)
-from sbl.io import atomic_write_bytes
+from sbl.experiments.csvio import as_float, group_by
+from sbl.experiments.plots import figure, save_png
+from sbl.experiments.rows import step_row
+from sbl.experiments.spec import Check, Experiment, Job, Summary
+from sbl.experiments.stats import mean_ci
+from sbl.experiments.tables import fmt_ci, markdown_table
+from sbl.experiments.worlds import arena_config, build, seeds_for
 from sbl.percepts import Scene
 from sbl.runner import StepRecord, run_trial
 
@@ -79,17 +70,21 @@ class ScriptedActions:
         self.learner = getattr(inner, "learner", None)
 
     def begin_trial(self, scene: Scene, info: Mapping[str, Any], goal: Scene | None) -> None:
+        """Start ``inner``'s trial."""
         self.inner.begin_trial(scene, info, goal)
 
     def act(self, scene: Scene, info: Mapping[str, Any]) -> str:
+        """The script's next action, whatever the scene."""
         return self.script.pop(0)
 
     def observe(
         self, before: Scene, action: str, after: Scene, reward: float, info: Mapping[str, Any]
     ) -> None:
+        """Let ``inner`` learn from the transition."""
         self.inner.observe(before, action, after, reward, info)
 
     def end_trial(self, reached: bool) -> None:
+        """End ``inner``'s trial."""
         self.inner.end_trial(reached)
 
 
@@ -139,14 +134,8 @@ def coincident(
 def _plot(rows: list[dict[str, str]], out_dir: Path) -> list[Path]:
     # Curves that are one and the same (the constant sensors change nothing) are drawn once and
     # labelled with every name; bands are 95% t-intervals of a count, so they stop at 0.
-    import io
-
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    figure, ax = plt.subplots(figsize=(6.4, 4.4))
+    fig = figure(6.4, 4.4)
+    ax = fig.subplots()
     styles = ["-", "--", "-.", ":"]
     for index, (labels, points) in enumerate(coincident(_series(rows))):
         xs = sorted(points)
@@ -168,11 +157,7 @@ def _plot(rows: list[dict[str, str]], out_dir: Path) -> list[Path]:
     ax.set_ylim(bottom=0)
     ax.grid(alpha=0.3)
     ax.legend(fontsize="small", loc="upper left")
-    figure.tight_layout()
-    buffer = io.BytesIO()
-    figure.savefig(buffer, format="png", dpi=110)
-    plt.close(figure)
-    return [atomic_write_bytes(out_dir / "fig5b.png", buffer.getvalue())]
+    return [save_png(fig, out_dir / "fig5b.png", dpi=110)]
 
 
 def _finals(rows: list[dict[str, str]]) -> dict[tuple[str, str], dict[str, float]]:

@@ -10,23 +10,16 @@ reached``.
 
 from __future__ import annotations
 
-import io
 import math
 from pathlib import Path
 from typing import Any
 
-from sbl.experiments.common import (
-    Experiment,
-    Job,
-    Summary,
-    arena_config,
-    as_bool,
-    as_float,
-    group_by,
-    markdown_table,
-)
+from sbl.experiments.csvio import as_bool, as_float, group_by
+from sbl.experiments.plots import figure, save_png
+from sbl.experiments.spec import Experiment, Job, Summary
+from sbl.experiments.tables import markdown_table
 from sbl.experiments.watermaze import WaterMazeParams, run_maze
-from sbl.io import atomic_write_bytes
+from sbl.experiments.worlds import arena_config
 
 __all__ = ["EXPERIMENT"]
 
@@ -69,11 +62,6 @@ def _run(job: Job, params: WaterMazeParams) -> list[dict[str, Any]]:
 
 
 def _plot(rows: list[dict[str, str]], out_dir: Path) -> list[Path]:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
     from sbl.arena.topdown import draw_arena
 
     config = arena_config()
@@ -83,9 +71,8 @@ def _plot(rows: list[dict[str, str]], out_dir: Path) -> list[Path]:
         trials = group_by(agent_rows, "trial")
         columns = 3
         lines = math.ceil(len(trials) / columns)
-        fig, axes = plt.subplots(
-            lines, columns, figsize=(3.0 * columns, 3.0 * lines), squeeze=False
-        )
+        fig = figure(3.0 * columns, 3.0 * lines)
+        axes = fig.subplots(lines, columns, squeeze=False)
         for ax in axes.flat:
             ax.axis("off")
         for index, ((trial,), poses) in enumerate(trials.items()):
@@ -99,11 +86,7 @@ def _plot(rows: list[dict[str, str]], out_dir: Path) -> list[Path]:
         fig.suptitle(
             f"Fig. 7: {agent}'s traces, platform moved every 3 trials (seed {rows[0]['seed']})"
         )
-        fig.tight_layout()
-        buffer = io.BytesIO()
-        fig.savefig(buffer, format="png", dpi=100)
-        plt.close(fig)
-        paths.append(atomic_write_bytes(out_dir / f"fig7-{agent}.png", buffer.getvalue()))
+        paths.append(save_png(fig, out_dir / f"fig7-{agent}.png", dpi=100))
     return paths
 
 

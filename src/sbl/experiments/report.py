@@ -8,13 +8,17 @@ everything (a resumed run reuses stored results, so its time says nothing).
 
 from __future__ import annotations
 
+import os
 import time
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
 from sbl.experiments import EXPERIMENT_NAMES, get_experiment
-from sbl.experiments.common import Check, ExperimentResult, markdown_table, run_experiment
+from sbl.experiments.outputs import mark_complete, mark_incomplete, prepare, writing
+from sbl.experiments.spec import Check, ExperimentResult
+from sbl.experiments.sweep import check_counts, run_experiment
+from sbl.experiments.tables import markdown_table
 from sbl.io import atomic_write_text
 
 __all__ = ["TIME_LIMIT_S", "run_all", "write_report"]
@@ -33,7 +37,7 @@ ALL_TRAINING_SEEDS = 4
 def run_all(
     *,
     seeds: int,
-    out: Path,
+    out: str | os.PathLike[str],
     jobs: int = 1,
     agents: Sequence[str] | None = None,
     progress: bool = True,
@@ -47,11 +51,24 @@ def run_all(
     Experiments that measure only agents outside ``agents`` (fig5a and fig5b without ``sbl``) are
     skipped and the report says so. ``params`` maps experiment names to parameters replacing
     their own (tests use tiny ones); ``fresh`` recomputes everything; ``backend`` and ``address``
-    say where the runs go (:func:`~sbl.experiments.common.run_experiment`).
+    say where the runs go (:func:`~sbl.experiments.sweep.run_experiment`). ``out`` holds an
+    ``INCOMPLETE`` marker (:mod:`sbl.experiments.outputs`) until ``REPORT.md`` is written.
 
     Returns:
         The report's path.
+
+    Raises:
+        ConfigError: as :func:`~sbl.experiments.sweep.run_experiment` does, before any work for
+            bad options and an output folder that cannot be written.
     """
+    check_counts(seeds, jobs)
+    folder = prepare(out, "", files=("REPORT.md",))
+    mark_incomplete(
+        folder,
+        "`sbl experiment all` is writing this folder, or it stopped before it finished: "
+        "REPORT.md and the experiments' folders are not all there, or not up to date. Run the "
+        "command again to resume from the stored runs.",
+    )
     results: list[ExperimentResult] = []
     skipped: list[str] = []
     notes: dict[str, str] = {}
@@ -68,7 +85,7 @@ def run_all(
             run_experiment(
                 experiment,
                 seeds=seeds_here,
-                out=out,
+                out=folder,
                 jobs=jobs,
                 agents=agents,
                 progress=progress,
@@ -79,9 +96,11 @@ def run_all(
             )
         )
     elapsed = time.perf_counter() - started
-    return write_report(
-        out, results, seeds=seeds, jobs=jobs, elapsed=elapsed, skipped=skipped, notes=notes
+    report = write_report(
+        folder, results, seeds=seeds, jobs=jobs, elapsed=elapsed, skipped=skipped, notes=notes
     )
+    mark_complete(folder)
+    return report
 
 
 def _training_budget(params: Any, seeds: int) -> tuple[Any, int, str]:
@@ -112,10 +131,13 @@ def _timing_check(
 
 
 def _training_extra(results: Sequence[ExperimentResult]) -> list[str]:
-    """The training section's closing: SBL against each baseline over the water maze's panels,
-    and each baseline against a random walk there."""
-    from sbl.experiments.common import read_csv
-    from sbl.experiments.training import maze_floor, maze_fractions
+    """The training section's closing: SBL and the baselines over the water maze's panels.
+
+    SBL against each baseline, and each baseline against a random walk
+    (:mod:`sbl.experiments.maze_comparison`).
+    """
+    from sbl.experiments.csvio import read_csv
+    from sbl.experiments.maze_comparison import maze_floor, maze_fractions
 
     panels = {r.name: read_csv(r.csv) for r in results if r.name in ("fig6a", "fig6b")}
     texts = [maze_fractions(panels), maze_floor(panels)] if panels else []
@@ -133,8 +155,10 @@ def write_report(
     agents: Sequence[str] | None = None,
     notes: Mapping[str, str] | None = None,
 ) -> Path:
-    """Write ``out/REPORT.md`` from the experiments' results (``notes``: a line to add to an
-    experiment's section, by name)."""
+    """Write ``out/REPORT.md`` from the experiments' results.
+
+    ``notes`` maps an experiment's name to a line to add to its section.
+    """
     checks = [check for result in results for check in result.summary.checks]
     checks.append(_timing_check(results, seeds=seeds, jobs=jobs, elapsed=elapsed))
     passed = sum(c.passed is True for c in checks)
@@ -180,4 +204,6 @@ def write_report(
             lines += ["", *(check.line() for check in result.summary.checks)]
         if result.name == "training":
             lines += _training_extra(results)
-    return atomic_write_text(Path(out) / "REPORT.md", "\n".join(lines) + "\n")
+    path = Path(out) / "REPORT.md"
+    with writing("the report", path):
+        return atomic_write_text(path, "\n".join(lines) + "\n")

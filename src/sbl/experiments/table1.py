@@ -16,7 +16,7 @@ with the fault active from its first step (the same room, the same sensors; its 
 run's ``"env-after-fault"`` stream); the agent is not told and keeps everything it learned.
 
 CSV columns: ``config, agent, seed, trial, after_fault, start_x, start_y, start_heading_deg``
-and the shared trial columns (:data:`~sbl.experiments.common.TRIAL_COLUMNS`).
+and the shared trial columns (:data:`~sbl.experiments.rows.TRIAL_COLUMNS`).
 """
 
 from __future__ import annotations
@@ -27,25 +27,12 @@ from pathlib import Path
 from typing import Any
 
 from sbl.arena import ArenaEnv, parse_faults
-from sbl.experiments.common import (
-    TRIAL_COLUMNS,
-    Check,
-    Experiment,
-    Job,
-    Summary,
-    arena_config,
-    as_bool,
-    as_float,
-    build,
-    fmt,
-    fmt_ci,
-    group_by,
-    markdown_table,
-    plot_lines,
-    pose_rad,
-    seeds_for,
-    trial_row,
-)
+from sbl.experiments.csvio import as_bool, as_float, group_by
+from sbl.experiments.plots import plot_lines
+from sbl.experiments.rows import TRIAL_COLUMNS, trial_row
+from sbl.experiments.spec import Check, Experiment, Job, Summary
+from sbl.experiments.tables import fmt, fmt_ci, markdown_table
+from sbl.experiments.worlds import arena_config, build, pose_rad, seeds_for
 from sbl.runner import run_trial
 
 __all__ = ["CONFIGS", "EXPERIMENT", "PAPER", "Table1Params"]

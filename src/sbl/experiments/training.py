@@ -16,13 +16,17 @@ actions as a fraction of each baseline's on the same seeds; where SBL does not w
 
 CSV columns: ``config, agent, seed, trial, start_x, start_y, start_heading_deg, platform_x,
 platform_y, within`` (reached within ``criterion_ratio`` times the oracle), then the shared trial
-columns (:data:`~sbl.experiments.common.TRIAL_COLUMNS`).
+columns (:data:`~sbl.experiments.rows.TRIAL_COLUMNS`).
+
+The module is longer than the others (about 420 lines): the run, the criterion and the summary
+that ranks the learners by it read as one; the water-maze comparisons that close the report's
+training section are in :mod:`~sbl.experiments.maze_comparison`.
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -30,36 +34,21 @@ from typing import Any
 import numpy as np
 
 from sbl.arena.starts import facing_angle
-from sbl.experiments.common import (
-    TRIAL_COLUMNS,
-    Check,
-    Experiment,
-    Job,
-    Summary,
-    arena_config,
-    as_bool,
-    as_float,
-    build,
-    fmt,
-    fmt_ci,
-    group_by,
-    markdown_table,
-    mean_ci,
-    plot_lines,
-    seeds_for,
-    trial_row,
-)
+from sbl.experiments.csvio import as_bool, as_float, group_by
+from sbl.experiments.plots import plot_lines
+from sbl.experiments.rows import TRIAL_COLUMNS, trial_row
+from sbl.experiments.spec import Check, Experiment, Job, Summary
+from sbl.experiments.stats import median
+from sbl.experiments.tables import fmt, fmt_ci, markdown_table
+from sbl.experiments.worlds import arena_config, build, seeds_for
 from sbl.runner import arena_oracle, run_trials
 
 __all__ = [
     "COLUMNS",
     "EXPERIMENT",
     "LEARNERS",
-    "PERCEPT_LEARNERS",
     "RunOutcome",
     "TrainingParams",
-    "maze_floor",
-    "maze_fractions",
     "outcomes",
     "starts",
     "trials_to_criterion",
@@ -255,29 +244,23 @@ def _plot(rows: list[dict[str, str]], out_dir: Path) -> list[Path]:
     ]
 
 
-def _median(values: Sequence[float]) -> float:
-    ordered = sorted(values)
-    n = len(ordered)
-    if not n:
-        return math.nan
-    return ordered[n // 2] if n % 2 else (ordered[n // 2 - 1] + ordered[n // 2]) / 2
-
-
 def _trials_cell(runs: Sequence[RunOutcome]) -> str:
-    """Median trials to the criterion over seeds (a run not trained counting as beyond its end),
-    and the range over the seeds trained."""
+    """Median trials to the criterion over seeds, and the range over the seeds trained.
+
+    A run not trained counts as beyond its end.
+    """
     if not runs:
         return "-"
     most = max(r.trials_run for r in runs)
     values = [r.trials if r.trials is not None else math.inf for r in runs]
-    median = _median(values)
+    middle = median(values)
     trained = [r.trials for r in runs if r.trials is not None]
     if not trained:
         return f"not within {most}"
     span = f"{min(trained)}-{max(trained)}"
-    if math.isinf(median):
+    if math.isinf(middle):
         return f"not within {most} ({len(trained)} trained: {span})"
-    return f"{median:g} ({span})"
+    return f"{middle:g} ({span})"
 
 
 def _summarize(rows: list[dict[str, str]], params: TrainingParams) -> Summary:
@@ -312,7 +295,7 @@ def _summarize(rows: list[dict[str, str]], params: TrainingParams) -> Summary:
                 _trials_cell(mine),
                 to_criterion + (" (a lower bound)" if untrained else ""),
                 fmt_ci([r.total for r in mine], 0),
-                fmt(_median(last), 1) + " (median)",
+                fmt(median(last), 1) + " (median)",
                 f"{reached}/{n}",
             ]
         )
@@ -427,127 +410,11 @@ def _comparison(
 def _training_needed(runs: Sequence[RunOutcome]) -> tuple[float, int]:
     """(median trials to criterion, minus the seeds trained): smaller is less training."""
     needed = [r.trials if r.trials is not None else math.inf for r in runs]
-    return _median(needed), -sum(r.trials is not None for r in runs)
+    return median(needed), -sum(r.trials is not None for r in runs)
 
 
 def _trials_text(value: float, trials: int) -> str:
     return f"not within {trials}" if math.isinf(value) else f"{value:g}"
-
-
-def maze_fractions(panels: Mapping[str, Sequence[dict[str, str]]]) -> str:
-    """SBL's total actions over each water-maze panel as a fraction of each baseline's.
-
-    ``panels`` maps a panel's name (``fig6a``…) to its CSV rows. Totals are summed over the seeds
-    both agents ran; the oracle is left out (it is the physical limit, not a learner). Ends with a
-    sentence for every panel where SBL does not win; empty when no panel has SBL.
-    """
-    baselines: list[str] = []
-    fractions: dict[tuple[str, str], float] = {}
-    for panel, rows in panels.items():
-        totals: dict[str, dict[str, float]] = {}
-        for row in rows:
-            seeds = totals.setdefault(row["agent"], {})
-            seeds[row["seed"]] = seeds.get(row["seed"], 0.0) + as_float(row["actions"])
-        if "sbl" not in totals:
-            continue
-        for agent, theirs in totals.items():
-            if agent in ("sbl", "oracle"):
-                continue
-            if agent not in baselines:
-                baselines.append(agent)
-            shared = set(totals["sbl"]) & set(theirs)
-            mine = sum(totals["sbl"][s] for s in shared)
-            fractions[(agent, panel)] = mine / max(1.0, sum(theirs[s] for s in shared))
-    if not baselines:
-        return ""
-    names = list(panels)
-    table = [
-        [agent, *(fmt(fractions.get((agent, p), math.nan), 2) for p in names)]
-        for agent in baselines
-    ]
-    lines = [
-        "SBL's total actions over the water maze as a fraction of each baseline's (same seeds; "
-        "below 1: SBL needed fewer):",
-        "",
-        markdown_table(["baseline", *names], table),
-    ]
-    losses = [
-        f"SBL does not win against `{agent}` in {panel}: {value:.2f}× its actions."
-        for (agent, panel), value in fractions.items()
-        if value >= 1.0
-    ]
-    return "\n".join([*lines, "", *losses] if losses else lines)
-
-
-#: The baselines that see what SBL sees (percepts), not the true pose.
-PERCEPT_LEARNERS: tuple[str, ...] = ("qlearning", "dynaq")
-
-
-def maze_floor(panels: Mapping[str, Sequence[dict[str, str]]]) -> str:
-    """Each learning baseline's total actions over each water-maze panel against ``random``'s.
-
-    A baseline worse than a random walk is no evidence for or against SBL, so the report says
-    where one is: the fraction of random's actions, and the mean difference per seed (paired: a
-    seed is the same layout and world for both) with its 95% t-interval. Empty without random.
-    """
-    names, table, worse = list(panels), [], []
-    per_panel: dict[str, dict[str, dict[str, float]]] = {}
-    for panel, rows in panels.items():
-        totals: dict[str, dict[str, float]] = {}
-        for row in rows:
-            seeds = totals.setdefault(row["agent"], {})
-            seeds[row["seed"]] = seeds.get(row["seed"], 0.0) + as_float(row["actions"])
-        per_panel[panel] = totals
-    learners = list(
-        dict.fromkeys(
-            agent
-            for totals in per_panel.values()
-            if "random" in totals
-            for agent in totals
-            if agent not in ("sbl", "random", "oracle")
-        )
-    )
-    for agent in learners:
-        cells = []
-        for panel in names:
-            totals = per_panel[panel]
-            if agent not in totals or "random" not in totals:
-                cells.append("-")
-                continue
-            shared = sorted(set(totals[agent]) & set(totals["random"]))
-            differences = [totals[agent][s] - totals["random"][s] for s in shared]
-            fraction = sum(totals[agent][s] for s in shared) / max(
-                1.0, sum(totals["random"][s] for s in shared)
-            )
-            mean, lo, hi = mean_ci(differences)
-            cell = f"{fraction:.2f} ({mean:+.0f} [{lo:+.0f}, {hi:+.0f}])"
-            cells.append(cell)
-            if fraction > 1.0:
-                worse.append(f"`{agent}` took more actions than `random` in {panel}: {cell}.")
-        table.append([agent, *cells])
-    if not table:
-        return ""
-    lines = [
-        "Are the baselines sound? Each learning baseline's total actions over the water maze as a "
-        "fraction of `random`'s (same seeds), and its mean difference per seed against random "
-        "[95% t-interval]:",
-        "",
-        markdown_table(["baseline", *names], table),
-    ]
-    if worse:
-        lines += ["", *worse]
-    if any(agent in text for agent in PERCEPT_LEARNERS for text in worse):
-        lines += [
-            "",
-            "`qlearning` and `dynaq` see the percepts SBL sees, and a view stands for many "
-            "places: two in five of the poses more than 0.5 m from the platform show a view also "
-            "seen on it (`benchmarks/baselines_soundness.py`), so a table of views cannot point "
-            "to the platform from everywhere, and in 9 trials these learners search about as a "
-            "random walk does; the interval of the difference says whether they are worse. "
-            "`qlearning-pose` and `dynaq-pose` learn the task: from a fixed start their late "
-            "trials take about twice the oracle's actions (the same benchmark).",
-        ]
-    return "\n".join(lines)
 
 
 EXPERIMENT = Experiment(

@@ -9,7 +9,6 @@ only the platform's reward when it stands on it. Unreached trials count ``max_ac
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
 from dataclasses import dataclass
 from functools import partial
 from pathlib import Path
@@ -18,24 +17,13 @@ from typing import Any
 import numpy as np
 
 from sbl.arena.starts import platform_places, start_pose
-from sbl.experiments.common import (
-    TRIAL_COLUMNS,
-    Check,
-    Experiment,
-    Job,
-    Summary,
-    arena_config,
-    as_float,
-    build,
-    fmt,
-    fmt_ci,
-    group_by,
-    markdown_table,
-    plot_lines,
-    pose_rad,
-    seeds_for,
-    trial_row,
-)
+from sbl.experiments.csvio import as_float, group_by
+from sbl.experiments.plots import plot_lines
+from sbl.experiments.rows import TRIAL_COLUMNS, trial_row
+from sbl.experiments.spec import Check, Experiment, Job, Summary
+from sbl.experiments.stats import median
+from sbl.experiments.tables import fmt, fmt_ci, markdown_table
+from sbl.experiments.worlds import arena_config, build, pose_rad, seeds_for
 from sbl.runner import TrialResult, arena_oracle, run_trials
 
 __all__ = [
@@ -184,14 +172,6 @@ def plot_actions(rows: list[dict[str, str]], path: Path, title: str) -> Path:
     )
 
 
-def _median(values: Sequence[float]) -> float:
-    ordered = sorted(values)
-    n = len(ordered)
-    if not n:
-        return math.nan
-    return ordered[n // 2] if n % 2 else (ordered[n // 2 - 1] + ordered[n // 2]) / 2
-
-
 def summarize_maze(
     rows: list[dict[str, str]], params: WaterMazeParams, *, peaks: bool, what: str
 ) -> Summary:
@@ -223,13 +203,13 @@ def summarize_maze(
         sbl = [r for r in rows if r["agent"] == "sbl"]
         later = [r for r in sbl if int(r["trial"]) % params.block >= 1 and r["oracle_actions"]]
         ratios = [as_float(r["actions"]) / max(1.0, as_float(r["oracle_actions"])) for r in later]
-        median = _median(ratios)
+        middle = median(ratios)
         checks.append(
             Check(
                 f"sbl: from trial 2 of each block on, median actions at most "
                 f"{params.ratio_limit:g}× the oracle's",
-                median <= params.ratio_limit,
-                f"median ratio {fmt(median, 2)} over {len(ratios)} trials",
+                middle <= params.ratio_limit,
+                f"median ratio {fmt(middle, 2)} over {len(ratios)} trials",
             )
         )
         if "qlearning" in totals:

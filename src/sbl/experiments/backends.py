@@ -1,0 +1,198 @@
+"""Where the jobs run (:data:`BACKENDS`): this process, joblib's worker processes, or Ray tasks.
+
+A job is a pure function of its experiment, parameters and seed (:func:`compute`), so every
+backend computes the same rows, and whoever computed a stored run, its file is the same.
+joblib's workers store their own results the moment they end (:func:`run_job`) and end
+themselves when the command that started them is gone (:func:`watch_parent`): a killed command
+leaves no workers running. Ray's tasks return their rows and the command stores them.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import os
+import threading
+import time
+from collections.abc import Callable, Sequence
+from typing import Any
+
+from sbl.errors import ConfigError
+from sbl.experiments.cache import part_path, store_part
+from sbl.experiments.spec import Experiment, Job, Row
+
+__all__ = [
+    "BACKENDS",
+    "RAY_MISSING",
+    "compute",
+    "connect_ray",
+    "import_ray",
+    "run_job",
+    "run_on_joblib",
+    "run_on_ray",
+    "watch_parent",
+]
+
+#: The ways :func:`~sbl.experiments.sweep.run_experiment` can run its jobs.
+BACKENDS: tuple[str, ...] = ("joblib", "ray")
+
+#: The one line said when ``--backend ray`` is asked for without Ray installed.
+RAY_MISSING = 'the ray backend needs Ray, an optional extra: pip install -e ".[ray]"'
+
+#: Seconds between a worker's checks that the command that started it is still there.
+WATCH_INTERVAL_S = 0.5
+
+_watched: set[int] = set()
+_watch_lock = threading.Lock()
+
+
+def watch_parent(parent: int) -> bool:
+    """In a worker process of ``parent``: end this process once ``parent`` is gone.
+
+    A daemon thread checks every :data:`WATCH_INTERVAL_S` seconds whether this process's parent
+    is still ``parent`` (a process whose parent dies is handed to another one) and, when not,
+    ends the process at once (``os._exit``; a store in progress leaves only a temporary file,
+    which the next run removes). Idempotent; does nothing in ``parent`` itself or in a process
+    that is not ``parent``'s child.
+
+    Returns:
+        Whether this process is watched.
+    """
+    with _watch_lock:
+        if parent in _watched:
+            return True
+        if os.getpid() == parent or os.getppid() != parent:
+            return False
+        _watched.add(parent)
+
+    def watch() -> None:
+        while os.getppid() == parent:
+            time.sleep(WATCH_INTERVAL_S)
+        os._exit(3)
+
+    threading.Thread(target=watch, name="sbl-parent-watch", daemon=True).start()
+    return True
+
+
+def compute(name: str, params: Any, job: Job) -> list[Row]:
+    """The rows of ``job`` of experiment ``name`` with ``params`` (a pure function).
+
+    Runs in a worker (a process, or a Ray task on any node): the experiment is looked up by name,
+    as functions pickle by reference.
+    """
+    from sbl.experiments import get_experiment
+
+    return get_experiment(name).run(job, params)
+
+
+def run_job(name: str, params: Any, job: Job, part: str, parent: int | None = None) -> list[Row]:
+    """Compute ``job`` and store its rows at ``part``; in a worker of ``parent``, watch it."""
+    from sbl.experiments import get_experiment
+
+    if parent is not None:
+        watch_parent(parent)
+    rows = compute(name, params, job)
+    store_part(dataclasses.replace(get_experiment(name), params=params), job, rows, part)
+    return rows
+
+
+def run_on_joblib(
+    experiment: Experiment,
+    todo: Sequence[Job],
+    *,
+    jobs: int,
+    out_dir: Any,
+    done: Callable[[Job, list[Row]], None],
+) -> None:
+    """Run ``todo`` on ``jobs`` joblib worker processes (here with 1), calling ``done`` in order.
+
+    Each job's rows are stored under ``out_dir`` by the process that computed them.
+    """
+    if jobs == 1:
+        for job in todo:
+            part = str(part_path(out_dir, job))
+            done(job, run_job(experiment.name, experiment.params, job, part))
+        return
+    from joblib import Parallel, delayed
+
+    parent = os.getpid()
+    tasks = (
+        delayed(run_job)(
+            experiment.name, experiment.params, job, str(part_path(out_dir, job)), parent
+        )
+        for job in todo
+    )
+    results = Parallel(n_jobs=min(jobs, len(todo)), return_as="generator")(tasks)
+    for job, rows in zip(todo, results, strict=True):
+        done(job, rows)
+
+
+def import_ray() -> Any:
+    """The ``ray`` module.
+
+    Raises:
+        ConfigError: Ray is not installed (:data:`RAY_MISSING`).
+    """
+    try:
+        import ray
+    except ImportError:
+        raise ConfigError(RAY_MISSING) from None
+    return ray
+
+
+def connect_ray(address: str | None, jobs: int) -> Any:
+    """The ``ray`` module, connected to a cluster.
+
+    Connects to ``address`` (``"auto"``, ``"host:port"``, ``"ray://host:port"``), or with none
+    starts a local Ray instance of ``jobs`` CPUs; a connection already open in this process is
+    used as it is, and Ray ends what it started when the process exits.
+
+    Raises:
+        ConfigError: Ray is not installed, or there is no cluster at ``address``.
+    """
+    import logging
+
+    ray = import_ray()
+    if ray.is_initialized():
+        return ray
+    if address is None:
+        ray.init(
+            address="local", num_cpus=jobs, include_dashboard=False, logging_level=logging.WARNING
+        )
+        return ray
+    try:
+        ray.init(address=address, logging_level=logging.WARNING)
+    except ConnectionError as exc:
+        first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+        raise ConfigError(f"no Ray cluster at --address {address}: {first}") from None
+    return ray
+
+
+def run_on_ray(
+    ray: Any,
+    experiment: Experiment,
+    todo: Sequence[Job],
+    *,
+    jobs: int,
+    done: Callable[[Job, list[Row]], None],
+) -> None:
+    """Run ``todo`` as Ray tasks, at most ``jobs`` at once, calling ``done`` as each one ends.
+
+    Tasks, not ``ray.util.joblib``: its joblib backend returns every result at the end only (no
+    ``return_as="generator"``), so nothing would be stored, and no progress shown, until the whole
+    sweep is over; and with one job it runs in this process instead of on the cluster.
+    """
+    task = ray.remote(num_cpus=1)(compute)
+    waiting = iter(todo)
+    running: dict[Any, Job] = {}
+    try:
+        while True:
+            while len(running) < jobs and (job := next(waiting, None)) is not None:
+                running[task.remote(experiment.name, experiment.params, job)] = job
+            if not running:
+                return
+            finished, _ = ray.wait(list(running), num_returns=1)
+            for ref in finished:
+                done(running.pop(ref), ray.get(ref))
+    finally:
+        for ref in running:  # only after a failure: free the cluster from the sweep's leftovers
+            ray.cancel(ref)

@@ -1,0 +1,173 @@
+"""An experiment's output folder: checked before any work, visibly incomplete until it is whole.
+
+:func:`prepare` refuses an output folder that cannot be written (an empty name, a path under a
+file, ``/dev/null``, a dangling symbolic link, a folder without write permission, a full file
+system or a file-size limit) with one :class:`~sbl.errors.ConfigError` line, before any run
+starts, and removes the temporaries (``.NAME.XXXXXXXXXXXX.tmp``, of :mod:`sbl.io`'s atomic
+writes) that a killed run left behind.
+
+While an experiment runs, and whenever its run did not finish (killed, an error, a full disk),
+its folder holds a file named :data:`INCOMPLETE` (as ``sbl run``'s folders do): it is written
+before anything else and removed last, after the CSV, the plots and the summary. Running the
+command again resumes the run from its stored runs. Two runs into one folder at the same time
+are not supported: each removes the other's temporaries.
+"""
+
+from __future__ import annotations
+
+import os
+import re
+import secrets
+from collections.abc import Iterator
+from contextlib import contextmanager, suppress
+from pathlib import Path
+
+from sbl.errors import ConfigError
+from sbl.io import atomic_write_text
+
+__all__ = [
+    "INCOMPLETE",
+    "is_complete",
+    "mark_complete",
+    "mark_incomplete",
+    "prepare",
+    "reason",
+    "sweep_temporaries",
+    "writing",
+]
+
+#: The marker file of an output folder that is being written or whose run did not finish.
+INCOMPLETE = "INCOMPLETE"
+
+# The temporaries of sbl.io's atomic writes: ".<name>.<12 hex digits>.tmp".
+_TEMPORARY = re.compile(r"\..+\.[0-9a-f]{12}\.tmp")
+
+
+def reason(exc: OSError) -> str:
+    """What went wrong in ``exc``, in the operating system's words (``No space left on device``).
+
+    >>> reason(OSError(28, "No space left on device", "/x"))
+    'No space left on device'
+    """
+    return exc.strerror or str(exc) or type(exc).__name__
+
+
+@contextmanager
+def writing(what: str, path: str | os.PathLike[str]) -> Iterator[None]:
+    """Turn an :class:`OSError` of writing ``what`` to ``path`` into one :class:`ConfigError`.
+
+    Raises:
+        ConfigError: ``path: cannot write WHAT (reason)``.
+    """
+    try:
+        yield
+    except OSError as exc:
+        raise ConfigError(f"{os.fsdecode(path)}: cannot write {what} ({reason(exc)})") from None
+
+
+def prepare(out: str | os.PathLike[str], name: str, *, files: tuple[str, ...] = ()) -> Path:
+    """The folder ``out/name``, made, checked writable, cleared of stale temporaries.
+
+    Args:
+        out: the output folder (``--out``).
+        name: the folder to write in it (an experiment's name; ``""``: ``out`` itself).
+        files: the names of files the run will replace there; each must not be a folder.
+
+    Returns:
+        ``out/name``.
+
+    Raises:
+        ConfigError: ``out`` is empty or has a NUL byte, or ``out/name`` cannot be made or
+            written (the message names ``--out``, the path and the system's reason).
+    """
+    text = os.fspath(out)
+    if not text.strip():
+        raise ConfigError("--out: the path is empty; give a folder (. for the current one)")
+    if "\0" in text:
+        raise ConfigError(f"--out {text!r}: a path cannot hold a NUL byte")
+    root = Path(text)
+    folder = root / name if name else root
+    try:
+        probe = root
+        while not probe.exists() and probe.parent != probe:
+            if probe.is_symlink():
+                raise ConfigError(
+                    f"--out {text}: {probe} is a dangling symbolic link (to {os.readlink(probe)})"
+                )
+            probe = probe.parent
+        if probe.exists() and not probe.is_dir():
+            where = "" if probe == root else f" ({probe} is a file)"
+            raise ConfigError(f"--out {text}: not a folder{where}")
+        created = not folder.exists()
+        folder.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        where = os.fsdecode(exc.filename) if exc.filename is not None else str(folder)
+        raise ConfigError(f"--out {text}: cannot write into {where} ({reason(exc)})") from None
+    try:
+        for child in files:
+            if (folder / child).is_dir():
+                raise ConfigError(f"--out {text}: {folder / child} is a folder, not a file")
+        _probe(folder)
+        sweep_temporaries(folder, recursive=bool(name))
+    except OSError as exc:
+        if created:  # leave no empty folder behind
+            with suppress(OSError):
+                folder.rmdir()
+        raise ConfigError(f"--out {text}: cannot write into {folder} ({reason(exc)})") from None
+    return folder
+
+
+def _probe(folder: Path) -> None:
+    # One byte written and removed: fails as the run's first file would (permissions, a
+    # read-only or full file system, a file-size limit of 0).
+    probe = folder / f".write-check.{secrets.token_hex(6)}.tmp"
+    fd = os.open(probe, os.O_WRONLY | os.O_CREAT | os.O_EXCL | getattr(os, "O_BINARY", 0), 0o666)
+    try:
+        os.write(fd, b"\n")
+    finally:
+        os.close(fd)
+        probe.unlink(missing_ok=True)
+
+
+def sweep_temporaries(folder: Path, *, recursive: bool = True) -> int:
+    """Remove the temporaries of interrupted atomic writes in ``folder``; return how many.
+
+    Only files named as :mod:`sbl.io` names its temporaries are touched.
+    """
+    if not folder.is_dir():
+        return 0
+    removed = 0
+    candidates = folder.rglob(".*.tmp") if recursive else folder.glob(".*.tmp")
+    for path in candidates:
+        if _TEMPORARY.fullmatch(path.name) and path.is_file() and not path.is_symlink():
+            try:
+                path.unlink()
+            except FileNotFoundError:
+                continue
+            removed += 1
+    return removed
+
+
+def mark_incomplete(folder: Path, why: str) -> None:
+    """Put the :data:`INCOMPLETE` marker in ``folder``, saying ``why``.
+
+    Raises:
+        ConfigError: it cannot be written.
+    """
+    with writing("the INCOMPLETE marker", folder / INCOMPLETE):
+        atomic_write_text(folder / INCOMPLETE, why.rstrip("\n") + "\n")
+
+
+def mark_complete(folder: Path) -> None:
+    """Remove ``folder``'s :data:`INCOMPLETE` marker: everything in it is written.
+
+    Raises:
+        ConfigError: it cannot be removed.
+    """
+    with writing("the INCOMPLETE marker (removing it)", folder / INCOMPLETE):
+        (folder / INCOMPLETE).unlink(missing_ok=True)
+
+
+def is_complete(folder: Path) -> bool:
+    """Whether ``folder`` exists without an :data:`INCOMPLETE` marker."""
+    return folder.is_dir() and not (folder / INCOMPLETE).exists()

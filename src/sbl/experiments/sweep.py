@@ -1,0 +1,205 @@
+"""Run one experiment over its seeds: the jobs, the stored runs, then the CSV, plots and summary.
+
+:func:`run_experiment` checks its options and the output folder before any work
+(:func:`sbl.experiments.outputs.prepare`), splits the work into one :class:`~.spec.Job` per
+(configuration, agent, seed), reuses every stored run of the same key
+(:mod:`sbl.experiments.cache`) and runs the missing ones ``jobs`` at a time
+(:mod:`sbl.experiments.backends`), so an interrupted run resumes where it stopped. Then it writes
+``DIR/NAME/NAME.csv`` (one row per configuration, agent, seed and trial or step, in job order
+whatever the order results arrive in, so both backends write the same bytes), the plots drawn
+from that CSV and ``summary.md``. The folder holds the marker
+:data:`~sbl.experiments.outputs.INCOMPLETE` from before its first file until after its last.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import os
+import sys
+import time
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+from sbl.errors import ConfigError
+from sbl.experiments.backends import BACKENDS, connect_ray, import_ray, run_on_joblib, run_on_ray
+from sbl.experiments.cache import load_part, part_path, store_part
+from sbl.experiments.csvio import read_csv, write_csv
+from sbl.experiments.outputs import (
+    is_complete,
+    mark_complete,
+    mark_incomplete,
+    prepare,
+    sweep_temporaries,
+    writing,
+)
+from sbl.experiments.spec import Experiment, ExperimentResult, Job, Row
+from sbl.io import atomic_write_text
+
+__all__ = ["MAX_JOBS", "MAX_SEEDS", "check_counts", "run_experiment"]
+
+#: Most seeds of one run (``--seeds``): ten thousand runs per configuration and agent is more
+#: than any interval needs, and the job list stays a few megabytes.
+MAX_SEEDS = 10_000
+
+#: Most runs at once (``--jobs``): worker processes, or tasks on a Ray cluster.
+MAX_JOBS = 1024
+
+
+def check_counts(seeds: int, jobs: int) -> None:
+    """Refuse ``--seeds`` outside ``1..MAX_SEEDS`` and ``--jobs`` outside ``1..MAX_JOBS``.
+
+    Raises:
+        ConfigError: either is out of its range (the message states the range).
+    """
+    if not 1 <= seeds <= MAX_SEEDS:
+        raise ConfigError(f"--seeds must be at least 1 and at most {MAX_SEEDS}, got {seeds}")
+    if not 1 <= jobs <= MAX_JOBS:
+        raise ConfigError(f"--jobs must be at least 1 and at most {MAX_JOBS}, got {jobs}")
+
+
+def run_experiment(
+    experiment: Experiment,
+    *,
+    seeds: int,
+    out: str | os.PathLike[str],
+    jobs: int = 1,
+    agents: Sequence[str] | None = None,
+    progress: bool = True,
+    params: Any = None,
+    fresh: bool = False,
+    backend: str = "joblib",
+    address: str | None = None,
+) -> ExperimentResult:
+    """Run (or resume) ``experiment`` over ``seeds`` seeds and write its CSV and plots.
+
+    Args:
+        experiment: what to run.
+        seeds: the number of seeds (seeds ``0 … seeds-1``), 1 to :data:`MAX_SEEDS`.
+        out: the output folder; this experiment writes into ``out/NAME/``.
+        jobs: runs at once, 1 to :data:`MAX_JOBS`: joblib's worker processes (1: run in this
+            process), or Ray tasks.
+        agents: the agents to compare (None: the experiment's defaults).
+        progress: show a progress bar on standard error.
+        params: parameters replacing the experiment's own (tests use tiny ones).
+        fresh: recompute every job even where a stored result matches (stored results know the
+            experiment's parameters and version, not the agents' code: use this after changing
+            an agent).
+        backend: ``"joblib"`` (local processes) or ``"ray"`` (a Ray cluster); see
+            :data:`~sbl.experiments.backends.BACKENDS`. Both write the same files, and each
+            reuses the other's runs.
+        address: the Ray cluster to run on: ``"auto"`` (the one this machine belongs to),
+            ``"host:port"`` or ``"ray://host:port"`` (Ray Client); None starts a local one.
+
+    Returns:
+        The :class:`~sbl.experiments.spec.ExperimentResult`.
+
+    Raises:
+        ConfigError: ``seeds`` or ``jobs`` is out of range, none of ``agents`` fits the
+            experiment, the backend is unknown, ``address`` is given without Ray, Ray is not
+            installed, ``out`` cannot be written (before any work, or on the way: a full disk),
+            or a stored run of this experiment is not a valid one.
+    """
+    check_counts(seeds, jobs)
+    if backend not in BACKENDS:
+        raise ConfigError(f"unknown backend {backend!r} (known: {', '.join(BACKENDS)})")
+    if address is not None and backend != "ray":
+        raise ConfigError("--address is the address of a Ray cluster: use it with --backend ray")
+    if backend == "ray":
+        import_ray()
+    started = time.perf_counter()
+    if params is not None:
+        experiment = dataclasses.replace(experiment, params=params)
+    chosen = experiment.select_agents(agents)
+    if not chosen:
+        allowed = ", ".join(experiment.allowed_agents or ())
+        raise ConfigError(f"experiment {experiment.name}: measures only agents {allowed}")
+    out_dir = prepare(out, experiment.name, files=(f"{experiment.name}.csv", "summary.md"))
+    mark_incomplete(
+        out_dir,
+        f"`sbl experiment {experiment.name}` is writing this folder, or it stopped before it "
+        "finished: the CSV, the plots and summary.md are not all there, or not up to date. "
+        "Run the command again to resume from the runs stored in runs/.",
+    )
+    root = out_dir.parent
+    if (root / "REPORT.md").exists() and is_complete(root):
+        mark_incomplete(
+            root,
+            f"{experiment.name} was run again after REPORT.md was written: the report may no "
+            "longer match its CSV. `sbl experiment all` with the same --out brings it up to date.",
+        )
+    all_jobs = [
+        Job(experiment.name, config, agent, seed)
+        for config in experiment.configs
+        for agent in chosen
+        for seed in experiment.seeds_used(seeds)
+    ]
+    rows_of: dict[Job, list[Row]] = {}
+    todo: list[Job] = []
+    for job in all_jobs:
+        stored = None if fresh else load_part(part_path(out_dir, job), experiment, job)
+        if stored is None:
+            todo.append(job)
+        else:
+            rows_of[job] = stored
+    try:
+        if todo:
+            _run(experiment, todo, rows_of, out_dir, jobs, progress, backend, address)
+        ordered = [row for job in all_jobs for row in rows_of[job]]
+        csv_path = out_dir / f"{experiment.name}.csv"
+        with writing("the CSV", csv_path):
+            write_csv(csv_path, ordered, experiment.columns)
+        table = read_csv(csv_path)
+        with writing("a plot", out_dir):
+            plots = experiment.plot(table, out_dir)
+        summary = experiment.summarize(table, experiment.params)
+        summary_path = out_dir / "summary.md"
+        with writing("the summary", summary_path):
+            atomic_write_text(summary_path, summary.markdown + "\n")
+        mark_complete(out_dir)
+    finally:
+        # After a failure or an interruption: the temporaries of killed workers' stores.
+        sweep_temporaries(out_dir)
+    return ExperimentResult(
+        experiment.name,
+        csv_path,
+        tuple(plots),
+        ran=len(todo),
+        reused=len(all_jobs) - len(todo),
+        summary=summary,
+        seconds=time.perf_counter() - started,
+    )
+
+
+def _run(
+    experiment: Experiment,
+    todo: Sequence[Job],
+    rows_of: dict[Job, list[Row]],
+    out_dir: Path,
+    jobs: int,
+    progress: bool,
+    backend: str,
+    address: str | None,
+) -> None:
+    """Compute ``todo`` on ``backend``, storing each job's rows and putting them in ``rows_of``."""
+    from tqdm import tqdm
+
+    ray = connect_ray(address, jobs) if backend == "ray" else None
+    bar = tqdm(
+        total=len(todo), desc=experiment.name, unit="run", file=sys.stderr, disable=not progress
+    )
+    with bar:
+
+        def done(job: Job, rows: list[Row]) -> None:
+            rows_of[job] = rows
+            bar.update()
+
+        if ray is None:
+            run_on_joblib(experiment, todo, jobs=jobs, out_dir=out_dir, done=done)
+            return
+
+        def stored(job: Job, rows: list[Row]) -> None:
+            store_part(experiment, job, rows, part_path(out_dir, job))
+            done(job, rows)
+
+        run_on_ray(ray, experiment, todo, jobs=jobs, done=stored)
