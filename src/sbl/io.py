@@ -12,6 +12,7 @@ comes out ``0644``, readable by the user's group.
 from __future__ import annotations
 
 import json
+import math
 import os
 import secrets
 from pathlib import Path
@@ -35,8 +36,8 @@ __all__ = [
 MAX_DEPTH = 64
 """Deepest nesting of lists and objects that a file read by ``sbl`` may have."""
 
-MAX_INT_DIGITS = 20
-"""Most digits of an integer in a file read by ``sbl`` (a 64-bit seed has 20)."""
+MAX_INT_DIGITS = 40
+"""Most digits of an integer in a file read by ``sbl`` (a saved 128-bit generator state has 39)."""
 
 MAX_MAGNITUDE = 1e12
 """Largest magnitude of a number in a file read by ``sbl``; beyond it, statistics overflow."""
@@ -149,11 +150,11 @@ def _parse_int(where: str, error: type[SblError]) -> Any:
     return parse
 
 
-def _parse_float(where: str, error: type[SblError]) -> Any:
+def _parse_float(where: str, error: type[SblError], magnitude: float) -> Any:
     def parse(text: str) -> float:
         value = float(text)
-        if not abs(value) <= MAX_MAGNITUDE:
-            raise error(f"{where}: the number {text} is beyond ±{MAX_MAGNITUDE:g}")
+        if not (math.isfinite(value) and abs(value) <= magnitude):
+            raise error(f"{where}: the number {text} is beyond ±{magnitude:g}")
         return value
 
     return parse
@@ -166,11 +167,15 @@ def _parse_constant(where: str, error: type[SblError]) -> Any:
     return parse
 
 
-def loads_json(text: str, *, where: str, error: type[SblError]) -> Any:
+def loads_json(
+    text: str, *, where: str, error: type[SblError], magnitude: float = MAX_MAGNITUDE
+) -> Any:
     """Parse JSON ``text``; every malformation is ``error`` with ``where`` (a file, ``file:line``).
 
-    Refused besides invalid JSON: NaN and infinities, floats beyond :data:`MAX_MAGNITUDE`,
-    integers of more than :data:`MAX_INT_DIGITS` digits, nesting deeper than :data:`MAX_DEPTH`.
+    Refused besides invalid JSON: NaN and infinities, floats beyond ``magnitude`` (by default
+    :data:`MAX_MAGNITUDE`; a saved model's second moments may pass it, so its reader checks each
+    part itself), integers of more than :data:`MAX_INT_DIGITS` digits, nesting deeper than
+    :data:`MAX_DEPTH`.
 
     >>> loads_json('{"a": [1, 2.5]}', where="x.json", error=SblError)
     {'a': [1, 2.5]}
@@ -182,7 +187,7 @@ def loads_json(text: str, *, where: str, error: type[SblError]) -> Any:
         obj = json.loads(
             text,
             parse_int=_parse_int(where, error),
-            parse_float=_parse_float(where, error),
+            parse_float=_parse_float(where, error, magnitude),
             parse_constant=_parse_constant(where, error),
         )
     except json.JSONDecodeError as exc:

@@ -137,7 +137,7 @@ def test_bad_state_files_are_model_errors_naming_the_file(tmp_path: Path) -> Non
         SblAgent.load(missing)
     broken = tmp_path / "broken.json"
     broken.write_text('{"format": "sbl-agent", ')
-    with pytest.raises(ModelError, match=rf"^{broken}:1: not valid JSON"):
+    with pytest.raises(ModelError, match=rf"^{broken}: not valid JSON \(.* at line 1 column"):
         SblAgent.load(broken)
     other = tmp_path / "other.json"
     other.write_text(json.dumps({"format": "sbl-model", "version": 1}))
@@ -147,7 +147,8 @@ def test_bad_state_files_are_model_errors_naming_the_file(tmp_path: Path) -> Non
     for key, value, message in [
         ("version", 99, "unsupported version 99"),
         ("counters", {"actions": 1, "bogus": 2}, "malformed agent state"),
-        ("config", {**raw["config"], "explore_rate": None, "extra": 1}, "malformed agent state"),
+        ("config", {**raw["config"], "extra": 1}, "config: unknown setting 'extra'"),
+        ("config", {**raw["config"], "explore_rate": None}, "config: agent config explore_rate"),
         ("goals", {"places": 0}, "goals: malformed goal memory"),
         ("learner", {"format": "nope"}, "learner"),
         ("rng", {"bit_generator": "nope"}, "malformed agent state"),

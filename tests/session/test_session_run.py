@@ -134,7 +134,7 @@ def test_run_session_refuses_bad_counts_and_faults(kwargs: dict[str, Any], messa
 def test_run_session_refuses_an_unreadable_model(tmp_path: Path) -> None:
     path = tmp_path / "model.json"
     path.write_text("[1, 2")
-    with pytest.raises(ModelError, match=rf"^{path}:1: not valid JSON"):
+    with pytest.raises(ModelError, match=rf"^{path}: not valid JSON \(.* at line 1 column"):
         run_session(model_in=path, trials=1, max_actions=5)
 
 
@@ -250,7 +250,7 @@ def _bad_inputs(tmp_path: Path) -> list[tuple[list[str], str]]:
         (["--trials", "0"], "--trials must be at least 1"),
         (["--max-actions", "0"], "--max-actions must be at least 1"),
         (["--faults", "bogus"], "bogus"),
-        (["--model-in", str(corrupt)], f"{corrupt}:1: not valid JSON"),
+        (["--model-in", str(corrupt)], f"{corrupt}: not valid JSON"),
         (["--model-in", str(wrong)], f"{wrong}: not an sbl agent state"),
         (["--config", str(config)], "camera.bogus: unknown key"),
     ]

@@ -7,17 +7,19 @@ rules and explores at random where the model offers nothing relevant.
 
 from __future__ import annotations
 
-import json
+import re
+import sys
 from collections.abc import Callable, Mapping, Sequence
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from sbl.agent.config import ARENA_AGENT, PLANNERS, AgentConfig
 from sbl.agent.goals import GoalMemory, GoalScene
 from sbl.errors import ConfigError, ModelError
-from sbl.io import atomic_write_json
+from sbl.io import atomic_write_json, loads_json, read_text
 from sbl.learner import Learner, LearnerConfig
 from sbl.percepts import Scene
 from sbl.planner import (
@@ -34,76 +36,10 @@ from sbl.planner.regression import regression_action
 #: (benchmarks plug in the true next scene to measure the planner apart from the model).
 PredictorFactory = Callable[[Mapping[str, Any]], ScenePredictor]
 
-__all__ = ["ARENA_AGENT", "AgentConfig", "SblAgent"]
+__all__ = ["ARENA_AGENT", "PLANNERS", "AgentConfig", "SblAgent"]
 
-PLANNERS = ("search", "regression")
 STATE_FORMAT = "sbl-agent"
 STATE_VERSION = 1
-
-
-@dataclass(frozen=True, slots=True)
-class AgentConfig:
-    """Parameters of the SBL agent.
-
-    Attributes:
-        learner: The learner's parameters.
-        planner: The planner's parameters.
-        explore_rate: Chance of a random action even when a plan exists, so that learning goes on.
-        goal_tolerance: Scene distance under which the robot counts a goal scene as reached.
-            It must be wide relative to how far one turn moves a blob (SPEC §13).
-        goal_similarity: A new goal view this close to a listed one is not added again.
-        arrival_tolerance: Scene distance under which a hidden-goal view counts as reached; the
-            goal signal must come there, so it is tighter than ``goal_tolerance``.
-        place_patience: Failed arrivals at a hidden-goal place, since the goal was last found
-            there, before the place is given up.
-        search_burst: Random actions taken around a place reached without the goal signal.
-        give_up_after: Actions spent heading for one hidden-goal place before it counts as failed.
-        stuck_patience: Actions without getting closer to the goal before a random burst.
-        stuck_burst: How many random actions that burst takes.
-        explore_persistence: Chance that a random action repeats the previous random action.
-        commit_steps: How many actions of a plan are taken before planning again from what is
-            then seen; the rest of a plan is a prediction that slip and model errors spoil.
-        replan_distance: How far (scene distance) what came may be from what the plan expected
-            before the rest of the plan is dropped and a new one made.
-        explore_run: The longest run of one action while exploring with nothing to head for
-            (each run's length is drawn from 1 to this; a run ends early when blocked). 1 is a
-            coin flip per step; :data:`ARENA_AGENT` explores the arena in runs of up to 8.
-        planner_kind: ``search`` (best-first search over the scenes the model predicts) or
-            ``regression`` (the paper's goal regression over abstracted rules, §IV.C).
-    """
-
-    def __post_init__(self) -> None:
-        if self.planner_kind not in PLANNERS:
-            raise ConfigError(
-                f"planner: expected one of {', '.join(PLANNERS)}, got {self.planner_kind!r}"
-            )
-
-    learner: LearnerConfig = field(default_factory=LearnerConfig)
-    planner: PlannerConfig = field(default_factory=PlannerConfig)
-    explore_rate: float = 0.05
-    goal_tolerance: float = 0.6
-    goal_similarity: float = 0.3
-    arrival_tolerance: float = 0.35
-    place_patience: int = 2
-    search_burst: int = 4
-    give_up_after: int = 60
-    stuck_patience: int = 8
-    stuck_burst: int = 2
-    explore_persistence: float = 0.0
-    commit_steps: int = 12
-    explore_run: int = 1
-    replan_distance: float = 0.6
-    planner_kind: str = "search"
-
-
-ARENA_AGENT = AgentConfig(explore_run=8, planner=PlannerConfig(expansions=60))
-"""The SBL agent's parameters in the arena. It explores in runs, which find a hidden platform
-more often there (``benchmarks/agent_quality.py --goal hidden``, 20 seeds: trial 1 found on 13
-against 10 of 20, trials 2-3 at 16.7× against 24.6× the oracle); in MiniGrid's small grid, runs of
-turns are wasted, and a coin flip per step does better (``tests/runner/test_any_env.py``). It
-plans with 60 expansions, not 150: on 10 seeds of the visible goal 7.4× against 6.1× the oracle,
-at a third of the decision time (18 against about 54 ms an action), which keeps ``sbl experiment
-all`` within its budget; in MiniGrid 150 are needed (later trials' median 17 against 32.5)."""
 
 
 @dataclass
@@ -130,7 +66,7 @@ class SblAgent:
         predictor: PredictorFactory | None = None,
     ) -> None:
         if not action_names:
-            raise ValueError("SblAgent needs at least one action")
+            raise ConfigError("SblAgent needs at least one action")
         self.actions: tuple[str, ...] = tuple(action_names)
         self.config = config or AgentConfig()
         self.learner = Learner(self.config.learner)
@@ -403,20 +339,38 @@ class SblAgent:
             raise ModelError(f"{where}: not an sbl agent state (format {STATE_FORMAT!r} expected)")
         if raw.get("version") != STATE_VERSION:
             raise ModelError(f"{where}: unsupported version {raw.get('version')!r}")
+        actions = raw.get("actions")
+        if (
+            not isinstance(actions, list)
+            or not actions
+            or not all(isinstance(a, str) and a for a in actions)
+            or len(set(actions)) != len(actions)
+        ):
+            raise ModelError(f"{where}: actions: expected a list of distinct action names")
         try:
-            agent = cls(raw["actions"], seed=0, config=_config_from_json(raw["config"]))
+            config = _config_from_json(raw.get("config"))
+        except (ConfigError, ModelError) as exc:
+            raise ModelError(f"{where}: config: {exc}") from None
+        counters = raw.get("counters")
+        if not isinstance(counters, dict) or not all(
+            isinstance(v, int) and not isinstance(v, bool) and v >= 0 for v in counters.values()
+        ):
+            raise ModelError(f"{where}: counters: expected an object of counts >= 0")
+        try:
+            agent = cls(actions, seed=0, config=config)
             agent.learner = Learner.from_json(raw["learner"], where=f"{where}.learner")
             agent.goals = GoalMemory.from_json(raw["goals"], where=f"{where}.goals")
             agent.scales = FeatureScales.from_json(raw["scales"])
-            agent.counters = _Counters(**raw["counters"])
-            agent._dwell_stats = {
-                str(name): (int(v[0]), int(v[1])) for name, v in raw.get("dwell", {}).items()
-            }
+            agent.counters = _Counters(**counters)
+            agent._dwell_stats = _dwell_from_json(raw.get("dwell", {}))
             agent._rng.bit_generator.state = raw["rng"]
-        except ModelError:
-            raise
-        except (KeyError, TypeError, ValueError, AssertionError) as exc:
-            raise ModelError(f"{where}: malformed agent state ({exc!r})") from exc
+        except ModelError as exc:
+            message = str(exc)
+            raise ModelError(
+                message if message.startswith(where) else f"{where}: {message}"
+            ) from None
+        except (KeyError, TypeError, ValueError, AssertionError, OverflowError) as exc:
+            raise ModelError(f"{where}: malformed agent state ({exc!r})") from None
         return agent
 
     def save(self, path: str | Path) -> Path:
@@ -444,16 +398,37 @@ class SblAgent:
 
 
 def _read_json(path: str | Path) -> Any:
-    try:
-        return json.loads(Path(path).read_text(encoding="utf-8"))
-    except (OSError, UnicodeDecodeError) as exc:
-        raise ModelError(f"{path}: cannot read ({exc})") from exc
-    except json.JSONDecodeError as exc:
-        raise ModelError(f"{path}:{exc.lineno}: not valid JSON ({exc.msg})") from exc
+    text = read_text(path, what="agent state", error=ModelError)
+    # Any finite number: a long run's second moments pass 1e12; Learner.from_json checks them.
+    return loads_json(text, where=str(path), error=ModelError, magnitude=sys.float_info.max)
 
 
-def _config_from_json(raw: dict[str, Any]) -> AgentConfig:
+def _dwell_from_json(raw: Any) -> dict[str, tuple[int, int]]:
+    if not isinstance(raw, dict) or not all(
+        isinstance(v, list)
+        and len(v) == 2
+        and all(isinstance(n, int) and not isinstance(n, bool) and n >= 0 for n in v)
+        for v in raw.values()
+    ):
+        raise ModelError("dwell: expected an object of [kept, tried] counts by action")
+    return {str(name): (v[0], v[1]) for name, v in raw.items()}
+
+
+def _config_from_json(raw: Any) -> AgentConfig:
+    if not isinstance(raw, dict):
+        raise ModelError(f"expected an object of settings, got {type(raw).__name__}")
     values = dict(raw)
-    learner = LearnerConfig(**values.pop("learner"))
-    planner = PlannerConfig(**values.pop("planner"))
-    return AgentConfig(learner=learner, planner=planner, **values)
+    try:
+        learner = LearnerConfig(**_settings(values.pop("learner", {}), "learner"))
+        planner = PlannerConfig(**_settings(values.pop("planner", {}), "planner"))
+        return AgentConfig(learner=learner, planner=planner, **values)
+    except TypeError as exc:  # an unknown key
+        unknown = re.search(r"keyword argument '([^']*)'", str(exc))
+        name = unknown.group(1) if unknown else str(exc)
+        raise ModelError(f"unknown setting {name!r}") from None
+
+
+def _settings(raw: Any, name: str) -> dict[str, Any]:
+    if not isinstance(raw, dict):
+        raise ModelError(f"{name}: expected an object of settings, got {type(raw).__name__}")
+    return raw

@@ -5,7 +5,9 @@ from __future__ import annotations
 import math
 from collections.abc import Collection, Mapping
 from dataclasses import dataclass, field
+from typing import TypeGuard
 
+from sbl.errors import ModelError
 from sbl.percepts import Blob, Scene, Sensor
 
 __all__ = ["FeatureScales", "scene_distance"]
@@ -47,12 +49,29 @@ class FeatureScales:
         }
 
     @classmethod
-    def from_json(cls, raw: dict[str, object]) -> FeatureScales:
-        lo, hi = raw["value_lo"], raw["value_hi"]
+    def from_json(cls, raw: object) -> FeatureScales:
+        """Rebuild scales saved with :meth:`to_json`.
+
+        Raises:
+            ModelError: a field is missing, or a span or range is not a finite number.
+        """
+        if not isinstance(raw, dict):
+            raise ModelError(f"scales: expected an object, got {type(raw).__name__}")
+        lo, hi = raw.get("value_lo"), raw.get("value_hi")
+        x_span, y_span = raw.get("x_span"), raw.get("y_span")
+        if not (_finite(x_span) and _finite(y_span) and x_span > 0 and y_span > 0):
+            raise ModelError("scales: x_span and y_span must be finite numbers > 0")
+        for name, values in (("value_lo", lo), ("value_hi", hi)):
+            if not isinstance(values, dict) or not all(
+                isinstance(k, str) and _finite(v) for k, v in values.items()
+            ):
+                raise ModelError(f"scales: {name} must map sensor names to finite numbers")
         assert isinstance(lo, dict) and isinstance(hi, dict)
-        x_span, y_span = raw["x_span"], raw["y_span"]
-        assert isinstance(x_span, int | float) and isinstance(y_span, int | float)
         return cls(float(x_span), float(y_span), dict(lo), dict(hi))
+
+
+def _finite(value: object) -> TypeGuard[int | float]:
+    return isinstance(value, int | float) and not isinstance(value, bool) and math.isfinite(value)
 
 
 MISSING_PENALTY = 1.0

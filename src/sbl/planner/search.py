@@ -14,15 +14,24 @@ the goal from 20 of 20 random starts at a median of about 3× the oracle's actio
 from __future__ import annotations
 
 import heapq
+import math
 from collections.abc import Collection, Mapping, Sequence
 from dataclasses import dataclass
 
 from sbl.contracts import PredictiveModel, ScenePredictor
+from sbl.errors import ConfigError
 from sbl.percepts import Blob, Scene
 from sbl.planner.distance import FeatureScales, scene_distance
 from sbl.planner.prediction import CompiledModel
 
 __all__ = ["Plan", "PlannerConfig", "goal_distance", "plan"]
+
+
+MAX_EXPANSIONS = 100_000
+"""Most predicted scenes one plan may expand (a plan then takes seconds, not hours)."""
+
+MAX_PLAN_DEPTH = 100
+"""Longest plan the search may consider."""
 
 
 @dataclass(frozen=True, slots=True)
@@ -47,6 +56,26 @@ class PlannerConfig:
     grid_size: float = 40.0
     grid_position: float = 3.0
     grid_value: float = 0.05
+
+    def __post_init__(self) -> None:
+        for name, most in (("expansions", MAX_EXPANSIONS), ("max_depth", MAX_PLAN_DEPTH)):
+            value = getattr(self, name)
+            if not (isinstance(value, int) and not isinstance(value, bool) and 1 <= value <= most):
+                raise ConfigError(
+                    f"planner config {name}: expected an integer from 1 to {most:,}, got {value!r}"
+                )
+        for name in ("step_cost", "min_gain", "grid_size", "grid_position", "grid_value"):
+            value = getattr(self, name)
+            low_ok = value >= 0 if name in ("step_cost", "min_gain") else value > 0
+            if (
+                isinstance(value, bool)
+                or not isinstance(value, int | float)
+                or not (low_ok and value < math.inf)
+            ):
+                raise ConfigError(
+                    f"planner config {name}: expected a finite number "
+                    f"{'>= 0' if name in ('step_cost', 'min_gain') else '> 0'}, got {value!r}"
+                )
 
 
 @dataclass(frozen=True, slots=True)

@@ -1,0 +1,147 @@
+"""Agent states and agent parameters that parse but are not valid end in one clear line."""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+from typing import Any
+
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from sbl.agent import AgentConfig, SblAgent
+from sbl.cli import main
+from sbl.errors import ConfigError, ModelError
+from sbl.planner import PlannerConfig
+
+
+@pytest.fixture(scope="module")
+def state() -> dict[str, Any]:
+    agent = SblAgent(("forward", "backward", "left", "right"), seed=0)
+    return agent.to_json()
+
+
+def _write(tmp_path: Path, obj: Any, name: str = "state.json") -> Path:
+    path = tmp_path / name
+    path.write_text(json.dumps(obj), encoding="utf-8")
+    return path
+
+
+@pytest.mark.parametrize(
+    ("key", "value", "message"),
+    [
+        ("commit_steps", 0, "commit_steps: expected an integer from 1"),
+        ("explore_rate", "0.5", "explore_rate: expected a number in [0, 1]"),
+        ("explore_rate", True, "explore_rate: expected a number in [0, 1]"),
+        ("goal_tolerance", -1, "goal_tolerance: expected a finite number > 0"),
+        ("explore_run", 2.5, "explore_run: expected an integer"),
+        ("planner_kind", "astar", "planner: expected one of search, regression"),
+        ("bogus", 1, "unknown setting 'bogus'"),
+    ],
+)
+def test_bad_agent_settings_in_a_state_name_the_file_and_the_key(
+    tmp_path: Path, state: dict[str, Any], key: str, value: Any, message: str
+) -> None:
+    broken = json.loads(json.dumps(state))
+    broken["config"][key] = value
+    path = _write(tmp_path, broken)
+    with pytest.raises(ModelError, match=rf"{path}: config: .*{message.split(':')[0]}") as info:
+        SblAgent.load(path)
+    assert message in str(info.value)
+
+
+def test_planner_expansions_that_would_hang_are_refused(
+    tmp_path: Path, state: dict[str, Any]
+) -> None:
+    broken = json.loads(json.dumps(state))
+    broken["config"]["planner"]["expansions"] = 1e9
+    with pytest.raises(ModelError, match="expansions: expected an integer from 1 to 100,000"):
+        SblAgent.load(_write(tmp_path, broken))
+
+
+def test_nan_scales_and_bad_counters_are_refused(tmp_path: Path, state: dict[str, Any]) -> None:
+    text = json.dumps(state).replace('"x_span": 1.0', '"x_span": NaN')
+    nan_path = tmp_path / "nan.json"
+    nan_path.write_text(text)
+    with pytest.raises(ModelError, match=f"{nan_path}: NaN is not a number"):
+        SblAgent.load(nan_path)
+    broken = json.loads(json.dumps(state))
+    broken["scales"]["x_span"] = -1
+    with pytest.raises(ModelError, match="x_span and y_span must be finite numbers > 0"):
+        SblAgent.load(_write(tmp_path, broken, "scales.json"))
+    broken = json.loads(json.dumps(state))
+    broken["counters"]["actions"] = "many"
+    with pytest.raises(ModelError, match="counters: expected an object of counts"):
+        SblAgent.load(_write(tmp_path, broken, "counters.json"))
+
+
+def test_state_files_that_are_not_what_they_claim(tmp_path: Path) -> None:
+    latin = tmp_path / "latin.json"
+    latin.write_bytes(b'{"format": "sbl-agent\xff"}')
+    with pytest.raises(ModelError, match="not UTF-8"):
+        SblAgent.load(latin)
+    deep = tmp_path / "deep.json"
+    deep.write_text("[" * 10_000 + "]" * 10_000)
+    with pytest.raises(ModelError, match="nested more than"):
+        SblAgent.load(deep)
+    digits = tmp_path / "digits.json"
+    digits.write_text('{"version": ' + "9" * 5000 + "}")
+    with pytest.raises(ModelError, match="digits"):
+        SblAgent.load(digits)
+
+
+def test_the_parameters_are_checked_in_python_too() -> None:
+    with pytest.raises(ConfigError, match="commit_steps"):
+        AgentConfig(commit_steps=0)
+    with pytest.raises(ConfigError, match="replan_distance"):
+        AgentConfig(replan_distance=math.nan)
+    with pytest.raises(ConfigError, match="expansions"):
+        PlannerConfig(expansions=0)
+    with pytest.raises(ConfigError, match="step_cost"):
+        PlannerConfig(step_cost=math.inf)
+    with pytest.raises(ConfigError, match="at least one action"):
+        SblAgent((), seed=0)
+
+
+_JSON = st.recursive(
+    st.none() | st.booleans() | st.integers() | st.floats(allow_nan=False) | st.text(max_size=5),
+    lambda inner: (
+        st.lists(inner, max_size=3) | st.dictionaries(st.text(max_size=5), inner, max_size=3)
+    ),
+    max_leaves=10,
+)
+
+
+@settings(max_examples=40)
+@given(
+    key=st.sampled_from(["config", "counters", "scales", "goals", "dwell", "rng", "actions"]),
+    value=_JSON,
+)
+def test_any_value_in_a_state_loads_or_is_a_model_error(
+    tmp_path_factory: pytest.TempPathFactory, key: str, value: Any
+) -> None:
+    agent = SblAgent(("forward", "left"), seed=0)
+    broken = agent.to_json()
+    broken[key] = value
+    path = tmp_path_factory.mktemp("fuzz") / "state.json"
+    path.write_text(json.dumps(broken))
+    try:
+        SblAgent.load(path)
+    except ModelError as exc:
+        assert str(path) in str(exc) and "\n" not in str(exc)
+
+
+def test_sbl_run_with_a_bad_state_exits_2_with_one_line(
+    tmp_path: Path, state: dict[str, Any], capsys: pytest.CaptureFixture[str]
+) -> None:
+    broken = json.loads(json.dumps(state))
+    broken["config"]["commit_steps"] = 0
+    path = _write(tmp_path, broken)
+    with pytest.raises(SystemExit) as info:
+        main(["run", "--model-in", str(path), "--out", str(tmp_path / "out")])
+    assert info.value.code == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "commit_steps" in err[0] and str(path) in err[0]
+    assert not (tmp_path / "out").exists()
