@@ -97,7 +97,9 @@ class ArenaEnv(gym.Env[Observation, np.int64]):
     wrappers of :mod:`sbl.wrappers`, which work on other environments too.
 
     ## Action Space
-    ``Discrete(len(config.actions))``; :attr:`action_names` maps index to name. The default
+    ``Discrete(len(config.actions))``; :attr:`action_names` maps index to name. ``step`` takes
+    an ``int``, a numpy integer or a 0-d integer array; a ``bool``, a float or a string is a
+    :class:`~sbl.errors.ConfigError`, never truncated to an index. The default
     actions are ``forward``, ``backward`` (move ``robot.step``), ``left``, ``right`` (turn
     ``robot.turn_deg``); optional ones are ``left-big``, ``right-big`` (twice the turn),
     ``forward-big`` (twice the step) and ``stay``. Every move and turn is scaled by
