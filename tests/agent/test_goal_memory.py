@@ -12,6 +12,11 @@ from sbl.errors import ModelError
 from sbl.percepts import Blob, Scene, Sensor
 
 
+def _moved(memory: GoalMemory) -> bool:
+    # A call, so that mypy does not carry an earlier assert's narrowing of the property over.
+    return memory.goal_moved
+
+
 def view(k: int) -> Scene:
     return Scene({"Red": Blob(100.0 * (k + 1), 8.0 * k, 24.0), "range": Sensor(0.1 * k)})
 
@@ -84,7 +89,7 @@ def test_goal_moved_only_when_every_place_failed_since_its_last_success() -> Non
     assert not memory.goal_moved
     assert memory.live_places() == [0]
     memory.debit(0)
-    assert memory.goal_moved
+    assert _moved(memory)
     assert memory.live_places() == []
     memory.credit(1)
     assert not memory.goal_moved

@@ -260,7 +260,8 @@ def test_finding_the_goal_elsewhere_opens_a_new_live_place() -> None:
     assert agent.goals.goal_moved
     elsewhere = Scene({"Blue": Blob(900.0, 40.0, 20.0), "range": Sensor(0.2)})
     agent.observe(cell(0), "left", elsewhere, 1.0, {})
-    assert not agent.goals.goal_moved
+    moved: bool = agent.goals.goal_moved  # read anew: observe changed the memory
+    assert not moved
     assert agent.goals.live_places() == [1]
     assert agent.goals.views_of(1) == [elsewhere]
     assert agent.counters.goal_signals == 2

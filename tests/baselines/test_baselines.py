@@ -84,7 +84,6 @@ def test_q_learning_config_is_validated() -> None:
 
 
 def test_the_registry_builds_the_real_sbl_agent() -> None:
-    pytest.importorskip("sbl.agent")
     env = ArenaEnv(SMALL)
     agent = make_agent("sbl", env.action_names, seed=0, env_config=SMALL)
     assert isinstance(agent, Agent) and agent.name == "sbl"

@@ -130,6 +130,7 @@ def test_the_model_holds_what_each_state_and_action_led_to() -> None:
     _episode(agent)
     assert agent.model and len(agent.model) <= CELLS * len(ACTIONS)
     for (cell, action), (reward, after) in agent.model.items():
+        assert isinstance(cell, int)
         moved = min(CELLS - 1, max(0, cell + MOVES[ACTIONS[action]]))
         assert (reward, after) == ((1.0, None) if moved == CELLS - 1 else (0.0, moved))
 

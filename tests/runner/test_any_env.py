@@ -149,7 +149,13 @@ def test_the_adapter_passes_check_env_and_faults_apply_to_it() -> None:
         if isinstance(blob, Blob):  # turned counter-clockwise a quarter: (x, y) -> (y, W-1-x)
             turned = scene[name]
             assert isinstance(turned, Blob)
-            side = env.observation_space["Black"]["x"].high[0]
+            space = env.observation_space
+            assert isinstance(space, gym.spaces.Dict)
+            black = space["Black"]
+            assert isinstance(black, gym.spaces.Dict)
+            x_space = black["x"]
+            assert isinstance(x_space, gym.spaces.Box)
+            side = x_space.high[0]
             assert (turned.x, turned.y) == pytest.approx((blob.y, side - 1 - blob.x))
 
 

@@ -384,8 +384,10 @@ class SblAgent:
 
     @classmethod
     def load_or_adopt(cls, path: str | Path, actions: Sequence[str], *, seed: int) -> SblAgent:
-        """Read an agent state, or adopt a learner model (``sbl learn --model-out``) into a new
-        agent with these ``actions`` and ``seed``; errors name the file."""
+        """Read an agent state, or adopt a learner model (``sbl learn --model-out``).
+
+        A model becomes a new agent with these ``actions`` and ``seed``; errors name the file.
+        """
         raw = _read_json(path)
         if isinstance(raw, dict) and raw.get("format") == "sbl-model":
             agent = cls(actions, seed=seed)

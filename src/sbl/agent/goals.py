@@ -55,6 +55,7 @@ class GoalMemory:
         return self.places - 1
 
     def add(self, view: GoalScene) -> None:
+        """List one more goal view."""
         self.views.append(view)
 
     def credit(self, place: int) -> None:
@@ -76,8 +77,10 @@ class GoalMemory:
         ]
 
     def debit_view(self, scene: Scene) -> None:
-        """The view ``scene`` (one listed) was reached without the signal: a failure of it alone,
-        so that one false match does not condemn the other views of a true place."""
+        """The view ``scene`` (one listed) was reached without the signal: a failure of it alone.
+
+        One false match thus does not condemn the other views of a true place.
+        """
         self.views = [
             replace(v, failures=v.failures + 1, failures_since_success=v.failures_since_success + 1)
             if v.scene is scene
@@ -94,8 +97,10 @@ class GoalMemory:
         ]
 
     def live_places(self) -> list[int]:
-        """Places failed fewer than ``patience`` times since their last success, best first
-        (ties: most recent first)."""
+        """Places failed fewer than ``patience`` times since their last success.
+
+        Best first; ties: most recent first.
+        """
         best: dict[int, float] = {}
         for view in self.views:
             if view.failures_since_success < self.patience:
@@ -103,6 +108,7 @@ class GoalMemory:
         return sorted(best, key=lambda place: (-best[place], -place))
 
     def views_of(self, place: int) -> list[Scene]:
+        """The scenes of every view of ``place``."""
         return [v.scene for v in self.views if v.place == place]
 
     @property
@@ -111,6 +117,7 @@ class GoalMemory:
         return bool(self.views) and not self.live_places()
 
     def to_json(self) -> dict[str, Any]:
+        """The memory as JSON (inside an agent state)."""
         return {
             "places": self.places,
             "patience": self.patience,
@@ -128,6 +135,7 @@ class GoalMemory:
 
     @classmethod
     def from_json(cls, raw: Any, *, where: str = "goals") -> GoalMemory:
+        """Rebuild a memory saved with :meth:`to_json`; errors name ``where``."""
         try:
             views: Sequence[Any] = raw["views"]
             memory = cls(

@@ -68,8 +68,10 @@ StateFn = Callable[[Scene, Mapping[str, Any]], State]
 
 @dataclass(frozen=True, slots=True)
 class QLearningConfig:
-    """Hyper-parameters of the Q-learning baselines (each agent's values: :data:`QLEARNING`,
-    :data:`QLEARNING_POSE`)."""
+    """Hyper-parameters of the Q-learning baselines.
+
+    Each agent's values: :data:`QLEARNING`, :data:`QLEARNING_POSE`.
+    """
 
     alpha: float = 0.5
     """Learning rate of the one-step Q update."""
@@ -141,6 +143,7 @@ class PerceptStates:
     sensor_bins: int = 3
 
     def __call__(self, scene: Scene, info: Mapping[str, Any]) -> State:
+        """The discrete state of ``scene``."""
         area = self.image_width * self.image_height
         state: list[tuple[Any, ...]] = []
         for name, percept in scene.items():  # sorted by name: deterministic
@@ -176,6 +179,7 @@ class PoseStates:
     shift: float = 0.25
 
     def __call__(self, scene: Scene, info: Mapping[str, Any]) -> State:
+        """The discrete state of the true pose in ``info``."""
         x, y, heading = info["pose"]
         sectors = (float(heading) % (2 * math.pi)) / (2 * math.pi) * self.heading_bins
         return (

@@ -37,10 +37,12 @@ class FeatureScales:
                 self.value_hi[name] = max(self.value_hi.get(name, percept.value), percept.value)
 
     def value_span(self, name: str) -> float:
+        """The range seen of scalar ``name`` (1.0 until it has one)."""
         span = self.value_hi.get(name, 1.0) - self.value_lo.get(name, 0.0)
         return span if span > 1e-9 else 1.0
 
     def to_json(self) -> dict[str, object]:
+        """The scales as JSON (inside an agent state)."""
         return {
             "x_span": self.x_span,
             "y_span": self.y_span,

@@ -42,9 +42,11 @@ _FALLS = ("lt", "le")
 
 @dataclass(frozen=True, slots=True)
 class Want:
-    """A wanted change: ``percept``'s ``attr`` should go ``way`` (``up``, ``down``, ``present``,
-    ``absent``); ``weight`` is how much of the distance to the goal it accounts for, ``amount``
-    the change wanted in the attribute's own units."""
+    """A wanted change: ``percept``'s ``attr`` should go ``way``.
+
+    ``way`` is ``up``, ``down``, ``present`` or ``absent``; ``weight`` is how much of the distance
+    to the goal it accounts for, ``amount`` the change wanted in the attribute's own units.
+    """
 
     percept: str
     attr: str
