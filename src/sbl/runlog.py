@@ -5,7 +5,7 @@ carry ``"goal": true`` when the hidden-goal signal was on in its scene. ``sbl le
 with ``observe(scene_i, action_i, scene_{i+1})`` for every line that has an action.
 
 >>> import tempfile, pathlib
->>> from sbl.percepts import Scene
+>>> from sbl.percepts import Scene, name_problem
 >>> path = pathlib.Path(tempfile.mkdtemp()) / "run.jsonl"
 >>> entries = [LogEntry(Scene.from_json({"range": {"value": 1}}), "forward", False),
 ...            LogEntry(Scene.from_json({"range": {"value": 0.5}}), None, True)]
@@ -26,7 +26,7 @@ from typing import IO, Any
 
 from sbl.errors import LogError, SceneError
 from sbl.io import atomic_write_text, loads_json
-from sbl.percepts import Scene
+from sbl.percepts import Scene, name_problem
 
 __all__ = ["LogEntry", "LogWriter", "entry_from_json", "read_log", "write_log"]
 
@@ -75,8 +75,9 @@ def entry_from_json(raw: Any, *, where: str) -> LogEntry:
     except SceneError as exc:
         raise LogError(str(exc)) from None
     action = raw.get("action")
-    if action is not None and (not isinstance(action, str) or not action):
-        raise LogError(f"{where}: 'action' must be a non-empty string, got {action!r}")
+    problem = None if action is None else name_problem(action)
+    if problem is not None:
+        raise LogError(f"{where}: 'action': {problem}, got {action!r}")
     goal = raw.get("goal", False)
     if not isinstance(goal, bool):
         raise LogError(f"{where}: 'goal' must be true or false, got {goal!r}")
@@ -99,10 +100,7 @@ def read_log(path: str | os.PathLike[str]) -> list[LogEntry]:
         if not line.strip():
             continue
         where = f"{name}:{number}"
-        try:
-            raw = loads_json(line, where=where, error=LogError)
-        except json.JSONDecodeError as exc:
-            raise LogError(f"{where}: not valid JSON ({exc.msg} at column {exc.colno})") from None
+        raw = loads_json(line, where=where, error=LogError)
         entries.append(entry_from_json(raw, where=where))
     return entries
 

@@ -36,7 +36,9 @@ def test_round_trip_with_goal(tmp_path: Path) -> None:
     [
         ([1, 2], "expected an object"),
         ({"action": "forward"}, "missing 'scene'"),
-        ({"scene": SCENE, "action": 3}, "'action' must be a non-empty string"),
+        ({"scene": SCENE, "action": 3}, "'action': a name must be a string, got int"),
+        ({"scene": SCENE, "action": ""}, "'action': a name must not be empty"),
+        ({"scene": SCENE, "action": "go\nleft"}, "'action': a name must be printable"),
         ({"scene": SCENE, "goal": "yes"}, "'goal' must be true or false"),
         ({"scene": SCENE, "reward": 1}, "unknown key 'reward'"),
         ({"scene": {"Red": {"size": -1, "x": 0, "y": 0}}}, "must not be negative"),

@@ -31,7 +31,7 @@ class AgentConfig:
         planner: The planner's parameters.
         explore_rate: Chance of a random action even when a plan exists, so that learning goes on.
         goal_tolerance: Scene distance under which the robot counts a goal scene as reached.
-            It must be wide relative to how far one turn moves a blob (SPEC §13).
+            It must be wide relative to how far one turn moves a blob.
         goal_similarity: A new goal view this close to a listed one is not added again.
         arrival_tolerance: Scene distance under which a hidden-goal view counts as reached; the
             goal signal must come there, so it is tighter than ``goal_tolerance``.

@@ -1,6 +1,6 @@
 """The arena's configuration: one frozen :class:`ArenaConfig`, from Python, TOML or JSON.
 
-Every value the world uses is a named field here (SPEC §11, defaults from §13). A file has one
+Every value the world uses is a named field here. A file has one
 table a sub-config (``[arena]``, ``[camera]``, ``[robot]``, ``[noise]``, ``[range_sensor]``,
 ``[start]``, ``[platform]``) plus a top-level ``actions`` list; keys left out keep their defaults.
 Every mistake is one :class:`~sbl.errors.ConfigError` line naming the file and the key.

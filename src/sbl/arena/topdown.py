@@ -1,4 +1,4 @@
-"""The overhead view: the arena, the platform, the robot and its trace (SPEC §11, Fig. 7).
+"""The overhead view: the arena, the platform, the robot and its trace (the paper's Fig. 7).
 
 :func:`topdown_image` draws an RGB array with numpy alone (the environment's ``render``);
 :func:`draw_arena` draws one or more traces and platforms on a matplotlib ``Axes`` (imported by

@@ -1,14 +1,14 @@
 """Greedy best-first search over predicted scenes for the actions that bring a goal scene closest.
 
-The paper plans by goal regression with greedy search. A one-step greedy choice gets stuck in
-local minima of the scene distance even with a perfect model (SPEC §13: 7.3× the oracle's
-actions), and so does a shallow lookahead when the goal view is behind the robot. So the search
+The paper plans by goal regression with greedy search (:mod:`sbl.planner.regression`). A
+one-step greedy choice gets stuck in local minima of the scene distance even with a perfect
+model, and so does a shallow lookahead when the goal view is behind the robot. So the search
 here is greedy best-first over the scenes the learned rules predict: the frontier is ordered by
 distance to the goal plus a cost per action, scenes that look the same (on a coarse grid) are
 expanded once, and the budget is a number of expansions, not a depth. Ties are broken by
-insertion order, never hash order. Driven by a perfect model of the default arena (the true next
-scene for each action), 200 expansions a plan and three actions taken per plan, this reached
-the goal from 20 of 20 random starts at a median of about 3× the oracle's actions.
+insertion order, never hash order. How far from the shortest path it takes the robot, with the
+learned model or a perfect one, is measured by ``benchmarks/agent_quality.py`` (``--model
+perfect`` plugs in the true next scene).
 """
 
 from __future__ import annotations
