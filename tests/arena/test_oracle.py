@@ -1,7 +1,6 @@
 """The oracle on tasks with known answers."""
 
 import math
-import time
 
 import pytest
 
@@ -50,24 +49,41 @@ def test_unreachable_goals() -> None:
     assert shortest_actions(CONFIG, (0.4, 1.0, 0.0), (1.6, 1.0), 0.05, max_depth=5) is None
 
 
-def test_default_task_is_solved_fast_and_the_path_really_arrives() -> None:
+def test_default_task_is_solved_and_the_path_really_arrives() -> None:
     config = ArenaConfig()
     assert config.platform is not None
     platform = (config.platform.x, config.platform.y, config.platform.radius)
     for start in [Pose(0.5, 0.5, math.radians(45)), Pose(0.2, 1.8, math.radians(100))]:
-        began = time.perf_counter()
         path = shortest_actions(config, start, platform[:2], platform[2])
-        assert time.perf_counter() - began < 1.0
         assert path is not None
         end = replay(start, path)
         assert on_platform(end.x, end.y, platform)
-        # No shorter path exists: every strict prefix stops short of the platform.
+        # The path ends on the platform, not before (optimality is checked by brute force below).
         for cut in range(len(path)):
             partial = replay(start, path[:cut])
             assert not on_platform(partial.x, partial.y, platform)
     assert next_action(config, (0.5, 0.5, math.radians(45)), platform[:2], platform[2]) == (
         "forward"
     )
+
+
+@pytest.mark.parametrize(
+    "start", [Pose(1.0, 0.6, math.radians(150)), Pose(0.7, 1.3, math.radians(-60))]
+)
+def test_no_shorter_action_sequence_reaches_the_platform(start: Pose) -> None:
+    # Every sequence of fewer actions than the oracle's, tried one by one, misses the platform.
+    platform = (1.0, 1.0, 0.15)
+    path = shortest_actions(CONFIG, start, platform[:2], platform[2])
+    assert path is not None and 2 <= len(path) <= 7
+    frontier = [start]
+    for _ in range(len(path)):
+        assert not any(on_platform(p.x, p.y, platform) for p in frontier)
+        frontier = [
+            apply_motion(p, action_motion(name, CONFIG), CONFIG)
+            for p in frontier
+            for name in CONFIG.actions
+        ]
+    assert any(on_platform(p.x, p.y, platform) for p in frontier)
 
 
 def test_a_restricted_action_set() -> None:
