@@ -4,7 +4,8 @@ See the README for a tour; the parts are ``sbl.percepts`` (scenes), ``sbl.arena`
 world), ``sbl.learner`` (rules and complementary discrimination learning), ``sbl.planner``,
 ``sbl.agent`` and ``sbl.experiments``; ``sbl.wrappers`` holds the paper's faults as Gymnasium
 wrappers for any environment, and ``sbl.adapters`` lets the SBL agent see any environment with
-image observations.
+image observations. ``sbl.Agent`` is the protocol SBL and every baseline implement; every
+contract between the parts lives in ``sbl.contracts``.
 
 Importing ``sbl`` registers the arena with Gymnasium as ``sbl/Arena-v0``, as importing
 ``minigrid`` registers its worlds; the registration names the class by its import path, so the
@@ -13,10 +14,12 @@ arena itself is loaded only when an environment is made.
 
 import gymnasium as _gymnasium
 
+from sbl.contracts import Agent
 from sbl.errors import ConfigError, LogError, ModelError, SblError, SceneError
 from sbl.percepts import Blob, Feature, Scene, Sensor
 
 __all__ = [
+    "Agent",
     "Blob",
     "ConfigError",
     "Feature",

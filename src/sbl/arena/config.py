@@ -22,15 +22,14 @@ sbl.errors.ConfigError: arena.toml: camera.width: expected an integer, got 'abc'
 from __future__ import annotations
 
 import dataclasses
-import math
-import reprlib
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Final
 
+from sbl.arena.config_files import config_from_file, config_from_mapping
+from sbl.arena.values import describe, parse_value
 from sbl.errors import ConfigError
-from sbl.io import MAX_INT_DIGITS
 
 __all__ = [
     "ACTION_NAMES",
@@ -241,9 +240,7 @@ class ArenaConfig:
             ConfigError: a key is unknown, a value of the wrong type or out of range, or the
                 mapping nests deeper than :data:`sbl.io.MAX_DEPTH`.
         """
-        from sbl.arena.config_files import config_from_mapping
-
-        return config_from_mapping(raw, source)
+        return config_from_mapping(raw, source, build=cls, sections=SECTIONS)
 
     @classmethod
     def from_file(cls, path: str | Path) -> ArenaConfig:
@@ -256,48 +253,7 @@ class ArenaConfig:
                 :data:`sbl.io.MAX_INT_DIGITS` digits or a number beyond
                 :data:`sbl.io.MAX_MAGNITUDE`, or is not a valid config.
         """
-        from sbl.arena.config_files import config_from_file
-
-        return config_from_file(path)
-
-
-_REPR = reprlib.Repr()
-_REPR.maxstring = 60
-_REPR.maxother = 60
-_REPR.maxlevel = 3
-
-
-def describe(value: object) -> str:
-    """A value as an error message shows it: short, on one line, whatever the value."""
-    if isinstance(value, int) and not isinstance(value, bool) and abs(value) >= 10**MAX_INT_DIGITS:
-        return f"an integer of more than {MAX_INT_DIGITS} digits"
-    try:
-        return _REPR.repr(value)
-    except (ValueError, RecursionError):
-        return f"a {type(value).__name__}"
-
-
-def parse_value(value: object, type_name: str, key: str) -> object:
-    """``value`` checked against a field's type (``"int"``, ``"float"``, …); ``key`` names it."""
-    if type_name == "int":
-        if isinstance(value, bool) or not isinstance(value, int):
-            raise ConfigError(f"{key}: expected an integer, got {describe(value)}")
-        return value
-    if type_name == "float":
-        if isinstance(value, bool) or not isinstance(value, int | float):
-            raise ConfigError(f"{key}: expected a number, got {describe(value)}")
-        if not math.isfinite(value):
-            raise ConfigError(f"{key}: expected a finite number, got {describe(value)}")
-        return float(value)
-    if type_name == "str":
-        if not isinstance(value, str):
-            raise ConfigError(f"{key}: expected a string, got {describe(value)}")
-        return value
-    if type_name == "tuple[str, ...]":
-        if not isinstance(value, list | tuple) or not all(isinstance(v, str) for v in value):
-            raise ConfigError(f"{key}: expected a list of strings, got {describe(value)}")
-        return tuple(value)
-    raise AssertionError(f"no parser for field type {type_name}")  # pragma: no cover
+        return config_from_file(path, build=cls, sections=SECTIONS)
 
 
 def _positive(value: float, key: str, high: float = MAX_LENGTH) -> None:

@@ -13,30 +13,42 @@ from __future__ import annotations
 import dataclasses
 import math
 import tomllib
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from pathlib import Path
-from typing import Any
+from typing import Any, TypeVar
 
-from sbl.arena.config import SECTIONS, ArenaConfig, describe, parse_value
+from sbl.arena.values import describe, parse_value
 from sbl.errors import ConfigError
 from sbl.io import MAX_DEPTH, MAX_INT_DIGITS, MAX_MAGNITUDE, check_depth, loads_json, read_text
 
 __all__ = ["config_from_file", "config_from_mapping"]
 
+#: The config class being read (:class:`~sbl.arena.config.ArenaConfig`, passed in by it, so that
+#: this module does not import the one that uses it).
+Config = TypeVar("Config")
 
-def config_from_mapping(raw: Mapping[str, Any], source: str) -> ArenaConfig:
+
+def config_from_mapping(
+    raw: Mapping[str, Any],
+    source: str,
+    *,
+    build: Callable[..., Config],
+    sections: Mapping[str, type],
+) -> Config:
     """:meth:`ArenaConfig.from_mapping <sbl.arena.config.ArenaConfig.from_mapping>`."""
     try:
         if isinstance(raw, Mapping):
             for key, value in raw.items():
                 # The file's depth (as loads_json counts it), named by its top-level key.
                 check_depth({key: value}, where=_text(key), error=ConfigError)
-        return _from_mapping(raw)
+        return _from_mapping(raw, build, sections)
     except ConfigError as exc:
         raise ConfigError(f"{source}: {exc}") from None
 
 
-def config_from_file(path: str | Path) -> ArenaConfig:
+def config_from_file(
+    path: str | Path, *, build: Callable[..., Config], sections: Mapping[str, type]
+) -> Config:
     """:meth:`ArenaConfig.from_file <sbl.arena.config.ArenaConfig.from_file>`."""
     where = str(path)
     file = Path(path)
@@ -50,7 +62,7 @@ def config_from_file(path: str | Path) -> ArenaConfig:
         raise ConfigError(f"{where}: expected a .toml or .json file")
     if not isinstance(raw, Mapping):
         raise ConfigError(f"{where}: expected a table of settings at the top level")
-    return config_from_mapping(raw, where)
+    return config_from_mapping(raw, where, build=build, sections=sections)
 
 
 def _loads_toml(text: str, where: str) -> dict[str, Any]:
@@ -105,7 +117,9 @@ def _parse_section(name: str, cls: type, raw: object) -> object:
     return cls(**values)
 
 
-def _from_mapping(raw: Mapping[str, Any]) -> ArenaConfig:
+def _from_mapping(
+    raw: Mapping[str, Any], build: Callable[..., Config], sections: Mapping[str, type]
+) -> Config:
     if not isinstance(raw, Mapping):
         raise ConfigError(f"expected a table of settings, got {describe(raw)}")
     parts: dict[str, Any] = {}
@@ -115,9 +129,9 @@ def _from_mapping(raw: Mapping[str, Any]) -> ArenaConfig:
         elif key == "platform" and (value is None or value is False):
             # JSON says null, TOML (which has no null) says false: no platform at all.
             parts["platform"] = None
-        elif key in SECTIONS:
-            parts[key] = _parse_section(key, SECTIONS[key], value)
+        elif key in sections:
+            parts[key] = _parse_section(key, sections[key], value)
         else:
-            known = ", ".join(sorted([*SECTIONS, "actions"]))
+            known = ", ".join(sorted([*sections, "actions"]))
             raise ConfigError(f"{_text(key)}: unknown key (known: {known})")
-    return ArenaConfig(**parts)
+    return build(**parts)
