@@ -1,8 +1,8 @@
 """The ``sbl`` command line: one subcommand a module, loaded only when it is used.
 
-Every :class:`~sbl.errors.SblError`, and every operating-system error on a file (a full disk, a
-folder that cannot be written), becomes one line on standard error and exit status 2, never a
-traceback. SIGTERM ends a command as Ctrl-C does, through its clean-up: no temporary file stays
+Every :class:`~sbl.errors.SblError`, every usage error (an unknown option, a value of the wrong
+type) and every operating-system error on a file (a full disk, a folder that cannot be written)
+becomes one line on standard error and exit status 2, never a traceback. SIGTERM ends a command as Ctrl-C does, through its clean-up: no temporary file stays
 behind, and an output folder it did not finish stays marked ``INCOMPLETE``; the exit status is 143.
 """
 
@@ -78,6 +78,12 @@ def main(argv: list[str] | None = None) -> Any:
         return cli.main(args=argv, prog_name="sbl", standalone_mode=False)
     except click.exceptions.Exit as exc:
         sys.exit(exc.exit_code)
+    except click.UsageError as exc:
+        # One line, as every bad input ends; the usage is one --help away.
+        command = exc.ctx.command_path if exc.ctx is not None else "sbl"
+        message = " ".join(exc.format_message().split())
+        click.echo(f"sbl: error: {message} (see '{command} --help')", err=True)
+        sys.exit(2)
     except click.ClickException as exc:
         exc.show()
         sys.exit(exc.exit_code)
