@@ -85,6 +85,18 @@ def _agents(name: str) -> tuple[str, ...]:
     return ("sbl",) if name in ("fig5a", "fig5b") else ("sbl", "random", "oracle")
 
 
+_TRIAL = "reached,actions,oracle_actions,rules_max,rules_mean,rules_end,rejected_end,surprises_end"
+_MAZE = "config,agent,seed,trial,block,start_x,start_y,start_heading_deg,platform_x,platform_y"
+#: The first line of each CSV, as the module docstrings document it (what users' scripts read).
+HEADERS = {
+    "fig5a": "config,n_actions,agent,seed,step,action,rules,rejected,surprises",
+    "fig5b": "config,kind,n_sensors,agent,seed,step,action,rules,rejected,surprises",
+    "table1": f"config,agent,seed,trial,after_fault,start_x,start_y,start_heading_deg,{_TRIAL}",
+    "fig6a": f"{_MAZE},{_TRIAL}",
+    "fig6b": f"{_MAZE},{_TRIAL}",
+}
+
+
 @pytest.mark.parametrize("name", list(PER_RUN))
 def test_csv_has_the_documented_columns_and_one_row_per_key(name: str, tmp_path: Path) -> None:
     experiment = get_experiment(name)
@@ -92,8 +104,8 @@ def test_csv_has_the_documented_columns_and_one_row_per_key(name: str, tmp_path:
     result = run_experiment(
         experiment, seeds=2, out=tmp_path, agents=agents, progress=False, params=TINY[name]
     )
+    assert result.csv.read_text().splitlines()[0] == HEADERS[name]
     rows = read_csv(result.csv)
-    assert tuple(rows[0]) == experiment.columns
     per_run, index = PER_RUN[name]
     keys = [(r["config"], r["agent"], r["seed"], r[index]) for r in rows]
     assert len(keys) == len(set(keys))
@@ -138,6 +150,8 @@ def test_fig7_writes_one_row_per_pose_and_a_picture(tmp_path: Path) -> None:
     result = run_experiment(
         get_experiment("fig7"), seeds=3, out=tmp_path, progress=False, params=TINY["fig7"]
     )
+    header = "config,agent,seed,trial,step,x,y,heading_deg,platform_x,platform_y,reached"
+    assert result.csv.read_text().splitlines()[0] == header
     rows = read_csv(result.csv)
     assert {r["seed"] for r in rows} == {"0"}
     for trial in range(4):

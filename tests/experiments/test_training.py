@@ -86,8 +86,11 @@ def test_training_writes_csv_plots_and_summary(sbl_is_the_oracle: None, tmp_path
     result = run_experiment(
         experiment, seeds=2, out=tmp_path, agents=agents, progress=False, params=TINY
     )
+    assert result.csv.read_text().splitlines()[0] == (
+        "config,agent,seed,trial,start_x,start_y,start_heading_deg,platform_x,platform_y,within,"
+        "reached,actions,oracle_actions,rules_max,rules_mean,rules_end,rejected_end,surprises_end"
+    )
     rows = read_csv(result.csv)
-    assert tuple(rows[0]) == experiment.columns
     assert len(rows) == len(agents) * 2 * TINY.trials
     # Every agent of a seed meets the same starts, and the platform never moves.
     for seed in ("0", "1"):

@@ -23,7 +23,7 @@ from sbl.baselines import AGENTS, parse_agents
 from sbl.errors import ConfigError
 from sbl.experiments import EXPERIMENT_NAMES, get_experiment
 from sbl.experiments.backends import BACKENDS
-from sbl.experiments.outputs import reason
+from sbl.experiments.outputs import reason, shown
 from sbl.experiments.sweep import MAX_JOBS, MAX_SEEDS, run_experiment
 
 __all__ = ["experiment"]
@@ -137,7 +137,7 @@ def experiment(
         )
         sys.exit(143)
     except OSError as exc:  # the experiments name their files; this is the last resort
-        where = f"{exc.filename}: " if exc.filename is not None else ""
+        where = f"{shown(exc.filename)}: " if exc.filename is not None else ""
         raise ConfigError(f"{where}{reason(exc)}") from None
 
 

@@ -17,7 +17,7 @@ from pathlib import Path
 from typing import Any
 
 from sbl.errors import ConfigError
-from sbl.experiments.outputs import writing
+from sbl.experiments.outputs import shown, writing
 from sbl.experiments.spec import Experiment, Job, Row
 from sbl.io import atomic_write_json, loads_json, read_text
 
@@ -54,24 +54,29 @@ def load_part(path: Path, experiment: Experiment, job: Job) -> list[Row] | None:
     """
     if not path.exists() and not path.is_symlink():
         return None
-    text = read_text(path, what="stored run", error=ConfigError)
+    try:
+        text = read_text(path, what="stored run", error=ConfigError)
+    except ConfigError as exc:  # it names the file as it is: keep the line one line
+        raise ConfigError(shown(str(exc))) from None
     if not text.strip():
-        raise ConfigError(f"{path}: an empty stored run ({len(text)} bytes); {_HINT}")
-    stored = loads_json(text, where=str(path), error=ConfigError)
+        raise ConfigError(f"{shown(path)}: an empty stored run ({len(text)} bytes); {_HINT}")
+    stored = loads_json(text, where=shown(path), error=ConfigError)
     if not isinstance(stored, dict) or "key" not in stored:
-        raise ConfigError(f"{path}: not a stored run (no key); {_HINT}")
+        raise ConfigError(f"{shown(path)}: not a stored run (no key); {_HINT}")
     # JSON turns tuples into lists: compare through a JSON round trip of the key.
     if stored["key"] != json.loads(json.dumps(key(experiment, job))):
         return None
     rows = stored.get("rows")
     if not isinstance(rows, list):
-        raise ConfigError(f"{path}: a stored run without a list of rows; {_HINT}")
+        raise ConfigError(f"{shown(path)}: a stored run without a list of rows; {_HINT}")
     if not rows:
-        raise ConfigError(f"{path}: a stored run with no rows (its seed would be missing); {_HINT}")
+        raise ConfigError(
+            f"{shown(path)}: a stored run with no rows (its seed would be missing); {_HINT}"
+        )
     columns = set(experiment.columns)
     expected = {"config": job.config, "agent": job.agent, "seed": job.seed}
     for index, row in enumerate(rows):
-        where = f"{path}: rows[{index}]"
+        where = f"{shown(path)}: rows[{index}]"
         if not isinstance(row, dict):
             raise ConfigError(f"{where} is a {type(row).__name__}, not an object; {_HINT}")
         extra = sorted(set(row) - columns)

@@ -32,6 +32,7 @@ __all__ = [
     "mark_incomplete",
     "prepare",
     "reason",
+    "shown",
     "sweep_temporaries",
     "writing",
 ]
@@ -41,6 +42,18 @@ INCOMPLETE = "INCOMPLETE"
 
 # The temporaries of sbl.io's atomic writes: ".<name>.<12 hex digits>.tmp".
 _TEMPORARY = re.compile(r"\..+\.[0-9a-f]{12}\.tmp")
+
+
+def shown(path: str | bytes | os.PathLike[str]) -> str:
+    r"""``path`` for a one-line message: characters that are not printable written as escapes.
+
+    >>> shown("runs/a" + chr(13) + "b"), shown("été")
+    ('runs/a\\rb', 'été')
+    """
+    text = os.fsdecode(path)
+    if text.isprintable():
+        return text
+    return "".join(c if c.isprintable() else repr(c)[1:-1] for c in text)
 
 
 def reason(exc: OSError) -> str:
@@ -62,7 +75,7 @@ def writing(what: str, path: str | os.PathLike[str]) -> Iterator[None]:
     try:
         yield
     except OSError as exc:
-        raise ConfigError(f"{os.fsdecode(path)}: cannot write {what} ({reason(exc)})") from None
+        raise ConfigError(f"{shown(path)}: cannot write {what} ({reason(exc)})") from None
 
 
 def prepare(out: str | os.PathLike[str], name: str, *, files: tuple[str, ...] = ()) -> Path:
@@ -84,36 +97,43 @@ def prepare(out: str | os.PathLike[str], name: str, *, files: tuple[str, ...] = 
     if not text.strip():
         raise ConfigError("--out: the path is empty; give a folder (. for the current one)")
     if "\0" in text:
-        raise ConfigError(f"--out {text!r}: a path cannot hold a NUL byte")
+        raise ConfigError(f"--out {shown(text)}: a path cannot hold a NUL byte")
     root = Path(text)
     folder = root / name if name else root
     try:
         probe = root
         while not probe.exists() and probe.parent != probe:
             if probe.is_symlink():
+                target = shown(os.readlink(probe))
                 raise ConfigError(
-                    f"--out {text}: {probe} is a dangling symbolic link (to {os.readlink(probe)})"
+                    f"--out {shown(text)}: {shown(probe)} is a dangling symbolic link (to {target})"
                 )
             probe = probe.parent
         if probe.exists() and not probe.is_dir():
-            where = "" if probe == root else f" ({probe} is a file)"
-            raise ConfigError(f"--out {text}: not a folder{where}")
+            where = "" if probe == root else f" ({shown(probe)} is a file)"
+            raise ConfigError(f"--out {shown(text)}: not a folder{where}")
         created = not folder.exists()
         folder.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
-        where = os.fsdecode(exc.filename) if exc.filename is not None else str(folder)
-        raise ConfigError(f"--out {text}: cannot write into {where} ({reason(exc)})") from None
+        where = shown(exc.filename if exc.filename is not None else folder)
+        raise ConfigError(
+            f"--out {shown(text)}: cannot write into {where} ({reason(exc)})"
+        ) from None
     try:
         for child in files:
             if (folder / child).is_dir():
-                raise ConfigError(f"--out {text}: {folder / child} is a folder, not a file")
+                raise ConfigError(
+                    f"--out {shown(text)}: {shown(folder / child)} is a folder, not a file"
+                )
         _probe(folder)
         sweep_temporaries(folder, recursive=bool(name))
     except OSError as exc:
         if created:  # leave no empty folder behind
             with suppress(OSError):
                 folder.rmdir()
-        raise ConfigError(f"--out {text}: cannot write into {folder} ({reason(exc)})") from None
+        raise ConfigError(
+            f"--out {shown(text)}: cannot write into {shown(folder)} ({reason(exc)})"
+        ) from None
     return folder
 
 
