@@ -137,7 +137,7 @@ class LogWriter:
     def write_entry(self, entry: LogEntry) -> None:
         """Append one entry."""
         if self._handle is None:
-            raise ValueError(f"{self.path}: the log writer is closed")
+            raise LogError(f"{self.path}: the log writer is closed")
         self._handle.write(entry.dumps() + "\n")
         self._handle.flush()
 
