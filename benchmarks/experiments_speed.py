@@ -14,7 +14,8 @@ finished run in ``DIR`` without running anything.
 
 Where the time goes is read from the files the run leaves, so the timing changes nothing in
 what is run: each job (one configuration, agent and seed) is stored by its worker the moment it
-ends, and an experiment's ``summary.md`` is its last output. An experiment's wall time runs from
+ends, and an experiment's ``summary.md`` is its last output (only the ``INCOMPLETE`` marker's
+removal comes after it). An experiment's wall time runs from
 the previous one's ``summary.md`` (the command's start for the first) to its own; of that, the
 tail after its last job is writing its CSV and plots. Within an experiment the ``J`` workers take
 the jobs in order as they come free, so job ``k`` starts at the start (``k < J``) or when the
@@ -25,7 +26,6 @@ Job times are worker-seconds: an agent's share of an experiment is its jobs' sha
 from __future__ import annotations
 
 import argparse
-import json
 import os
 import resource
 import subprocess
@@ -39,6 +39,8 @@ from typing import Any
 
 from sbl.baselines import parse_agents
 from sbl.experiments import EXPERIMENT_NAMES, get_experiment
+from sbl.experiments.outputs import INCOMPLETE
+from sbl.io import atomic_write_json
 
 LIMIT_S = 600.0
 
@@ -235,6 +237,9 @@ def main() -> int:
         f"(~{cpu / max(1, args.jobs):.0f} s on {args.jobs} idle cores; this machine has "
         f"{os.cpu_count()}); report in {out / 'REPORT.md'}"
     )
+    incomplete = sorted(p.parent.name for p in out.glob(f"*/{INCOMPLETE}"))
+    if incomplete:
+        print(f"not finished (marked {INCOMPLETE}): {', '.join(incomplete)}")
     timed = breakdown(out, seeds=args.seeds, jobs=args.jobs, agents=agents, started=started_at)
     where = print_breakdown(timed, seconds)
     result = {
@@ -245,9 +250,10 @@ def main() -> int:
         "limit_seconds": LIMIT_S,
         "exit_status": done.returncode,
         "verdict": verdict,
+        "incomplete": incomplete,
         **where,
     }
-    (out / "speed.json").write_text(json.dumps(result, indent=2) + "\n", encoding="utf-8")
+    atomic_write_json(out / "speed.json", result)
     return 0 if verdict == "PASS" else 1
 
 

@@ -46,6 +46,7 @@ RUN: dict[str, Any] = {"seeds": 2, "agents": ("random",), "progress": False, "pa
 PART = Path("fig6a") / "runs" / "start-moves" / "random" / "seed-1.json"
 _COMMAND = [sys.executable, "-m", "sbl", "experiment", "--no-progress"]
 _FIG6A = ["experiment", "fig6a", "--seeds", "2", "--agents", "random"]
+_SWEEP = ["fig6b", "--seeds", "2", "--jobs", "2", "--agents", "sbl"]
 FAST = settings(max_examples=30, suppress_health_check=[HealthCheck.function_scoped_fixture])
 
 
@@ -170,6 +171,15 @@ def test_fuzzed_output_paths_under_a_file_exit_2_with_one_line(
         capsys,
     )
     _one_error_line(code, err)
+
+
+def test_all_checks_every_experiments_folder_before_the_first_runs(
+    capsys: pytest.CaptureFixture[str], tmp_path: Path
+) -> None:
+    (tmp_path / "training").write_text("not a folder")
+    code, err = _cli(["experiment", "all", "--seeds", "1", "--out", str(tmp_path)], capsys)
+    _one_error_line(code, err, f"{tmp_path / 'training'} is a file, not a folder")
+    assert not (tmp_path / "fig5a" / "runs").exists()  # nothing ran
 
 
 def test_a_folder_without_write_permission_exits_2(
@@ -326,6 +336,13 @@ def _bad_part(stored: dict[str, Any], kind: str) -> bytes:
         changed = {"key": stored["key"], "rows": [*rows[:1], {**rows[1], "colour": "red"}]}
     elif kind == "another-seed":
         changed = {"key": stored["key"], "rows": [{**rows[0], "seed": 0}, *rows[1:]]}
+    elif kind == "a-missing-column":
+        changed = {
+            "key": stored["key"],
+            "rows": [{k: v for k, v in rows[0].items() if k != "start_x"}],
+        }
+    elif kind == "text-for-a-number":
+        changed = {"key": stored["key"], "rows": [{**row, "actions": "many"} for row in rows]}
     elif kind == "a-list-in-a-cell":
         changed = {"key": stored["key"], "rows": [{**rows[0], "actions": [1, 2]}, *rows[1:]]}
     else:
@@ -345,6 +362,7 @@ def _bad_part(stored: dict[str, Any], kind: str) -> bytes:
         ("unlisted-column", "rows[1] has columns fig6a does not have ['colour']"),
         ("another-seed", "rows[0] is of seed 0, not 1"),
         ("a-list-in-a-cell", "rows[0]: actions is a list"),
+        ("a-missing-column", "rows[0] lacks columns ['start_x']"),
         ("not-an-object", "rows[1] is a int, not an object"),
     ],
 )
@@ -366,6 +384,19 @@ def test_a_stored_run_that_is_not_a_run_is_refused_naming_the_part_file(
     )
     assert code == 0, err
     assert json.loads((tmp_path / PART).read_text())["rows"]
+
+
+def test_a_stored_cell_the_summary_cannot_read_is_one_line_naming_the_runs(
+    capsys: pytest.CaptureFixture[str], tmp_path: Path
+) -> None:
+    (tmp_path / PART).parent.mkdir(parents=True, exist_ok=True)
+    (tmp_path / PART).write_bytes(_bad_part(_stored(tmp_path), "text-for-a-number"))
+    code, err = _cli([*_FIG6A, "--out", str(tmp_path)], capsys)
+    _one_error_line(
+        code, err, "cannot be read (could not convert string to float: 'many')", "--fresh"
+    )
+    assert str(tmp_path / "fig6a" / "runs") in err[0]
+    assert (tmp_path / "fig6a" / INCOMPLETE).exists()
 
 
 def test_a_stored_run_of_other_parameters_is_recomputed(tmp_path: Path) -> None:
@@ -395,7 +426,8 @@ _ROWS = st.lists(st.dictionaries(st.text(max_size=12), _CELLS, max_size=4), max_
     content=st.one_of(
         st.binary(max_size=40),
         st.builds(lambda rows: {"rows": rows}, _ROWS),
-        st.recursive(_CELLS, lambda inner: st.lists(inner, max_size=3), max_leaves=8),
+        _CELLS,
+        st.lists(st.lists(_CELLS, max_size=3), max_size=3),
     )
 )
 def test_fuzzed_part_files_are_reused_recomputed_or_refused_in_one_line(
@@ -448,23 +480,28 @@ def _alive(pid: int) -> bool:
 
 
 @contextmanager
-def _sweep_running(out: Path) -> Iterator[subprocess.Popen[str]]:
-    """``sbl experiment fig6b`` with the real SBL agent on 2 workers: jobs of many seconds."""
-    process = subprocess.Popen(
-        [*_COMMAND, "fig6b", "--seeds", "2", "--jobs", "2", "--agents", "sbl", "--out", str(out)],
-        stdout=subprocess.DEVNULL,
-        stderr=subprocess.PIPE,
-        text=True,
-    )
+def _sweep_running(out: Path) -> Iterator[subprocess.Popen[bytes]]:
+    """``sbl experiment fig6b`` with the real SBL agent on 2 workers: jobs of many seconds.
+
+    Its standard error goes to ``out/stderr.txt``, not a pipe, which surviving workers would
+    hold open.
+    """
+    out.mkdir(parents=True, exist_ok=True)
+    with (out / "stderr.txt").open("wb") as stderr:
+        process = subprocess.Popen(
+            [*_COMMAND, *_SWEEP, "--out", str(out / "out")],
+            stdout=subprocess.DEVNULL,
+            stderr=stderr,
+        )
     try:
         yield process
     finally:
         if process.poll() is None:
             process.kill()
-        process.communicate()
+        process.wait()
 
 
-def _wait_for_workers(process: subprocess.Popen[str], count: int) -> set[int]:
+def _wait_for_workers(process: subprocess.Popen[bytes], count: int) -> set[int]:
     deadline = time.monotonic() + 60
     while time.monotonic() < deadline:
         workers = {
@@ -475,7 +512,7 @@ def _wait_for_workers(process: subprocess.Popen[str], count: int) -> set[int]:
         if len(workers) >= count:
             time.sleep(1.0)  # let them start their jobs
             return workers
-        assert process.poll() is None, process.stderr.read() if process.stderr else ""
+        assert process.poll() is None, "the command ended before its workers started"
         time.sleep(0.1)
     raise AssertionError("the workers did not start")
 
@@ -488,16 +525,15 @@ def test_sigterm_exits_143_with_one_line_and_no_temporaries(tmp_path: Path) -> N
     with _sweep_running(tmp_path) as process:
         workers = _wait_for_workers(process, 2)
         process.send_signal(signal.SIGTERM)
-        _, err = process.communicate(timeout=30)
-        assert process.returncode == 143, err
-        lines = err.strip().splitlines()
+        assert process.wait(timeout=30) == 143
+        lines = (tmp_path / "stderr.txt").read_text().strip().splitlines()
         assert len(lines) == 1 and lines[0].startswith("sbl: terminated"), lines
         deadline = time.monotonic() + 10
         while any(_alive(w) for w in workers) and time.monotonic() < deadline:
             time.sleep(0.1)
         assert not any(_alive(w) for w in workers)
     assert not _temporaries(tmp_path)
-    assert (tmp_path / "fig6b" / INCOMPLETE).exists()
+    assert (tmp_path / "out" / "fig6b" / INCOMPLETE).exists()
 
 
 @needs_proc
@@ -510,12 +546,55 @@ def test_workers_end_soon_after_the_command_is_killed(tmp_path: Path) -> None:
         while any(_alive(w) for w in workers) and time.monotonic() < deadline:
             time.sleep(0.1)
         assert not any(_alive(w) for w in workers), "workers outlived the killed command"
-    assert (tmp_path / "fig6b" / INCOMPLETE).exists()
+    assert (tmp_path / "out" / "fig6b" / INCOMPLETE).exists()
 
 
 def test_the_command_itself_is_never_watched() -> None:
     assert watch_parent(os.getpid()) is False
-    assert watch_parent(os.getppid() + 10**6) is False  # not this process's parent
+
+
+def test_a_worker_whose_parent_is_gone_when_it_starts_ends_at_once() -> None:
+    # Killed right after spawning its workers, the command is no longer their parent (nor is
+    # this test's pid the parent of the child below).
+    script = (
+        "import time; from sbl.experiments.backends import watch_parent; "
+        f"watch_parent({os.getpid() + 1}); time.sleep(60)"
+    )
+    started = time.monotonic()
+    done = subprocess.run([sys.executable, "-c", script], check=False, timeout=60)
+    assert done.returncode == 3 and time.monotonic() - started < 30
+
+
+@needs_proc
+def test_a_worker_ends_when_its_parent_dies(tmp_path: Path) -> None:
+    # parent.py starts child.py, which watches it; parent.py is killed: child.py must end.
+    (tmp_path / "child.py").write_text(
+        "import os, sys, time\n"
+        "from sbl.experiments.backends import watch_parent\n"
+        "assert watch_parent(os.getppid())\n"
+        "print(os.getpid(), flush=True)\n"
+        "time.sleep(60)\n"
+    )
+    (tmp_path / "parent.py").write_text(
+        "import subprocess, sys, time\n"
+        f"subprocess.Popen([sys.executable, {str(tmp_path / 'child.py')!r}])\n"
+        "time.sleep(60)\n"
+    )
+    parent = subprocess.Popen([sys.executable, str(tmp_path / "parent.py")])
+    try:
+        deadline = time.monotonic() + 30
+        while not (child := _children(parent.pid)) and time.monotonic() < deadline:
+            time.sleep(0.05)
+        time.sleep(2.0)  # the child has imported sbl and watches its parent
+        parent.kill()
+        parent.wait()
+        deadline = time.monotonic() + 10
+        while any(_alive(pid) for pid in child) and time.monotonic() < deadline:
+            time.sleep(0.1)
+        assert child and not any(_alive(pid) for pid in child)
+    finally:
+        if parent.poll() is None:
+            parent.kill()
 
 
 # -- library calls leave global state alone -------------------------------------------------

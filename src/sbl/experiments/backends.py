@@ -48,20 +48,24 @@ _watch_lock = threading.Lock()
 def watch_parent(parent: int) -> bool:
     """In a worker process of ``parent``: end this process once ``parent`` is gone.
 
-    A daemon thread checks every :data:`WATCH_INTERVAL_S` seconds whether this process's parent
-    is still ``parent`` (a process whose parent dies is handed to another one) and, when not,
-    ends the process at once (``os._exit``; a store in progress leaves only a temporary file,
-    which the next run removes). Idempotent; does nothing in ``parent`` itself or in a process
-    that is not ``parent``'s child.
+    Installed as the workers' initializer, so it runs before their first job. A daemon thread
+    checks every :data:`WATCH_INTERVAL_S` seconds whether this process's parent is still
+    ``parent`` (a process whose parent dies is handed to another one) and, when not, ends the
+    process at once (``os._exit``; a store in progress leaves only a temporary file, which the
+    next run removes). A worker that is no longer ``parent``'s child when it starts ends at once
+    (workers are the parent's children, so the parent is gone; a killed parent may linger as a
+    zombie, so its pid says nothing). Idempotent; does nothing in ``parent`` itself.
 
     Returns:
-        Whether this process is watched.
+        Whether this process is watched (False only in ``parent`` itself).
     """
     with _watch_lock:
         if parent in _watched:
             return True
-        if os.getpid() == parent or os.getppid() != parent:
+        if os.getpid() == parent:
             return False
+        if os.getppid() != parent:  # the workers are the parent's children: it is gone
+            os._exit(3)
         _watched.add(parent)
 
     def watch() -> None:
@@ -85,7 +89,11 @@ def compute(name: str, params: Any, job: Job) -> list[Row]:
 
 
 def run_job(name: str, params: Any, job: Job, part: str, parent: int | None = None) -> list[Row]:
-    """Compute ``job`` and store its rows at ``part``; in a worker of ``parent``, watch it."""
+    """Compute ``job`` and store its rows at ``part``.
+
+    In a worker of ``parent``, :func:`watch_parent` is called first (a no-op where the workers'
+    initializer has run it).
+    """
     from sbl.experiments import get_experiment
 
     if parent is not None:
@@ -121,7 +129,13 @@ def run_on_joblib(
         )
         for job in todo
     )
-    results = Parallel(n_jobs=min(jobs, len(todo)), return_as="generator")(tasks)
+    parallel = Parallel(
+        n_jobs=min(jobs, len(todo)),
+        return_as="generator",
+        initializer=watch_parent,
+        initargs=(parent,),
+    )
+    results = parallel(tasks)
     for job, rows in zip(todo, results, strict=True):
         done(job, rows)
 

@@ -4,9 +4,12 @@ A part file is one JSON object, ``{"key": {...}, "rows": [...]}``, written atomi
 worker that computed it. The key (experiment, version, configuration, agent, seed, parameters)
 says which run it holds: a file of another key (other parameters, an older version) is
 recomputed and replaced. A file of this key that is not a valid run -- not UTF-8 JSON, empty, no
-rows, a row with a column the experiment does not have, or of another configuration, agent or
-seed -- is refused with a :class:`~sbl.errors.ConfigError` naming the file and the row, never
-dropped from the results: delete it (or run with ``--fresh``) to recompute it.
+rows, a row without exactly the experiment's columns, a cell that is not a number, text, boolean
+or null, a row of another configuration, agent or seed -- is refused with a
+:class:`~sbl.errors.ConfigError` naming the file and the row, never dropped from the results:
+delete it (or run with ``--fresh``) to recompute it. What a cell means is not checked here: a
+stored number written as text fails when the summary reads it, naming the runs' folder
+(:func:`~sbl.experiments.sweep.run_experiment`).
 """
 
 from __future__ import annotations
@@ -84,6 +87,9 @@ def load_part(path: Path, experiment: Experiment, job: Job) -> list[Row] | None:
             raise ConfigError(
                 f"{where} has columns {experiment.name} does not have {extra}; {_HINT}"
             )
+        missing = [column for column in experiment.columns if column not in row]
+        if missing:
+            raise ConfigError(f"{where} lacks columns {missing}; {_HINT}")
         for column, value in row.items():
             if not isinstance(value, _SCALARS):
                 raise ConfigError(
@@ -92,8 +98,6 @@ def load_part(path: Path, experiment: Experiment, job: Job) -> list[Row] | None:
         for column, value in expected.items():
             if column not in columns:
                 continue
-            if column not in row:
-                raise ConfigError(f"{where} has no {column}; {_HINT}")
             if row[column] != value or type(row[column]) is not type(value):
                 raise ConfigError(
                     f"{where} is of {column} {row[column]!r}, not {value!r} as the file's key "

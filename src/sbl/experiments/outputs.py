@@ -112,6 +112,8 @@ def prepare(out: str | os.PathLike[str], name: str, *, files: tuple[str, ...] = 
         if probe.exists() and not probe.is_dir():
             where = "" if probe == root else f" ({shown(probe)} is a file)"
             raise ConfigError(f"--out {shown(text)}: not a folder{where}")
+        if folder != root and folder.exists() and not folder.is_dir():
+            raise ConfigError(f"--out {shown(text)}: {shown(folder)} is a file, not a folder")
         created = not folder.exists()
         folder.mkdir(parents=True, exist_ok=True)
     except OSError as exc:

@@ -3,7 +3,8 @@
 The report puts the paper's numbers beside ours and states every measured check as PASS or FAIL
 with its numbers; where a figure falls short, it says so. It also times the whole run: the check
 "all with 10 seeds and 2 jobs in under 10 minutes" is judged only on a run that computed
-everything (a resumed run reuses stored results, so its time says nothing).
+everything (a resumed run reuses stored results, so its time says nothing);
+``python benchmarks/experiments_speed.py`` runs it from scratch and says where the time goes.
 """
 
 from __future__ import annotations
@@ -23,13 +24,15 @@ from sbl.io import atomic_write_text
 
 __all__ = ["TIME_LIMIT_S", "run_all", "write_report"]
 
-#: The time budget of ``all --seeds 10 --jobs 2``, seconds.
+#: The time budget of ``all --seeds 10 --jobs 2``, seconds (``benchmarks/experiments_speed.py``).
 TIME_LIMIT_S = 600.0
 
-#: The training experiment in ``all``: its trials and most seeds. Fifty trials of every learner
-#: on ten seeds took 630 s of processor time (520 of them SBL's, which plans at every step): more
-#: than the rest of ``all`` together, so ``all`` runs fewer, and its report says so;
-#: ``sbl experiment training`` runs them all.
+#: The training experiment in ``all``: its trials and most seeds. Its full size (50 trials of
+#: every learner, on every seed) costs more processor time than the rest of ``all`` together,
+#: most of it SBL's, which plans at every step -- ``sbl experiment training --seeds 10 --jobs 2
+#: --out DIR`` then ``python benchmarks/experiments_speed.py --breakdown DIR`` shows the time per
+#: agent -- so ``all`` runs fewer, and its report says so; ``sbl experiment training`` runs them
+#: all.
 ALL_TRAINING_TRIALS = 30
 ALL_TRAINING_SEEDS = 4
 
@@ -69,15 +72,15 @@ def run_all(
         "REPORT.md and the experiments' folders are not all there, or not up to date. Run the "
         "command again to resume from the stored runs.",
     )
+    chosen_names = [n for n in EXPERIMENT_NAMES if get_experiment(n).select_agents(agents)]
+    for name in chosen_names:  # every folder checked before the first experiment runs
+        prepare(folder, name, files=(f"{name}.csv", "summary.md"))
     results: list[ExperimentResult] = []
-    skipped: list[str] = []
+    skipped = [n for n in EXPERIMENT_NAMES if n not in chosen_names]
     notes: dict[str, str] = {}
     started = time.perf_counter()
-    for name in EXPERIMENT_NAMES:
+    for name in chosen_names:
         experiment = get_experiment(name)
-        if not experiment.select_agents(agents):
-            skipped.append(name)
-            continue
         chosen, seeds_here = (params or {}).get(name), seeds
         if name == "training" and chosen is None:
             chosen, seeds_here, notes[name] = _training_budget(experiment.params, seeds)

@@ -30,6 +30,7 @@ from sbl.experiments.outputs import (
     mark_complete,
     mark_incomplete,
     prepare,
+    shown,
     sweep_temporaries,
     writing,
 )
@@ -142,6 +143,7 @@ def run_experiment(
             todo.append(job)
         else:
             rows_of[job] = stored
+    stored_any = len(todo) < len(all_jobs)
     try:
         if todo:
             _run(experiment, todo, rows_of, out_dir, jobs, progress, backend, address)
@@ -150,9 +152,18 @@ def run_experiment(
         with writing("the CSV", csv_path):
             write_csv(csv_path, ordered, experiment.columns)
         table = read_csv(csv_path)
-        with writing("a plot", out_dir):
-            plots = experiment.plot(table, out_dir)
-        summary = experiment.summarize(table, experiment.params)
+        try:
+            with writing("a plot", out_dir):
+                plots = experiment.plot(table, out_dir)
+            summary = experiment.summarize(table, experiment.params)
+        except (ValueError, TypeError) as exc:
+            if not stored_any or isinstance(exc, ConfigError):
+                raise
+            # Stored runs are checked for their columns, not for each cell's meaning.
+            raise ConfigError(
+                f"{shown(csv_path)}: a value from the stored runs in {shown(out_dir / 'runs')} "
+                f"cannot be read ({exc}); run with --fresh to recompute them"
+            ) from None
         summary_path = out_dir / "summary.md"
         with writing("the summary", summary_path):
             atomic_write_text(summary_path, summary.markdown + "\n")
