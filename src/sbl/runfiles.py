@@ -123,9 +123,10 @@ class RunFolder:
         self._trace_rows.writerow(TRACE_COLUMNS)
         self.trial = 1
         self.poses_per_trial: list[int] = [0]
-        self.rules: array[int] = array("l")
-        self.rejected: array[int] = array("l")
-        self.surprises: array[int] = array("l")
+        # Four bytes a count (a C int): 12 bytes a step in all.
+        self.rules: array[int] = array("i")
+        self.rejected: array[int] = array("i")
+        self.surprises: array[int] = array("i")
 
     # -- TrialRecorder -------------------------------------------------------------------------
 

@@ -12,6 +12,7 @@ or numpy integer in range; ``bool``, floats and strings are refused, not truncat
 from __future__ import annotations
 
 import math
+from collections import deque
 from collections.abc import Mapping, Sequence
 from numbers import Real
 from typing import Any, SupportsFloat
@@ -44,6 +45,10 @@ from sbl.percepts import Percept, Scene, Sensor
 from sbl.wrappers import ImageTransform
 
 __all__ = ["World", "action_index"]
+
+MAX_TRACE_POSES = 100_000
+"""The episode's trace (for the top-down view) keeps at most this many of its latest poses, so a
+long episode takes bounded memory."""
 
 
 def _short(value: object) -> str:
@@ -170,7 +175,9 @@ class World(gym.Env[Observation, np.int64]):
             None if platform is None else (platform.x, platform.y, platform.radius)
         )
         self._pose = self._start
-        self._trace: list[tuple[float, float]] = [(self._pose.x, self._pose.y)]
+        self._trace: deque[tuple[float, float]] = deque(
+            [(self._pose.x, self._pose.y)], maxlen=MAX_TRACE_POSES
+        )
         self._image: NDArray[np.uint8] | None = None
 
     # -- the Gymnasium API -------------------------------------------------------------------
@@ -207,7 +214,7 @@ class World(gym.Env[Observation, np.int64]):
                 radius = PlatformConfig().radius
             self._platform = _platform_option(options["platform"], self.config, radius)
         self._pose = self._start
-        self._trace = [(self._pose.x, self._pose.y)]
+        self._trace = deque([(self._pose.x, self._pose.y)], maxlen=MAX_TRACE_POSES)
         scene = self._perceive(self._pose, noise=True, faults=True)
         return scene_to_observation(scene, self._observation_dict), self._info(scene)
 
@@ -233,7 +240,7 @@ class World(gym.Env[Observation, np.int64]):
         """The top-down view (RGB) with ``render_mode="rgb_array"``; ``None`` otherwise."""
         if self.render_mode != "rgb_array":
             return None
-        return topdown_image(self.config, self._pose, self._trace, self._platform)
+        return topdown_image(self.config, self._pose, list(self._trace), self._platform)
 
     # -- beyond the Gymnasium API ------------------------------------------------------------
 
@@ -254,7 +261,7 @@ class World(gym.Env[Observation, np.int64]):
 
     @property
     def trace(self) -> list[tuple[float, float]]:
-        """The robot's positions in this episode, start first."""
+        """The robot's positions in this episode, start first (the latest 100,000 of a long one)."""
         return list(self._trace)
 
     def camera_image(self) -> NDArray[np.uint8]:

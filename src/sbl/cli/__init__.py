@@ -2,8 +2,9 @@
 
 Every :class:`~sbl.errors.SblError`, every usage error (an unknown option, a value of the wrong
 type) and every operating-system error on a file (a full disk, a folder that cannot be written)
-becomes one line on standard error and exit status 2, never a traceback. SIGTERM ends a command as Ctrl-C does, through its clean-up: no temporary file stays
-behind, and an output folder it did not finish stays marked ``INCOMPLETE``; the exit status is 143.
+becomes one line on standard error and exit status 2, never a traceback. SIGTERM ends a command
+as Ctrl-C does, through its clean-up: no temporary file stays behind, and an output folder it did
+not finish stays marked ``INCOMPLETE``; the exit status is 143.
 """
 
 from __future__ import annotations
