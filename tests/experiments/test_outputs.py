@@ -47,7 +47,11 @@ PART = Path("fig6a") / "runs" / "start-moves" / "random" / "seed-1.json"
 _COMMAND = [sys.executable, "-m", "sbl", "experiment", "--no-progress"]
 _FIG6A = ["experiment", "fig6a", "--seeds", "2", "--agents", "random"]
 _SWEEP = ["fig6b", "--seeds", "2", "--jobs", "2", "--agents", "sbl"]
-FAST = settings(max_examples=30, suppress_health_check=[HealthCheck.function_scoped_fixture])
+#: Small fuzz runs; the machine's load must not fail them (too_slow), nor the fixtures they use.
+FAST = settings(
+    max_examples=30,
+    suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow],
+)
 
 
 def _tiny(name: str) -> Experiment:
@@ -624,6 +628,7 @@ def _old_median(values: Sequence[float]) -> float:
     return ordered[n // 2] if n % 2 else (ordered[n // 2 - 1] + ordered[n // 2]) / 2
 
 
+@settings(max_examples=200, suppress_health_check=[HealthCheck.too_slow])
 @given(
     st.lists(
         st.one_of(st.floats(allow_nan=False, width=32), st.integers(0, 50), st.just(math.inf)),
@@ -631,7 +636,9 @@ def _old_median(values: Sequence[float]) -> float:
     )
 )
 def test_median_is_the_old_median_for_odd_and_even_counts(values: list[float]) -> None:
-    old, new = _old_median(values), median(values)
-    assert (math.isnan(old) and math.isnan(new)) or (old == new and type(old) is type(new))
+    def same(a: float, b: float) -> bool:  # NaN (inf and -inf in the middle) equals NaN here
+        return (math.isnan(a) and math.isnan(b)) or (a == b and type(a) is type(b))
+
+    assert same(_old_median(values), median(values))
     if values:
-        assert new == statistics.median(values)
+        assert same(median(values), statistics.median(values))
