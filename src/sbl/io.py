@@ -14,6 +14,7 @@ from __future__ import annotations
 import json
 import math
 import os
+import re
 import secrets
 from pathlib import Path
 from typing import Any
@@ -21,6 +22,7 @@ from typing import Any
 from sbl.errors import SblError
 
 __all__ = [
+    "INCOMPLETE",
     "MAX_DEPTH",
     "MAX_INT_DIGITS",
     "MAX_MAGNITUDE",
@@ -32,6 +34,11 @@ __all__ = [
     "read_text",
     "remove_stale_temporaries",
 ]
+
+INCOMPLETE = "INCOMPLETE"
+"""The marker file of an output folder being written, or whose command did not finish."""
+
+_TEMPORARY = re.compile(r"\..+\.[0-9a-f]{12}\.tmp")
 
 MAX_DEPTH = 64
 """Deepest nesting of lists and objects that a file read by ``sbl`` may have."""
@@ -75,16 +82,20 @@ def atomic_write_bytes(path: str | os.PathLike[str], data: bytes) -> Path:
     return target
 
 
-def remove_stale_temporaries(folder: str | os.PathLike[str]) -> list[Path]:
-    """Remove the temporary files an interrupted atomic write left in ``folder``; return them.
+def remove_stale_temporaries(
+    folder: str | os.PathLike[str], *, recursive: bool = False
+) -> list[Path]:
+    """Remove the temporary files interrupted atomic writes left in ``folder``; return them.
 
-    Only names of this module's making (``.NAME.<12 hex digits>.tmp``) are touched.
+    Only regular files named as this module names its temporaries (``.NAME.<12 hex>.tmp``) are
+    touched; ``recursive`` looks in every folder below too. A missing folder has none.
     """
+    root = Path(folder)
+    if not root.is_dir():
+        return []
     removed = []
-    for path in Path(folder).glob(".*.tmp"):
-        stem = path.name[1:-4]
-        name, _, token = stem.rpartition(".")
-        if name and len(token) == 12 and all(c in "0123456789abcdef" for c in token):
+    for path in root.rglob(".*.tmp") if recursive else root.glob(".*.tmp"):
+        if _TEMPORARY.fullmatch(path.name) and path.is_file() and not path.is_symlink():
             path.unlink(missing_ok=True)
             removed.append(path)
     return removed

@@ -21,7 +21,7 @@ from pathlib import Path
 from typing import IO
 
 from sbl.errors import ConfigError
-from sbl.io import atomic_write_text, remove_stale_temporaries
+from sbl.io import INCOMPLETE, atomic_write_text, remove_stale_temporaries
 from sbl.runlog import LogEntry, LogWriter
 
 __all__ = [
@@ -31,9 +31,6 @@ __all__ = [
     "check_output_file",
     "check_output_folder",
 ]
-
-INCOMPLETE = "INCOMPLETE"
-"""The marker file of a run folder that is being written or whose run did not finish."""
 
 TRACE_COLUMNS = ("trial", "x", "y", "heading")
 """``trace.csv``: one pose a line, the trial's start pose first (trials count from 1)."""

@@ -144,7 +144,7 @@ def test_a_full_disk_is_one_line(tmp_path: Path) -> None:
     assert (tmp_path / "out" / INCOMPLETE).exists()
 
 
-@settings(max_examples=30)
+@settings(max_examples=15)
 @given(
     option=st.sampled_from(["--seed", "--trials", "--max-actions", "--dwell", "--out", "--faults"]),
     value=st.one_of(

@@ -10,13 +10,12 @@ not finish stays marked ``INCOMPLETE``; the exit status is 143.
 from __future__ import annotations
 
 import importlib
-import signal
 import sys
-from types import FrameType
 from typing import Any
 
 import click
 
+from sbl.cli.signals import Terminated, sigterm_unwinds
 from sbl.errors import SblError
 
 __all__ = ["main"]
@@ -59,14 +58,6 @@ def cli() -> None:
     """Surprise-Based Learning: learn a world model from surprises, then use it."""
 
 
-class _Terminated(BaseException):
-    """SIGTERM arrived: unwind (running every clean-up) and exit 143."""
-
-
-def _on_sigterm(signum: int, frame: FrameType | None) -> None:
-    raise _Terminated
-
-
 def _os_error_line(exc: OSError) -> str:
     where = f"{exc.filename}: " if exc.filename is not None else ""
     return f"{where}{exc.strerror or exc}"
@@ -74,9 +65,9 @@ def _os_error_line(exc: OSError) -> str:
 
 def main(argv: list[str] | None = None) -> Any:
     """Entry point of the ``sbl`` console script."""
-    previous = signal.signal(signal.SIGTERM, _on_sigterm)
     try:
-        return cli.main(args=argv, prog_name="sbl", standalone_mode=False)
+        with sigterm_unwinds():
+            return cli.main(args=argv, prog_name="sbl", standalone_mode=False)
     except click.exceptions.Exit as exc:
         sys.exit(exc.exit_code)
     except click.UsageError as exc:
@@ -97,8 +88,6 @@ def main(argv: list[str] | None = None) -> Any:
     except OSError as exc:
         click.echo(f"sbl: error: {_os_error_line(exc)}", err=True)
         sys.exit(2)
-    except _Terminated:
+    except Terminated:
         click.echo("sbl: terminated", err=True)
         sys.exit(143)
-    finally:
-        signal.signal(signal.SIGTERM, previous)

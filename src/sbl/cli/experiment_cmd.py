@@ -10,16 +10,12 @@ status is 143, and running the command again resumes from the stored runs.
 
 from __future__ import annotations
 
-import signal
 import sys
-import threading
-from collections.abc import Iterator
-from contextlib import contextmanager
-from types import FrameType
 
 import click
 
 from sbl.baselines import AGENTS, parse_agents
+from sbl.cli.signals import Terminated, sigterm_unwinds
 from sbl.errors import ConfigError
 from sbl.experiments import EXPERIMENT_NAMES, get_experiment
 from sbl.experiments.backends import BACKENDS
@@ -27,34 +23,6 @@ from sbl.experiments.outputs import reason, shown
 from sbl.experiments.sweep import MAX_JOBS, MAX_SEEDS, run_experiment
 
 __all__ = ["experiment"]
-
-
-class _Terminated(BaseException):
-    """SIGTERM arrived: unwind the command, running every clean-up on the way."""
-
-
-def _on_sigterm(signum: int, frame: FrameType | None) -> None:
-    raise _Terminated
-
-
-@contextmanager
-def _sigterm_unwinds() -> Iterator[None]:
-    """While the command runs, SIGTERM raises :class:`_Terminated` (the previous handler after).
-
-    Left alone where a handler is installed already (``sbl.cli.main`` may install its own, which
-    unwinds the same way) or off the main thread (where no handler can be installed).
-    """
-    if (
-        threading.current_thread() is not threading.main_thread()
-        or signal.getsignal(signal.SIGTERM) is not signal.SIG_DFL
-    ):
-        yield
-        return
-    previous = signal.signal(signal.SIGTERM, _on_sigterm)
-    try:
-        yield
-    finally:
-        signal.signal(signal.SIGTERM, previous)
 
 
 @click.command(
@@ -127,9 +95,9 @@ def experiment(
 ) -> None:
     """Run NAME and print where its outputs went."""
     try:
-        with _sigterm_unwinds():
+        with sigterm_unwinds():
             _experiment(name, seeds, jobs, backend, address, out, agents, progress, fresh)
-    except _Terminated:
+    except Terminated:
         click.echo(
             "sbl: terminated (SIGTERM): the runs stored so far are kept; run the command again "
             "to resume",

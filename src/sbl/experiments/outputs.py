@@ -16,14 +16,13 @@ are not supported: each removes the other's temporaries.
 from __future__ import annotations
 
 import os
-import re
 import secrets
 from collections.abc import Iterator
 from contextlib import contextmanager, suppress
 from pathlib import Path
 
 from sbl.errors import ConfigError
-from sbl.io import atomic_write_text
+from sbl.io import INCOMPLETE, atomic_write_text, remove_stale_temporaries
 
 __all__ = [
     "INCOMPLETE",
@@ -36,12 +35,6 @@ __all__ = [
     "sweep_temporaries",
     "writing",
 ]
-
-#: The marker file of an output folder that is being written or whose run did not finish.
-INCOMPLETE = "INCOMPLETE"
-
-# The temporaries of sbl.io's atomic writes: ".<name>.<12 hex digits>.tmp".
-_TEMPORARY = re.compile(r"\..+\.[0-9a-f]{12}\.tmp")
 
 
 def shown(path: str | bytes | os.PathLike[str]) -> str:
@@ -152,22 +145,8 @@ def _probe(folder: Path) -> None:
 
 
 def sweep_temporaries(folder: Path, *, recursive: bool = True) -> int:
-    """Remove the temporaries of interrupted atomic writes in ``folder``; return how many.
-
-    Only files named as :mod:`sbl.io` names its temporaries are touched.
-    """
-    if not folder.is_dir():
-        return 0
-    removed = 0
-    candidates = folder.rglob(".*.tmp") if recursive else folder.glob(".*.tmp")
-    for path in candidates:
-        if _TEMPORARY.fullmatch(path.name) and path.is_file() and not path.is_symlink():
-            try:
-                path.unlink()
-            except FileNotFoundError:
-                continue
-            removed += 1
-    return removed
+    """Remove the temporaries of interrupted atomic writes in ``folder``; return how many."""
+    return len(remove_stale_temporaries(folder, recursive=recursive))
 
 
 def mark_incomplete(folder: Path, why: str) -> None:
