@@ -31,6 +31,7 @@ __all__ = [
     "atomic_write_text",
     "check_depth",
     "loads_json",
+    "named_os_error",
     "read_text",
     "remove_stale_temporaries",
 ]
@@ -62,6 +63,13 @@ def _create_temporary(folder: Path, name: str) -> tuple[int, Path]:
             continue
 
 
+def named_os_error(exc: OSError, filename: str) -> OSError:
+    """``exc`` naming ``filename`` where it names no file (a full disk says nothing of where)."""
+    if exc.filename is not None or exc.errno is None:
+        return exc
+    return OSError(exc.errno, exc.strerror, filename)
+
+
 def atomic_write_bytes(path: str | os.PathLike[str], data: bytes) -> Path:
     """Write ``data`` to ``path`` via a temporary file in the same folder and an atomic rename.
 
@@ -76,6 +84,10 @@ def atomic_write_bytes(path: str | os.PathLike[str], data: bytes) -> Path:
             handle.flush()
             os.fsync(handle.fileno())
         os.replace(tmp, target)
+    except OSError as exc:
+        tmp.unlink(missing_ok=True)
+        # Name the file the caller asked for (a full disk says nothing of where).
+        raise named_os_error(exc, os.fspath(target)) from None
     except BaseException:
         tmp.unlink(missing_ok=True)
         raise

@@ -21,7 +21,7 @@ from pathlib import Path
 from typing import IO
 
 from sbl.errors import ConfigError
-from sbl.io import INCOMPLETE, atomic_write_text, remove_stale_temporaries
+from sbl.io import INCOMPLETE, atomic_write_text, named_os_error, remove_stale_temporaries
 from sbl.runlog import LogEntry, LogWriter
 
 __all__ = [
@@ -40,6 +40,22 @@ def _problem(exc: OSError) -> str:
     return exc.strerror or type(exc).__name__
 
 
+def _folder_problem(folder: Path) -> str | None:
+    # Why no file can be written into ``folder`` (made where need be), or None if one can.
+    probe = folder
+    while True:
+        if probe.is_symlink() and not probe.exists():
+            return f"{probe} is a dangling symbolic link"
+        if probe.exists() or probe.parent == probe:
+            break
+        probe = probe.parent
+    if not probe.is_dir():
+        return "not a folder" if probe == folder else f"not a folder ({probe} is a file)"
+    if not os.access(probe, os.W_OK | os.X_OK):
+        return f"cannot write into {probe} (permission denied)"
+    return None
+
+
 def check_output_folder(out: str | os.PathLike[str], *, option: str = "--out") -> Path:
     """Make sure ``out`` is a folder this process can write into, or can be made one; return it.
 
@@ -52,20 +68,9 @@ def check_output_folder(out: str | os.PathLike[str], *, option: str = "--out") -
     if not text.strip():
         raise ConfigError(f"{option}: the path is empty; give a folder")
     folder = Path(text)
-    probe = folder
-    while True:
-        if probe.is_symlink() and not probe.exists():
-            raise ConfigError(f"{option} {folder}: {probe} is a dangling symbolic link")
-        if probe.exists():
-            break
-        if probe.parent == probe:
-            break
-        probe = probe.parent
-    if not probe.is_dir():
-        where = "" if probe == folder else f" ({probe} is a file)"
-        raise ConfigError(f"{option} {folder}: not a folder{where}")
-    if not os.access(probe, os.W_OK | os.X_OK):
-        raise ConfigError(f"{option} {folder}: cannot write into {probe} (permission denied)")
+    problem = _folder_problem(folder)
+    if problem is not None:
+        raise ConfigError(f"{option} {folder}: {problem}")
     return folder
 
 
@@ -83,7 +88,9 @@ def check_output_file(path: str | os.PathLike[str], *, option: str) -> Path:
         raise ConfigError(f"{option} {target}: is a folder; give a file")
     if target.exists() and not target.is_file():
         raise ConfigError(f"{option} {target}: exists and is not a regular file")
-    check_output_folder(target.parent, option=option)
+    problem = _folder_problem(target.parent)
+    if problem is not None:
+        raise ConfigError(f"{option} {target}: cannot write the file there: {problem}")
     return target
 
 
@@ -137,7 +144,10 @@ class RunFolder:
     def pose(self, pose: tuple[float, float, float]) -> None:
         """Write one pose of the trace."""
         assert self._trace is not None, "the run folder is closed"
-        self._trace_rows.writerow((self.trial, *(repr(float(v)) for v in pose)))
+        try:
+            self._trace_rows.writerow((self.trial, *(repr(float(v)) for v in pose)))
+        except OSError as exc:
+            raise named_os_error(exc, str(self._partial_trace)) from None
         self.poses_per_trial[-1] += 1
 
     def counts(self, rules: int, rejected: int, surprises: int) -> None:

@@ -25,7 +25,7 @@ from types import TracebackType
 from typing import IO, Any
 
 from sbl.errors import LogError, SceneError
-from sbl.io import atomic_write_text, loads_json
+from sbl.io import atomic_write_text, loads_json, named_os_error
 from sbl.percepts import Scene, name_problem
 
 __all__ = ["LogEntry", "LogWriter", "entry_from_json", "read_log", "write_log"]
@@ -138,8 +138,11 @@ class LogWriter:
         """Append one entry."""
         if self._handle is None:
             raise LogError(f"{self.path}: the log writer is closed")
-        self._handle.write(entry.dumps() + "\n")
-        self._handle.flush()
+        try:
+            self._handle.write(entry.dumps() + "\n")
+            self._handle.flush()
+        except OSError as exc:
+            raise named_os_error(exc, str(self.path)) from None
 
     def close(self) -> None:
         """Close the file (idempotent)."""

@@ -8,6 +8,7 @@ while the trials run (``recorder=`` a :class:`sbl.runfiles.RunFolder`), so memor
 
 from __future__ import annotations
 
+import contextlib
 import io
 import math
 import os
@@ -152,7 +153,10 @@ def run_session(
         )
     except BaseException:
         if recorder is not None:
-            recorder.close()  # marked INCOMPLETE; the log so far is on disk
+            # Marked INCOMPLETE; the log so far is on disk. A close that fails as well (a full
+            # disk) must not hide the error that stopped the run.
+            with contextlib.suppress(OSError):
+                recorder.close()
         raise
     return SessionResult(seed, goal, tuple(results), agent, recorder)
 
@@ -202,8 +206,10 @@ def write_outputs(
     folder = out if isinstance(out, RunFolder) else _replayed(result, out)
     try:
         files = _write_files(result, folder, config, model_out)
-    finally:
-        folder.close()
+    except BaseException:
+        with contextlib.suppress(OSError):  # the error that stopped the writing is the one to see
+            folder.close()
+        raise
     folder.complete(trace="trace_csv" in files)
     return files
 
@@ -344,6 +350,9 @@ def run_env_session(
         )
     except BaseException:
         if recorder is not None:
-            recorder.close()
+            # Marked INCOMPLETE; the log so far is on disk. A close that fails as well (a full
+            # disk) must not hide the error that stopped the run.
+            with contextlib.suppress(OSError):
+                recorder.close()
         raise
     return SessionResult(seed, "hidden", tuple(results), agent, recorder)

@@ -107,4 +107,6 @@ def test_unwritable_model_out_is_an_error(
     blocker = tmp_path / "file"
     blocker.write_text("", encoding="utf-8")
     assert run(["learn", str(log), "--model-out", str(blocker / "model.json")]) == 2
-    assert "cannot write the model" in capsys.readouterr().err
+    assert (
+        "--model-out" in (err := capsys.readouterr().err) and "cannot write the file there" in err
+    )

@@ -141,6 +141,7 @@ def test_a_full_disk_is_one_line(tmp_path: Path) -> None:
     assert done.returncode == 2, done.stderr
     err = done.stderr.strip().splitlines()
     assert len(err) == 1 and "File too large" in err[0] and "Traceback" not in done.stderr
+    assert str(tmp_path / "out") in err[0]  # the file that could not be written is named
     assert (tmp_path / "out" / INCOMPLETE).exists()
 
 

@@ -71,10 +71,12 @@ def arena(config_path: Path | None, seed: int, steps: int, out: Path) -> None:
     from sbl.arena.config import ArenaConfig
     from sbl.arena.env import ArenaEnv
     from sbl.errors import ConfigError
+    from sbl.runfiles import check_output_folder
 
+    if not 0 <= seed < 2**63:
+        raise ConfigError(f"--seed must be between 0 and 2**63 - 1, got {seed}")
     config = ArenaConfig.from_file(config_path) if config_path is not None else ArenaConfig()
-    if out.exists() and not out.is_dir():
-        raise ConfigError(f"--out {out}: exists and is not a folder")
+    check_output_folder(out, option="--out")
     env = ArenaEnv(config, render_mode="rgb_array")
     # The walk's choices have a generator of their own, apart from the world's noise.
     choices = np.random.default_rng([seed, 1])

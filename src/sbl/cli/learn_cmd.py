@@ -8,6 +8,7 @@ from pathlib import Path
 import click
 
 from sbl.learner import Learner, replay, rule_line
+from sbl.runfiles import check_output_file
 from sbl.runlog import read_log
 
 __all__ = ["learn"]
@@ -31,6 +32,8 @@ def learn(
     log: Path, model_in: Path | None, model_out: Path | None, as_json: bool, as_ascii: bool
 ) -> None:
     """Replay ``log``; every step with an action is one ``observe``."""
+    if model_out is not None:
+        check_output_file(model_out, option="--model-out")  # before the work, not after it
     learner = Learner.load(model_in) if model_in is not None else Learner()
     replay(learner, read_log(log))  # the log is validated whole before anything is learned
     if model_out is not None:
