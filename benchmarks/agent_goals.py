@@ -31,8 +31,9 @@ from joblib import Parallel, delayed
 
 from sbl.agent import SblAgent
 from sbl.arena import ArenaConfig, ArenaEnv
+from sbl.arena.oracle import arena_oracle
 from sbl.io import atomic_write_json
-from sbl.runner import TrialResult, arena_oracle, run_trial
+from sbl.runner import TrialResult, run_trial
 from sbl.session import run_session
 
 CAP = 300

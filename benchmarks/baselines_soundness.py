@@ -41,11 +41,12 @@ import numpy as np
 from joblib import Parallel, delayed
 
 from sbl.arena import ArenaConfig, ArenaEnv
+from sbl.arena.oracle import arena_oracle
 from sbl.baselines import make_agent
 from sbl.experiments.common import Job, build, mean_ci, pose_rad, seeds_for
 from sbl.experiments.watermaze import WaterMazeParams, run_maze
 from sbl.io import atomic_write_json
-from sbl.runner import arena_oracle, run_trials
+from sbl.runner import run_trials
 
 CAP = 300
 START = (0.5, 0.5, 45.0)

@@ -23,7 +23,7 @@ FORBIDDEN = {
     "sbl.planner": ("sbl.learner", "sbl.arena", "sbl.agent", "sbl.runner", "sbl.session"),
     "sbl.contracts": ("sbl.learner", "sbl.arena", "sbl.planner", "sbl.agent", "sbl.runner"),
     "sbl.agent": ("sbl.arena", "sbl.runner", "sbl.session", "sbl.experiments"),
-    "sbl.runner": ("sbl.agent", "sbl.learner", "sbl.session", "sbl.experiments"),
+    "sbl.runner": ("sbl.arena", "sbl.agent", "sbl.learner", "sbl.planner", "sbl.session"),
 }
 
 

@@ -27,8 +27,6 @@ from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any, Protocol
 
-from sbl.arena.config import ArenaConfig
-from sbl.arena.oracle import shortest_length
 from sbl.contracts import Agent, LearningAgent, TrialEnv
 from sbl.errors import ConfigError
 from sbl.percepts import Scene
@@ -42,13 +40,13 @@ __all__ = [
     "TrialEnv",
     "TrialRecorder",
     "TrialResult",
-    "arena_oracle",
     "run_trial",
     "run_trials",
 ]
 
 Pose = tuple[float, float, float]
-#: ``oracle(start_pose, platform_xy) -> the shortest number of actions, or None``.
+#: ``oracle(start_pose, platform_xy) -> the shortest number of actions, or None`` (the arena's
+#: is :func:`sbl.arena.oracle.arena_oracle`).
 OracleFn = Callable[[Pose, tuple[float, float]], int | None]
 
 
@@ -458,13 +456,3 @@ def run_trials(
             )
         )
     return results
-
-
-def arena_oracle(config: ArenaConfig) -> OracleFn:
-    """The arena's noise-free shortest-path length as an :data:`OracleFn` for ``config``."""
-    radius = config.platform_radius
-
-    def oracle(start: Pose, platform: tuple[float, float]) -> int | None:
-        return shortest_length(config, start, platform, radius)
-
-    return oracle

@@ -22,12 +22,13 @@ import numpy as np
 from sbl.agent import ARENA_AGENT, AgentConfig, SblAgent
 from sbl.arena import ArenaConfig, ArenaEnv, parse_faults
 from sbl.arena.goal import goal_heading
+from sbl.arena.oracle import arena_oracle
 from sbl.arena.starts import start_pose
 from sbl.errors import ConfigError
 from sbl.io import atomic_write_bytes, atomic_write_json, atomic_write_text
 from sbl.learner import rule_line
 from sbl.runfiles import RunFolder
-from sbl.runner import StepRecord, TrialRecorder, TrialResult, arena_oracle, run_trials
+from sbl.runner import StepRecord, TrialRecorder, TrialResult, run_trials
 
 __all__ = [
     "DWELL",

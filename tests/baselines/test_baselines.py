@@ -5,11 +5,12 @@ from __future__ import annotations
 import pytest
 
 from sbl.arena import ArenaConfig, ArenaEnv
+from sbl.arena.oracle import arena_oracle
 from sbl.baselines import AGENTS, make_agent, parse_agents
 from sbl.baselines.qlearning import QLearningConfig
 from sbl.contracts import Agent
 from sbl.errors import ConfigError
-from sbl.runner import arena_oracle, run_trials
+from sbl.runner import run_trials
 
 SMALL = ArenaConfig.from_mapping(
     {

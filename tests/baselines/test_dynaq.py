@@ -8,11 +8,12 @@ from typing import Any
 import pytest
 
 from sbl.arena import ArenaConfig, ArenaEnv
+from sbl.arena.oracle import arena_oracle
 from sbl.baselines import make_agent
 from sbl.baselines.dynaq import DynaQAgent, DynaQConfig
 from sbl.errors import ConfigError
 from sbl.percepts import Blob, Scene
-from sbl.runner import arena_oracle, run_trials
+from sbl.runner import run_trials
 
 # A corridor of 10 cells, start in the first, goal in the last: the shortest path is 9 forwards.
 CELLS = 10

@@ -18,11 +18,12 @@ from gymnasium.utils.env_checker import check_env
 from sbl.adapters import SceneAdapter, action_names_of, discover_palette, parse_palette
 from sbl.agent import SblAgent
 from sbl.arena import ArenaConfig, ArenaEnv
+from sbl.arena.oracle import arena_oracle
 from sbl.baselines import make_agent
 from sbl.cli import main
 from sbl.errors import ConfigError
 from sbl.percepts import Blob, Sensor
-from sbl.runner import arena_oracle, run_trial
+from sbl.runner import run_trial
 from sbl.wrappers import ConstantSensors, RotateCamera
 
 minigrid = pytest.importorskip("minigrid")

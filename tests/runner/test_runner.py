@@ -10,12 +10,13 @@ from typing import Any
 import pytest
 
 from sbl.arena import ArenaConfig, ArenaEnv
+from sbl.arena.oracle import arena_oracle
 from sbl.baselines import make_agent
 from sbl.cli import main
 from sbl.errors import ConfigError
 from sbl.percepts import Blob, Scene, Sensor
 from sbl.runlog import read_log, write_log
-from sbl.runner import StepRecord, arena_oracle, run_trial, run_trials
+from sbl.runner import StepRecord, run_trial, run_trials
 
 
 class Corridor:

@@ -23,7 +23,7 @@ cap, all eight actions in a 10 m arena; the default task's longest takes 50 MB).
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from typing import Final
 
 import numpy as np
@@ -36,6 +36,7 @@ from sbl.errors import ConfigError
 __all__ = [
     "MAX_GRID_CELLS",
     "MAX_SEARCH_POSES",
+    "arena_oracle",
     "next_action",
     "shortest_actions",
     "shortest_length",
@@ -192,3 +193,18 @@ def next_action(
     """
     path = shortest_actions(config, pose, goal_xy, radius, max_depth=max_depth)
     return path[0] if path else None
+
+
+def arena_oracle(
+    config: ArenaConfig,
+) -> Callable[[tuple[float, float, float], tuple[float, float]], int | None]:
+    """The shortest-path length as the runner's ``oracle=`` takes it: ``(start, platform_xy)``.
+
+    The platform's radius is the config's (:attr:`ArenaConfig.platform_radius`).
+    """
+    radius = config.platform_radius
+
+    def oracle(start: tuple[float, float, float], platform: tuple[float, float]) -> int | None:
+        return shortest_length(config, start, platform, radius)
+
+    return oracle

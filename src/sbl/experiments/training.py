@@ -33,6 +33,7 @@ from typing import Any
 
 import numpy as np
 
+from sbl.arena.oracle import arena_oracle
 from sbl.arena.starts import facing_angle
 from sbl.experiments.csvio import as_bool, as_float, group_by
 from sbl.experiments.plots import plot_lines
@@ -41,7 +42,7 @@ from sbl.experiments.spec import Check, Experiment, Job, Summary
 from sbl.experiments.stats import median
 from sbl.experiments.tables import fmt, fmt_ci, markdown_table
 from sbl.experiments.worlds import arena_config, build, seeds_for
-from sbl.runner import arena_oracle, run_trials
+from sbl.runner import run_trials
 
 __all__ = [
     "COLUMNS",
