@@ -7,7 +7,8 @@ Run: ``python benchmarks/run_memory.py [--steps 1000000] [--out DIR]``. It does 
 in a corner), so the trial never ends. At every checkpoint it prints the resident set size (from
 ``/proc/self/statm``, Linux) and the mean time per step since the previous checkpoint. The target
 (issue 12): RSS at 10⁶ steps at most 1.5× RSS at 10⁵ — the log and the trace go to disk as they
-are made, and the learner's counts take 12 bytes a step.
+are made, the arena keeps the latest 100,000 poses of its trace, and the learner's counts take
+12 bytes a step.
 """
 
 from __future__ import annotations
@@ -70,10 +71,15 @@ def main() -> None:
         folder=RunFolder(out),
     )
     assert result.folder is not None
+    run_peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+    print(f"peak RSS during the run: {run_peak:.1f} MiB")
     began = time.perf_counter()
     write_outputs(result, result.folder, config, None)
     peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
-    print(f"outputs written in {time.perf_counter() - began:.1f} s; peak RSS {peak:.1f} MiB")
+    print(
+        f"outputs written in {time.perf_counter() - began:.1f} s; peak RSS {peak:.1f} MiB "
+        f"(the write phase draws the trace and the curves with matplotlib)"
+    )
     print(f"rules at the end: {len(result.agent.learner.rules)}")
     by_steps = {n: rss for n, rss, _ in rows}
     if 100_000 in by_steps and 1_000_000 in by_steps:
