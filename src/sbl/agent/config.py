@@ -109,11 +109,17 @@ def _is_number(value: object) -> bool:
     return isinstance(value, int | float) and not isinstance(value, bool) and not math.isnan(value)
 
 
-ARENA_AGENT = AgentConfig(explore_run=8, planner=PlannerConfig(expansions=60))
+ARENA_AGENT = AgentConfig(
+    explore_run=8,
+    planner=PlannerConfig(expansions=60, step_cost=0.03, gain_counts_steps=True),
+)
 """The SBL agent's parameters in the arena. It explores in runs, which find a hidden platform
 more often there (``benchmarks/agent_quality.py --goal hidden``, 20 seeds: trial 1 found on 13
 against 10 of 20, trials 2-3 at 16.7× against 24.6× the oracle); in MiniGrid's small grid, runs of
 turns are wasted, and a coin flip per step does better (``tests/runner/test_any_env.py``). It
-plans with 60 expansions, not 150: on 10 seeds of the visible goal 7.4× against 6.1× the oracle,
-at a third of the decision time (18 against about 54 ms an action), which keeps ``sbl experiment
-all`` within its budget; in MiniGrid 150 are needed (later trials' median 17 against 32.5)."""
+plans with 60 expansions, not 150, which keeps ``sbl experiment all`` within its budget (in
+MiniGrid 150 are needed: later trials' median 17 against 32.5). A plan must gain more than its
+step cost, 0.03 an action (``gain_counts_steps``): with the learned model this is what the arena
+needs (``benchmarks/agent_quality.py``, visible goal, 80 seeds: trials 2-3 at 5.10× [4.00, 6.76]
+the oracle against 7.60× [5.75, 10.57] with MiniGrid's rule and 0.1 an action; also better on the
+colours and small worlds and the hidden goal), where MiniGrid needs the other rule."""

@@ -47,6 +47,8 @@ class PlannerConfig:
         grid_size: Size bin (pixels) of the grid on which predicted scenes count as the same.
         grid_position: Position bin (pixels) of that grid.
         grid_value: Scalar-sensor bin of that grid.
+        gain_counts_steps: Whether a plan must end closer to the goal than standing still by
+            ``min_gain`` plus ``step_cost`` an action (True), or by ``min_gain`` alone (False).
     """
 
     expansions: int = 150
@@ -56,6 +58,7 @@ class PlannerConfig:
     grid_size: float = 40.0
     grid_position: float = 3.0
     grid_value: float = 0.05
+    gain_counts_steps: bool = False
 
     def __post_init__(self) -> None:
         for name, most in (("expansions", MAX_EXPANSIONS), ("max_depth", MAX_PLAN_DEPTH)):
@@ -76,6 +79,11 @@ class PlannerConfig:
                     f"planner config {name}: expected a finite number "
                     f"{'>= 0' if name in ('step_cost', 'min_gain') else '> 0'}, got {value!r}"
                 )
+        if not isinstance(self.gain_counts_steps, bool):
+            raise ConfigError(
+                f"planner config gain_counts_steps: expected true or false, "
+                f"got {self.gain_counts_steps!r}"
+            )
 
 
 @dataclass(frozen=True, slots=True)
@@ -146,9 +154,10 @@ def plan(
     frontier: list[_Node] = [(start, 0, scene, (), (), start)]
     seen = {_grid_key(scene, config)}
     best: Plan | None = None
-    best_priority = float("inf")
-    # A plan must end closer to the goal than standing still; among those, the step cost ranks.
+    # A plan must end closer to the goal than standing still (by min_gain, plus step_cost an
+    # action if gain_counts_steps); among those, the step cost ranks.
     worth = start - config.min_gain
+    best_priority = worth if config.gain_counts_steps else float("inf")
     order = 0
     for _ in range(config.expansions):
         if not frontier:
