@@ -3,6 +3,9 @@
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 
+import pytest
+
+from sbl.errors import ConfigError
 from sbl.percepts import Blob, Feature, Scene, Sensor
 from sbl.planner import FeatureScales, PlannerConfig, plan, predict_scene, scene_distance
 
@@ -116,3 +119,28 @@ def test_distance_counts_missing_and_extra_percepts() -> None:
     extra = goal.with_percept("Blue", Blob(5, 1, 1))
     assert scene_distance(extra, goal, s) == 0.5
     assert scene_distance(extra, goal, s, percepts={"Red"}) == 0.0
+
+
+def test_a_plan_must_gain_more_than_its_step_cost_where_the_config_says_so() -> None:
+    model = FakeModel([shift_x("left", 10.0), shift_x("right", -10.0)])
+    s = scales()
+    per_step = scene_distance(red_at(10), red_at(40), s) - scene_distance(red_at(20), red_at(40), s)
+    assert per_step > 0
+    # Each action brings the goal per_step closer; at twice that cost no plan pays for itself.
+    dear = per_step * 2
+    loose = PlannerConfig(expansions=50, step_cost=dear, min_gain=0.0)
+    strict = PlannerConfig(expansions=50, step_cost=dear, min_gain=0.0, gain_counts_steps=True)
+    found = plan(model, red_at(10), [red_at(40)], ["left", "right"], s, loose)
+    assert found is not None and found.actions[0] == "left"
+    assert plan(model, red_at(10), [red_at(40)], ["left", "right"], s, strict) is None
+    # At half the gain every step pays, and the strict rule plans the whole way.
+    cheap = PlannerConfig(
+        expansions=50, step_cost=per_step / 2, min_gain=0.0, gain_counts_steps=True
+    )
+    result = plan(model, red_at(10), [red_at(40)], ["left", "right"], s, cheap)
+    assert result is not None and result.actions == ("left", "left", "left")
+
+
+def test_the_planner_settings_are_checked() -> None:
+    with pytest.raises(ConfigError, match="gain_counts_steps"):
+        PlannerConfig(gain_counts_steps="yes")  # type: ignore[arg-type]
