@@ -1,14 +1,14 @@
 """Memory and time of a long ``sbl run``: RSS and µs per step at 10⁴, 10⁵ and 10⁶ steps.
 
-Run: ``python benchmarks/run_memory.py [--steps 1000000] [--out DIR]``. It does what ``sbl run
---goal hidden --faults random-sensors=1 --trials 1 --max-actions STEPS`` does (the same
-:func:`sbl.session.run_session` streaming into a :class:`sbl.runfiles.RunFolder`, then
-:func:`sbl.session.write_outputs`), on an arena whose platform no robot can stand on (radius 1 cm
-in a corner), so the trial never ends. At every checkpoint it prints the resident set size (from
+Run: ``python benchmarks/run_memory.py [--steps 1000000] [--world NAME] [--out DIR]``.
+It does what ``sbl run --goal hidden --faults random-sensors=1 --trials 1 --max-actions STEPS``
+does (the same :func:`sbl.session.run_session` streaming into a :class:`sbl.runfiles.RunFolder`,
+then :func:`sbl.session.write_outputs`), on an arena whose platform no robot can stand on (radius 1
+cm in a corner), so the trial never ends. At every checkpoint it prints the resident set size (from
 ``/proc/self/statm``, Linux) and the mean time per step since the previous checkpoint. The target
-(issue 12): RSS at 10⁶ steps at most 1.5× RSS at 10⁵ — the log and the trace go to disk as they
-are made, the arena keeps the latest 100,000 poses of its trace, and the learner's counts take
-12 bytes a step.
+(issue 12): RSS at 10⁶ steps at most 1.5× RSS at 10⁵ — the log and the trace go to disk as they are
+made, the arena keeps the latest 100,000 poses of its trace, and the learner's counts take 12 bytes
+a step.
 """
 
 from __future__ import annotations
@@ -16,6 +16,7 @@ from __future__ import annotations
 import argparse
 import os
 import resource
+import sys
 import tempfile
 import time
 from pathlib import Path
@@ -24,6 +25,9 @@ from sbl.arena import ArenaConfig
 from sbl.runfiles import RunFolder
 from sbl.runner import StepRecord
 from sbl.session import run_session, write_outputs
+
+sys.path.insert(0, str(Path(__file__).parent))
+from worlds import WORLDS
 
 TARGET = 1.5
 
@@ -39,11 +43,14 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--steps", type=int, default=1_000_000)
     parser.add_argument("--out", type=Path, default=None, help="output folder (default: temp)")
+    parser.add_argument("--world", default="default", choices=sorted(WORLDS), help="worlds.py")
     args = parser.parse_args()
     checkpoints = [n for n in (10_000, 100_000, 1_000_000) if n <= args.steps]
     if args.steps not in checkpoints:
         checkpoints.append(args.steps)
-    config = ArenaConfig.from_mapping({"platform": {"x": 0.05, "y": 0.05, "radius": 0.01}})
+    # The world's own settings, with a platform no robot can stand on (1 cm, in a corner).
+    settings = {**WORLDS[args.world], "platform": {"x": 0.05, "y": 0.05, "radius": 0.01}}
+    config = ArenaConfig.from_mapping(settings, source=f"world {args.world}")
     out = args.out or Path(tempfile.mkdtemp(prefix="sbl-run-memory-"))
     rows: list[tuple[int, float, float]] = []
     last = [time.perf_counter(), 0]
@@ -59,7 +66,10 @@ def main() -> None:
             )
             last[0], last[1] = now, record.index
 
-    print(f"sbl run, hidden goal that cannot be reached, random-sensors=1, into {out}")
+    print(
+        f"sbl run on world {args.world}, hidden goal that cannot be reached, random-sensors=1, "
+        f"into {out}"
+    )
     result = run_session(
         config=config,
         seed=0,
