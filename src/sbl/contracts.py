@@ -43,7 +43,7 @@ class TrialEnv(Protocol):
     robot is on the goal. Optional, as the arena's :class:`~sbl.arena.ArenaEnv` has them:
     ``info["pose"]`` ``(x, y, heading)``; a ``platform`` attribute (the current platform
     ``(x, y, radius)`` or None); ``scene_at(pose, noise=False, faults=False)``, the scene seen from
-    a pose; and ``goal_scene(heading=None)``, what the visible goal looks like now (the world owns
+    a pose; and ``goal_scene()``, what the visible goal looks like now (the world owns
     its goal: a trial with a visible goal is shown this scene).
     """
 

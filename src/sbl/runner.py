@@ -27,7 +27,7 @@ from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any, Protocol
 
-from sbl.contracts import Agent, LearningAgent, TrialEnv
+from sbl.contracts import Agent, LearnerStats, LearningAgent, TrialEnv
 from sbl.errors import ConfigError
 from sbl.percepts import Scene
 from sbl.runlog import LogEntry
@@ -192,10 +192,9 @@ def _with_platform(info: Mapping[str, Any], platform: tuple[float, float] | None
     return {**info, "platform": platform}
 
 
-def _learner_counts(agent: Agent) -> tuple[int | None, int | None, int | None]:
-    if not isinstance(agent, LearningAgent):
+def _learner_counts(learner: LearnerStats | None) -> tuple[int | None, int | None, int | None]:
+    if learner is None:
         return None, None, None
-    learner = agent.learner
     return len(learner.rules), int(learner.rejected_count), int(learner.surprise_count)
 
 
@@ -320,6 +319,8 @@ def run_trial(
         oracle_actions = oracle(start, platform)
 
     agent.begin_trial(scene, info, goal)
+    # Whether the agent learns rules is asked once a trial (a runtime protocol check is not free).
+    learner = agent.learner if isinstance(agent, LearningAgent) else None
     memory = MemoryRecorder()  # stays empty where the caller records
     record: TrialRecorder = memory if recorder is None else recorder
     if start is not None:
@@ -336,7 +337,7 @@ def run_trial(
         )
         record.entry(LogEntry(scene, action, on_goal))
         actions += 1
-        counts = _learner_counts(agent)
+        counts = _learner_counts(learner)
         if counts[0] is not None:
             record.counts(counts[0], counts[1] or 0, counts[2] or 0)
         if on_step is not None:
@@ -362,7 +363,7 @@ def run_trial(
             record.entry(LogEntry(scene, action, on_goal))
             dwelt += 1
             if on_step is not None:
-                counts = _learner_counts(agent)
+                counts = _learner_counts(learner)
                 on_step(
                     StepRecord(
                         actions + dwelt,

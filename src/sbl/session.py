@@ -12,7 +12,7 @@ import contextlib
 import io
 import math
 import os
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Literal
@@ -34,6 +34,7 @@ __all__ = [
     "DWELL",
     "GoalKind",
     "SessionResult",
+    "check_counts",
     "goal_heading",
     "run_env_session",
     "run_session",
@@ -71,6 +72,34 @@ class SessionResult:
         if self.folder is not None:
             return self.folder.surprises
         return tuple(n for trial in self.trials for n in trial.surprises)
+
+
+MAX_TRIALS = 100_000
+"""Most trials one run takes (each needs its start drawn up front)."""
+
+MAX_ACTIONS = 10_000_000
+"""Most actions a trial may be capped at."""
+
+MAX_SEED = 2**63 - 1
+"""Largest seed (seeds are 0 to 2**63 - 1)."""
+
+
+def check_counts(seed: int, trials: int, max_actions: int) -> None:
+    """Refuse a seed, trial count or action cap out of range, naming ``sbl run``'s option.
+
+    Raises:
+        ConfigError: one line, the option and the allowed range.
+    """
+    if not 0 <= seed <= MAX_SEED:
+        raise ConfigError(f"--seed must be between 0 and 2**63 - 1, got {seed}")
+    for option, value, most in (
+        ("--trials", trials, MAX_TRIALS),
+        ("--max-actions", max_actions, MAX_ACTIONS),
+    ):
+        if value < 1:
+            raise ConfigError(f"{option} must be at least 1, got {value}")
+        if value > most:
+            raise ConfigError(f"{option} must be at most {most:,}, got {value:,}")
 
 
 def _start_schedule(
@@ -122,10 +151,7 @@ def run_session(
         ConfigError: bad counts, faults or config.
         ModelError: ``model_in`` cannot be read.
     """
-    if trials < 1:
-        raise ConfigError(f"--trials must be at least 1, got {trials}")
-    if max_actions < 1:
-        raise ConfigError(f"--max-actions must be at least 1, got {max_actions}")
+    check_counts(seed, trials, max_actions)
     config = config or ArenaConfig()
     if config.platform is None:
         raise ConfigError("a run needs a platform (the goal): set [platform] in the arena config")
@@ -137,8 +163,7 @@ def run_session(
     else:
         agent = SblAgent(env.action_names, seed=seed, config=agent_config or ARENA_AGENT)
     schedule = _start_schedule(config, trials, seed, goal)
-    recorder = _open(folder)
-    try:
+    with _recording(folder) as recorder:
         results = run_trials(
             env,
             agent,
@@ -152,20 +177,22 @@ def run_session(
             on_step=on_step,
             recorder=recorder,
         )
-    except BaseException:
-        if recorder is not None:
-            # Marked INCOMPLETE; the log so far is on disk. A close that fails as well (a full
-            # disk) must not hide the error that stopped the run.
-            with contextlib.suppress(OSError):
-                recorder.close()
-        raise
     return SessionResult(seed, goal, tuple(results), agent, recorder)
 
 
-def _open(folder: RunFolder | str | os.PathLike[str] | None) -> RunFolder | None:
-    if folder is None or isinstance(folder, RunFolder):
-        return folder
-    return RunFolder(folder)
+@contextlib.contextmanager
+def _recording(folder: RunFolder | str | os.PathLike[str] | None) -> Iterator[RunFolder | None]:
+    # The folder the trials stream into (a path is opened once every input has been checked).
+    # A run that fails closes it, marked INCOMPLETE with the log so far on disk; a close that
+    # fails as well (a full disk) must not hide the error that stopped the run.
+    recorder = folder if folder is None or isinstance(folder, RunFolder) else RunFolder(folder)
+    try:
+        yield recorder
+    except BaseException:
+        if recorder is not None:
+            with contextlib.suppress(OSError):
+                recorder.close()
+        raise
 
 
 def summary(result: SessionResult) -> dict[str, Any]:
@@ -329,17 +356,13 @@ def run_env_session(
         ConfigError: bad counts.
         ModelError: ``model_in`` cannot be read.
     """
-    if trials < 1:
-        raise ConfigError(f"--trials must be at least 1, got {trials}")
-    if max_actions < 1:
-        raise ConfigError(f"--max-actions must be at least 1, got {max_actions}")
+    check_counts(seed, trials, max_actions)
     names = env.get_wrapper_attr("action_names")
     if model_in is not None:
         agent = SblAgent.load_or_adopt(model_in, names, seed=seed)
     else:
         agent = SblAgent(names, seed=seed)
-    recorder = _open(folder)
-    try:
+    with _recording(folder) as recorder:
         results = run_trials(
             env,
             agent,
@@ -349,11 +372,4 @@ def run_env_session(
             on_step=on_step,
             recorder=recorder,
         )
-    except BaseException:
-        if recorder is not None:
-            # Marked INCOMPLETE; the log so far is on disk. A close that fails as well (a full
-            # disk) must not hide the error that stopped the run.
-            with contextlib.suppress(OSError):
-                recorder.close()
-        raise
     return SessionResult(seed, "hidden", tuple(results), agent, recorder)

@@ -61,7 +61,7 @@ class Corridor:
     def scene_at(self, pose: Sequence[float], noise: bool = False, faults: bool = False) -> Scene:
         return self._scene(int(pose[0]))
 
-    def goal_scene(self, heading: float | None = None) -> Scene:
+    def goal_scene(self) -> Scene:
         return self._scene(self.goal_cell)
 
 

@@ -114,8 +114,9 @@ ARENA_AGENT = AgentConfig(
     planner=PlannerConfig(expansions=60, step_cost=0.03, gain_counts_steps=True),
 )
 """The SBL agent's parameters in the arena. It explores in runs, which find a hidden platform
-more often there (``benchmarks/agent_quality.py --goal hidden``, 20 seeds: trial 1 found on 13
-against 10 of 20, trials 2-3 at 16.7× against 24.6× the oracle); in MiniGrid's small grid, runs of
+more often there (``benchmarks/agent_quality.py --goal hidden``, 20 seeds, measured with the
+planner rule of the time: trial 1 found on 13 against 10 of 20, trials 2-3 at 16.7× against 24.6×
+the oracle; with the gain rule below, 15.1× [10.6, 18.9]); in MiniGrid's small grid, runs of
 turns are wasted, and a coin flip per step does better (``tests/runner/test_any_env.py``). It
 plans with 60 expansions, not 150, which keeps ``sbl experiment all`` within its budget (in
 MiniGrid 150 are needed: later trials' median 17 against 32.5). A plan must gain more than its

@@ -267,15 +267,14 @@ class ArenaEnv(gym.Env[Observation, np.int64]):
         look: Callable[..., Scene] = self._env.get_wrapper_attr("scene_at")
         return look(pose, noise=noise, faults=faults)
 
-    def goal_scene(self, heading: float | None = None) -> Scene | None:
+    def goal_scene(self) -> Scene | None:
         """What the visible goal looks like now; None without a platform.
 
         The noise-free view (with the faults active now) from the platform's centre, facing
-        ``heading`` (radians), by default :func:`~sbl.arena.goal.goal_heading`: the nearest corner.
+        :func:`~sbl.arena.goal.goal_heading`: the nearest corner.
         """
         platform = self.platform
         if platform is None:
             return None
-        centre = (platform[0], platform[1])
-        pose = goal_pose(self.config, centre) if heading is None else (*centre, heading)
+        pose = goal_pose(self.config, (platform[0], platform[1]))
         return self.scene_at(pose, noise=False, faults=True)

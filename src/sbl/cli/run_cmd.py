@@ -23,20 +23,12 @@ from sbl.runner import StepRecord
 from sbl.session import (
     DWELL,
     SessionResult,
+    check_counts,
     run_env_session,
     run_session,
     summary,
     write_outputs,
 )
-
-MAX_TRIALS = 100_000
-"""Most trials one ``sbl run`` takes (each needs its start drawn up front)."""
-
-MAX_ACTIONS = 10_000_000
-"""Most actions a trial of ``sbl run`` may be capped at."""
-
-MAX_SEED = 2**63 - 1
-"""Largest seed (seeds are 0 to 2**63 - 1)."""
 
 
 @click.command()
@@ -156,7 +148,7 @@ def run(
     wrapper_names: tuple[str, ...],
 ) -> None:
     """Learn a world model from surprises and use it to reach the goal, TRIALS times."""
-    _check_counts(seed, trials, max_actions)
+    check_counts(seed, trials, max_actions)  # one line each, before any work
     # Every output is checked before any work starts: a bad path fails now, not after the run.
     check_output_folder(out_text, option="--out")
     model_out = (
@@ -236,20 +228,6 @@ def run(
         click.echo(f"{name:>9}: {path}")
     if as_json:
         click.echo(json.dumps(obj))
-
-
-def _check_counts(seed: int, trials: int, max_actions: int) -> None:
-    # One line, as every bad input ends (a click range error prints its usage too).
-    if not 0 <= seed <= MAX_SEED:
-        raise ConfigError(f"--seed must be between 0 and 2**63 - 1, got {seed}")
-    if trials < 1:
-        raise ConfigError(f"--trials must be at least 1, got {trials}")
-    if trials > MAX_TRIALS:
-        raise ConfigError(f"--trials must be at most {MAX_TRIALS:,}, got {trials:,}")
-    if max_actions < 1:
-        raise ConfigError(f"--max-actions must be at least 1, got {max_actions}")
-    if max_actions > MAX_ACTIONS:
-        raise ConfigError(f"--max-actions must be at most {MAX_ACTIONS:,}, got {max_actions:,}")
 
 
 def _run_env(
