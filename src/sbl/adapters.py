@@ -63,8 +63,10 @@ __all__ = [
     "SceneAdapter",
     "action_names_of",
     "colour_name",
+    "count_colours",
     "discover_palette",
     "make_env",
+    "palette_from_counts",
     "parse_palette",
 ]
 
@@ -203,11 +205,7 @@ def discover_palette(
     counts: dict[int, int] = {}
 
     def look(observation: Any) -> None:
-        image = _image_of(observation, image_key).reshape(-1, 3).astype(np.int64)
-        codes = (image[:, 0] << 16) | (image[:, 1] << 8) | image[:, 2]
-        found, found_counts = np.unique(codes, return_counts=True)
-        for code, number in zip(found.tolist(), found_counts.tolist(), strict=True):
-            counts[code] = counts.get(code, 0) + number
+        count_colours(_image_of(observation, image_key), counts)
 
     try:
         probe.action_space.seed(int(rng.integers(2**31)))
@@ -222,6 +220,31 @@ def discover_palette(
     finally:
         if probe is not env:
             probe.close()
+    return palette_from_counts(
+        counts, max_colours=max_colours, min_share=min_share, min_distance=min_distance
+    )
+
+
+def count_colours(image: NDArray[np.uint8], counts: dict[int, int]) -> None:
+    """Add the pixels of each colour of an ``H×W×3`` image to ``counts`` (by ``0xRRGGBB``)."""
+    pixels = np.asarray(image).reshape(-1, 3).astype(np.int64)
+    codes = (pixels[:, 0] << 16) | (pixels[:, 1] << 8) | pixels[:, 2]
+    found, found_counts = np.unique(codes, return_counts=True)
+    for code, number in zip(found.tolist(), found_counts.tolist(), strict=True):
+        counts[code] = counts.get(code, 0) + number
+
+
+def palette_from_counts(
+    counts: Mapping[int, int],
+    *,
+    max_colours: int = 8,
+    min_share: float = 0.002,
+    min_distance: float = 40.0,
+) -> dict[str, RGB]:
+    """The colour classes of images whose colours :func:`count_colours` counted.
+
+    The choice of :func:`discover_palette`, whose parameters these are.
+    """
     total = sum(counts.values())
     few = len(counts) <= max_colours
     chosen: list[RGB] = []

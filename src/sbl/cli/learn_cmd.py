@@ -4,9 +4,13 @@ from __future__ import annotations
 
 import json
 from pathlib import Path
+from typing import Any
 
 import click
 
+from sbl.bags.command import bag_options, bag_options_given, learn_bag
+from sbl.bags.topics import is_bag_path
+from sbl.errors import ConfigError
 from sbl.learner import Learner, replay, rule_line
 from sbl.runfiles import check_output_file
 from sbl.runlog import read_log
@@ -14,8 +18,11 @@ from sbl.runlog import read_log
 __all__ = ["learn"]
 
 
-@click.command(help="Replay a recorded run (JSON lines) and print the learned rules.")
-@click.argument("log", type=click.Path(exists=True, dir_okay=False, path_type=Path))
+@click.command(
+    help="Replay a recorded run (JSON lines, or a ROS bag: see the bag options) and print the "
+    "learned rules."
+)
+@click.argument("log", type=click.Path(exists=True, path_type=Path))
 @click.option(
     "--model-in",
     type=click.Path(exists=True, dir_okay=False, path_type=Path),
@@ -28,10 +35,21 @@ __all__ = ["learn"]
 )
 @click.option("--json", "as_json", is_flag=True, help="Print one JSON object instead of text.")
 @click.option("--ascii", "as_ascii", is_flag=True, help="Print rules without Unicode symbols.")
+@bag_options
 def learn(
-    log: Path, model_in: Path | None, model_out: Path | None, as_json: bool, as_ascii: bool
+    log: Path,
+    model_in: Path | None,
+    model_out: Path | None,
+    as_json: bool,
+    as_ascii: bool,
+    **bag: Any,
 ) -> None:
     """Replay ``log``; every step with an action is one ``observe``."""
+    if is_bag_path(log):  # sbl learn BAG: sbl.bags reads it, this command prints the same way
+        learn_bag(log, bag, model_in=model_in, model_out=model_out, as_json=as_json, as_ascii=as_ascii)
+        return
+    if bag_options_given(bag):
+        raise ConfigError(f"{bag_options_given(bag)[0]}: only for a ROS bag, and {log} is none")
     if model_out is not None:
         check_output_file(model_out, option="--model-out")  # before the work, not after it
     learner = Learner.load(model_in) if model_in is not None else Learner()

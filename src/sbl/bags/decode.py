@@ -1,0 +1,193 @@
+"""Messages as what the learner's perception needs: RGB images, range readings, named actions.
+
+* ``sensor_msgs/Image`` in ``rgb8``, ``bgr8``, ``rgba8``, ``bgra8`` or ``mono8`` becomes an
+  ``H×W×3`` ``uint8`` RGB array (a view of the message's bytes where the layout allows);
+  ``sensor_msgs/CompressedImage`` in JPEG or PNG is decoded by Pillow.
+* ``sensor_msgs/LaserScan`` gives the nearest valid return (finite, within ``range_min`` to
+  ``range_max``) among the beams within half the sector either side of straight ahead; with no
+  return there, ``range_max`` (nothing within reach, as a clipped range sensor reads).
+  ``sensor_msgs/Range`` gives its ``range``, ``+inf``/``-inf`` read as its maximum/minimum.
+* ``geometry_msgs/Twist`` (or ``TwistStamped``'s ``twist``) becomes an action by thresholds: the
+  larger of ``|linear.x| / linear_threshold`` and ``|angular.z| / angular_threshold`` picks the
+  motion when it is at least 1: ``forward`` (``linear.x > 0``), ``backward``, ``left``
+  (``angular.z > 0``, counter-clockwise as ROS's REP 103 has it) or ``right``; below both
+  thresholds, ``idle_action`` (``stop``, or ``None``: no action).
+
+A message's time is its header stamp when it has one that is set (not zero), else the time the
+bag recorded it.
+
+>>> thresholds = CommandThresholds(linear=0.05, angular=0.1, idle_action=None)
+>>> thresholds.action(0.2, 0.0), thresholds.action(0.01, -0.5), thresholds.action(0.0, 0.05)
+('forward', 'right', None)
+"""
+
+from __future__ import annotations
+
+import io
+import math
+from dataclasses import dataclass
+from typing import Any, Final
+
+import numpy as np
+from numpy.typing import NDArray
+
+from sbl.bags.errors import BagError
+
+__all__ = [
+    "IMAGE_ENCODINGS",
+    "CommandThresholds",
+    "command_velocities",
+    "decode_image",
+    "message_time",
+    "range_reading",
+]
+
+#: Raw image encodings read, and where each keeps red, green and blue (or its one grey value).
+IMAGE_ENCODINGS: Final[dict[str, tuple[int, ...]]] = {
+    "rgb8": (0, 1, 2),
+    "rgba8": (0, 1, 2),
+    "bgr8": (2, 1, 0),
+    "bgra8": (2, 1, 0),
+    "mono8": (0,),
+}
+_CHANNELS: Final = {"rgb8": 3, "bgr8": 3, "rgba8": 4, "bgra8": 4, "mono8": 1}
+_COMPRESSED: Final = frozenset({"JPEG", "PNG"})
+#: Largest image side and pixel count decoded (the project's camera bound).
+MAX_SIDE: Final = 4096
+MAX_PIXELS: Final = 4096 * 4096
+
+
+def message_time(message: Any, received: int) -> int:
+    """The message's time in nanoseconds: its header stamp if set, else ``received``."""
+    header = getattr(message, "header", None)
+    if header is None:
+        return received
+    stamp = header.stamp
+    stamped = int(stamp.sec) * 1_000_000_000 + int(stamp.nanosec)
+    return stamped if stamped != 0 else received
+
+
+def decode_image(message: Any, msgtype: str, where: str) -> NDArray[np.uint8]:
+    """The message's picture as an ``H×W×3`` RGB ``uint8`` array.
+
+    Raises:
+        BagError: an unsupported encoding or format, a size out of bounds, too few bytes.
+    """
+    if msgtype.endswith("CompressedImage"):
+        return _decode_compressed(message, where)
+    encoding = str(message.encoding).lower()
+    if encoding not in IMAGE_ENCODINGS:
+        known = ", ".join(IMAGE_ENCODINGS)
+        raise BagError(f"{where}: unsupported image encoding {message.encoding!r} (known: {known})")
+    height, width, step = int(message.height), int(message.width), int(message.step)
+    channels = _CHANNELS[encoding]
+    _check_size(height, width, where)
+    data = np.asarray(message.data, dtype=np.uint8)
+    if step < width * channels or data.size < height * step:
+        raise BagError(
+            f"{where}: image data too short ({data.size} bytes for {height} rows of {step}, "
+            f"{width} pixels of {channels} bytes a row)"
+        )
+    rows = data[: height * step].reshape(height, step)[:, : width * channels]
+    pixels = rows.reshape(height, width, channels)
+    order = IMAGE_ENCODINGS[encoding]
+    if encoding == "mono8":
+        return np.repeat(pixels, 3, axis=2)
+    if encoding == "rgb8":
+        return pixels
+    # A contiguous copy: perception reads red and green as one 16-bit word.
+    return np.ascontiguousarray(pixels[:, :, list(order)])
+
+
+def _check_size(height: int, width: int, where: str) -> None:
+    if not (0 < height <= MAX_SIDE and 0 < width <= MAX_SIDE and height * width <= MAX_PIXELS):
+        raise BagError(
+            f"{where}: image of {width}×{height} pixels (1 to {MAX_SIDE} a side are read)"
+        )
+
+
+def _decode_compressed(message: Any, where: str) -> NDArray[np.uint8]:
+    from PIL import Image, UnidentifiedImageError
+
+    data = np.asarray(message.data, dtype=np.uint8).tobytes()
+    try:
+        with Image.open(io.BytesIO(data)) as picture:
+            if picture.format not in _COMPRESSED:
+                raise BagError(
+                    f"{where}: unsupported compressed image format {picture.format or 'unknown'} "
+                    f"(read: JPEG, PNG)"
+                )
+            _check_size(picture.height, picture.width, where)
+            rgb = np.asarray(picture.convert("RGB"), dtype=np.uint8)
+    except (UnidentifiedImageError, OSError, ValueError, SyntaxError) as exc:
+        raise BagError(f"{where}: cannot decode the compressed image ({exc})") from None
+    return rgb
+
+
+def range_reading(message: Any, msgtype: str, sector_deg: float, where: str) -> float | None:
+    """The distance ahead in metres, or ``None`` for a reading that says nothing (NaN).
+
+    Raises:
+        BagError: a scan whose limits are not finite numbers.
+    """
+    if msgtype.endswith("LaserScan"):
+        return _nearest_ahead(message, sector_deg, where)
+    value = float(message.range)
+    if math.isnan(value):
+        return None
+    if value == math.inf:
+        return float(message.max_range)
+    if value == -math.inf:
+        return float(message.min_range)
+    return value
+
+
+def _nearest_ahead(message: Any, sector_deg: float, where: str) -> float:
+    low, high = float(message.range_min), float(message.range_max)
+    start, step = float(message.angle_min), float(message.angle_increment)
+    if not all(math.isfinite(v) for v in (low, high, start, step)):
+        raise BagError(f"{where}: a scan with limits that are not finite numbers")
+    ranges = np.asarray(message.ranges, dtype=np.float64)
+    angles = start + step * np.arange(ranges.size)
+    # Angles folded into [-pi, pi): a scan may start anywhere.
+    ahead = np.abs(np.remainder(angles + math.pi, 2 * math.pi) - math.pi)
+    in_sector = ahead <= math.radians(sector_deg) / 2 + 1e-9
+    valid = in_sector & np.isfinite(ranges) & (ranges >= low) & (ranges <= high)
+    return float(ranges[valid].min()) if valid.any() else high
+
+
+def command_velocities(message: Any, msgtype: str, where: str) -> tuple[float, float]:
+    """``(linear.x, angular.z)`` of a ``Twist`` or a ``TwistStamped``.
+
+    Raises:
+        BagError: a velocity that is NaN or infinite.
+    """
+    twist = message.twist if msgtype.endswith("TwistStamped") else message
+    linear_x, angular_z = float(twist.linear.x), float(twist.angular.z)
+    if not (math.isfinite(linear_x) and math.isfinite(angular_z)):
+        raise BagError(f"{where}: a command whose velocity is not a finite number")
+    return linear_x, angular_z
+
+
+@dataclass(frozen=True, slots=True)
+class CommandThresholds:
+    """How a velocity command becomes a named action (see the module docstring).
+
+    Attributes:
+        linear: forward speed, m/s, from which ``linear.x`` is a move.
+        angular: turn rate, rad/s, from which ``angular.z`` is a turn.
+        idle_action: the action of a command below both thresholds; ``None``: no action.
+    """
+
+    linear: float = 0.05
+    angular: float = 0.1
+    idle_action: str | None = None
+
+    def action(self, linear_x: float, angular_z: float) -> str | None:
+        """The action a command of these velocities is (``None``: not an action)."""
+        move, turn = abs(linear_x) / self.linear, abs(angular_z) / self.angular
+        if max(move, turn) < 1:
+            return self.idle_action
+        if move >= turn:
+            return "forward" if linear_x > 0 else "backward"
+        return "left" if angular_z > 0 else "right"
