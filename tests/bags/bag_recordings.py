@@ -20,7 +20,8 @@ from typing import Any, Final, Literal
 import numpy as np
 from numpy.typing import NDArray
 from rosbags.rosbag1 import Writer as Writer1
-from rosbags.rosbag2 import StoragePlugin, Writer as Writer2
+from rosbags.rosbag2 import StoragePlugin
+from rosbags.rosbag2 import Writer as Writer2
 from rosbags.typesys import Stores, get_typestore
 
 from sbl.arena import ArenaEnv
@@ -159,7 +160,11 @@ def record(
             value = float(step.scene["range"].get("value") or 0.0)
             if range_type is not None:
                 messages.append(
-                    _Message(stamp + LATENCY_NS, "/scan", *_range(types, header(stamp, "laser"), value, range_type))
+                    _Message(
+                        stamp + LATENCY_NS,
+                        "/scan",
+                        *_range(types, header(stamp, "laser"), value, range_type),
+                    )
                 )
         if step.action is not None:
             start = command_start(index)
@@ -169,7 +174,9 @@ def record(
                 moving = k < COMMANDS_PER_ACTION
                 twist = _twist(types, linear if moving else 0.0, angular if moving else 0.0)
                 if commands == "stamped":
-                    twist = types["geometry_msgs/msg/TwistStamped"](header=header(at, "base"), twist=twist)
+                    twist = types["geometry_msgs/msg/TwistStamped"](
+                        header=header(at, "base"), twist=twist
+                    )
                 messages.append(
                     _Message(
                         at,
@@ -195,8 +202,12 @@ def write_bag(path: Path, kind: Kind, store: Any, messages: Sequence[Any]) -> Pa
         connections: dict[str, Any] = {}
         for item in messages:
             if item.topic not in connections:
-                connections[item.topic] = writer.add_connection(item.topic, item.msgtype, typestore=store)
-            writer.write(connections[item.topic], item.received, serialize(item.message, item.msgtype))
+                connections[item.topic] = writer.add_connection(
+                    item.topic, item.msgtype, typestore=store
+                )
+            writer.write(
+                connections[item.topic], item.received, serialize(item.message, item.msgtype)
+            )
     return path
 
 
@@ -212,7 +223,9 @@ def _image(types: Any, head: Any, rgb: NDArray[np.uint8], image_type: str, encod
         from PIL import Image
 
         buffer = io.BytesIO()
-        Image.fromarray(rgb).save(buffer, format="PNG" if image_type == "png" else "JPEG", quality=95)
+        Image.fromarray(rgb).save(
+            buffer, format="PNG" if image_type == "png" else "JPEG", quality=95
+        )
         data = np.frombuffer(buffer.getvalue(), dtype=np.uint8)
         return types["sensor_msgs/msg/CompressedImage"](header=head, format=image_type, data=data)
     pixels = {
@@ -237,13 +250,21 @@ def _image(types: Any, head: Any, rgb: NDArray[np.uint8], image_type: str, encod
 def _range(types: Any, head: Any, value: float, range_type: str) -> tuple[str, Any]:
     if range_type == "range":
         message = types["sensor_msgs/msg/Range"](
-            header=head, radiation_type=1, field_of_view=0.05, min_range=0.0, max_range=1.0, range=value
+            header=head,
+            radiation_type=1,
+            field_of_view=0.05,
+            min_range=0.0,
+            max_range=1.0,
+            range=value,
         )
         return "sensor_msgs/msg/Range", message
     half = SCAN_BEAMS // 2
     # The sensor's reading straight ahead; the beams beside it see the wall further away.
     ranges = np.array(
-        [value / math.cos(math.radians(i - half)) + 0.01 * abs(i - half) for i in range(SCAN_BEAMS)],
+        [
+            value / math.cos(math.radians(i - half)) + 0.01 * abs(i - half)
+            for i in range(SCAN_BEAMS)
+        ],
         dtype=np.float32,
     )
     ranges[half] = value

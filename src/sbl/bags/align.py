@@ -37,7 +37,7 @@ from collections.abc import Iterable
 from dataclasses import dataclass
 from typing import Generic, TypeVar
 
-__all__ = ["AlignmentCounts", "Aligner", "CommandRun", "command_runs"]
+__all__ = ["Aligner", "AlignmentCounts", "CommandRun", "command_runs"]
 
 Scene = TypeVar("Scene")
 

@@ -173,7 +173,9 @@ def _streamed_log(path: Path | None) -> Iterator[Callable[[LogEntry], None] | No
         temporary.unlink(missing_ok=True)
 
 
-def _tee(entries: Iterable[LogEntry], write: Callable[[LogEntry], None] | None) -> Iterator[LogEntry]:
+def _tee(
+    entries: Iterable[LogEntry], write: Callable[[LogEntry], None] | None
+) -> Iterator[LogEntry]:
     for entry in entries:
         if write is not None:
             write(entry)

@@ -27,7 +27,7 @@ import numpy as np
 from sbl.adapters import RGB, count_colours, palette_from_counts
 from sbl.arena.observation import RANGE_PERCEPT
 from sbl.arena.perception import Perceiver
-from sbl.bags.align import AlignmentCounts, Aligner, command_runs
+from sbl.bags.align import Aligner, AlignmentCounts, command_runs
 from sbl.bags.decode import (
     CommandThresholds,
     command_velocities,
@@ -106,7 +106,9 @@ class BagReport:
         return {
             "path": self.bag,
             "topics": {"image": self.image_topic, "cmd": self.cmd_topic, "range": self.range_topic},
-            "palette": {name: "#{:02x}{:02x}{:02x}".format(*rgb) for name, rgb in self.palette.items()},
+            "palette": {
+                name: "#{:02x}{:02x}{:02x}".format(*rgb) for name, rgb in self.palette.items()
+            },
             "frames": counts.frames + self.frames_without_range,
             "commands": self.commands,
             "actions": counts.actions,
@@ -162,9 +164,7 @@ class BagConversion:
             cmd_topic = choose_topic(name, topics, COMMAND, settings.cmd_topic)
             range_topic = choose_topic(name, topics, RANGE, settings.range_topic)
             assert image_topic is not None and cmd_topic is not None
-            commands, range_times, range_values = self._read_small(
-                reader, cmd_topic, range_topic
-            )
+            commands, range_times, range_values = self._read_small(reader, cmd_topic, range_topic)
             palette = dict(settings.palette or {}) or self._find_palette(reader, image_topic)
             perceiver = _perceiver(name, palette, settings.background, settings.min_pixels)
             aligner: Aligner[Scene] = Aligner(command_runs(commands), settings.settle)
@@ -291,8 +291,8 @@ def _messages(
         previous = last.get(topic)
         if previous is not None and time < previous:
             raise BagError(
-                f"{where}: timestamps go backwards ({time / 1e9:.9f} s after {previous / 1e9:.9f} s)"
+                f"{where}: timestamps go backwards "
+                f"({time / 1e9:.9f} s after {previous / 1e9:.9f} s)"
             )
         last[topic] = time
         yield topic, connection.msgtype, time, message, where
-

@@ -121,9 +121,7 @@ def open_bag(path: Path) -> Iterator[Any]:
         from rosbags.highlevel import AnyReader
         from rosbags.typesys import Stores, get_typestore
     except ImportError:
-        raise BagError(
-            f"{path}: reading ROS bags needs rosbags: pip install 'sbl[ros]'"
-        ) from None
+        raise BagError(f"{path}: reading ROS bags needs rosbags: pip install 'sbl[ros]'") from None
     source = bag_source(path)
     # ROS 2 sqlite3 bags before Iron store no message definitions: the standard ones serve.
     try:
@@ -167,7 +165,10 @@ def reason(exc: BaseException) -> str:
 
 
 def choose_topic(
-    bag: str | os.PathLike[str], topics: Mapping[str, str | None], kind: TopicKind, given: str | None
+    bag: str | os.PathLike[str],
+    topics: Mapping[str, str | None],
+    kind: TopicKind,
+    given: str | None,
 ) -> str | None:
     """The topic of ``kind``: ``given``, checked, or the bag's only one; ``None`` if optional.
 
@@ -203,11 +204,10 @@ def choose_topic(
     if not kind.required:
         return None
     present = ", ".join(
-        f"{name} ({_short_type(msgtype or 'mixed types')})" for name, msgtype in sorted(topics.items())
+        f"{name} ({_short_type(msgtype or 'mixed types')})"
+        for name, msgtype in sorted(topics.items())
     )
-    raise BagError(
-        f"{bag}: no {kind.what} topic ({_expected(kind)}); topics: {present or 'none'}"
-    )
+    raise BagError(f"{bag}: no {kind.what} topic ({_expected(kind)}); topics: {present or 'none'}")
 
 
 def _expected(kind: TopicKind) -> str:

@@ -46,7 +46,9 @@ def learn(
 ) -> None:
     """Replay ``log``; every step with an action is one ``observe``."""
     if is_bag_path(log):  # sbl learn BAG: sbl.bags reads it, this command prints the same way
-        learn_bag(log, bag, model_in=model_in, model_out=model_out, as_json=as_json, as_ascii=as_ascii)
+        learn_bag(
+            log, bag, model_in=model_in, model_out=model_out, as_json=as_json, as_ascii=as_ascii
+        )
         return
     if bag_options_given(bag):
         raise ConfigError(f"{bag_options_given(bag)[0]}: only for a ROS bag, and {log} is none")
