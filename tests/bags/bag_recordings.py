@@ -121,6 +121,8 @@ def record(
     encoding: str = "rgb8",
     range_type: Literal["scan", "range"] | None = "scan",
     commands: Literal["twist", "stamped"] = "twist",
+    stamps: Sequence[int] | None = None,
+    also_on: str | None = None,
 ) -> Path:
     """Write the walk as a bag at ``path`` (a folder for ROS 2, a ``.bag`` file for ROS 1).
 
@@ -133,6 +135,8 @@ def record(
         encoding: a raw image's encoding.
         range_type: the range as a ``LaserScan``, a ``Range``, or not recorded.
         commands: ``Twist`` or ``TwistStamped``.
+        stamps: each frame's header stamp, where it is not its time (a clock gone wrong).
+        also_on: a second image topic carrying the same frames.
     """
     store = get_typestore(Stores.ROS1_NOETIC if kind == "ros1" else Stores.ROS2_HUMBLE)
     types = store.types
@@ -149,14 +153,10 @@ def record(
     for index, step in enumerate(steps):
         stamp = times[index]
         if stamp is not None:
-            messages.append(
-                _Message(
-                    stamp + LATENCY_NS,
-                    "/camera/image_raw",
-                    image_msgtype,
-                    _image(types, header(stamp, "camera"), step.image, image_type, encoding),
-                )
-            )
+            stamped = stamp if stamps is None else stamps[index]
+            image = _image(types, header(stamped, "camera"), step.image, image_type, encoding)
+            for topic in ("/camera/image_raw", *([also_on] if also_on else [])):
+                messages.append(_Message(stamp + LATENCY_NS, topic, image_msgtype, image))
             value = float(step.scene["range"].get("value") or 0.0)
             if range_type is not None:
                 messages.append(
@@ -234,7 +234,7 @@ def _image(types: Any, head: Any, rgb: NDArray[np.uint8], image_type: str, encod
         "rgba8": np.dstack([rgb, np.full(rgb.shape[:2], 255, np.uint8)]),
         "bgra8": np.dstack([rgb[:, :, ::-1], np.full(rgb.shape[:2], 255, np.uint8)]),
         "mono8": rgb[:, :, :1],
-    }[encoding]
+    }.get(encoding, rgb)  # any other encoding: the RGB bytes under its name
     height, width, channels = pixels.shape
     return types["sensor_msgs/msg/Image"](
         header=head,

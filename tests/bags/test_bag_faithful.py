@@ -146,9 +146,7 @@ def test_mono8_frames_are_grey(
     colours = {int(colour.lstrip("#")[:2], 16) for colour in got["bag"]["palette"].values()}
     reds = {rgb[0] for rgb in NAMED_COLOURS.values()} | {30}
     assert colours <= reds
-    assert all(
-        value[1:3] == value[3:5] == value[5:7] for value in got["bag"]["palette"].values()
-    )
+    assert all(value[1:3] == value[3:5] == value[5:7] for value in got["bag"]["palette"].values())
 
 
 def test_colour_classes_are_found_in_the_bags_own_images(
@@ -156,7 +154,9 @@ def test_colour_classes_are_found_in_the_bags_own_images(
 ) -> None:
     bag = record(bag_path(tmp_path, "mcap"), "mcap", walk)
     got = learned([str(bag), "--background", background_option()], capsys)
-    arena = {name: value.lower() for name, value in (p.split("=") for p in palette_option().split(","))}
+    arena = {
+        name: value.lower() for name, value in (p.split("=") for p in palette_option().split(","))
+    }
     # The five colours of the arena, named as `sbl run --env` names colours it finds.
     assert sorted(got["bag"]["palette"].values()) == sorted(arena.values())
     assert got["bag"]["palette"]["White"] == arena["White"]

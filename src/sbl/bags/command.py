@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import json
 import os
+import re
 import secrets
 from collections.abc import Callable, Iterable, Iterator, Mapping
 from contextlib import contextmanager
@@ -125,22 +126,23 @@ def bag_options_given(options: Mapping[str, Any]) -> list[str]:
     ]
 
 
-def _settings(options: Mapping[str, Any]) -> BagSettings:
-    def colour(text: str) -> tuple[int, int, int]:
-        # parse_palette checks one NAME=#rrggbb item, which a bare colour is with a name added.
-        return next(iter(parse_palette(f"background={text}").values()))
+def _colour(text: str, option: str) -> tuple[int, int, int]:
+    digits = text.strip().removeprefix("#")
+    if not re.fullmatch(r"[0-9a-fA-F]{6}", digits):
+        raise ConfigError(f"{option}: expected a colour as #rrggbb, got {text!r}")
+    return (int(digits[0:2], 16), int(digits[2:4], 16), int(digits[4:6], 16))
 
+
+def _settings(options: Mapping[str, Any]) -> BagSettings:
     palette = options.get("palette")
     background = options.get("background")
-    if background is not None and "=" in background:
-        raise ConfigError(f"--background: expected a colour as #rrggbb, got {background!r}")
     return BagSettings(
         image_topic=options.get("image_topic"),
         cmd_topic=options.get("cmd_topic"),
         range_topic=options.get("range_topic"),
         range_sector_deg=float(options.get("range_sector", 10.0)),
         palette=None if palette is None else parse_palette(palette),
-        background=None if background is None else colour(background),
+        background=None if background is None else _colour(background, "--background"),
         min_pixels=int(options.get("min_pixels", 4)),
         thresholds=CommandThresholds(
             linear=float(options.get("linear_threshold", 0.05)),

@@ -119,7 +119,13 @@ def _decode_compressed(message: Any, where: str) -> NDArray[np.uint8]:
                 )
             _check_size(picture.height, picture.width, where)
             rgb = np.asarray(picture.convert("RGB"), dtype=np.uint8)
-    except (UnidentifiedImageError, OSError, ValueError, SyntaxError) as exc:
+    except UnidentifiedImageError:
+        shown = str(message.format)[:40]
+        raise BagError(
+            f"{where}: cannot decode the compressed image (format {shown!r}; read: JPEG, PNG)"
+        ) from None
+    except (OSError, ValueError, SyntaxError) as exc:
+        # A truncated or damaged JPEG or PNG.
         raise BagError(f"{where}: cannot decode the compressed image ({exc})") from None
     return rgb
 

@@ -1,0 +1,185 @@
+"""Bad bags: exit 2, one line naming the file (and the topic), nothing written."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import pytest
+
+pytest.importorskip("rosbags", reason="the bag tests need rosbags: pip install -e '.[ros]'")
+
+from bag_recordings import (  # noqa: E402
+    Kind,
+    background_option,
+    frame_times,
+    palette_option,
+    record,
+)
+from conftest import STEPS, run  # noqa: E402
+from rosbags.rosbag2 import StoragePlugin, Writer  # noqa: E402
+from rosbags.typesys import Stores, get_typestore  # noqa: E402
+
+COLOURS = ["--palette", palette_option(), "--background", background_option()]
+
+
+def refused(bag: Path, argv: list[str], tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> str:
+    """Run ``sbl learn BAG ARGV`` with every output; check it failed cleanly; its error line."""
+    out = tmp_path / "out"
+    out.mkdir(exist_ok=True)
+    outputs = ["--log-out", str(out / "log.jsonl"), "--model-out", str(out / "model.json")]
+    code = run(["learn", str(bag), *COLOURS, *argv, *outputs])
+    captured = capsys.readouterr()
+    assert code == 2, captured
+    lines = captured.err.splitlines()
+    assert len(lines) == 1 and lines[0].startswith("sbl: error: "), captured.err
+    assert "Traceback" not in captured.err and captured.out == ""
+    assert list(out.iterdir()) == []  # nothing written, no temporary file left
+    return lines[0]
+
+
+def test_a_file_that_is_no_bag(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    fake = tmp_path / "notes.bag"
+    fake.write_text("these are my notes, not a bag\n", encoding="utf-8")
+    line = refused(fake, [], tmp_path, capsys)
+    assert str(fake) in line and "not a readable ROS bag" in line
+
+
+def test_a_folder_that_is_no_bag(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    folder = tmp_path / "photos"
+    folder.mkdir()
+    (folder / "a.txt").write_text("x", encoding="utf-8")
+    line = refused(folder, [], tmp_path, capsys)
+    assert (
+        line == f"sbl: error: {folder}: not a ROS bag (a folder with metadata.yaml, .mcap or .db3)"
+    )
+
+
+@pytest.mark.parametrize("kind", ["mcap", "sqlite3", "ros1"])
+def test_a_truncated_bag(
+    kind: Kind, walk: list[Any], tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    bag = record(tmp_path / ("cut.bag" if kind == "ros1" else "cut"), kind, walk)
+    storage = bag if kind == "ros1" else next(p for p in bag.iterdir() if p.suffix != ".yaml")
+    data = storage.read_bytes()
+    storage.write_bytes(data[: len(data) // 2])
+    line = refused(bag, [], tmp_path, capsys)
+    assert str(bag) in line
+
+
+def test_a_missing_topic_lists_the_bags_topics(
+    walk: list[Any], tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    bag = record(tmp_path / "walk", "mcap", walk)
+    line = refused(bag, ["--image-topic", "/front/image"], tmp_path, capsys)
+    assert line == (
+        f"sbl: error: {bag}: --image-topic /front/image: no such topic "
+        "(topics: /camera/image_raw, /cmd_vel, /scan)"
+    )
+
+
+def test_an_ambiguous_topic_lists_the_candidates(
+    walk: list[Any], tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    bag = record(tmp_path / "walk", "sqlite3", walk, also_on="/rear/image_raw")
+    line = refused(bag, [], tmp_path, capsys)
+    assert line == (
+        f"sbl: error: {bag}: 2 image topics, pick one with --image-topic: "
+        "/camera/image_raw (sensor_msgs/Image), /rear/image_raw (sensor_msgs/Image)"
+    )
+    # Named, the choice is made.
+    assert run(["learn", str(bag), *COLOURS, "--image-topic", "/rear/image_raw"]) == 0
+
+
+def test_a_topic_of_the_wrong_type(
+    walk: list[Any], tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    bag = record(tmp_path / "walk.bag", "ros1", walk)
+    line = refused(bag, ["--image-topic", "/scan"], tmp_path, capsys)
+    assert line == (
+        f"sbl: error: {bag}: /scan: unsupported message type sensor_msgs/LaserScan for the image "
+        "topic (expected sensor_msgs/CompressedImage or sensor_msgs/Image)"
+    )
+
+
+def test_no_command_topic(
+    walk: list[Any], tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    still = [type(step)(step.scene, step.image, None) for step in walk]
+    bag = record(tmp_path / "still", "mcap", still)
+    line = refused(bag, [], tmp_path, capsys)
+    assert line.startswith(f"sbl: error: {bag}: no command topic (")
+    assert "/camera/image_raw (sensor_msgs/Image)" in line
+
+
+def test_an_unsupported_encoding(
+    walk: list[Any], tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    bag = record(tmp_path / "yuv", "mcap", walk, encoding="yuv422")
+    line = refused(bag, [], tmp_path, capsys)
+    assert line.startswith(
+        f"sbl: error: {bag}: /camera/image_raw: message 1: unsupported image encoding 'yuv422'"
+    )
+
+
+def test_a_compressed_image_that_is_not_jpeg_or_png(
+    walk: list[Any], tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    bag = record(tmp_path / "jpeg", "mcap", walk, image_type="jpeg")
+    # Corrupt every compressed frame's bytes in place (same length, so the bag stays whole).
+    storage = next(p for p in bag.iterdir() if p.suffix == ".mcap")
+    data = storage.read_bytes().replace(b"\xff\xd8\xff", b"GIF")
+    storage.write_bytes(data)
+    line = refused(bag, [], tmp_path, capsys)
+    assert line == (
+        f"sbl: error: {bag}: /camera/image_raw: message 1: cannot decode the compressed image "
+        "(format 'jpeg'; read: JPEG, PNG)"
+    )
+
+
+def test_an_empty_bag(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    store = get_typestore(Stores.ROS2_HUMBLE)
+    bag = tmp_path / "empty"
+    with Writer(bag, version=9, storage_plugin=StoragePlugin.MCAP) as writer:
+        writer.add_connection("/camera/image_raw", "sensor_msgs/msg/Image", typestore=store)
+    line = refused(bag, [], tmp_path, capsys)
+    assert line == f"sbl: error: {bag}: the bag is empty (no messages)"
+
+
+def test_timestamps_going_backwards(
+    walk: list[Any], tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    stamps = frame_times(STEPS)
+    stamps[20] = stamps[18]  # the camera's clock jumped back one second at frame 20
+    bag = record(tmp_path / "clock.bag", "ros1", walk, stamps=stamps)
+    line = refused(bag, [], tmp_path, capsys)
+    assert line.startswith(f"sbl: error: {bag}: /camera/image_raw: message 21: timestamps go back")
+
+
+def test_bag_options_on_a_log_are_refused(
+    walk_log: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    assert run(["learn", str(walk_log), "--image-topic", "/camera"]) == 2
+    assert capsys.readouterr().err == (
+        f"sbl: error: --image-topic: only for a ROS bag, and {walk_log} is none\n"
+    )
+
+
+@pytest.mark.parametrize(
+    ("argv", "problem"),
+    [
+        (["--palette", "Red"], "palette: 'Red': expected NAME=#rrggbb"),
+        (["--background", "grey"], "--background: expected a colour as #rrggbb, got 'grey'"),
+        (["--range-sector", "0"], "--range-sector"),
+        (["--linear-threshold", "-1"], "--linear-threshold"),
+    ],
+)
+def test_bad_option_values(
+    argv: list[str],
+    problem: str,
+    walk: list[Any],
+    tmp_path: Path,
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    bag = record(tmp_path / "walk", "mcap", walk)
+    assert problem in refused(bag, argv, tmp_path, capsys)
