@@ -10,7 +10,9 @@ for 0.3 s, then one zero ``Twist`` (stop); a step every 0.5 s from 1,700,000,000
 
 from __future__ import annotations
 
+import functools
 import io
+import json
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -18,6 +20,7 @@ from pathlib import Path
 from typing import Any, Final, Literal
 
 import numpy as np
+import pytest
 from numpy.typing import NDArray
 from rosbags.rosbag1 import Writer as Writer1
 from rosbags.rosbag2 import StoragePlugin
@@ -26,8 +29,11 @@ from rosbags.typesys import Stores, get_typestore
 
 from sbl.arena import ArenaEnv
 from sbl.arena.config import ArenaConfig
+from sbl.cli import main
 from sbl.percepts import Scene
 from sbl.runlog import LogEntry, write_log
+
+STEPS: Final = 60  # a short walk keeps the folder fast; long enough to learn and refine rules
 
 Kind = Literal["mcap", "sqlite3", "ros1"]
 KINDS: Final[tuple[Kind, ...]] = ("mcap", "sqlite3", "ros1")
@@ -281,3 +287,27 @@ def _range(types: Any, head: Any, value: float, range_type: str) -> tuple[str, A
         intensities=np.zeros(0, dtype=np.float32),
     )
     return "sensor_msgs/msg/LaserScan", message
+
+
+@functools.cache
+def shared_walk() -> tuple[Step, ...]:
+    """The walk most tests record (made once: a walk is deterministic)."""
+    return tuple(walk(seed=3, steps=STEPS))
+
+
+def run(argv: list[str]) -> int:
+    """``sbl ARGV``'s exit status."""
+    with pytest.raises(SystemExit) as stop:
+        main(argv)
+        raise SystemExit(0)
+    code = stop.value.code
+    return code if isinstance(code, int) else 1
+
+
+def learned(argv: list[str], capsys: pytest.CaptureFixture[str]) -> dict[str, Any]:
+    """``sbl learn ARGV --json``'s object (the command must succeed)."""
+    code = run(["learn", *argv, "--json"])
+    captured = capsys.readouterr()
+    assert code == 0, captured.err
+    result: dict[str, Any] = json.loads(captured.out)
+    return result

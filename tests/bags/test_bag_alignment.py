@@ -4,29 +4,44 @@ from __future__ import annotations
 
 import math
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 import pytest
 
 pytest.importorskip("rosbags", reason="the bag tests need rosbags: pip install -e '.[ros]'")
 
-from bag_recordings import (  # noqa: E402
+from bag_recordings import (
     COMMAND_EVERY_NS,
     COMMANDS_PER_ACTION,
+    STEPS,
+    Step,
     background_option,
     command_start,
     frame_times,
+    learned,
     palette_option,
     record,
+    shared_walk,
+    write_walk_log,
 )
-from conftest import STEPS, learned  # noqa: E402
 
-from sbl.bags import CommandThresholds, command_runs  # noqa: E402
-from sbl.bags.align import AlignmentCounts, Aligner  # noqa: E402
-from sbl.runlog import LogEntry, read_log, write_log  # noqa: E402
+from sbl.bags import CommandThresholds, command_runs
+from sbl.bags.align import Aligner, AlignmentCounts
+from sbl.runlog import LogEntry, read_log, write_log
 
 COLOURS = ["--palette", palette_option(), "--background", background_option()]
+
+
+@pytest.fixture
+def walk() -> list[Step]:
+    return list(shared_walk())
+
+
+@pytest.fixture
+def walk_log(tmp_path: Path) -> Path:
+    return write_walk_log(shared_walk(), tmp_path / "log.jsonl")
+
+
 MS = 1_000_000
 
 
@@ -60,17 +75,16 @@ def rule(times: list[int | None], actions: list[str | None]) -> list[tuple[int, 
         if before is not None and after is not None:
             kept.append((before, action, after))
     lines: list[tuple[int, str | None]] = []
-    for n, (before, action, after) in enumerate(kept):
-        if n == 0 or kept[n - 1][2] != before:
-            if n > 0:
-                lines.append((kept[n - 1][2], None))
+    for n, (before, action, _) in enumerate(kept):
+        if n > 0 and kept[n - 1][2] != before:
+            lines.append((kept[n - 1][2], None))  # the stretch before ends without an action
         lines.append((before, action))
     lines.append((kept[-1][2], None))
     return lines
 
 
 def test_a_jittery_camera_is_aligned_by_the_documented_rule(
-    walk: list[Any], tmp_path: Path, capsys: pytest.CaptureFixture[str]
+    walk: list[Step], tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
     times = jittery_times()
     bag = record(tmp_path / "jitter", "mcap", walk, times=times)
@@ -170,7 +184,7 @@ def test_commands_become_actions_by_the_thresholds(
 
 
 def test_thresholds_are_settable(
-    walk: list[Any], tmp_path: Path, capsys: pytest.CaptureFixture[str]
+    walk: list[Step], tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
     bag = record(tmp_path / "walk", "sqlite3", walk)
     # The walk turns at 0.5 rad/s and moves at 0.2 m/s: above these thresholds only moves count

@@ -3,24 +3,37 @@
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Any
 
 import pytest
 
 pytest.importorskip("rosbags", reason="the bag tests need rosbags: pip install -e '.[ros]'")
 
-from bag_recordings import (  # noqa: E402
+from bag_recordings import (
+    STEPS,
     Kind,
+    Step,
     background_option,
     frame_times,
     palette_option,
     record,
+    run,
+    shared_walk,
+    write_walk_log,
 )
-from conftest import STEPS, run  # noqa: E402
-from rosbags.rosbag2 import StoragePlugin, Writer  # noqa: E402
-from rosbags.typesys import Stores, get_typestore  # noqa: E402
+from rosbags.rosbag2 import StoragePlugin, Writer
+from rosbags.typesys import Stores, get_typestore
 
 COLOURS = ["--palette", palette_option(), "--background", background_option()]
+
+
+@pytest.fixture
+def walk() -> list[Step]:
+    return list(shared_walk())
+
+
+@pytest.fixture
+def walk_log(tmp_path: Path) -> Path:
+    return write_walk_log(shared_walk(), tmp_path / "log.jsonl")
 
 
 def refused(bag: Path, argv: list[str], tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> str:
@@ -57,7 +70,7 @@ def test_a_folder_that_is_no_bag(tmp_path: Path, capsys: pytest.CaptureFixture[s
 
 @pytest.mark.parametrize("kind", ["mcap", "sqlite3", "ros1"])
 def test_a_truncated_bag(
-    kind: Kind, walk: list[Any], tmp_path: Path, capsys: pytest.CaptureFixture[str]
+    kind: Kind, walk: list[Step], tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
     bag = record(tmp_path / ("cut.bag" if kind == "ros1" else "cut"), kind, walk)
     storage = bag if kind == "ros1" else next(p for p in bag.iterdir() if p.suffix != ".yaml")
@@ -68,7 +81,7 @@ def test_a_truncated_bag(
 
 
 def test_a_missing_topic_lists_the_bags_topics(
-    walk: list[Any], tmp_path: Path, capsys: pytest.CaptureFixture[str]
+    walk: list[Step], tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
     bag = record(tmp_path / "walk", "mcap", walk)
     line = refused(bag, ["--image-topic", "/front/image"], tmp_path, capsys)
@@ -79,7 +92,7 @@ def test_a_missing_topic_lists_the_bags_topics(
 
 
 def test_an_ambiguous_topic_lists_the_candidates(
-    walk: list[Any], tmp_path: Path, capsys: pytest.CaptureFixture[str]
+    walk: list[Step], tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
     bag = record(tmp_path / "walk", "sqlite3", walk, also_on="/rear/image_raw")
     line = refused(bag, [], tmp_path, capsys)
@@ -92,7 +105,7 @@ def test_an_ambiguous_topic_lists_the_candidates(
 
 
 def test_a_topic_of_the_wrong_type(
-    walk: list[Any], tmp_path: Path, capsys: pytest.CaptureFixture[str]
+    walk: list[Step], tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
     bag = record(tmp_path / "walk.bag", "ros1", walk)
     line = refused(bag, ["--image-topic", "/scan"], tmp_path, capsys)
@@ -103,7 +116,7 @@ def test_a_topic_of_the_wrong_type(
 
 
 def test_no_command_topic(
-    walk: list[Any], tmp_path: Path, capsys: pytest.CaptureFixture[str]
+    walk: list[Step], tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
     still = [type(step)(step.scene, step.image, None) for step in walk]
     bag = record(tmp_path / "still", "mcap", still)
@@ -113,7 +126,7 @@ def test_no_command_topic(
 
 
 def test_an_unsupported_encoding(
-    walk: list[Any], tmp_path: Path, capsys: pytest.CaptureFixture[str]
+    walk: list[Step], tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
     bag = record(tmp_path / "yuv", "mcap", walk, encoding="yuv422")
     line = refused(bag, [], tmp_path, capsys)
@@ -123,7 +136,7 @@ def test_an_unsupported_encoding(
 
 
 def test_a_compressed_image_that_is_not_jpeg_or_png(
-    walk: list[Any], tmp_path: Path, capsys: pytest.CaptureFixture[str]
+    walk: list[Step], tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
     bag = record(tmp_path / "jpeg", "mcap", walk, image_type="jpeg")
     # Corrupt every compressed frame's bytes in place (same length, so the bag stays whole).
@@ -147,7 +160,7 @@ def test_an_empty_bag(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> Non
 
 
 def test_timestamps_going_backwards(
-    walk: list[Any], tmp_path: Path, capsys: pytest.CaptureFixture[str]
+    walk: list[Step], tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
     stamps = frame_times(STEPS)
     stamps[20] = stamps[18]  # the camera's clock jumped back one second at frame 20
@@ -177,7 +190,7 @@ def test_bag_options_on_a_log_are_refused(
 def test_bad_option_values(
     argv: list[str],
     problem: str,
-    walk: list[Any],
+    walk: list[Step],
     tmp_path: Path,
     capsys: pytest.CaptureFixture[str],
 ) -> None:

@@ -14,21 +14,36 @@ import pytest
 
 pytest.importorskip("rosbags", reason="the bag tests need rosbags: pip install -e '.[ros]'")
 
-from bag_recordings import (  # noqa: E402
+from bag_recordings import (
     KINDS,
+    STEPS,
     Kind,
+    Step,
     background_option,
+    learned,
     palette_option,
     record,
+    run,
+    shared_walk,
+    write_walk_log,
 )
-from conftest import STEPS, learned, run  # noqa: E402
 
-from sbl.arena.config import NAMED_COLOURS  # noqa: E402
-from sbl.learner import Learner  # noqa: E402
-from sbl.runlog import read_log  # noqa: E402
-from sbl.session import run_session  # noqa: E402
+from sbl.arena.config import NAMED_COLOURS
+from sbl.learner import Learner
+from sbl.runlog import read_log
+from sbl.session import run_session
 
 COLOURS = ["--palette", palette_option(), "--background", background_option()]
+
+
+@pytest.fixture
+def walk() -> list[Step]:
+    return list(shared_walk())
+
+
+@pytest.fixture
+def walk_log(tmp_path: Path) -> Path:
+    return write_walk_log(shared_walk(), tmp_path / "log.jsonl")
 
 
 def bag_path(tmp_path: Path, kind: Kind) -> Path:
@@ -42,7 +57,7 @@ def rules_of(result: dict[str, Any]) -> dict[str, Any]:
 @pytest.mark.parametrize("kind", KINDS)
 def test_a_bag_teaches_exactly_the_rules_of_the_runs_own_log(
     kind: Kind,
-    walk: list[Any],
+    walk: list[Step],
     walk_log: Path,
     tmp_path: Path,
     capsys: pytest.CaptureFixture[str],
@@ -64,7 +79,7 @@ def test_a_bag_teaches_exactly_the_rules_of_the_runs_own_log(
 
 
 def test_the_converted_log_replays_to_the_same_rules_and_holds_the_runs_scenes(
-    walk: list[Any], walk_log: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+    walk: list[Step], walk_log: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
     bag = record(bag_path(tmp_path, "mcap"), "mcap", walk)
     converted = tmp_path / "converted.jsonl"
@@ -82,7 +97,7 @@ def test_the_converted_log_replays_to_the_same_rules_and_holds_the_runs_scenes(
 
 
 def test_text_output_ends_with_what_the_bag_held(
-    walk: list[Any], tmp_path: Path, capsys: pytest.CaptureFixture[str]
+    walk: list[Step], tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
     bag = record(bag_path(tmp_path, "ros1"), "ros1", walk)
     assert run(["learn", str(bag), *COLOURS]) == 0
@@ -110,7 +125,7 @@ def test_text_output_ends_with_what_the_bag_held(
 def test_every_image_encoding_range_and_command_type_teaches_the_same(
     options: dict[str, Any],
     argv: list[str],
-    walk: list[Any],
+    walk: list[Step],
     walk_log: Path,
     tmp_path: Path,
     capsys: pytest.CaptureFixture[str],
@@ -122,7 +137,7 @@ def test_every_image_encoding_range_and_command_type_teaches_the_same(
 
 
 def test_jpeg_frames_are_perceived_by_their_nearest_colours(
-    walk: list[Any], walk_log: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+    walk: list[Step], walk_log: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
     bag = record(bag_path(tmp_path, "mcap"), "mcap", walk, image_type="jpeg")
     converted = tmp_path / "jpeg.jsonl"
@@ -138,7 +153,7 @@ def test_jpeg_frames_are_perceived_by_their_nearest_colours(
 
 
 def test_mono8_frames_are_grey(
-    walk: list[Any], tmp_path: Path, capsys: pytest.CaptureFixture[str]
+    walk: list[Step], tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
     bag = record(bag_path(tmp_path, "sqlite3"), "sqlite3", walk, encoding="mono8")
     got = learned([str(bag)], capsys)
@@ -150,7 +165,7 @@ def test_mono8_frames_are_grey(
 
 
 def test_colour_classes_are_found_in_the_bags_own_images(
-    walk: list[Any], walk_log: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+    walk: list[Step], walk_log: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
     bag = record(bag_path(tmp_path, "mcap"), "mcap", walk)
     got = learned([str(bag), "--background", background_option()], capsys)
@@ -164,7 +179,7 @@ def test_colour_classes_are_found_in_the_bags_own_images(
 
 
 def test_a_model_learned_from_a_bag_runs_in_the_arena(
-    walk: list[Any], tmp_path: Path, capsys: pytest.CaptureFixture[str]
+    walk: list[Step], tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
     bag = record(bag_path(tmp_path, "ros1"), "ros1", walk)
     model = tmp_path / "model.json"
