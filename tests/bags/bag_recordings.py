@@ -22,6 +22,9 @@ from typing import Any, Final, Literal
 import numpy as np
 import pytest
 from numpy.typing import NDArray
+
+pytest.importorskip("rosbags", reason="the bag tests need rosbags: pip install -e '.[ros]'")
+
 from rosbags.rosbag1 import Writer as Writer1
 from rosbags.rosbag2 import StoragePlugin
 from rosbags.rosbag2 import Writer as Writer2
