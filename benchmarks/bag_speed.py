@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import argparse
 import os
+import subprocess
 import sys
 import tempfile
 import time
@@ -54,27 +55,32 @@ def settings_for(config: ArenaConfig) -> BagSettings:
     return BagSettings(palette=palette, background=BACKGROUND_RGB)
 
 
-def speed(frames: int, folder: Path, kind: str) -> None:
+def speed(frames: int, folder: Path, kind: str, frames_per_step: int) -> None:
     config = ArenaConfig.from_mapping({"camera": {"width": 640, "height": 480}})
-    steps = walk(seed=0, steps=frames - 1, config=config)
-    bag = record(folder / ("speed.bag" if kind == "ros1" else f"speed_{kind}"), kind, steps)  # type: ignore[arg-type]
+    steps = walk(seed=0, steps=max(1, frames // frames_per_step) - 1, config=config)
+    frames = len(steps) * frames_per_step
+    name = f"speed{frames_per_step}" + (".bag" if kind == "ros1" else f"_{kind}")
+    bag = record(folder / name, kind, steps, frames_per_step=frames_per_step)  # type: ignore[arg-type]
     size = sum(p.stat().st_size for p in ([bag] if bag.is_file() else bag.iterdir()))
     conversion = BagConversion(bag, settings_for(config))
     wall, cpu = time.perf_counter(), time.process_time()
     lines = sum(1 for _ in conversion.entries())
     wall, cpu = time.perf_counter() - wall, time.process_time() - cpu
-    assert conversion.report is not None and conversion.report.alignment.frames == frames
+    report = conversion.report
+    assert report is not None and report.alignment.frames == frames
     camera = Camera(config)
     perceiver = Perceiver(camera.palette, camera.class_names, config.camera.min_blob_pixels)
     alone = time.process_time()
     for step in steps:
         perceiver.perceive(step.image)
-    alone = time.process_time() - alone
+    alone = (time.process_time() - alone) / len(steps)
+    camera_rate = f"{frames_per_step * 2} Hz camera, " if frames_per_step > 1 else ""
     print(
-        f"speed ({kind}, 640×480 rgb8, {frames} frames, {size / 2**20:.0f} MiB, {lines} lines): "
+        f"speed ({kind}, 640×480 rgb8, {camera_rate}{frames} frames of which "
+        f"{report.alignment.frames_used} are scenes, {size / 2**20:.0f} MiB, {lines} lines): "
         f"{frames / wall:.0f} frames/s by the wall clock, {frames / cpu:.0f} frames/s of CPU "
-        f"time ({1000 * cpu / frames:.2f} ms a frame, of which perception alone "
-        f"{1000 * alone / frames:.2f} ms); target {SPEED_TARGET:.0f}: "
+        f"time ({1000 * cpu / frames:.2f} ms a frame; perception alone "
+        f"{1000 * alone:.2f} ms a scene); target {SPEED_TARGET:.0f}: "
         f"{'met' if frames / cpu >= SPEED_TARGET else 'NOT met'} (CPU), "
         f"{'met' if frames / wall >= SPEED_TARGET else 'not met'} (wall, load "
         f"{os.getloadavg()[0]:.1f} on {os.cpu_count()} cores)"
@@ -82,25 +88,30 @@ def speed(frames: int, folder: Path, kind: str) -> None:
 
 
 def memory(frames: int, folder: Path) -> None:
-    config = ArenaConfig()
-    bag = record(folder / "memory", "mcap", walk(seed=1, steps=frames - 1, config=config))
+    # The bag is made here, converted in a fresh process: its RSS is the conversion's alone.
+    bag = record(folder / "memory", "mcap", walk(seed=1, steps=frames - 1, config=ArenaConfig()))
     size = sum(p.stat().st_size for p in bag.iterdir())
-    conversion = BagConversion(bag, settings_for(config))
+    child = [sys.executable, __file__, "--convert", str(bag), "--memory-frames", str(frames)]
+    result = subprocess.run(child, capture_output=True, text=True, check=True)
+    print(f"memory (mcap, 64×48, {frames} frames, {size / 2**20:.0f} MiB bag): {result.stdout}")
+
+
+def convert(bag: Path, frames: int) -> None:
+    conversion = BagConversion(bag, settings_for(ArenaConfig()))
     checkpoints: dict[int, float] = {}
     started = time.perf_counter()
-    with LogWriter(folder / "converted.jsonl") as log:
+    with LogWriter(bag.parent / "converted.jsonl") as log:
         for line, entry in enumerate(conversion.entries(), start=1):
             log.write_entry(entry)
             if line in (2_000, frames):
                 checkpoints[line] = rss_mib()
     elapsed = time.perf_counter() - started
-    checkpoints.setdefault(frames, rss_mib())
-    first, last = checkpoints.get(2_000, checkpoints[frames]), checkpoints[frames]
+    first, last = checkpoints[2_000], checkpoints.get(frames, rss_mib())
     print(
-        f"memory (mcap, 64×48, {frames} frames, {size / 2**20:.0f} MiB bag, {elapsed:.1f} s): "
-        f"RSS {first:.1f} MiB at 2,000 frames, {last:.1f} MiB at {frames}: "
-        f"{last / first:.3f}× (target ≤ {MEMORY_TARGET}×: "
-        f"{'met' if last / first <= MEMORY_TARGET else 'NOT met'})"
+        f"converted in {elapsed:.1f} s; RSS {first:.1f} MiB at 2,000 frames, {last:.1f} MiB at "
+        f"{frames}: {last / first:.3f}× (target ≤ {MEMORY_TARGET}×: "
+        f"{'met' if last / first <= MEMORY_TARGET else 'NOT met'})",
+        end="",
     )
 
 
@@ -108,13 +119,21 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--speed-frames", type=int, default=400)
     parser.add_argument("--memory-frames", type=int, default=20_000)
-    parser.add_argument("--kinds", default="mcap", help="bags for the speed figure: mcap,sqlite3,ros1")
+    parser.add_argument(
+        "--kinds", default="mcap", help="bags for the speed figure: mcap,sqlite3,ros1"
+    )
+    parser.add_argument("--convert", type=Path, help=argparse.SUPPRESS)  # the memory child
     args = parser.parse_args()
+    if args.convert is not None:
+        convert(args.convert, args.memory_frames)
+        return
     np.seterr(all="raise")
     with tempfile.TemporaryDirectory() as temporary:
         folder = Path(temporary)
         for kind in args.kinds.split(",") if args.speed_frames else []:
-            speed(args.speed_frames, folder, kind)
+            # A camera at 30 Hz with an action every half second, then every frame a scene.
+            speed(args.speed_frames, folder, kind, frames_per_step=15)
+            speed(args.speed_frames // 2, folder, kind, frames_per_step=1)
         if args.memory_frames:
             memory(args.memory_frames, folder)
 

@@ -132,6 +132,7 @@ def record(
     commands: Literal["twist", "stamped"] = "twist",
     stamps: Sequence[int] | None = None,
     also_on: str | None = None,
+    frames_per_step: int = 1,
 ) -> Path:
     """Write the walk as a bag at ``path`` (a folder for ROS 2, a ``.bag`` file for ROS 1).
 
@@ -146,6 +147,8 @@ def record(
         commands: ``Twist`` or ``TwistStamped``.
         stamps: each frame's header stamp, where it is not its time (a clock gone wrong).
         also_on: a second image topic carrying the same frames.
+        frames_per_step: frames a step, evenly spaced (a faster camera); the first is the
+            step's, the others repeat it.
     """
     store = get_typestore(Stores.ROS1_NOETIC if kind == "ros1" else Stores.ROS2_HUMBLE)
     types = store.types
@@ -161,20 +164,17 @@ def record(
     image_msgtype = "sensor_msgs/msg/" + ("Image" if image_type == "raw" else "CompressedImage")
     for index, step in enumerate(steps):
         stamp = times[index]
-        if stamp is not None:
-            stamped = stamp if stamps is None else stamps[index]
+        for extra in range(frames_per_step if stamp is not None else 0):
+            assert stamp is not None
+            at = stamp + extra * PERIOD_NS // frames_per_step
+            stamped = at if stamps is None or extra else stamps[index]
             image = _image(types, header(stamped, "camera"), step.image, image_type, encoding)
             for topic in ("/camera/image_raw", *([also_on] if also_on else [])):
-                messages.append(_Message(stamp + LATENCY_NS, topic, image_msgtype, image))
+                messages.append(_Message(at + LATENCY_NS, topic, image_msgtype, image))
             value = float(step.scene["range"].get("value") or 0.0)
             if range_type is not None:
-                messages.append(
-                    _Message(
-                        stamp + LATENCY_NS,
-                        "/scan",
-                        *_range(types, header(stamp, "laser"), value, range_type),
-                    )
-                )
+                scan = _range(types, header(at, "laser"), value, range_type)
+                messages.append(_Message(at + LATENCY_NS, "/scan", *scan))
         if step.action is not None:
             start = command_start(index)
             linear, angular = TWISTS[step.action]

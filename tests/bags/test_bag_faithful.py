@@ -78,6 +78,18 @@ def test_a_bag_teaches_exactly_the_rules_of_the_runs_own_log(
     }
 
 
+def test_a_camera_faster_than_the_commands_teaches_the_same(
+    walk: list[Step], walk_log: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    # 30 frames a second, an action every half second: each action's scenes are the last frames
+    # before it and before the next one; the 14 frames between are dropped, and counted.
+    bag = record(bag_path(tmp_path, "mcap"), "mcap", walk, frames_per_step=15)
+    got = learned([str(bag), *COLOURS], capsys)
+    assert rules_of(got) == learned([str(walk_log)], capsys)
+    assert got["bag"]["frames"] == 15 * (STEPS + 1) and got["bag"]["actions"] == STEPS
+    assert got["bag"]["dropped"]["frames_with_no_command"] == 14 * (STEPS + 1)
+
+
 def test_the_converted_log_replays_to_the_same_rules_and_holds_the_runs_scenes(
     walk: list[Step], walk_log: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:

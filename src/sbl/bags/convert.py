@@ -2,11 +2,12 @@
 
 :class:`BagConversion` reads a bag in two passes. The first reads the command topic and the range
 topic (small messages): the commands become runs (:func:`~sbl.bags.align.command_runs`), the
-readings a time series. The second streams the camera: each frame is decoded, perceived with the
-project's own perception (:class:`~sbl.arena.perception.Perceiver`; ``range`` is the latest
-reading at or before the frame) and handed to the :class:`~sbl.bags.align.Aligner`, which gives
-back log lines as they complete. Only one image is held at a time, so memory does not grow with
-the bag.
+readings a time series. The second streams the camera: each frame is checked (encoding, size)
+and handed to the :class:`~sbl.bags.align.Aligner`, which gives back log lines as they complete;
+only a frame that is some action's scene is decoded and perceived, with the project's own
+perception (:class:`~sbl.arena.perception.Perceiver`; ``range`` is the latest reading at or
+before the frame). A camera faster than the commands change costs little more than reading its
+frames. At most three frames are held at a time, so memory does not grow with the bag.
 
 The colour classes are the user's (``--palette``), or found in the bag's first frames
 (:data:`PALETTE_FRAMES` of them) as ``sbl run --env`` finds them in an environment's images
@@ -30,6 +31,7 @@ from sbl.arena.perception import Perceiver
 from sbl.bags.align import Aligner, AlignmentCounts, command_runs
 from sbl.bags.decode import (
     CommandThresholds,
+    check_image,
     command_velocities,
     decode_image,
     message_time,
@@ -167,28 +169,26 @@ class BagConversion:
             commands, range_times, range_values = self._read_small(reader, cmd_topic, range_topic)
             palette = dict(settings.palette or {}) or self._find_palette(reader, image_topic)
             perceiver = _perceiver(name, palette, settings.background, settings.min_pixels)
-            aligner: Aligner[Scene] = Aligner(command_runs(commands), settings.settle)
+            aligner: Aligner[_Frame] = Aligner(command_runs(commands), settings.settle)
             without_range = 0
-            for time, image in self._frames(reader, image_topic):
-                percepts: dict[str, Percept] = dict(perceiver.perceive(image))
+            for time, frame in self._frames(reader, image_topic, perceiver):
                 if range_topic is not None:
                     at = int(np.searchsorted(range_times, time, side="right")) - 1
                     if at < 0:
                         without_range += 1
                         continue
-                    percepts[RANGE_PERCEPT] = Sensor(float(range_values[at]))
-                for scene, action in aligner.frame(time, Scene(percepts)):
-                    yield LogEntry(scene, action)
-            counts = aligner.counts
-            if counts.frames + without_range == 0:
+                    frame.range = float(range_values[at])
+                for done, action in aligner.frame(time, frame):
+                    yield LogEntry(done.scene(), action)
+            if aligner.counts.frames + without_range == 0:
                 raise BagError(f"{name}: {image_topic}: no frames")
             lines = aligner.finish()
-            if not lines and counts.actions == 0:
+            if aligner.counts.actions == 0:
                 raise BagError(
                     f"{name}: {cmd_topic}: no action could be aligned with a frame of "
                     f"{image_topic} ({aligner.counts.actions_dropped} commands with no frame)"
                 )
-            yield from (LogEntry(scene, action) for scene, action in lines)
+            yield from (LogEntry(done.scene(), action) for done, action in lines)
             self.report = BagReport(
                 name,
                 image_topic,
@@ -225,18 +225,22 @@ class BagConversion:
             raise BagError(f"{name}: {range_topic}: no range readings")
         return commands, np.array(times, dtype=np.int64), np.array(values, dtype=np.float64)
 
-    def _frames(self, reader: Any, image_topic: str) -> Iterator[tuple[int, np.ndarray]]:
-        # Pass 2: the camera's frames, decoded, one at a time.
+    def _frames(
+        self, reader: Any, image_topic: str, perceiver: Perceiver
+    ) -> Iterator[tuple[int, _Frame]]:
+        # Pass 2: the camera's frames, checked, to be decoded and perceived if they are used.
         name = str(self.path)
         for _, msgtype, time, message, where in _messages(reader, name, {image_topic}, {}):
-            yield time, decode_image(message, msgtype, where)
+            check_image(message, msgtype, where)
+            yield time, _Frame(message, msgtype, where, perceiver)
 
     def _find_palette(self, reader: Any, image_topic: str) -> dict[str, RGB]:
         counts: dict[int, int] = {}
-        for seen, (_, image) in enumerate(self._frames(reader, image_topic)):
+        frames = _messages(reader, str(self.path), {image_topic}, {})
+        for seen, (_, msgtype, _, message, where) in enumerate(frames):
             if seen == PALETTE_FRAMES:
                 break
-            count_colours(image, counts)
+            count_colours(decode_image(message, msgtype, where), counts)
         found = palette_from_counts(counts)
         background = self.settings.background
         if background is not None:
@@ -248,6 +252,30 @@ class BagConversion:
         if not found:
             raise BagError(f"{self.path}: {image_topic}: no colour classes found in the images")
         return found
+
+
+class _Frame:
+    """A frame the alignment may use: decoded and perceived only if it is (most are not)."""
+
+    __slots__ = ("_message", "_msgtype", "_perceiver", "_scene", "_where", "range")
+
+    def __init__(self, message: Any, msgtype: str, where: str, perceiver: Perceiver) -> None:
+        self._message, self._msgtype, self._where = message, msgtype, where
+        self._perceiver = perceiver
+        self._scene: Scene | None = None
+        #: The range reading at the frame, if the bag has a range topic.
+        self.range: float | None = None
+
+    def scene(self) -> Scene:
+        """The frame's scene: its blobs, and the range reading."""
+        if self._scene is None:
+            image = decode_image(self._message, self._msgtype, self._where)
+            percepts: dict[str, Percept] = dict(self._perceiver.perceive(image))
+            if self.range is not None:
+                percepts[RANGE_PERCEPT] = Sensor(self.range)
+            self._scene = Scene(percepts)
+            self._message = None  # the image is no longer needed
+        return self._scene
 
 
 def _perceiver(

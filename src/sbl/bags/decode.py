@@ -25,6 +25,8 @@ from __future__ import annotations
 
 import io
 import math
+from collections.abc import Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass
 from typing import Any, Final
 
@@ -36,6 +38,7 @@ from sbl.bags.errors import BagError
 __all__ = [
     "IMAGE_ENCODINGS",
     "CommandThresholds",
+    "check_image",
     "command_velocities",
     "decode_image",
     "message_time",
@@ -67,14 +70,47 @@ def message_time(message: Any, received: int) -> int:
     return stamped if stamped != 0 else received
 
 
-def decode_image(message: Any, msgtype: str, where: str) -> NDArray[np.uint8]:
-    """The message's picture as an ``H×W×3`` RGB ``uint8`` array.
+def check_image(message: Any, msgtype: str, where: str) -> None:
+    """Check a frame's encoding, size and byte count without decoding its pixels.
 
     Raises:
         BagError: an unsupported encoding or format, a size out of bounds, too few bytes.
     """
     if msgtype.endswith("CompressedImage"):
-        return _decode_compressed(message, where)
+        with _opened(message, where) as picture:
+            _check_compressed(picture, where)
+        return
+    _raw_layout(message, where)
+
+
+def decode_image(message: Any, msgtype: str, where: str) -> NDArray[np.uint8]:
+    """The message's picture as an ``H×W×3`` RGB ``uint8`` array.
+
+    Raises:
+        BagError: as :func:`check_image`, or compressed data that cannot be decoded.
+    """
+    if msgtype.endswith("CompressedImage"):
+        with _opened(message, where) as picture:
+            _check_compressed(picture, where)
+            try:
+                return np.asarray(picture.convert("RGB"), dtype=np.uint8)
+            except (OSError, ValueError, SyntaxError) as exc:
+                # A truncated or damaged JPEG or PNG.
+                raise BagError(f"{where}: cannot decode the compressed image ({exc})") from None
+    encoding, height, width, step, channels = _raw_layout(message, where)
+    data = np.asarray(message.data, dtype=np.uint8)
+    rows = data[: height * step].reshape(height, step)[:, : width * channels]
+    pixels = rows.reshape(height, width, channels)
+    if encoding == "mono8":
+        return np.repeat(pixels, 3, axis=2)
+    if encoding == "rgb8":
+        return pixels
+    # A contiguous copy: perception reads red and green as one 16-bit word.
+    return np.ascontiguousarray(pixels[:, :, list(IMAGE_ENCODINGS[encoding])])
+
+
+def _raw_layout(message: Any, where: str) -> tuple[str, int, int, int, int]:
+    # (encoding, height, width, step, channels) of a raw image, checked.
     encoding = str(message.encoding).lower()
     if encoding not in IMAGE_ENCODINGS:
         known = ", ".join(IMAGE_ENCODINGS)
@@ -82,21 +118,13 @@ def decode_image(message: Any, msgtype: str, where: str) -> NDArray[np.uint8]:
     height, width, step = int(message.height), int(message.width), int(message.step)
     channels = _CHANNELS[encoding]
     _check_size(height, width, where)
-    data = np.asarray(message.data, dtype=np.uint8)
-    if step < width * channels or data.size < height * step:
+    size = len(message.data)
+    if step < width * channels or size < height * step:
         raise BagError(
-            f"{where}: image data too short ({data.size} bytes for {height} rows of {step}, "
+            f"{where}: image data too short ({size} bytes for {height} rows of {step}, "
             f"{width} pixels of {channels} bytes a row)"
         )
-    rows = data[: height * step].reshape(height, step)[:, : width * channels]
-    pixels = rows.reshape(height, width, channels)
-    order = IMAGE_ENCODINGS[encoding]
-    if encoding == "mono8":
-        return np.repeat(pixels, 3, axis=2)
-    if encoding == "rgb8":
-        return pixels
-    # A contiguous copy: perception reads red and green as one 16-bit word.
-    return np.ascontiguousarray(pixels[:, :, list(order)])
+    return encoding, height, width, step, channels
 
 
 def _check_size(height: int, width: int, where: str) -> None:
@@ -106,28 +134,32 @@ def _check_size(height: int, width: int, where: str) -> None:
         )
 
 
-def _decode_compressed(message: Any, where: str) -> NDArray[np.uint8]:
+@contextmanager
+def _opened(message: Any, where: str) -> Iterator[Any]:
+    # The compressed image opened by Pillow, which reads only its header until asked for pixels.
     from PIL import Image, UnidentifiedImageError
 
     data = np.asarray(message.data, dtype=np.uint8).tobytes()
     try:
-        with Image.open(io.BytesIO(data)) as picture:
-            if picture.format not in _COMPRESSED:
-                raise BagError(
-                    f"{where}: unsupported compressed image format {picture.format or 'unknown'} "
-                    f"(read: JPEG, PNG)"
-                )
-            _check_size(picture.height, picture.width, where)
-            rgb = np.asarray(picture.convert("RGB"), dtype=np.uint8)
+        picture = Image.open(io.BytesIO(data))
     except UnidentifiedImageError:
         shown = str(message.format)[:40]
         raise BagError(
             f"{where}: cannot decode the compressed image (format {shown!r}; read: JPEG, PNG)"
         ) from None
     except (OSError, ValueError, SyntaxError) as exc:
-        # A truncated or damaged JPEG or PNG.
         raise BagError(f"{where}: cannot decode the compressed image ({exc})") from None
-    return rgb
+    with picture:
+        yield picture
+
+
+def _check_compressed(picture: Any, where: str) -> None:
+    if picture.format not in _COMPRESSED:
+        raise BagError(
+            f"{where}: unsupported compressed image format {picture.format or 'unknown'} "
+            "(read: JPEG, PNG)"
+        )
+    _check_size(picture.height, picture.width, where)
 
 
 def range_reading(message: Any, msgtype: str, sector_deg: float, where: str) -> float | None:
