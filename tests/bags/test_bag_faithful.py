@@ -31,7 +31,6 @@ from bag_recordings import (
 from sbl.arena.config import NAMED_COLOURS
 from sbl.learner import Learner
 from sbl.runlog import read_log
-from sbl.session import run_session
 
 COLOURS = ["--palette", palette_option(), "--background", background_option()]
 
@@ -197,6 +196,10 @@ def test_a_model_learned_from_a_bag_runs_in_the_arena(
     model = tmp_path / "model.json"
     learned([str(bag), *COLOURS, "--model-out", str(model)], capsys)
     assert len(Learner.load(model).rules) > 20
-    result = run_session(model_in=model, trials=1, max_actions=5, seed=0)
-    assert result.agent.learner.steps >= STEPS  # the bag's steps, and the run's on top
-    assert json.loads(model.read_text(encoding="utf-8"))  # still the file written
+    out = tmp_path / "run"
+    argv = ["run", "--model-in", str(model), "--trials", "1", "--max-actions", "5", "--json"]
+    assert run([*argv, "--out", str(out)]) == 0
+    summary = json.loads(capsys.readouterr().out.splitlines()[-1])
+    assert summary["trials"][0]["actions"] >= 1
+    # The run went on from the bag's model: the model it saved has seen the bag's steps and its.
+    assert Learner.load(out / "model.json").steps > STEPS

@@ -155,7 +155,8 @@ def _settings(options: Mapping[str, Any]) -> BagSettings:
 
 @contextmanager
 def _streamed_log(path: Path | None) -> Iterator[Callable[[LogEntry], None] | None]:
-    # Lines go to a temporary file beside `path`, renamed into place only if all went well.
+    # Lines go to a temporary file beside `path`, renamed into place only if all went well;
+    # a failure to write names `path`, the file the user asked for.
     if path is None:
         yield None
         return
@@ -164,12 +165,20 @@ def _streamed_log(path: Path | None) -> Iterator[Callable[[LogEntry], None] | No
         writer = LogWriter(temporary)
     except OSError as exc:
         raise named_os_error(exc, str(path)) from None
+
+    def write(entry: LogEntry) -> None:
+        try:
+            writer.write_entry(entry)
+        except OSError as exc:
+            raise named_os_error(exc, str(path)) from None
+
     try:
-        yield writer.write_entry
+        yield write
         writer.close()
-        os.replace(temporary, path)
-    except OSError as exc:
-        raise named_os_error(exc, str(path)) from None
+        try:
+            os.replace(temporary, path)
+        except OSError as exc:
+            raise named_os_error(exc, str(path)) from None
     finally:
         writer.close()
         temporary.unlink(missing_ok=True)

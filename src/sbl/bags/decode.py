@@ -147,7 +147,7 @@ def _opened(message: Any, where: str) -> Iterator[Any]:
         raise BagError(
             f"{where}: cannot decode the compressed image (format {shown!r}; read: JPEG, PNG)"
         ) from None
-    except (OSError, ValueError, SyntaxError) as exc:
+    except (OSError, ValueError, SyntaxError, Image.DecompressionBombError) as exc:
         raise BagError(f"{where}: cannot decode the compressed image ({exc})") from None
     with picture:
         yield picture
