@@ -193,3 +193,22 @@ def test_thresholds_are_settable(
     moves = sum(step.action in {"forward", "backward"} for step in walk)
     assert got["bag"]["actions"] == moves
     assert {rule["action"] for rule in got["rules"]} <= {"forward", "backward"}
+
+
+def test_settle_and_stop_on_the_command_line(
+    walk: list[Step], tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    # A 30 Hz camera: a frame every 33 ms, the commands of a step from 20 ms to 320 ms.
+    bag = record(tmp_path / "fast", "mcap", walk, frames_per_step=15)
+    converted = tmp_path / "settled.jsonl"
+    settled = learned([str(bag), *COLOURS, "--settle", "0.1", "--log-out", str(converted)], capsys)
+    # Each action's scene after is the frame at 400 ms, not the next step's first frame: every
+    # action is a stretch of its own, two frames a step are scenes.
+    assert settled["bag"]["actions"] == STEPS
+    assert settled["bag"]["dropped"]["frames_with_no_command"] == 15 * (STEPS + 1) - 2 * STEPS
+    assert [entry.action is None for entry in read_log(converted)] == [False, True] * STEPS
+    stopping = learned([str(bag), *COLOURS, "--idle", "stop"], capsys)
+    # The stops are actions too: each move's scene after is the frame at 300 ms, the stop's
+    # scene before; the stop's scene after is the next step's first frame.
+    assert stopping["bag"]["actions"] == 2 * STEPS
+    assert "stop" in {rule["action"] for rule in stopping["rules"]}
