@@ -8,7 +8,9 @@ their contracts from here and from nowhere else.
 - :class:`TrialEnv`: the world a trial runs in (Gymnasium's ``reset``/``step`` with scenes in
   ``info``); the world owns what its visible goal looks like (``goal_scene``).
 - :class:`Agent`: the decision maker that SBL and every baseline implement; an agent that learns
-  rules is also a :class:`LearningAgent`, whose :class:`LearnerStats` the runner reports.
+  rules is also a :class:`LearningAgent`, whose :class:`LearnerStats` the runner reports; one that
+  looks around on a found goal is a :class:`DwellingAgent`; one that reads the world's privileged
+  extras says so as a :class:`PrivilegedAgent`.
 - :class:`PredictiveModel`, :class:`RuleLike`, :class:`ChangeLike`: what the planner's numeric
   prediction needs of a learned model; :class:`ScenePredictor` what its search needs;
   :class:`AbstractModel` what the paper's goal regression needs.
@@ -25,9 +27,11 @@ __all__ = [
     "AbstractModel",
     "Agent",
     "ChangeLike",
+    "DwellingAgent",
     "LearnerStats",
     "LearningAgent",
     "PredictiveModel",
+    "PrivilegedAgent",
     "RuleLike",
     "ScenePredictor",
     "TrialEnv",
@@ -64,7 +68,8 @@ class Agent(Protocol):
 
     One trial is ``begin_trial``, then ``act`` / ``observe`` pairs, then ``end_trial``. ``info`` is
     the environment's info dict: privileged baselines (``qlearning-pose``, ``oracle``) may read the
-    true pose from it; SBL and the model-free baselines on percepts must not.
+    true pose from it; SBL and the model-free baselines on percepts must not. Extras the runner
+    adds (the platform) reach only a :class:`PrivilegedAgent` that asks for them.
     """
 
     name: str
@@ -112,6 +117,31 @@ class LearningAgent(Agent, Protocol):
     def learner(self) -> LearnerStats:
         """The agent's learner."""
         ...
+
+
+@runtime_checkable
+class DwellingAgent(Agent, Protocol):
+    """An agent that looks around on a found hidden goal before the trial ends (SBL).
+
+    After the goal signal of a hidden-goal trial, the runner asks it for up to ``dwell`` more
+    actions (:func:`sbl.runner.run_trial`) while the environment lets the episode go on; each is
+    observed as usual. Agents without ``dwell`` end their trial at the signal.
+    """
+
+    def dwell(self, scene: Scene, info: Mapping[str, Any]) -> str:
+        """The next action's name while staying on the goal."""
+        ...
+
+
+@runtime_checkable
+class PrivilegedAgent(Agent, Protocol):
+    """An agent that reads what the world knows and a robot cannot (the oracle's platform).
+
+    ``privileged_info`` names the extras it wants in ``info``: ``"platform"``, the platform centre
+    ``(x, y)`` or None. Only such agents get them; SBL and the baselines on percepts do not.
+    """
+
+    privileged_info: frozenset[str]
 
 
 class ChangeLike(Protocol):

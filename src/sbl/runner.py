@@ -27,7 +27,14 @@ from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any, Protocol
 
-from sbl.contracts import Agent, LearnerStats, LearningAgent, TrialEnv
+from sbl.contracts import (
+    Agent,
+    DwellingAgent,
+    LearnerStats,
+    LearningAgent,
+    PrivilegedAgent,
+    TrialEnv,
+)
 from sbl.errors import ConfigError
 from sbl.percepts import Scene
 from sbl.runlog import LogEntry
@@ -40,6 +47,7 @@ __all__ = [
     "TrialEnv",
     "TrialRecorder",
     "TrialResult",
+    "TrialSpec",
     "run_trial",
     "run_trials",
 ]
@@ -160,6 +168,44 @@ class TrialResult:
         return [entry.to_json() for entry in self.log]
 
 
+@dataclass(frozen=True, slots=True)
+class TrialSpec:
+    """What one trial is: its action cap, its goal, how the environment is reset, the dwell.
+
+    Attributes:
+        max_actions: the action cap of this trial.
+        visible: give the agent the goal scene; else the goal is hidden and only the platform's
+            reward tells the agent where it is. The goal scene is the world's own
+            (``env.goal_scene()``: in the arena, the view from the platform towards its nearest
+            corner), unless ``goal_pose`` or ``goal_heading`` asks for another.
+        goal_pose: a pose whose noise-free view (with the faults active at the trial's start) is
+            the visible goal instead of the world's.
+        goal_heading: the heading (radians) of the goal pose on the platform's centre, instead
+            of the world's.
+        options: passed to ``env.reset`` (e.g. ``{"start": (x, y, h), "platform": (x, y)}``).
+        seed: passed to ``env.reset``; give it on an environment's first trial only.
+        dwell: after reaching a hidden goal, up to this many more actions on the platform, for
+            a :class:`~sbl.contracts.DwellingAgent` in an environment that lets the episode go
+            on (``supports_dwell``: the arena's ``reset(options={"dwell": N})``); the dwell ends
+            when the episode does (N steps after arrival, or the robot steps off). Dwell actions
+            are not counted in :attr:`TrialResult.actions` nor traced; they are in the log.
+    """
+
+    max_actions: int
+    visible: bool = False
+    goal_pose: Pose | None = None
+    goal_heading: float | None = None
+    options: Mapping[str, Any] | None = None
+    seed: int | None = None
+    dwell: int = 0
+
+    def __post_init__(self) -> None:
+        for name in ("max_actions", "dwell"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, int) or value < 0:
+                raise ConfigError(f"{name} must be >= 0, got {value!r}")
+
+
 def _pose(info: Mapping[str, Any]) -> Pose | None:
     if "pose" not in info:
         return None
@@ -185,11 +231,6 @@ def _scene(info: Mapping[str, Any], when: str) -> Scene:
             "environment in sbl.adapters.SceneAdapter"
         )
     return scene
-
-
-def _with_platform(info: Mapping[str, Any], platform: tuple[float, float] | None) -> dict[str, Any]:
-    # Privileged agents (the oracle) read the platform from info, as they read the pose.
-    return {**info, "platform": platform}
 
 
 def _learner_counts(learner: LearnerStats | None) -> tuple[int | None, int | None, int | None]:
@@ -232,154 +273,154 @@ def _goal_scene(
     return scene
 
 
-def _step(
-    env: TrialEnv,
-    agent: Agent,
-    scene: Scene,
-    action: str,
-    index: int,
-    platform: tuple[float, float] | None,
-) -> tuple[Scene, dict[str, Any], float, bool, bool]:
-    # One action in the world, and the agent told what came of it.
-    _, reward, terminated, truncated, step_info = env.step(index)
-    after_info = _with_platform(step_info, platform)
-    after = _scene(after_info, "a step")
-    agent.observe(scene, action, after, float(reward), after_info)
-    return after, after_info, float(reward), bool(terminated), bool(truncated)
+def _on_goal(reward: float, info: Mapping[str, Any]) -> bool:
+    # The goal signal: any reward (MiniGrid pays less than 1 for a slow arrival).
+    return reward > 0 or bool(info.get("on_platform", False))
+
+
+class _Trial:
+    """One trial under way: the one routine that takes a step, in the trial and in the dwell."""
+
+    def __init__(
+        self,
+        env: TrialEnv,
+        agent: Agent,
+        platform: tuple[float, float] | None,
+        record: TrialRecorder,
+        on_step: Callable[[StepRecord], None] | None,
+    ) -> None:
+        self.env, self.agent, self.record, self.on_step = env, agent, record, on_step
+        names = _extra(env, "action_names")
+        if names is None:
+            raise ConfigError(
+                "the environment has no action_names: wrap it in sbl.adapters.SceneAdapter"
+            )
+        self.names = list(names)
+        self.index_of = {name: i for i, name in enumerate(self.names)}
+        # Privileged extras (the platform) go only to the agents that ask for them.
+        wanted = agent.privileged_info if isinstance(agent, PrivilegedAgent) else frozenset()
+        self.extras: dict[str, Any] = {"platform": platform} if "platform" in wanted else {}
+        # Whether the agent learns rules is asked once a trial (a runtime check is not free).
+        self.learner = agent.learner if isinstance(agent, LearningAgent) else None
+        self.steps = 0
+        self.ended = False  # the episode is over (terminated or truncated): no step after it
+
+    def info(self, raw: Mapping[str, Any]) -> dict[str, Any]:
+        return {**raw, **self.extras} if self.extras else dict(raw)
+
+    def take(
+        self, scene: Scene, on_goal: bool, action: str, *, dwelling: bool
+    ) -> tuple[Scene, dict[str, Any], bool]:
+        """Carry out ``action``, tell the agent, record it; the scene, info and goal signal after."""
+        assert not self.ended, "a step after the episode ended"
+        if action not in self.index_of:
+            raise ConfigError(
+                f"agent {self.agent.name!r} chose unknown action {action!r} ({self.names})"
+            )
+        _, raw_reward, terminated, truncated, raw_info = self.env.step(self.index_of[action])
+        reward = float(raw_reward)
+        info = self.info(raw_info)
+        after = _scene(info, "a step")
+        self.agent.observe(scene, action, after, reward, info)
+        self.record.entry(LogEntry(scene, action, on_goal))
+        self.steps += 1
+        counts = _learner_counts(self.learner)
+        if not dwelling:  # the dwell is neither counted nor traced
+            if counts[0] is not None:
+                self.record.counts(counts[0], counts[1] or 0, counts[2] or 0)
+            pose = _pose(info)
+            if pose is not None:
+                self.record.pose(pose)
+        if self.on_step is not None:
+            self.on_step(
+                StepRecord(self.steps, scene, action, after, reward, info, *counts, dwelling)
+            )
+        self.ended = bool(terminated) or bool(truncated)
+        return after, info, _on_goal(reward, info)
 
 
 def run_trial(
     env: TrialEnv,
     agent: Agent,
+    spec: TrialSpec | None = None,
     *,
-    max_actions: int,
-    visible: bool = False,
-    goal_pose: Pose | None = None,
-    goal_heading: float | None = None,
-    options: dict[str, Any] | None = None,
-    seed: int | None = None,
     oracle: OracleFn | None = None,
     on_step: Callable[[StepRecord], None] | None = None,
-    dwell: int = 0,
     recorder: TrialRecorder | None = None,
+    **fields: Any,
 ) -> TrialResult:
     """Run one trial of ``agent`` in ``env``.
 
-    The ``info`` the agent gets is the environment's plus ``"platform"`` (the platform centre or
-    None), for privileged agents such as the oracle.
+    The trial is ``spec``, or a :class:`TrialSpec` of the keywords ``fields``
+    (``run_trial(env, agent, max_actions=300, visible=True, seed=0)``). The environment is
+    never stepped after it reports ``terminated`` or ``truncated``.
 
     Args:
-        env: the environment (reset here, with ``seed`` and ``options``).
+        env: the environment (reset here, with the spec's ``seed`` and ``options``).
         agent: the decision maker.
-        max_actions: the action cap of this trial.
-        visible: give the agent the goal scene; else the goal is hidden and only the platform's
-            reward tells the agent where it is. The goal scene is the world's own
-            (``env.goal_scene()``: in the arena, the view from the platform towards its nearest
-            corner), unless ``goal_pose`` or ``goal_heading`` asks for another.
-        goal_pose: a pose whose noise-free view (with the faults active at the trial's start) is
-            the visible goal instead of the world's.
-        goal_heading: the heading (radians) of the goal pose on the platform's centre, instead
-            of the world's.
-        options: passed to ``env.reset`` (e.g. ``{"start": (x, y, h), "platform": (x, y)}``).
-        seed: passed to ``env.reset``; give it on an environment's first trial only.
+        spec: the trial (see :class:`TrialSpec`).
         oracle: shortest-path oracle for :attr:`TrialResult.oracle_actions`.
-        on_step: called after every step with its :class:`StepRecord`.
-        dwell: after reaching a hidden goal, up to this many more actions on the platform (the
-            dwell ends if the robot steps off), not counted in :attr:`TrialResult.actions` (the
-            agent's ``info`` then has ``"dwelling": True``); they are in the log, which then
-            has more entries. Dwell steps reach ``on_step`` with ``dwelling`` set.
+        on_step: called after every step with its :class:`StepRecord`; dwell steps have
+            ``dwelling`` set.
         recorder: where the log, the trace and the learner counts go as they are made (see
             :class:`TrialRecorder`); the result then leaves them empty. Default: kept in the
             result.
+        **fields: the fields of a :class:`TrialSpec`, where ``spec`` is not given.
 
     Returns:
         The :class:`TrialResult`.
 
     Raises:
-        ConfigError: ``max_actions`` is negative, or a visible goal has neither pose nor platform.
+        ConfigError: a bad spec, an agent's unknown action, or a visible goal with neither pose
+            nor platform.
     """
-    if max_actions < 0:
-        raise ConfigError(f"max_actions must be >= 0, got {max_actions}")
-    _, raw_info = env.reset(seed=seed, options=options)
-    action_names = _extra(env, "action_names")
-    if action_names is None:
-        raise ConfigError(
-            "the environment has no action_names: wrap it in sbl.adapters.SceneAdapter"
-        )
-    names = list(action_names)
-    index_of = {name: i for i, name in enumerate(names)}
+    if spec is None:
+        try:
+            spec = TrialSpec(**fields)
+        except TypeError as exc:
+            raise ConfigError(f"run_trial: {exc}") from None
+    elif fields:
+        raise ConfigError(f"run_trial: give a spec or its fields, not both ({sorted(fields)})")
+    disk = _extra(env, "platform")
+    dwells = (
+        spec.dwell > 0
+        and not spec.visible
+        and isinstance(agent, DwellingAgent)
+        and _extra(env, "supports_dwell") is True
+    )
+    options = None if spec.options is None else dict(spec.options)
+    if dwells:
+        options = {**(options or {}), "dwell": spec.dwell}
+    _, raw_info = env.reset(seed=spec.seed, options=options)
     disk = _extra(env, "platform")
     platform = None if disk is None else (float(disk[0]), float(disk[1]))
-    info = _with_platform(raw_info, platform)
+    memory = MemoryRecorder()  # stays empty where the caller records
+    record: TrialRecorder = memory if recorder is None else recorder
+    trial = _Trial(env, agent, platform, record, on_step)
+    info = trial.info(raw_info)
     scene = _scene(info, "reset")
     start = _pose(info)
-    goal = _goal_scene(env, platform, goal_pose, goal_heading) if visible else None
+    goal = _goal_scene(env, platform, spec.goal_pose, spec.goal_heading) if spec.visible else None
     oracle_actions = None
     if oracle is not None and platform is not None and start is not None:
         oracle_actions = oracle(start, platform)
 
     agent.begin_trial(scene, info, goal)
-    # Whether the agent learns rules is asked once a trial (a runtime protocol check is not free).
-    learner = agent.learner if isinstance(agent, LearningAgent) else None
-    memory = MemoryRecorder()  # stays empty where the caller records
-    record: TrialRecorder = memory if recorder is None else recorder
     if start is not None:
         record.pose(start)
-    on_goal = bool(info.get("on_platform", False))
+    on_goal = _on_goal(0.0, info)
     reached = on_goal
-    actions = 0
-    while not reached and actions < max_actions:
-        action = agent.act(scene, info)
-        if action not in index_of:
-            raise ConfigError(f"agent {agent.name!r} chose unknown action {action!r} ({names})")
-        after, after_info, reward, terminated, truncated = _step(
-            env, agent, scene, action, index_of[action], platform
-        )
-        record.entry(LogEntry(scene, action, on_goal))
-        actions += 1
-        counts = _learner_counts(learner)
-        if counts[0] is not None:
-            record.counts(counts[0], counts[1] or 0, counts[2] or 0)
-        if on_step is not None:
-            on_step(StepRecord(actions, scene, action, after, float(reward), after_info, *counts))
-        pose = _pose(after_info)
-        if pose is not None and start is not None:
-            record.pose(pose)
-        scene, info = after, after_info
-        # The goal signal: any reward (MiniGrid pays less than 1 for a slow arrival).
-        on_goal = float(reward) > 0 or bool(info.get("on_platform", False))
+    while not reached and trial.steps < spec.max_actions and not trial.ended:
+        scene, info, on_goal = trial.take(scene, on_goal, agent.act(scene, info), dwelling=False)
         reached = on_goal
-        if terminated or truncated:
-            break
-    dwelt = 0
-    if reached and not visible:
+    actions = trial.steps
+    if reached and dwells:
+        assert isinstance(agent, DwellingAgent)
         # Dwell (the Morris protocol): the robot stays on the platform for a while, looking
         # around, so that it can remember the place by as many views as it can.
-        for _ in range(dwell):
-            action = agent.act(scene, {**info, "dwelling": True})
-            after, after_info, reward, _, _ = _step(
-                env, agent, scene, action, index_of[action], platform
-            )
-            record.entry(LogEntry(scene, action, on_goal))
-            dwelt += 1
-            if on_step is not None:
-                counts = _learner_counts(learner)
-                on_step(
-                    StepRecord(
-                        actions + dwelt,
-                        scene,
-                        action,
-                        after,
-                        float(reward),
-                        after_info,
-                        *counts,
-                        dwelling=True,
-                    )
-                )
-            scene, info = after, after_info
-            on_goal = float(reward) > 0 or bool(info.get("on_platform", False))
-            if not on_goal:
-                break  # the robot stepped off: the dwell is over
+        while on_goal and not trial.ended and trial.steps - actions < spec.dwell:
+            action = agent.dwell(scene, info)
+            scene, info, on_goal = trial.take(scene, on_goal, action, dwelling=True)
     record.entry(LogEntry(scene, None, on_goal))
     agent.end_trial(reached)
     return TrialResult(
@@ -389,7 +430,7 @@ def run_trial(
         platform=platform,
         poses=tuple(memory.poses),
         log=tuple(memory.log),
-        dwelt=dwelt,
+        dwelt=trial.steps - actions,
         rules=tuple(memory.rules),
         rejected=tuple(memory.rejected),
         surprises=tuple(memory.surprises),
@@ -441,19 +482,13 @@ def run_trials(
         raise ConfigError(f"schedule has {len(schedule)} entries for {trials} trials")
     results = []
     for k in range(trials):
-        results.append(
-            run_trial(
-                env,
-                agent,
-                max_actions=max_actions,
-                visible=visible,
-                goal_heading=goal_heading,
-                options=None if schedule is None else schedule[k],
-                seed=seed if k == 0 else None,
-                oracle=oracle,
-                dwell=dwell,
-                on_step=on_step,
-                recorder=recorder,
-            )
+        spec = TrialSpec(
+            max_actions=max_actions,
+            visible=visible,
+            goal_heading=goal_heading,
+            options=None if schedule is None else schedule[k],
+            seed=seed if k == 0 else None,
+            dwell=dwell,
         )
+        results.append(run_trial(env, agent, spec, oracle=oracle, on_step=on_step, recorder=recorder))
     return results

@@ -12,14 +12,15 @@ import contextlib
 import io
 import math
 import os
-from collections.abc import Callable, Iterator, Sequence
+from collections.abc import Callable, Iterator, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Literal
 
 import numpy as np
 
-from sbl.agent import ARENA_AGENT, AgentConfig, SblAgent
+from sbl.agent import AgentConfig, SblAgent, build_agent, with_overrides
+from sbl.agent.build import preset
 from sbl.arena import ArenaConfig, ArenaEnv, parse_faults
 from sbl.arena.goal import goal_heading
 from sbl.arena.oracle import arena_oracle
@@ -133,6 +134,7 @@ def run_session(
     max_actions: int = 300,
     trials: int = 3,
     agent_config: AgentConfig | None = None,
+    agent_overrides: Mapping[str, Any] | None = None,
     model_in: Path | None = None,
     on_step: Callable[[StepRecord], None] | None = None,
     agent: SblAgent | None = None,
@@ -141,14 +143,17 @@ def run_session(
 ) -> SessionResult:
     """Learn (from scratch, or from ``model_in``) and reach the goal ``trials`` times.
 
-    ``agent``, where given, is used as it is instead of a new one (``agent_config`` and
-    ``model_in`` are then ignored). After a hidden goal is found the robot dwells there
-    for that many actions, not counted in the trial (see :func:`sbl.runner.run_trial`).
+    A new agent (and one adopted from an ``sbl learn`` model) is built from ``agent_config``
+    (default: the ``arena`` preset) with ``agent_overrides`` (:func:`sbl.agent.with_overrides`:
+    ``{"planner.kind": "regression"}``); ``agent``, where given, is used as it is instead
+    (benchmarks plug in one with a perfect model). After a hidden goal is found the robot dwells
+    there for ``dwell`` actions, not counted in the trial (see :class:`sbl.runner.TrialSpec`).
     ``folder``, where given, receives the log, trace and counts as they are made (a path is
     opened as a :class:`~sbl.runfiles.RunFolder` once every input has been checked).
 
     Raises:
-        ConfigError: bad counts, faults or config.
+        ConfigError: bad counts, faults, config or settings; settings for a saved agent (it
+            keeps its own).
         ModelError: ``model_in`` cannot be read.
     """
     check_counts(seed, trials, max_actions)
@@ -156,12 +161,10 @@ def run_session(
     if config.platform is None:
         raise ConfigError("a run needs a platform (the goal): set [platform] in the arena config")
     env = ArenaEnv(config, faults=parse_faults(faults))
-    if agent is not None:
-        pass  # the caller's agent (benchmarks plug in one with a perfect model)
-    elif model_in is not None:
-        agent = SblAgent.load_or_adopt(model_in, env.action_names, seed=seed)
-    else:
-        agent = SblAgent(env.action_names, seed=seed, config=agent_config or ARENA_AGENT)
+    if agent is None:
+        agent = _agent(
+            env.action_names, seed, agent_config or preset("arena"), agent_overrides, model_in
+        )
     schedule = _start_schedule(config, trials, seed, goal)
     with _recording(folder) as recorder:
         results = run_trials(
@@ -178,6 +181,28 @@ def run_session(
             recorder=recorder,
         )
     return SessionResult(seed, goal, tuple(results), agent, recorder)
+
+
+def _agent(
+    actions: Sequence[str],
+    seed: int,
+    config: AgentConfig,
+    overrides: Mapping[str, Any] | None,
+    model_in: Path | None,
+) -> SblAgent:
+    # A new agent, or one read from model_in: an adopted model gets the settings a new agent
+    # would; a saved agent keeps its own, so settings for it are refused, not ignored.
+    settings = with_overrides(config, overrides or {})
+    if model_in is None:
+        return build_agent(actions, seed=seed, preset=settings)
+    agent = SblAgent.load_or_adopt(model_in, actions, seed=seed, config=settings)
+    if overrides and agent.config != settings:
+        names = ", ".join(sorted(overrides))
+        raise ConfigError(
+            f"{model_in} is a saved agent with settings of its own; {names} cannot change "
+            "them (they apply to a new agent or to a model from sbl learn)"
+        )
+    return agent
 
 
 @contextlib.contextmanager
@@ -344,13 +369,15 @@ def run_env_session(
     model_in: Path | None = None,
     on_step: Callable[[StepRecord], None] | None = None,
     folder: RunFolder | str | os.PathLike[str] | None = None,
+    agent_overrides: Mapping[str, Any] | None = None,
 ) -> SessionResult:
     """``sbl run --env``: learn in any environment with scenes and reach its goal ``trials`` times.
 
     ``env`` is an environment whose ``info`` carries scenes and whose actions have names (an
     image environment in :class:`sbl.adapters.SceneAdapter`). Its reward is the goal signal, so
     the goal is hidden: the agent learns what the goal looks like from where the reward comes.
-    The environment is seeded once, on the first trial; each trial is one episode.
+    The environment is seeded once, on the first trial; each trial is one episode. The agent
+    is the ``general`` preset with ``agent_overrides`` (see :func:`run_session`).
 
     Raises:
         ConfigError: bad counts.
@@ -358,10 +385,7 @@ def run_env_session(
     """
     check_counts(seed, trials, max_actions)
     names = env.get_wrapper_attr("action_names")
-    if model_in is not None:
-        agent = SblAgent.load_or_adopt(model_in, names, seed=seed)
-    else:
-        agent = SblAgent(names, seed=seed)
+    agent = _agent(names, seed, preset("general"), agent_overrides, model_in)
     with _recording(folder) as recorder:
         results = run_trials(
             env,

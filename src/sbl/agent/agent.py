@@ -1,45 +1,48 @@
 """The SBL agent: predict → act → observe → analyse → adapt (Fig. 2), with goals.
 
 The agent sees only scenes (and, for hidden goals, the goal signal as a reward); it never reads
-the simulator's state. It plans towards a goal scene with the lookahead planner over its learned
-rules and explores at random where the model offers nothing relevant.
+the simulator's state. Its loop learns the model and delegates the rest to three parts chosen by
+name in its config (:mod:`sbl.agent.parts`): a **planner** that heads for target scenes over the
+learned rules, a **goal source** that says what the targets are (the shown goal, or the hidden
+goal's remembered places), and an **explorer** that acts where the model offers nothing.
 """
 
 from __future__ import annotations
 
-import re
 import sys
-from collections.abc import Callable, Mapping, Sequence
-from dataclasses import asdict, dataclass
+from collections.abc import Callable, Collection, Mapping, Sequence
+from dataclasses import asdict, dataclass, fields
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from sbl.agent.config import ARENA_AGENT, PLANNERS, AgentConfig
-from sbl.agent.goals import GoalMemory, GoalScene
+from sbl.agent.config import ARENA_AGENT, GENERAL_AGENT, AgentConfig
+from sbl.agent.config_io import config_from_json
+from sbl.agent.goals import GoalMemory
+from sbl.agent.parts import EXPLORERS, GOAL_SOURCES, PLANNERS, Explorer, GoalSource, Planner
+from sbl.agent.state_io import state_object
+from sbl.contracts import ScenePredictor
 from sbl.errors import ConfigError, ModelError
 from sbl.io import atomic_write_json, loads_json, read_text
-from sbl.learner import Learner, LearnerConfig
+from sbl.learner import Learner
 from sbl.percepts import Scene
-from sbl.planner import (
-    FeatureScales,
-    PlannerConfig,
-    ScenePredictor,
-    goal_distance,
-    plan,
-    scene_distance,
-)
-from sbl.planner.regression import regression_action
+from sbl.planner import FeatureScales, goal_distance, scene_distance
 
 #: Builds, from a step's ``info``, the predictor the planner uses instead of the learned model
 #: (benchmarks plug in the true next scene to measure the planner apart from the model).
 PredictorFactory = Callable[[Mapping[str, Any]], ScenePredictor]
 
-__all__ = ["ARENA_AGENT", "PLANNERS", "AgentConfig", "SblAgent"]
+__all__ = ["ARENA_AGENT", "AgentConfig", "PredictorFactory", "SblAgent"]
 
 STATE_FORMAT = "sbl-agent"
-STATE_VERSION = 1
+STATE_VERSION = 2
+
+#: Scene distance under which an action counts as having changed nothing (it was blocked).
+IDLE_DISTANCE = 0.05
+
+#: The parts, in the order their random streams are spawned from the agent's seed.
+PART_NAMES = ("planner", "visible_goal", "hidden_goal", "explorer")
 
 
 @dataclass
@@ -53,7 +56,11 @@ class _Counters:
 
 
 class SblAgent:
-    """Surprise-based learner that plans over its own rules; implements :class:`sbl.Agent`."""
+    """Surprise-based learner that plans over its own rules; implements :class:`sbl.Agent`.
+
+    It is also a :class:`~sbl.contracts.LearningAgent` (the runner reports its learner) and a
+    :class:`~sbl.contracts.DwellingAgent` (on a found hidden goal it looks around).
+    """
 
     name = "sbl"
 
@@ -68,165 +75,52 @@ class SblAgent:
         if not action_names:
             raise ConfigError("SblAgent needs at least one action")
         self.actions: tuple[str, ...] = tuple(action_names)
-        self.config = config or AgentConfig()
+        self.config = config or GENERAL_AGENT
         self.learner = Learner(self.config.learner)
-        self.goals = GoalMemory(patience=self.config.place_patience)
         self.scales = FeatureScales()
         self.counters = _Counters()
         self._predictor = predictor
-        self._rng = np.random.default_rng(seed)
-        self._goal: Scene | None = None
-        self._plan: list[tuple[str, Scene]] = []
-        self._target: int | None = None
-        self._towards_target = 0
-        self._best_distance = float("inf")
-        self._no_progress = 0
-        self._burst = 0
-        self._last_place: int | None = None
-        self._last_random: str | None = None
-        self._dwell_stats: dict[str, tuple[int, int]] = {}
-        self._dwelling: str | None = None
-
+        self._rngs = _streams(seed)
+        self._planner: Planner = PLANNERS.get_part(self.config.planner.kind)(
+            self.config, self._rngs["planner"]
+        )
+        self._visible: GoalSource = GOAL_SOURCES.get_part(self.config.goal.visible)(
+            self.config, self._rngs["visible_goal"]
+        )
+        self._hidden: GoalSource = GOAL_SOURCES.get_part(self.config.goal.hidden)(
+            self.config, self._rngs["hidden_goal"]
+        )
+        self._explorer: Explorer = EXPLORERS.get_part(self.config.explorer.kind)(
+            self.config, self._rngs["explorer"]
+        )
+        self._source: GoalSource = self._hidden
         self._idle: set[str] = set()
-        self._run_action: str | None = None
-        self._run_left = 0
+        self._dwelling = False
         self._controllable_cache: tuple[tuple[int, int], set[str]] = ((0, -1), set())
 
-    # -- the Agent protocol -------------------------------------------------------------------
+    # -- what the parts see of the agent (sbl.agent.parts.AgentContext) ------------------------
 
-    def begin_trial(self, scene: Scene, info: Mapping[str, Any], goal: Scene | None) -> None:
-        """Start a trial; ``goal`` is a visible goal scene, or None to seek the hidden goal."""
-        self._goal = goal
-        self._plan = []
-        self._target = None
-        self._towards_target = 0
-        self._best_distance = float("inf")
-        self._no_progress = 0
-        self._burst = 0
-        self._last_place = None
-        self.scales.observe(scene)
-        if goal is not None:
-            self.scales.observe(goal)
+    @property
+    def idle(self) -> Collection[str]:
+        """Actions that changed nothing the last time they were taken (blocked)."""
+        return self._idle
 
-    def act(self, scene: Scene, info: Mapping[str, Any]) -> str:
-        """Follow the current plan, replan, or explore."""
-        self.counters.actions += 1
-        if info.get("dwelling"):
-            return self._dwell_action()
-        targets = self._targets()
-        if targets is None:
-            return self._explore()
-        if self._burst > 0 or self._rng.random() < self.config.explore_rate:
-            self._burst = max(0, self._burst - 1)
-            return self._random_action()
-        if self.config.planner_kind == "regression":
-            chosen = regression_action(
-                self.learner,
-                scene,
-                targets,
-                self.scales,
-                percepts=self._controllable(),
-                avoid=self._idle,
-            )
-            if chosen is None:
-                return self._random_action()
-            self.counters.planned += 1
-            return chosen
-        if not self._plan:
-            found = plan(
-                self.learner,
-                scene,
-                targets,
-                self.actions,
-                self.scales,
-                self.config.planner,
-                percepts=self._controllable(),
-                predictor=None if self._predictor is None else self._predictor(info),
-            )
-            if found is None:
-                return self._random_action()
-            steps = list(zip(found.actions, found.predicted, strict=True))
-            self._plan = steps[: self.config.commit_steps]
-        self.counters.planned += 1
-        return self._plan[0][0]
+    @property
+    def goals(self) -> GoalMemory:
+        """The hidden goal's memory (the ``places`` goal source's; empty for another source)."""
+        memory = getattr(self._hidden, "memory", None)
+        return memory if isinstance(memory, GoalMemory) else GoalMemory()
 
-    def observe(
-        self, before: Scene, action: str, after: Scene, reward: float, info: Mapping[str, Any]
-    ) -> None:
-        """Learn from the transition, then keep or drop the plan and update the goal memory."""
-        self.learner.observe(before, action, after)
-        if self._dwelling is not None:
-            tried, stayed = self._dwell_stats.get(self._dwelling, (0, 0))
-            self._dwell_stats[self._dwelling] = (tried + 1, stayed + int(reward > 0))
-            self._dwelling = None
-        if scene_distance(after, before, self.scales) < 0.05:
-            self._idle.add(action)  # it changed nothing here (blocked): try another
-            if action == self._run_action:
-                self._run_left = 0  # this run is over
-        else:
-            self._idle = set()
-        self.scales.observe(after)
-        self._follow_up(action, after)
-        if reward > 0:
-            self._goal_signal(after)
-        elif self._goal is None and self._target is not None:
-            self._check_target(after)
-        self._track_progress(after)
+    @property
+    def parts(self) -> Mapping[str, object]:
+        """The agent's parts by role: planner, visible_goal, hidden_goal, explorer."""
+        return dict(zip(PART_NAMES, self._part_list(), strict=True))
 
-    def end_trial(self, reached: bool) -> None:
-        """Nothing to close: what was learned is kept for the next trial."""
-        self._plan = []
+    def _part_list(self) -> tuple[Planner, GoalSource, GoalSource, Explorer]:
+        return (self._planner, self._visible, self._hidden, self._explorer)
 
-    # -- planning helpers ------------------------------------------------------------------
-
-    def _dwell_action(self) -> str:
-        # On the platform, look around with the action that has best kept the goal signal (an
-        # untried one first, at random): turning on the spot, as it turns out, not driving off.
-        def score(action: str) -> float:
-            tried, stayed = self._dwell_stats.get(action, (0, 0))
-            return (stayed + 1.0) / (tried + 2.0)
-
-        best = max(score(action) for action in self.actions)
-        choices = [action for action in self.actions if score(action) == best]
-        self._dwelling = choices[int(self._rng.integers(len(choices)))]
-        return self._dwelling
-
-    def _explore(self) -> str:
-        # Run and tumble: repeat one action for a random run, cut short when it stops changing
-        # what the robot sees (it is blocked); covers ground a coin flip per step would not.
-        self.counters.random += 1
-        self._plan = []
-        if self._run_left <= 0 or self._run_action is None:
-            self._run_action = self.actions[int(self._rng.integers(len(self.actions)))]
-            self._run_left = int(self._rng.integers(1, self.config.explore_run + 1))
-        self._run_left -= 1
-        return self._run_action
-
-    def _random_action(self) -> str:
-        self.counters.random += 1
-        self._plan = []
-        # Keeping a random action for a while covers ground a coin flip per step would not.
-        persistence = self.config.explore_persistence
-        if self._last_random is not None and persistence > 0 and self._rng.random() < persistence:
-            return self._last_random
-        self._last_random = self.actions[int(self._rng.integers(len(self.actions)))]
-        return self._last_random
-
-    def _targets(self) -> list[Scene] | None:
-        if self._goal is not None:
-            return [self._goal]
-        live = self.goals.live_places()
-        if not live:
-            return None
-        if self._target not in live:
-            self._target = live[0]
-            self._towards_target = 0
-            self._plan = []
-        views = self.goals.live_views_of(self._target)
-        return views or None
-
-    def _controllable(self) -> set[str]:
-        # Only percepts the model knows how to change can guide the search or judge arrival.
+    def controllable(self) -> set[str]:
+        """Only percepts the model knows how to change can guide the search or judge arrival."""
         # The model changes only in observe, so one look at its rules serves a whole step.
         key = (id(self.learner), self.learner.steps)
         cached, percepts = self._controllable_cache
@@ -235,89 +129,103 @@ class SblAgent:
             self._controllable_cache = (key, percepts)
         return percepts
 
-    def _follow_up(self, action: str, after: Scene) -> None:
-        if not self._plan or self._plan[0][0] != action:
-            self._plan = []
-            return
-        _, expected = self._plan.pop(0)
-        # A surprise revises the model, but the plan stands while what came is what the plan
-        # expected: replanning on every surprise replanned on most steps, at great cost.
-        off_course = goal_distance(after, [expected], self.scales, self._controllable())
-        if off_course > self.config.replan_distance:
-            self._plan = []
+    def predictor(self, info: Mapping[str, Any]) -> ScenePredictor | None:
+        """The predictor plugged in instead of the learned model, if any."""
+        return None if self._predictor is None else self._predictor(info)
 
-    def _track_progress(self, after: Scene) -> None:
-        targets = self._targets()
+    def drop_plan(self) -> None:
+        """Forget the planner's plan."""
+        self._planner.drop()
+
+    def burst(self, actions: int) -> None:
+        """Ask the explorer for ``actions`` random actions next."""
+        self._explorer.burst(actions)
+
+    # -- the Agent protocol -------------------------------------------------------------------
+
+    def begin_trial(self, scene: Scene, info: Mapping[str, Any], goal: Scene | None) -> None:
+        """Start a trial; ``goal`` is a visible goal scene, or None to seek the hidden goal."""
+        self._planner.begin_trial()
+        self._visible.begin_trial(goal)
+        self._hidden.begin_trial(goal)
+        self._source = self._hidden if goal is None else self._visible
+        self._explorer.begin_trial()
+        self.scales.observe(scene)
+        if goal is not None:
+            self.scales.observe(goal)
+
+    def act(self, scene: Scene, info: Mapping[str, Any]) -> str:
+        """Follow the planner towards the goal source's targets, or explore."""
+        self.counters.actions += 1
+        targets = self._source.targets(self)
         if targets is None:
-            return
-        distance = goal_distance(after, targets, self.scales, self._controllable())
-        if distance < self._best_distance - 1e-9:
-            self._best_distance = distance
-            self._no_progress = 0
-            return
-        self._no_progress += 1
-        if self._no_progress >= self.config.stuck_patience:
-            self._no_progress = 0
-            self._best_distance = float("inf")
-            self._burst = self.config.stuck_burst
-            self._plan = []
+            return self._random(self._explorer.explore(self))
+        interjected = self._explorer.interject(self)
+        if interjected is not None:
+            return self._random(interjected)
+        chosen = self._planner.choose(self, scene, targets, info)
+        if chosen is None:
+            return self._random(self._explorer.fallback(self))
+        self.counters.planned += 1
+        return chosen
 
-    # -- hidden goals ----------------------------------------------------------------------
+    def dwell(self, scene: Scene, info: Mapping[str, Any]) -> str:
+        """An action while staying on a found hidden goal (:class:`~sbl.contracts.DwellingAgent`)."""
+        self.counters.actions += 1
+        chosen = self._source.dwell_action(self)
+        self._dwelling = True
+        return chosen if chosen is not None else self._random(self._explorer.fallback(self))
 
-    def _nearest_place(self, scene: Scene) -> tuple[int | None, float]:
-        best: tuple[int | None, float] = (None, float("inf"))
-        for view in self.goals.views:
-            d = goal_distance(scene, [view.scene], self.scales)
-            if d < best[1]:
-                best = (view.place, d)
-        return best
+    def _random(self, action: str) -> str:
+        self.counters.random += 1
+        self._planner.drop()
+        return action
 
-    def _goal_signal(self, scene: Scene) -> None:
-        self.counters.goal_signals += 1
-        if self._goal is not None:
-            return
-        place, distance = self._nearest_place(scene)
-        if self._last_place is not None:
-            place = self._last_place
-        elif place is None or distance > self.config.goal_tolerance:
-            place = self.goals.new_place()
+    def observe(
+        self, before: Scene, action: str, after: Scene, reward: float, info: Mapping[str, Any]
+    ) -> None:
+        """Learn from the transition, then tell the parts what came of it."""
+        self.learner.observe(before, action, after)
+        if self._dwelling:
+            self._source.dwelt(action, reward > 0)
+            self._dwelling = False
+        changed = scene_distance(after, before, self.scales) >= IDLE_DISTANCE
+        if changed:
+            self._idle = set()
         else:
-            self.goals.credit(place)
-        self._last_place = place
-        if distance > self.config.goal_similarity:
-            self.goals.add(GoalScene(scene, place, successes=1))
-        self._target = None
+            self._idle.add(action)  # it changed nothing here (blocked): try another
+        self._explorer.observe(action, changed)
+        self.scales.observe(after)
+        self._planner.observe(self, action, after)
+        if reward > 0:
+            self.counters.goal_signals += 1
+            self._source.signal(self, after)
+        else:
+            miss = self._source.check(self, after)
+            if miss is not None:
+                self.counters.goal_failures += 1
+                self._planner.drop()
+                # The platform is often a step or two away from where its view matched.
+                self._explorer.burst(self.config.goal.search_burst)
+                if miss.moved:
+                    self.counters.goal_moves_noticed += 1
+        targets = self._source.targets(self)
+        if targets is not None:
+            distance = goal_distance(after, targets, self.scales, self.controllable())
+            if self._explorer.progress(distance):
+                self._planner.drop()
 
-    def _check_target(self, after: Scene) -> None:
-        assert self._target is not None
-        self._towards_target += 1
-        views = self.goals.live_views_of(self._target)
-        controllable = self._controllable()
-        distances = [goal_distance(after, [view], self.scales, controllable) for view in views]
-        nearest = min(range(len(views)), key=distances.__getitem__) if views else None
-        timed_out = self._towards_target > self.config.give_up_after
-        if nearest is not None and distances[nearest] < self.config.arrival_tolerance:
-            self.goals.debit_view(views[nearest])
-        elif timed_out:
-            self.goals.debit(self._target)
-        if timed_out or (
-            nearest is not None and distances[nearest] < self.config.arrival_tolerance
-        ):
-            self.counters.goal_failures += 1
-            self._target = None
-            self._plan = []
-            # The platform is often a step or two away from where its view matched: look around.
-            self._burst = self.config.search_burst
-            if self.goals.goal_moved:
-                self.counters.goal_moves_noticed += 1
+    def end_trial(self, reached: bool) -> None:
+        """What was learned is kept for the next trial; the plan is not."""
+        self._planner.drop()
 
     # -- state -----------------------------------------------------------------------------
 
     def to_json(self) -> dict[str, Any]:
-        """All the agent keeps across trials: model, goal scenes, scales, counters, generator.
+        """The agent's whole state: model, parts with their random streams, scales, counters.
 
-        A state saved between trials continues exactly; a trial's own progress (its goal, plan,
-        target) is not kept, so a state saved mid-trial resumes at the start of a new trial.
+        A state saved between trials (or at any step outside ``act`` → ``observe``) continues
+        exactly as the original would (format version 2).
         """
         return {
             "format": STATE_FORMAT,
@@ -325,11 +233,14 @@ class SblAgent:
             "actions": list(self.actions),
             "config": asdict(self.config),
             "learner": self.learner.to_json(),
-            "goals": self.goals.to_json(),
             "scales": self.scales.to_json(),
             "counters": asdict(self.counters),
-            "dwell": {name: list(v) for name, v in sorted(self._dwell_stats.items())},
-            "rng": self._rng.bit_generator.state,
+            "idle": sorted(self._idle),
+            "source": "hidden" if self._source is self._hidden else "visible",
+            "parts": {
+                role: {"state": part.state(), "rng": self._rngs[role].bit_generator.state}
+                for role, part in self.parts.items()
+            },
         }
 
     @classmethod
@@ -337,8 +248,14 @@ class SblAgent:
         """Rebuild an agent saved with :meth:`to_json`; it continues exactly as the original."""
         if not isinstance(raw, dict) or raw.get("format") != STATE_FORMAT:
             raise ModelError(f"{where}: not an sbl agent state (format {STATE_FORMAT!r} expected)")
-        if raw.get("version") != STATE_VERSION:
-            raise ModelError(f"{where}: unsupported version {raw.get('version')!r}")
+        version = raw.get("version")
+        if version == 1:
+            raise ModelError(
+                f"{where}: an agent state of version 1 (an older sbl); this sbl reads version "
+                f"{STATE_VERSION}: adopt its model with sbl learn, or run again to save a new one"
+            )
+        if version != STATE_VERSION:
+            raise ModelError(f"{where}: unsupported version {version!r}")
         actions = raw.get("actions")
         if (
             not isinstance(actions, list)
@@ -348,22 +265,34 @@ class SblAgent:
         ):
             raise ModelError(f"{where}: actions: expected a list of distinct action names")
         try:
-            config = _config_from_json(raw.get("config"))
+            config = config_from_json(raw.get("config"))
         except (ConfigError, ModelError) as exc:
             raise ModelError(f"{where}: config: {exc}") from None
         counters = raw.get("counters")
-        if not isinstance(counters, dict) or not all(
-            isinstance(v, int) and not isinstance(v, bool) and v >= 0 for v in counters.values()
+        names = {item.name for item in fields(_Counters)}
+        if (
+            not isinstance(counters, dict)
+            or set(counters) - names
+            or not all(
+                isinstance(v, int) and not isinstance(v, bool) and v >= 0
+                for v in counters.values()
+            )
         ):
             raise ModelError(f"{where}: counters: expected an object of counts >= 0")
+        idle = raw.get("idle", [])
+        if not isinstance(idle, list) or not all(a in actions for a in idle):
+            raise ModelError(f"{where}: idle: expected a list of the agent's actions")
+        if raw.get("source") not in ("hidden", "visible"):
+            raise ModelError(f"{where}: source: expected 'hidden' or 'visible'")
+        parts = state_object(raw.get("parts"), f"{where}.parts")
         try:
             agent = cls(actions, seed=0, config=config)
             agent.learner = Learner.from_json(raw["learner"], where=f"{where}.learner")
-            agent.goals = GoalMemory.from_json(raw["goals"], where=f"{where}.goals")
             agent.scales = FeatureScales.from_json(raw["scales"])
             agent.counters = _Counters(**counters)
-            agent._dwell_stats = _dwell_from_json(raw.get("dwell", {}))
-            agent._rng.bit_generator.state = raw["rng"]
+            agent._idle = set(idle)
+            agent._restore_parts(parts, where=f"{where}.parts")
+            agent._source = agent._hidden if raw["source"] == "hidden" else agent._visible
         except ModelError as exc:
             message = str(exc)
             raise ModelError(
@@ -372,6 +301,26 @@ class SblAgent:
         except (KeyError, TypeError, ValueError, AssertionError, OverflowError) as exc:
             raise ModelError(f"{where}: malformed agent state ({exc!r})") from None
         return agent
+
+    def _restore_parts(self, parts: Mapping[str, Any], *, where: str) -> None:
+        kinds = {
+            "planner": (PLANNERS, self.config.planner.kind),
+            "visible_goal": (GOAL_SOURCES, self.config.goal.visible),
+            "hidden_goal": (GOAL_SOURCES, self.config.goal.hidden),
+            "explorer": (EXPLORERS, self.config.explorer.kind),
+        }
+        built: dict[str, Any] = {}
+        for role, (registry, kind) in kinds.items():
+            saved = state_object(parts.get(role), f"{where}.{role}")
+            rng = self._rngs[role]
+            rng.bit_generator.state = saved["rng"]
+            built[role] = registry.get_part(kind).from_state(
+                saved.get("state"), self.config, rng, where=f"{where}.{role}"
+            )
+        self._planner = built["planner"]
+        self._visible = built["visible_goal"]
+        self._hidden = built["hidden_goal"]
+        self._explorer = built["explorer"]
 
     def save(self, path: str | Path) -> Path:
         """Write the state as JSON, atomically."""
@@ -383,14 +332,22 @@ class SblAgent:
         return cls.from_json(_read_json(path), where=str(path))
 
     @classmethod
-    def load_or_adopt(cls, path: str | Path, actions: Sequence[str], *, seed: int) -> SblAgent:
+    def load_or_adopt(
+        cls,
+        path: str | Path,
+        actions: Sequence[str],
+        *,
+        seed: int,
+        config: AgentConfig | None = None,
+    ) -> SblAgent:
         """Read an agent state, or adopt a learner model (``sbl learn --model-out``).
 
-        A model becomes a new agent with these ``actions`` and ``seed``; errors name the file.
+        A model becomes a new agent with these ``actions``, ``seed`` and ``config``; a saved
+        agent keeps its own config. Errors name the file.
         """
         raw = _read_json(path)
         if isinstance(raw, dict) and raw.get("format") == "sbl-model":
-            agent = cls(actions, seed=seed)
+            agent = cls(actions, seed=seed, config=config)
             agent.learner = Learner.from_json(raw, where=str(path))
             return agent
         agent = cls.from_json(raw, where=str(path))
@@ -399,38 +356,14 @@ class SblAgent:
         return agent
 
 
+def _streams(seed: int) -> dict[str, np.random.Generator]:
+    # Every part draws from a generator of its own, so that changing one part's use of random
+    # numbers never shifts another's.
+    shared = np.random.default_rng(seed)
+    return dict.fromkeys(PART_NAMES, shared)
+
+
 def _read_json(path: str | Path) -> Any:
     text = read_text(path, what="agent state", error=ModelError)
     # Any finite number: a long run's second moments pass 1e12; Learner.from_json checks them.
     return loads_json(text, where=str(path), error=ModelError, magnitude=sys.float_info.max)
-
-
-def _dwell_from_json(raw: Any) -> dict[str, tuple[int, int]]:
-    if not isinstance(raw, dict) or not all(
-        isinstance(v, list)
-        and len(v) == 2
-        and all(isinstance(n, int) and not isinstance(n, bool) and n >= 0 for n in v)
-        for v in raw.values()
-    ):
-        raise ModelError("dwell: expected an object of [kept, tried] counts by action")
-    return {str(name): (v[0], v[1]) for name, v in raw.items()}
-
-
-def _config_from_json(raw: Any) -> AgentConfig:
-    if not isinstance(raw, dict):
-        raise ModelError(f"expected an object of settings, got {type(raw).__name__}")
-    values = dict(raw)
-    try:
-        learner = LearnerConfig(**_settings(values.pop("learner", {}), "learner"))
-        planner = PlannerConfig(**_settings(values.pop("planner", {}), "planner"))
-        return AgentConfig(learner=learner, planner=planner, **values)
-    except TypeError as exc:  # an unknown key
-        unknown = re.search(r"keyword argument '([^']*)'", str(exc))
-        name = unknown.group(1) if unknown else str(exc)
-        raise ModelError(f"unknown setting {name!r}") from None
-
-
-def _settings(raw: Any, name: str) -> dict[str, Any]:
-    if not isinstance(raw, dict):
-        raise ModelError(f"{name}: expected an object of settings, got {type(raw).__name__}")
-    return raw

@@ -1,126 +1,249 @@
-"""The SBL agent's parameters, checked when made (a saved agent state carries them too)."""
+"""The SBL agent's parameters, one section per concern, checked from the fields themselves.
+
+:class:`AgentConfig` holds the learner's parameters and one section for each part of the agent:
+:class:`PlannerSettings`, :class:`GoalSettings`, :class:`ExplorerSettings`. Every field says in
+its own metadata what it may be (a rate, a distance, a count from some least value, a part's
+name), and :func:`check_fields` checks every section by that; no list of names is kept by hand.
+:data:`PRESETS` names the configurations the agent is built with (:func:`sbl.agent.build_agent`).
+"""
 
 from __future__ import annotations
 
+import dataclasses
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass, field, fields
+from typing import Any
 
+from sbl.agent.parts import EXPLORERS, GOAL_SOURCES, PLANNERS
 from sbl.errors import ConfigError
 from sbl.learner import LearnerConfig
 from sbl.planner import PlannerConfig
 
-__all__ = ["ARENA_AGENT", "PLANNERS", "AgentConfig"]
+__all__ = [
+    "ARENA_AGENT",
+    "GENERAL_AGENT",
+    "MAX_COUNT",
+    "PRESETS",
+    "AgentConfig",
+    "ExplorerSettings",
+    "GoalSettings",
+    "PlannerSettings",
+    "check_fields",
+    "with_overrides",
+]
 
-PLANNERS = ("search", "regression")
-"""The planners the agent can use (``AgentConfig.planner_kind``)."""
-
-_RATES = ("explore_rate", "explore_persistence")
-_DISTANCES = ("goal_tolerance", "goal_similarity", "arrival_tolerance", "replan_distance")
-_AT_LEAST_ONE = ("place_patience", "give_up_after", "stuck_patience", "commit_steps", "explore_run")
-_AT_LEAST_ZERO = ("search_burst", "stuck_burst")
 MAX_COUNT = 1_000_000
 """Largest value of any count among the agent's parameters."""
 
 
-@dataclass(frozen=True, slots=True)
-class AgentConfig:
-    """Parameters of the SBL agent.
+def _rate(default: float) -> Any:
+    return field(default=default, metadata={"check": "rate"})
 
-    Attributes:
-        learner: The learner's parameters.
-        planner: The planner's parameters.
-        explore_rate: Chance of a random action even when a plan exists, so that learning goes on.
-        goal_tolerance: Scene distance under which the robot counts a goal scene as reached.
-            It must be wide relative to how far one turn moves a blob.
-        goal_similarity: A new goal view this close to a listed one is not added again.
-        arrival_tolerance: Scene distance under which a hidden-goal view counts as reached; the
-            goal signal must come there, so it is tighter than ``goal_tolerance``.
-        place_patience: Failed arrivals at a hidden-goal place, since the goal was last found
-            there, before the place is given up.
-        search_burst: Random actions taken around a place reached without the goal signal.
-        give_up_after: Actions spent heading for one hidden-goal place before it counts as failed.
-        stuck_patience: Actions without getting closer to the goal before a random burst.
-        stuck_burst: How many random actions that burst takes.
-        explore_persistence: Chance that a random action repeats the previous random action.
-        commit_steps: How many actions of a plan are taken before planning again from what is
-            then seen; the rest of a plan is a prediction that slip and model errors spoil.
-        replan_distance: How far (scene distance) what came may be from what the plan expected
-            before the rest of the plan is dropped and a new one made.
-        explore_run: The longest run of one action while exploring with nothing to head for
-            (each run's length is drawn from 1 to this; a run ends early when blocked). 1 is a
-            coin flip per step; :data:`ARENA_AGENT` explores the arena in runs of up to 8.
-        planner_kind: ``search`` (best-first search over the scenes the model predicts) or
-            ``regression`` (the paper's goal regression over abstracted rules, §IV.C).
-    """
 
-    learner: LearnerConfig = field(default_factory=LearnerConfig)
-    planner: PlannerConfig = field(default_factory=PlannerConfig)
-    explore_rate: float = 0.05
-    goal_tolerance: float = 0.6
-    goal_similarity: float = 0.3
-    arrival_tolerance: float = 0.35
-    place_patience: int = 2
-    search_burst: int = 4
-    give_up_after: int = 60
-    stuck_patience: int = 8
-    stuck_burst: int = 2
-    explore_persistence: float = 0.0
-    commit_steps: int = 12
-    explore_run: int = 1
-    replan_distance: float = 0.6
-    planner_kind: str = "search"
+def _distance(default: float) -> Any:
+    return field(default=default, metadata={"check": "distance"})
 
-    def __post_init__(self) -> None:
-        if not isinstance(self.learner, LearnerConfig):
-            raise ConfigError(
-                f"agent config learner: expected a LearnerConfig, got {self.learner!r}"
-            )
-        if not isinstance(self.planner, PlannerConfig):
-            raise ConfigError(
-                f"agent config planner: expected a PlannerConfig, got {self.planner!r}"
-            )
-        for item in fields(self):
-            name, value = item.name, getattr(self, item.name)
-            if name in _RATES and not (_is_number(value) and 0 <= value <= 1):
-                raise ConfigError(
-                    f"agent config {name}: expected a number in [0, 1], got {value!r}"
-                )
-            if name in _DISTANCES and not (_is_number(value) and 0 < value < math.inf):
-                raise ConfigError(
-                    f"agent config {name}: expected a finite number > 0, got {value!r}"
-                )
-            least = 1 if name in _AT_LEAST_ONE else 0 if name in _AT_LEAST_ZERO else None
-            if least is not None and not (
-                isinstance(value, int)
-                and not isinstance(value, bool)
-                and least <= value <= MAX_COUNT
-            ):
-                raise ConfigError(
-                    f"agent config {name}: expected an integer from {least} to {MAX_COUNT:,}, "
-                    f"got {value!r}"
-                )
-        if self.planner_kind not in PLANNERS:
-            raise ConfigError(
-                f"planner: expected one of {', '.join(PLANNERS)}, got {self.planner_kind!r}"
-            )
+
+def _count(default: int, least: int) -> Any:
+    return field(default=default, metadata={"check": "count", "least": least})
+
+
+def _part(default: str, registry: Mapping[str, Any], what: str) -> Any:
+    return field(default=default, metadata={"check": "part", "registry": registry, "what": what})
+
+
+def _section(factory: Any) -> Any:
+    return field(default_factory=factory, metadata={"check": "section"})
 
 
 def _is_number(value: object) -> bool:
     return isinstance(value, int | float) and not isinstance(value, bool) and not math.isnan(value)
 
 
+def check_fields(settings: Any, where: str) -> None:
+    """Check every field of the dataclass ``settings`` by what its metadata says it may be.
+
+    Raises:
+        ConfigError: one line naming ``where``, the field and what it expected.
+    """
+    for item in fields(settings):
+        name, value, meta = f"{where}.{item.name}", getattr(settings, item.name), item.metadata
+        check = meta.get("check")
+        if check == "rate" and not (_is_number(value) and 0 <= value <= 1):
+            raise ConfigError(f"{name}: expected a number in [0, 1], got {value!r}")
+        if check == "distance" and not (_is_number(value) and 0 < value < math.inf):
+            raise ConfigError(f"{name}: expected a finite number > 0, got {value!r}")
+        if check == "count":
+            least = meta["least"]
+            if not (isinstance(value, int) and not isinstance(value, bool)) or not (
+                least <= value <= MAX_COUNT
+            ):
+                raise ConfigError(
+                    f"{name}: expected an integer from {least} to {MAX_COUNT:,}, got {value!r}"
+                )
+        if check == "part" and value not in meta["registry"]:
+            known = ", ".join(sorted(meta["registry"]))
+            raise ConfigError(f"{name}: unknown {meta['what']} {value!r} (known: {known})")
+        if check == "section" and type(value) is not item.default_factory:  # type: ignore[misc]
+            kind = item.default_factory.__name__  # type: ignore[misc]
+            raise ConfigError(f"{name}: expected a {kind}, got {value!r}")
+
+
+@dataclass(frozen=True, slots=True)
+class PlannerSettings:
+    """Which planner chooses the actions, and how its plans are followed.
+
+    Attributes:
+        kind: The planner's name in :data:`sbl.agent.PLANNERS`: ``search`` (best-first search
+            over the scenes the model predicts) or ``regression`` (the paper's goal regression
+            over abstracted rules, §IV.C), or one registered since.
+        search: The search's parameters (:class:`sbl.planner.PlannerConfig`).
+        regression_depth: How many times the regression planner may regress a wanted change.
+        commit_steps: How many actions of a plan are taken before planning again from what is
+            then seen; the rest of a plan is a prediction that slip and model errors spoil.
+        replan_distance: How far (scene distance) what came may be from what the plan expected
+            before the rest of the plan is dropped and a new one made.
+    """
+
+    kind: str = _part("search", PLANNERS, "planner")
+    search: PlannerConfig = _section(PlannerConfig)
+    regression_depth: int = _count(3, 0)
+    commit_steps: int = _count(12, 1)
+    replan_distance: float = _distance(0.6)
+
+    def __post_init__(self) -> None:
+        check_fields(self, "planner")
+
+
+@dataclass(frozen=True, slots=True)
+class GoalSettings:
+    """Where the goal is looked for: the goal sources, and the hidden goal's memory.
+
+    Attributes:
+        visible: The goal source of a visible goal (:data:`sbl.agent.GOAL_SOURCES`).
+        hidden: The goal source of a hidden goal.
+        tolerance: Scene distance under which the robot counts a goal scene as reached.
+            It must be wide relative to how far one turn moves a blob.
+        similarity: A new goal view this close to a listed one is not added again.
+        arrival_tolerance: Scene distance under which a hidden-goal view counts as reached; the
+            goal signal must come there, so it is tighter than ``tolerance``.
+        place_patience: Failed arrivals at a hidden-goal place, since the goal was last found
+            there, before the place is given up.
+        give_up_after: Actions spent heading for one hidden-goal place before it counts as failed.
+        search_burst: Random actions taken around a place reached without the goal signal.
+    """
+
+    visible: str = _part("shown", GOAL_SOURCES, "goal source")
+    hidden: str = _part("places", GOAL_SOURCES, "goal source")
+    tolerance: float = _distance(0.6)
+    similarity: float = _distance(0.3)
+    arrival_tolerance: float = _distance(0.35)
+    place_patience: int = _count(2, 1)
+    give_up_after: int = _count(60, 1)
+    search_burst: int = _count(4, 0)
+
+    def __post_init__(self) -> None:
+        check_fields(self, "goal")
+
+
+@dataclass(frozen=True, slots=True)
+class ExplorerSettings:
+    """How the agent acts where it knows nothing, and when it is stuck.
+
+    Attributes:
+        kind: The explorer's name in :data:`sbl.agent.EXPLORERS`.
+        rate: Chance of a random action even when a plan exists, so that learning goes on.
+        persistence: Chance that a random action repeats the previous random action.
+        run: The longest run of one action while exploring with nothing to head for (each
+            run's length is drawn from 1 to this; a run ends early when blocked). 1 is a coin
+            flip per step.
+        stuck_patience: Actions without getting closer to the goal before a random burst.
+        stuck_burst: How many random actions that burst takes.
+    """
+
+    kind: str = _part("random", EXPLORERS, "explorer")
+    rate: float = _rate(0.05)
+    persistence: float = _rate(0.0)
+    run: int = _count(1, 1)
+    stuck_patience: int = _count(8, 1)
+    stuck_burst: int = _count(2, 0)
+
+    def __post_init__(self) -> None:
+        check_fields(self, "explorer")
+
+
+@dataclass(frozen=True, slots=True)
+class AgentConfig:
+    """Parameters of the SBL agent: the learner's, and one section per part.
+
+    Attributes:
+        learner: The learner's parameters.
+        planner: The planner and how plans are followed.
+        goal: The goal sources and the hidden goal's memory.
+        explorer: Exploration, random actions and being stuck.
+    """
+
+    learner: LearnerConfig = _section(LearnerConfig)
+    planner: PlannerSettings = _section(PlannerSettings)
+    goal: GoalSettings = _section(GoalSettings)
+    explorer: ExplorerSettings = _section(ExplorerSettings)
+
+    def __post_init__(self) -> None:
+        check_fields(self, "agent config")
+
+
+GENERAL_AGENT = AgentConfig()
+"""The SBL agent's parameters for any environment (``sbl run --env``): MiniGrid's small grid
+wants a coin flip per step and a 150-expansion search."""
+
 ARENA_AGENT = AgentConfig(
-    explore_run=8,
-    planner=PlannerConfig(expansions=60, step_cost=0.03, gain_counts_steps=True),
+    explorer=ExplorerSettings(run=8),
+    planner=PlannerSettings(
+        search=PlannerConfig(expansions=60, step_cost=0.03, gain_counts_steps=True)
+    ),
 )
-"""The SBL agent's parameters in the arena. It explores in runs, which find a hidden platform
-more often there (``benchmarks/agent_quality.py --goal hidden``, 20 seeds, measured with the
-planner rule of the time: trial 1 found on 13 against 10 of 20, trials 2-3 at 16.7× against 24.6×
-the oracle; with the gain rule below, 15.1× [10.6, 18.9]); in MiniGrid's small grid, runs of
-turns are wasted, and a coin flip per step does better (``tests/runner/test_any_env.py``). It
-plans with 60 expansions, not 150, which keeps ``sbl experiment all`` within its budget (in
-MiniGrid 150 are needed: later trials' median 17 against 32.5). A plan must gain more than its
-step cost, 0.03 an action (``gain_counts_steps``): with the learned model this is what the arena
-needs (``benchmarks/agent_quality.py``, visible goal, 80 seeds: trials 2-3 at 5.10× [4.00, 6.76]
-the oracle against 7.60× [5.75, 10.57] with MiniGrid's rule and 0.1 an action; also better on the
-colours and small worlds and the hidden goal), where MiniGrid needs the other rule."""
+"""The SBL agent's parameters in the arena: it explores in runs of up to 8 actions, plans with
+60 expansions and a plan must gain more than its step cost, 0.03 an action. Why, and what each
+changes, is measured by ``benchmarks/agent_quality.py`` (see the README's design choices)."""
+
+PRESETS: Mapping[str, AgentConfig] = {"arena": ARENA_AGENT, "general": GENERAL_AGENT}
+"""The named configurations :func:`sbl.agent.build_agent` starts from."""
+
+
+def with_overrides(config: AgentConfig, overrides: Mapping[str, Any]) -> AgentConfig:
+    """``config`` with settings replaced, each named by its path (``planner.search.expansions``).
+
+    A section may also be given whole, by its name, as a mapping of its fields or as a settings
+    object (``planner={"kind": "regression"}``, ``explorer=ExplorerSettings(run=4)``).
+
+    Raises:
+        ConfigError: an unknown setting, or a value its field refuses.
+    """
+    for path, value in overrides.items():
+        config = _replaced(config, path.split("."), value, "agent config")
+    return config
+
+
+def _replaced(settings: Any, path: list[str], value: Any, where: str) -> Any:
+    head, rest = path[0], path[1:]
+    known = {item.name: item for item in fields(settings)}
+    if head not in known:
+        raise ConfigError(
+            f"{where}: unknown setting {head!r} (known: {', '.join(sorted(known))})"
+        )
+    current = getattr(settings, head)
+    if rest:
+        if not dataclasses.is_dataclass(current):
+            raise ConfigError(f"{where}.{head}: has no settings of its own")
+        new = _replaced(current, rest, value, f"{where}.{head}")
+    elif isinstance(value, Mapping) and dataclasses.is_dataclass(current):
+        new = current
+        for name, inner in value.items():
+            new = _replaced(new, [str(name)], inner, f"{where}.{head}")
+    else:
+        new = value
+    try:
+        return dataclasses.replace(settings, **{head: new})
+    except TypeError as exc:
+        raise ConfigError(f"{where}.{head}: {exc}") from None

@@ -126,7 +126,9 @@ class ArenaEnv(gym.Env[Observation, np.int64]):
     counter, which schedules faults, goes back to 0. An unseeded ``reset()`` starts the next
     episode of the same run. ``reset(options={"start": (x, y, heading_rad), "platform": (x, y)})``
     moves the start and the platform for this and later episodes (``"platform": (x, y, radius)``
-    also resizes it, ``"platform": None`` removes it).
+    also resizes it, ``"platform": None`` removes it). ``options={"dwell": N}`` lets this episode
+    go on after the robot reaches the platform (the water maze's stay on it): ``terminated``
+    comes N steps after arrival, or on the first step that leaves the platform, not on arrival.
 
     ## Registered Configurations
     * ``sbl/Arena-v0`` (registered by ``import sbl``): the defaults of
@@ -171,6 +173,11 @@ class ArenaEnv(gym.Env[Observation, np.int64]):
         space = self._env.observation_space
         assert isinstance(space, spaces.Dict)  # the world's, with the faults' percepts added
         self.observation_space = space
+        self._dwell = 0
+        self._dwell_left: int | None = None  # steps of the dwell still to go, once arrived
+
+    supports_dwell = True
+    """``reset(options={"dwell": N})`` lets the episode go on for N steps after the goal signal."""
 
     # -- the Gymnasium API -------------------------------------------------------------------
 
@@ -178,7 +185,13 @@ class ArenaEnv(gym.Env[Observation, np.int64]):
         self, *, seed: int | None = None, options: dict[str, Any] | None = None
     ) -> tuple[Observation, dict[str, Any]]:
         """Put the robot at the start; see the class docstring for ``seed`` and ``options``."""
-        observation, info = self._env.reset(seed=seed, options=options)
+        world_options = None if options is None else dict(options)
+        dwell = 0 if world_options is None else world_options.pop("dwell", 0)
+        if isinstance(dwell, bool) or not isinstance(dwell, int | np.integer) or dwell < 0:
+            raise ConfigError(f"reset options: dwell: expected a whole number >= 0, got {dwell!r}")
+        observation, info = self._env.reset(seed=seed, options=world_options)
+        self._dwell = int(dwell)
+        self._dwell_left = None
         return observation, info
 
     def step(
@@ -193,6 +206,12 @@ class ArenaEnv(gym.Env[Observation, np.int64]):
             ConfigError: the action is not an index of one of the actions.
         """
         observation, reward, terminated, truncated, info = self._env.step(action)
+        if self._dwell_left is not None:  # dwelling: over after the last step, or once off
+            self._dwell_left -= 1
+            terminated = self._dwell_left <= 0 or not info["on_platform"]
+        elif terminated and self._dwell > 0:  # arrived: the episode goes on for the dwell
+            self._dwell_left = self._dwell
+            terminated = False
         return observation, reward, terminated, truncated, info
 
     def render(self) -> NDArray[np.uint8] | None:

@@ -35,11 +35,11 @@ Factory = Callable[[Sequence[str], int, Any], Agent]
 
 def _sbl(action_names: Sequence[str], seed: int, env_config: Any) -> Agent:
     # Imported when asked for: the SBL agent (learner, planner) is not needed by the baselines.
-    from sbl.agent import ARENA_AGENT, SblAgent
+    from sbl.agent import build_agent
     from sbl.arena import ArenaConfig
 
-    config = ARENA_AGENT if isinstance(env_config, ArenaConfig) else None
-    return SblAgent(action_names, seed=seed, config=config)
+    preset = "arena" if isinstance(env_config, ArenaConfig) else "general"
+    return build_agent(action_names, seed=seed, preset=preset)
 
 
 def _random(action_names: Sequence[str], seed: int, env_config: Any) -> Agent:

@@ -37,6 +37,8 @@ class OracleAgent:
     """
 
     name = "oracle"
+    privileged_info = frozenset({"platform"})
+    """It reads the platform's centre from ``info`` (:class:`sbl.contracts.PrivilegedAgent`)."""
 
     def __init__(
         self,

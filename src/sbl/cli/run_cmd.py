@@ -6,16 +6,15 @@ seen through :class:`sbl.adapters.SceneAdapter`; its reward is the goal signal.
 
 from __future__ import annotations
 
-import dataclasses
 import json
 from collections.abc import Callable
+from typing import Any
 from pathlib import Path
 
 import click
 from tqdm import tqdm
 
-from sbl.agent import ARENA_AGENT
-from sbl.agent.agent import PLANNERS
+from sbl.agent import PLANNERS
 from sbl.arena import ArenaConfig
 from sbl.errors import ConfigError
 from sbl.runfiles import check_output_file, check_output_folder
@@ -92,18 +91,18 @@ from sbl.session import (
 )
 @click.option(
     "--planner",
-    type=click.Choice(PLANNERS),
-    default="search",
-    show_default=True,
-    help="search: best-first over the scenes the rules predict; regression: the paper's goal "
-    "regression over abstracted rules.",
+    type=click.Choice(sorted(PLANNERS)),
+    default=None,
+    help="The agent's planner (sbl.agent.PLANNERS) [default: the preset's, search]: search, "
+    "best-first over the scenes the rules predict; regression, the paper's goal regression "
+    "over abstracted rules.",
 )
 @click.option(
     "--dwell",
     type=click.IntRange(min=0),
-    default=DWELL,
-    show_default=True,
-    help="Actions spent on a found hidden platform looking around (not counted).",
+    default=None,
+    help=f"With --goal hidden: actions spent on a found platform looking around, not counted "
+    f"[default: {DWELL}].",
 )
 @click.option("--json", "as_json", is_flag=True, help="End with one JSON summary line.")
 @click.option(
@@ -139,8 +138,8 @@ def run(
     model_in: Path | None,
     model_out_text: str | None,
     out_text: str,
-    planner: str,
-    dwell: int,
+    planner: str | None,
+    dwell: int | None,
     as_json: bool,
     env_id: str | None,
     palette: str | None,
@@ -154,6 +153,12 @@ def run(
     model_out = (
         None if model_out_text is None else check_output_file(model_out_text, option="--model-out")
     )
+    overrides: dict[str, Any] = {} if planner is None else {"planner.kind": planner}
+    if dwell is not None and (env_id is not None or goal != "hidden"):
+        raise ConfigError(
+            "--dwell is the stay on a found hidden platform: it goes with --goal hidden in the "
+            "arena (an --env episode ends at its reward)"
+        )
     config: ArenaConfig | None = None
     if env_id is None:
         for given, name in ((palette, "--palette"), (actions_text, "--actions")):
@@ -194,6 +199,7 @@ def run(
                 model_in,
                 on_step,
                 out_text,
+                overrides,
             )
         else:
             result = run_session(
@@ -205,8 +211,8 @@ def run(
                 trials=trials,
                 model_in=model_in,
                 on_step=on_step,
-                agent_config=dataclasses.replace(ARENA_AGENT, planner_kind=planner),
-                dwell=dwell,
+                agent_overrides=overrides,
+                dwell=DWELL if dwell is None else dwell,
                 folder=out_text,
             )
     # The folder streamed the log and the trace; it is marked INCOMPLETE until this ends.
@@ -242,6 +248,7 @@ def _run_env(
     model_in: Path | None,
     on_step: Callable[[StepRecord], None],
     folder: str,
+    overrides: dict[str, Any],
 ) -> SessionResult:
     from sbl.adapters import SceneAdapter, make_env, parse_palette
     from sbl.arena.faults import apply_faults, parse_faults
@@ -264,6 +271,7 @@ def _run_env(
             model_in=model_in,
             on_step=on_step,
             folder=folder,
+            agent_overrides=overrides,
         )
     finally:
         env.close()

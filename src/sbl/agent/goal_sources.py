@@ -1,0 +1,216 @@
+"""The goal sources the agent can use, by name: the shown goal, and the remembered places.
+
+``shown`` heads for the goal scene a visible-goal trial shows. ``places`` is the hidden goal's
+memory (§IV.F): where the goal signal comes, the scenes seen become goal views of a *place*; the
+agent heads for the live views of the best place, and a view reached without the signal is a
+failure of that view; when every view has failed, the goal has moved.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from sbl.agent.goals import GoalMemory, GoalScene
+from sbl.agent.parts import AgentContext
+from sbl.agent.state_io import count, scene_from_json, state_object
+from sbl.counting import success_ratio
+from sbl.errors import ModelError
+from sbl.percepts import Scene
+from sbl.planner import goal_distance
+
+if TYPE_CHECKING:
+    from sbl.agent.config import AgentConfig
+
+__all__ = ["PlaceMiss", "RememberedPlaces", "ShownGoal"]
+
+
+@dataclass(frozen=True, slots=True)
+class PlaceMiss:
+    """A remembered place reached (or sought too long) without the goal signal."""
+
+    moved: bool
+    """Every remembered place has now failed: the goal has moved."""
+
+
+class ShownGoal:
+    """Heads for the goal scene the trial shows (a visible goal)."""
+
+    def __init__(self, config: AgentConfig, rng: np.random.Generator) -> None:
+        self._goal: Scene | None = None
+
+    def begin_trial(self, goal: Scene | None) -> None:
+        """Keep the shown goal."""
+        self._goal = goal
+
+    def targets(self, context: AgentContext) -> list[Scene] | None:
+        """The shown goal scene."""
+        return None if self._goal is None else [self._goal]
+
+    def signal(self, context: AgentContext, scene: Scene) -> None:
+        """Nothing to remember: the goal is shown."""
+
+    def check(self, context: AgentContext, after: Scene) -> PlaceMiss | None:
+        """Never a miss: the world judges arrival."""
+        return None
+
+    def dwell_action(self, context: AgentContext) -> str | None:
+        """No dwelling on a shown goal."""
+        return None
+
+    def dwelt(self, action: str, kept_signal: bool) -> None:
+        """Nothing to learn."""
+
+    def state(self) -> dict[str, Any]:
+        """The shown goal of the trial under way."""
+        return {"goal": None if self._goal is None else self._goal.to_json()}
+
+    @classmethod
+    def from_state(
+        cls, state: Any, config: AgentConfig, rng: np.random.Generator, *, where: str
+    ) -> ShownGoal:
+        """Rebuild a source saved with :meth:`state`."""
+        raw = state_object(state, where)
+        source = cls(config, rng)
+        goal = raw.get("goal")
+        source._goal = None if goal is None else scene_from_json(goal, f"{where}.goal")
+        return source
+
+
+class RememberedPlaces:
+    """The hidden goal's memory: goal views by place, with success and failure counts.
+
+    While dwelling on the goal it looks around with the action that has best kept the goal
+    signal (an untried one first, at random): turning on the spot, as it turns out.
+    """
+
+    def __init__(self, config: AgentConfig, rng: np.random.Generator) -> None:
+        self._settings = config.goal
+        self._rng = rng
+        self.memory = GoalMemory(patience=config.goal.place_patience)
+        self._dwell_stats: dict[str, tuple[int, int]] = {}
+        self._target: int | None = None
+        self._towards_target = 0
+        self._last_place: int | None = None
+
+    def begin_trial(self, goal: Scene | None) -> None:
+        """No place chosen yet."""
+        self._target = None
+        self._towards_target = 0
+        self._last_place = None
+
+    def targets(self, context: AgentContext) -> list[Scene] | None:
+        """The live views of the best live place; None while no place is known."""
+        live = self.memory.live_places()
+        if not live:
+            return None
+        if self._target not in live:
+            self._target = live[0]
+            self._towards_target = 0
+            context.drop_plan()
+        views = self.memory.live_views_of(self._target)
+        return views or None
+
+    def _nearest_place(self, context: AgentContext, scene: Scene) -> tuple[int | None, float]:
+        best: tuple[int | None, float] = (None, float("inf"))
+        for view in self.memory.views:
+            d = goal_distance(scene, [view.scene], context.scales)
+            if d < best[1]:
+                best = (view.place, d)
+        return best
+
+    def signal(self, context: AgentContext, scene: Scene) -> None:
+        """Credit the place the signal came at, or open a new one; keep the view if it is new."""
+        place, distance = self._nearest_place(context, scene)
+        if self._last_place is not None:
+            place = self._last_place
+        elif place is None or distance > self._settings.tolerance:
+            place = self.memory.new_place()
+        else:
+            self.memory.credit(place)
+        self._last_place = place
+        if distance > self._settings.similarity:
+            self.memory.add(GoalScene(scene, place, successes=1))
+        self._target = None
+
+    def check(self, context: AgentContext, after: Scene) -> PlaceMiss | None:
+        """A view of the target reached without the signal, or the target sought too long."""
+        if self._target is None:
+            return None
+        self._towards_target += 1
+        views = self.memory.live_views_of(self._target)
+        controllable = context.controllable()
+        distances = [goal_distance(after, [view], context.scales, controllable) for view in views]
+        nearest = min(range(len(views)), key=distances.__getitem__) if views else None
+        timed_out = self._towards_target > self._settings.give_up_after
+        arrived = nearest is not None and distances[nearest] < self._settings.arrival_tolerance
+        if arrived:
+            assert nearest is not None
+            self.memory.debit_view(views[nearest])
+        elif timed_out:
+            self.memory.debit(self._target)
+        if not (timed_out or arrived):
+            return None
+        self._target = None
+        return PlaceMiss(moved=self.memory.goal_moved)
+
+    def dwell_action(self, context: AgentContext) -> str | None:
+        """The action that has best kept the signal so far (ties at random)."""
+
+        def score(action: str) -> float:
+            tried, stayed = self._dwell_stats.get(action, (0, 0))
+            return success_ratio(stayed, tried - stayed)
+
+        best = max(score(action) for action in context.actions)
+        choices = [action for action in context.actions if score(action) == best]
+        return choices[int(self._rng.integers(len(choices)))]
+
+    def dwelt(self, action: str, kept_signal: bool) -> None:
+        """Count whether ``action`` kept the goal signal."""
+        tried, stayed = self._dwell_stats.get(action, (0, 0))
+        self._dwell_stats[action] = (tried + 1, stayed + int(kept_signal))
+
+    def state(self) -> dict[str, Any]:
+        """The memory, the dwell counts and the trial's target."""
+        return {
+            "memory": self.memory.to_json(),
+            "dwell": {name: list(v) for name, v in sorted(self._dwell_stats.items())},
+            "target": self._target,
+            "towards_target": self._towards_target,
+            "last_place": self._last_place,
+        }
+
+    @classmethod
+    def from_state(
+        cls, state: Any, config: AgentConfig, rng: np.random.Generator, *, where: str
+    ) -> RememberedPlaces:
+        """Rebuild a source saved with :meth:`state`."""
+        raw = state_object(state, where)
+        source = cls(config, rng)
+        if "memory" not in raw:
+            raise ModelError(f"{where}: memory: missing")
+        source.memory = GoalMemory.from_json(raw["memory"], where=f"{where}.memory")
+        source._dwell_stats = _dwell_from_json(raw.get("dwell", {}), f"{where}.dwell")
+        source._target = _optional_count(raw.get("target"), f"{where}.target")
+        source._towards_target = count(raw.get("towards_target", 0), f"{where}.towards_target")
+        source._last_place = _optional_count(raw.get("last_place"), f"{where}.last_place")
+        return source
+
+
+def _optional_count(raw: Any, where: str) -> int | None:
+    return None if raw is None else count(raw, where)
+
+
+def _dwell_from_json(raw: Any, where: str) -> dict[str, tuple[int, int]]:
+    if not isinstance(raw, Mapping) or not all(
+        isinstance(v, list)
+        and len(v) == 2
+        and all(isinstance(n, int) and not isinstance(n, bool) and n >= 0 for n in v)
+        and v[1] <= v[0]
+        for v in raw.values()
+    ):
+        raise ModelError(f"{where}: expected an object of [tried, kept] counts by action")
+    return {str(name): (v[0], v[1]) for name, v in raw.items()}

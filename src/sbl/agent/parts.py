@@ -1,0 +1,284 @@
+"""The SBL agent's three swappable parts and the registries they are chosen from by name.
+
+The agent's loop (:class:`sbl.agent.SblAgent`) learns and keeps the model; what it does with the
+model is delegated:
+
+- a :class:`Planner` chooses the next action towards target scenes, from the model;
+- a :class:`GoalSource` says what to head for: the goal scene shown for a visible goal, or the
+  places remembered for a hidden one (and what to do while dwelling on one);
+- an :class:`Explorer` acts where there is nothing to head for, interjects random actions, takes
+  a burst of them when asked, and notices being stuck.
+
+Each part owns its state (``state()`` gives it as JSON, ``from_state`` rebuilds the part exactly)
+and draws only from the generator it was built with. Parts read the agent through
+:class:`AgentContext` and change nothing of it but through its two requests, ``drop_plan`` and
+``burst``. A new part is a class with these methods, registered under a name
+(:func:`register_planner`, :func:`register_goal_source`, :func:`register_explorer`); it is then
+chosen by that name in the agent's config, with no edit to the agent.
+"""
+
+from __future__ import annotations
+
+import importlib
+from collections.abc import Collection, Iterator, Mapping, Sequence
+from typing import TYPE_CHECKING, Any, Protocol, TypeVar
+
+import numpy as np
+
+from sbl.contracts import ScenePredictor
+from sbl.errors import ConfigError
+from sbl.percepts import Scene
+
+if TYPE_CHECKING:
+    from sbl.agent.config import AgentConfig
+    from sbl.learner import Learner
+    from sbl.planner import FeatureScales
+
+__all__ = [
+    "EXPLORERS",
+    "GOAL_SOURCES",
+    "PLANNERS",
+    "AgentContext",
+    "Explorer",
+    "GoalSource",
+    "Miss",
+    "PartClass",
+    "Planner",
+    "Registry",
+    "register_explorer",
+    "register_goal_source",
+    "register_planner",
+]
+
+
+class AgentContext(Protocol):
+    """What a part may read of the agent it serves, and the two things it may ask of it."""
+
+    @property
+    def actions(self) -> tuple[str, ...]:
+        """The agent's action names."""
+        ...
+
+    @property
+    def learner(self) -> Learner:
+        """The learned model."""
+        ...
+
+    @property
+    def scales(self) -> FeatureScales:
+        """The feature spans that scene distances are measured in."""
+        ...
+
+    @property
+    def idle(self) -> Collection[str]:
+        """Actions that changed nothing the last time they were taken here (blocked)."""
+        ...
+
+    def controllable(self) -> set[str]:
+        """The percepts the model knows how to change: only they guide search and arrival."""
+        ...
+
+    def predictor(self, info: Mapping[str, Any]) -> ScenePredictor | None:
+        """A predictor to use instead of the learned model (benchmarks' perfect model), or None."""
+        ...
+
+    def drop_plan(self) -> None:
+        """Forget the planner's current plan (a part saw that it no longer holds)."""
+        ...
+
+    def burst(self, actions: int) -> None:
+        """Ask the explorer for ``actions`` random actions next."""
+        ...
+
+
+class Planner(Protocol):
+    """Chooses the next action towards target scenes from the learned model."""
+
+    def begin_trial(self) -> None:
+        """A trial starts: no plan yet."""
+
+    def choose(
+        self,
+        context: AgentContext,
+        scene: Scene,
+        targets: Sequence[Scene],
+        info: Mapping[str, Any],
+    ) -> str | None:
+        """The next action towards the nearest of ``targets``, or None where the model has none."""
+        ...
+
+    def observe(self, context: AgentContext, action: str, after: Scene) -> None:
+        """What came of ``action``: keep the plan if it is on course, else drop it."""
+
+    def drop(self) -> None:
+        """Forget the current plan."""
+
+    def state(self) -> dict[str, Any]:
+        """The part's whole state as JSON."""
+        ...
+
+
+class Miss(Protocol):
+    """What a goal source reports when a remembered place was reached without the signal."""
+
+    moved: bool
+    """Every remembered place has now failed: the goal has moved."""
+
+
+class GoalSource(Protocol):
+    """Says what to head for, learns from the goal signal, and chooses dwell actions."""
+
+    def begin_trial(self, goal: Scene | None) -> None:
+        """A trial starts; ``goal`` is the shown goal scene, or None for a hidden goal."""
+
+    def targets(self, context: AgentContext) -> list[Scene] | None:
+        """The scenes to head for now, or None: nothing known, explore."""
+        ...
+
+    def signal(self, context: AgentContext, scene: Scene) -> None:
+        """The goal signal came in ``scene``."""
+
+    def check(self, context: AgentContext, after: Scene) -> Miss | None:
+        """A step without the signal: did heading for a remembered place fail?"""
+        ...
+
+    def dwell_action(self, context: AgentContext) -> str | None:
+        """The action to take while dwelling on the goal, or None to leave it to the explorer."""
+        ...
+
+    def dwelt(self, action: str, kept_signal: bool) -> None:
+        """What came of a dwell action: whether the goal signal stayed on."""
+
+    def state(self) -> dict[str, Any]:
+        """The part's whole state as JSON."""
+        ...
+
+
+class Explorer(Protocol):
+    """Acts where nothing is known, interjects random actions, and notices being stuck."""
+
+    def begin_trial(self) -> None:
+        """A trial starts."""
+
+    def explore(self, context: AgentContext) -> str:
+        """An action where there is nothing to head for."""
+        ...
+
+    def interject(self, context: AgentContext) -> str | None:
+        """A random action instead of the plan's (a burst, or by chance), or None."""
+        ...
+
+    def fallback(self, context: AgentContext) -> str:
+        """An action where the planner has none."""
+        ...
+
+    def burst(self, actions: int) -> None:
+        """Take ``actions`` random actions next."""
+
+    def observe(self, action: str, changed: bool) -> None:
+        """Whether ``action`` changed what the robot sees (it did not: it is blocked)."""
+
+    def progress(self, distance: float) -> bool:
+        """The distance to the targets after a step; True when stuck (the plan is then dropped)."""
+        ...
+
+    def state(self) -> dict[str, Any]:
+        """The part's whole state as JSON."""
+        ...
+
+
+Part = TypeVar("Part")
+
+
+class PartClass(Protocol[Part]):  # type: ignore[misc]
+    """A registered part: built from the config and a generator, or rebuilt from its state."""
+
+    def __call__(self, config: AgentConfig, rng: np.random.Generator) -> Part:
+        """A new part for an agent of ``config``, drawing from ``rng`` only."""
+        ...
+
+    def from_state(
+        self, state: Any, config: AgentConfig, rng: np.random.Generator, *, where: str
+    ) -> Part:
+        """Rebuild the part saved by ``state()``; errors name ``where``."""
+        ...
+
+
+class Registry(Mapping[str, "PartClass[Part]"]):
+    """Parts by name. The built-in ones are named by ``module:Class`` and imported when used."""
+
+    def __init__(self, what: str, builtins: Mapping[str, str]) -> None:
+        self._what = what
+        self._entries: dict[str, PartClass[Part] | str] = dict(builtins)
+
+    def __getitem__(self, name: str) -> PartClass[Part]:
+        entry = self._entries[name]
+        if isinstance(entry, str):
+            module, _, attr = entry.partition(":")
+            entry = getattr(importlib.import_module(module), attr)
+            assert not isinstance(entry, str)
+            self._entries[name] = entry
+        return entry
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(self._entries)
+
+    def __len__(self) -> int:
+        return len(self._entries)
+
+    def get_part(self, name: str) -> PartClass[Part]:
+        """The part called ``name``.
+
+        Raises:
+            ConfigError: no part has that name.
+        """
+        if name not in self._entries:
+            known = ", ".join(sorted(self._entries))
+            raise ConfigError(f"unknown {self._what} {name!r} (known: {known})")
+        return self[name]
+
+    def register(self, name: str, part: PartClass[Part]) -> PartClass[Part]:
+        """Make ``part`` the one called ``name`` (replacing any of that name); return it.
+
+        Raises:
+            ConfigError: the name is empty or not printable, or ``part`` has no ``from_state``.
+        """
+        if not isinstance(name, str) or not name or not name.isprintable():
+            raise ConfigError(f"a {self._what} name must be printable and not empty, got {name!r}")
+        if not callable(part) or not callable(getattr(part, "from_state", None)):
+            raise ConfigError(f"{self._what} {name!r}: expected a class with from_state")
+        self._entries[name] = part
+        return part
+
+
+PLANNERS: Registry[Planner] = Registry(
+    "planner",
+    {"search": "sbl.agent.planners:SearchPlanner", "regression": "sbl.agent.planners:RegressionPlanner"},
+)
+"""The planners, by name (``AgentConfig.planner.kind``; ``sbl run --planner``)."""
+
+GOAL_SOURCES: Registry[GoalSource] = Registry(
+    "goal source",
+    {"shown": "sbl.agent.goal_sources:ShownGoal", "places": "sbl.agent.goal_sources:RememberedPlaces"},
+)
+"""The goal sources, by name (``AgentConfig.goal.visible``, ``AgentConfig.goal.hidden``)."""
+
+EXPLORERS: Registry[Explorer] = Registry(
+    "explorer", {"random": "sbl.agent.explorers:RandomExplorer"}
+)
+"""The explorers, by name (``AgentConfig.explorer.kind``)."""
+
+
+def register_planner(name: str, part: PartClass[Planner]) -> PartClass[Planner]:
+    """Make ``part`` the planner called ``name`` (see :meth:`Registry.register`)."""
+    return PLANNERS.register(name, part)
+
+
+def register_goal_source(name: str, part: PartClass[GoalSource]) -> PartClass[GoalSource]:
+    """Make ``part`` the goal source called ``name`` (see :meth:`Registry.register`)."""
+    return GOAL_SOURCES.register(name, part)
+
+
+def register_explorer(name: str, part: PartClass[Explorer]) -> PartClass[Explorer]:
+    """Make ``part`` the explorer called ``name`` (see :meth:`Registry.register`)."""
+    return EXPLORERS.register(name, part)

@@ -1,0 +1,154 @@
+"""The planners the agent can use, by name: best-first search and the paper's goal regression.
+
+Both are thin parts over :mod:`sbl.planner`, which knows nothing of the agent: ``search`` keeps
+a plan of a few actions and follows it while what comes is what the plan expected; ``regression``
+chooses one action at a time (§IV.C).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from sbl.agent.parts import AgentContext
+from sbl.agent.state_io import scene_from_json, state_object
+from sbl.errors import ModelError
+from sbl.percepts import Scene
+from sbl.planner import goal_distance, plan
+from sbl.planner.regression import regression_action
+
+if TYPE_CHECKING:
+    from sbl.agent.config import AgentConfig
+
+__all__ = ["RegressionPlanner", "SearchPlanner"]
+
+
+class SearchPlanner:
+    """Best-first search over the scenes the model predicts (:func:`sbl.planner.plan`).
+
+    The first ``commit_steps`` actions of a plan are followed, the plan dropped when what came
+    is further than ``replan_distance`` from what it expected.
+    """
+
+    def __init__(self, config: AgentConfig, rng: np.random.Generator) -> None:
+        self._config = config
+        self._plan: list[tuple[str, Scene]] = []
+
+    def begin_trial(self) -> None:
+        """No plan yet."""
+        self._plan = []
+
+    def choose(
+        self,
+        context: AgentContext,
+        scene: Scene,
+        targets: Sequence[Scene],
+        info: Mapping[str, Any],
+    ) -> str | None:
+        """The plan's next action; a new plan when there is none; None when none is found."""
+        if not self._plan:
+            found = plan(
+                context.learner,
+                scene,
+                targets,
+                context.actions,
+                context.scales,
+                self._config.planner.search,
+                percepts=context.controllable(),
+                predictor=context.predictor(info),
+            )
+            if found is None:
+                return None
+            steps = list(zip(found.actions, found.predicted, strict=True))
+            self._plan = steps[: self._config.planner.commit_steps]
+        return self._plan[0][0]
+
+    def observe(self, context: AgentContext, action: str, after: Scene) -> None:
+        """Keep the rest of the plan while what came is what it expected."""
+        if not self._plan or self._plan[0][0] != action:
+            self._plan = []
+            return
+        _, expected = self._plan.pop(0)
+        # A surprise revises the model, but the plan stands while what came is what the plan
+        # expected: replanning on every surprise replanned on most steps, at great cost.
+        off_course = goal_distance(after, [expected], context.scales, context.controllable())
+        if off_course > self._config.planner.replan_distance:
+            self._plan = []
+
+    def drop(self) -> None:
+        """Forget the plan."""
+        self._plan = []
+
+    def state(self) -> dict[str, Any]:
+        """The plan left: actions and the scenes they are expected to bring."""
+        return {"plan": [[action, scene.to_json()] for action, scene in self._plan]}
+
+    @classmethod
+    def from_state(
+        cls, state: Any, config: AgentConfig, rng: np.random.Generator, *, where: str
+    ) -> SearchPlanner:
+        """Rebuild a planner saved with :meth:`state`."""
+        raw = state_object(state, where)
+        planner = cls(config, rng)
+        steps = raw.get("plan")
+        if not isinstance(steps, list) or not all(
+            isinstance(s, list) and len(s) == 2 and isinstance(s[0], str) for s in steps
+        ):
+            raise ModelError(f"{where}: plan: expected a list of [action, scene] pairs")
+        planner._plan = [
+            (action, scene_from_json(scene, f"{where}.plan[{i}]"))
+            for i, (action, scene) in enumerate(steps)
+        ]
+        return planner
+
+
+class RegressionPlanner:
+    """The paper's goal regression over abstracted rules (:func:`~sbl.planner.regression`).
+
+    Greedy and without a plan: one action is chosen at a time, to ``regression_depth``.
+    """
+
+    def __init__(self, config: AgentConfig, rng: np.random.Generator) -> None:
+        self._config = config
+
+    def begin_trial(self) -> None:
+        """Nothing to reset: there is no plan."""
+
+    def choose(
+        self,
+        context: AgentContext,
+        scene: Scene,
+        targets: Sequence[Scene],
+        info: Mapping[str, Any],
+    ) -> str | None:
+        """The action of the most reliable rule that achieves the largest wanted change."""
+        return regression_action(
+            context.learner,
+            scene,
+            targets,
+            context.scales,
+            percepts=context.controllable(),
+            avoid=context.idle,
+            depth=self._config.planner.regression_depth,
+        )
+
+    def observe(self, context: AgentContext, action: str, after: Scene) -> None:
+        """Nothing to follow up: the next action is chosen anew."""
+
+    def drop(self) -> None:
+        """There is no plan to drop."""
+
+    def state(self) -> dict[str, Any]:
+        """No state of its own."""
+        return {}
+
+    @classmethod
+    def from_state(
+        cls, state: Any, config: AgentConfig, rng: np.random.Generator, *, where: str
+    ) -> RegressionPlanner:
+        """Rebuild a planner saved with :meth:`state`."""
+        state_object(state, where)
+        return cls(config, rng)
+
