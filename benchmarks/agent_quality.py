@@ -3,7 +3,7 @@
 Usage::
 
     python benchmarks/agent_quality.py [--goal visible|hidden] [--world default] [--seeds 40]
-        [--first-seed 0] [--trials 3] [--model learned|perfect] [--set planner.expansions=200]
+        [--first-seed 0] [--trials 3] [--model learned|perfect] [--set planner.search.expansions=200]
         [--jobs 2] [--out FILE]
 
 Runs ``sbl run``'s session (``--trials`` trials, cap ``--cap`` actions) for each seed and prints,
@@ -17,7 +17,6 @@ that the planner is measured apart from the learned model. ``--world`` names an 
 from __future__ import annotations
 
 import argparse
-import dataclasses
 import json
 import statistics
 import sys
@@ -29,7 +28,7 @@ import numpy as np
 from joblib import Parallel, delayed
 
 sys.path.insert(0, str(Path(__file__).parent))
-from sbl.agent import ARENA_AGENT, AgentConfig, SblAgent
+from sbl.agent import AgentConfig, SblAgent, preset, with_overrides
 from sbl.arena import ArenaEnv
 from sbl.io import atomic_write_json
 from sbl.session import run_session
@@ -37,18 +36,12 @@ from worlds import WORLDS, perfect_factory, world
 
 
 def agent_config(settings: list[str]) -> AgentConfig:
-    """``AgentConfig`` with ``section.field=value`` overrides (values parsed as JSON)."""
-    config = ARENA_AGENT
+    """The arena preset with ``path=value`` overrides (``planner.search.expansions=200``; JSON)."""
+    overrides = {}
     for item in settings:
         key, _, text = item.partition("=")
-        value = json.loads(text)
-        if "." in key:
-            section, name = key.split(".", 1)
-            inner = dataclasses.replace(getattr(config, section), **{name: value})
-            config = dataclasses.replace(config, **{section: inner})
-        else:
-            config = dataclasses.replace(config, **{key: value})
-    return config
+        overrides[key] = json.loads(text)
+    return with_overrides(preset("arena"), overrides)
 
 
 class TimedAgent(SblAgent):

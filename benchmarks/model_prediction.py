@@ -24,9 +24,8 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).parent))
-from sbl.agent import AgentConfig
 from sbl.arena import ArenaEnv
-from sbl.learner import Learner
+from sbl.learner import Learner, LearnerConfig
 from sbl.percepts import Blob, Scene, Sensor
 from sbl.planner import FeatureScales, scene_distance
 from sbl.planner.prediction import CompiledModel
@@ -110,7 +109,7 @@ class Ridge:
 def score(world_name: str, seed: int, train_n: int, test_n: int) -> dict[str, float]:
     data = walk(world_name, train_n + test_n, seed)
     train, test = data[:train_n], data[train_n:]
-    learner = Learner(AgentConfig().learner)
+    learner = Learner(LearnerConfig())
     scales = FeatureScales()
     for before, action, after in train:
         learner.observe(before, action, after)

@@ -31,6 +31,13 @@ WORLDS: dict[str, dict[str, Any]] = {
     "camera": {"camera": {"width": 96, "height": 64, "fov_deg": 80.0}},
     "noisy": {"noise": {"slip": 0.1, "range": 0.03, "misclassify": 0.02}},
     "turn45": {"robot": {"turn_deg": 45.0, "step": 0.25}},
+    "world2": {
+        "arena": {"size": 1.5, "walls": ["orange", "cyan", "purple", "magenta"], "floor": "grey"},
+        "camera": {"width": 48, "height": 36},
+        "start": {"x": 0.4, "y": 0.4},
+        "platform": {"x": 1.1, "y": 1.05},
+        "actions": ["forward", "backward", "left", "right", "left-big", "right-big"],
+    },
     "actions6": {
         "actions": ["forward", "backward", "left", "right", "left-big", "right-big"],
     },

@@ -359,8 +359,8 @@ class SblAgent:
 def _streams(seed: int) -> dict[str, np.random.Generator]:
     # Every part draws from a generator of its own, so that changing one part's use of random
     # numbers never shifts another's.
-    shared = np.random.default_rng(seed)
-    return dict.fromkeys(PART_NAMES, shared)
+    children = np.random.SeedSequence(seed).spawn(len(PART_NAMES))
+    return {name: np.random.default_rng(child) for name, child in zip(PART_NAMES, children, strict=True)}
 
 
 def _read_json(path: str | Path) -> Any:
