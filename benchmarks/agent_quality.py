@@ -3,7 +3,8 @@
 Usage::
 
     python benchmarks/agent_quality.py [--goal visible|hidden] [--world default] [--seeds 40]
-        [--first-seed 0] [--trials 3] [--model learned|perfect] [--set planner.search.expansions=200]
+        [--first-seed 0] [--trials 3] [--model learned|perfect]
+        [--set planner.search.expansions=200]
         [--jobs 2] [--out FILE]
 
 Runs ``sbl run``'s session (``--trials`` trials, cap ``--cap`` actions) for each seed and prints,

@@ -311,7 +311,7 @@ class _Trial:
     def take(
         self, scene: Scene, on_goal: bool, action: str, *, dwelling: bool
     ) -> tuple[Scene, dict[str, Any], bool]:
-        """Carry out ``action``, tell the agent, record it; the scene, info and goal signal after."""
+        """Carry out ``action``, tell the agent, record it; the scene, info, signal after."""
         assert not self.ended, "a step after the episode ended"
         if action not in self.index_of:
             raise ConfigError(
@@ -490,5 +490,7 @@ def run_trials(
             seed=seed if k == 0 else None,
             dwell=dwell,
         )
-        results.append(run_trial(env, agent, spec, oracle=oracle, on_step=on_step, recorder=recorder))
+        results.append(
+            run_trial(env, agent, spec, oracle=oracle, on_step=on_step, recorder=recorder)
+        )
     return results

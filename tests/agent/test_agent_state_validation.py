@@ -11,7 +11,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from sbl.agent import AgentConfig, SblAgent
+from sbl.agent import AgentConfig, PlannerSettings, SblAgent
 from sbl.cli import main
 from sbl.errors import ConfigError, ModelError
 from sbl.planner import PlannerConfig
@@ -30,24 +30,32 @@ def _write(tmp_path: Path, obj: Any, name: str = "state.json") -> Path:
 
 
 @pytest.mark.parametrize(
-    ("key", "value", "message"),
+    ("section", "key", "value", "message"),
     [
-        ("commit_steps", 0, "commit_steps: expected an integer from 1"),
-        ("explore_rate", "0.5", "explore_rate: expected a number in [0, 1]"),
-        ("explore_rate", True, "explore_rate: expected a number in [0, 1]"),
-        ("goal_tolerance", -1, "goal_tolerance: expected a finite number > 0"),
-        ("explore_run", 2.5, "explore_run: expected an integer"),
-        ("planner_kind", "astar", "planner: expected one of search, regression"),
-        ("bogus", 1, "unknown setting 'bogus'"),
+        ("planner", "commit_steps", 0, "planner.commit_steps: expected an integer from 1"),
+        ("explorer", "rate", "0.5", "explorer.rate: expected a number in [0, 1]"),
+        ("explorer", "rate", True, "explorer.rate: expected a number in [0, 1]"),
+        ("goal", "tolerance", -1, "goal.tolerance: expected a finite number > 0"),
+        ("explorer", "run", 2.5, "explorer.run: expected an integer"),
+        ("planner", "kind", "astar", "planner.kind: unknown planner 'astar' (known: regression"),
+        ("goal", "hidden", "nowhere", "goal.hidden: unknown goal source 'nowhere'"),
+        ("explorer", "kind", "sweep", "explorer.kind: unknown explorer 'sweep' (known: random)"),
+        ("planner", "bogus", 1, "unknown setting 'bogus' in planner"),
+        (None, "bogus", 1, "unknown setting 'bogus'"),
     ],
 )
 def test_bad_agent_settings_in_a_state_name_the_file_and_the_key(
-    tmp_path: Path, state: dict[str, Any], key: str, value: Any, message: str
+    tmp_path: Path,
+    state: dict[str, Any],
+    section: str | None,
+    key: str,
+    value: Any,
+    message: str,
 ) -> None:
     broken = json.loads(json.dumps(state))
-    broken["config"][key] = value
+    (broken["config"] if section is None else broken["config"][section])[key] = value
     path = _write(tmp_path, broken)
-    with pytest.raises(ModelError, match=rf"{path}: config: .*{message.split(':')[0]}") as info:
+    with pytest.raises(ModelError, match=rf"{path}: config: ") as info:
         SblAgent.load(path)
     assert message in str(info.value)
 
@@ -56,7 +64,7 @@ def test_planner_expansions_that_would_hang_are_refused(
     tmp_path: Path, state: dict[str, Any]
 ) -> None:
     broken = json.loads(json.dumps(state))
-    broken["config"]["planner"]["expansions"] = 1e9
+    broken["config"]["planner"]["search"]["expansions"] = 1e9
     with pytest.raises(ModelError, match="expansions: expected an integer from 1 to 100,000"):
         SblAgent.load(_write(tmp_path, broken))
 
@@ -93,10 +101,12 @@ def test_state_files_that_are_not_what_they_claim(tmp_path: Path) -> None:
 
 
 def test_the_parameters_are_checked_in_python_too() -> None:
-    with pytest.raises(ConfigError, match="commit_steps"):
-        AgentConfig(commit_steps=0)
-    with pytest.raises(ConfigError, match="replan_distance"):
-        AgentConfig(replan_distance=math.nan)
+    with pytest.raises(ConfigError, match=r"planner\.commit_steps"):
+        PlannerSettings(commit_steps=0)
+    with pytest.raises(ConfigError, match=r"planner\.replan_distance"):
+        PlannerSettings(replan_distance=math.nan)
+    with pytest.raises(ConfigError, match=r"agent config\.planner: expected a PlannerSettings"):
+        AgentConfig(planner=PlannerConfig())  # type: ignore[arg-type]
     with pytest.raises(ConfigError, match="expansions"):
         PlannerConfig(expansions=0)
     with pytest.raises(ConfigError, match="step_cost"):
@@ -116,7 +126,7 @@ _JSON = st.recursive(
 
 @settings(max_examples=40)
 @given(
-    key=st.sampled_from(["config", "counters", "scales", "goals", "dwell", "rng", "actions"]),
+    key=st.sampled_from(["config", "counters", "scales", "parts", "idle", "source", "actions"]),
     value=_JSON,
 )
 def test_any_value_in_a_state_loads_or_is_a_model_error(
@@ -137,11 +147,39 @@ def test_sbl_run_with_a_bad_state_exits_2_with_one_line(
     tmp_path: Path, state: dict[str, Any], capsys: pytest.CaptureFixture[str]
 ) -> None:
     broken = json.loads(json.dumps(state))
-    broken["config"]["commit_steps"] = 0
+    broken["config"]["planner"]["commit_steps"] = 0
     path = _write(tmp_path, broken)
     with pytest.raises(SystemExit) as info:
         main(["run", "--model-in", str(path), "--out", str(tmp_path / "out")])
     assert info.value.code == 2
     err = capsys.readouterr().err.strip().splitlines()
-    assert len(err) == 1 and "commit_steps" in err[0] and str(path) in err[0]
+    assert len(err) == 1 and "planner.commit_steps" in err[0] and str(path) in err[0]
     assert not (tmp_path / "out").exists()
+
+
+@settings(max_examples=40)
+@given(
+    role=st.sampled_from(["planner", "visible_goal", "hidden_goal", "explorer"]),
+    key=st.sampled_from(["state", "rng"]),
+    value=_JSON,
+)
+def test_any_value_in_a_part_loads_or_is_a_model_error(
+    tmp_path_factory: pytest.TempPathFactory, role: str, key: str, value: Any
+) -> None:
+    agent = SblAgent(("forward", "left"), seed=0)
+    broken = agent.to_json()
+    broken["parts"][role][key] = value
+    path = tmp_path_factory.mktemp("fuzz") / "state.json"
+    path.write_text(json.dumps(broken))
+    try:
+        SblAgent.load(path)
+    except ModelError as exc:
+        assert str(path) in str(exc) and "\n" not in str(exc)
+
+
+def test_a_version_1_state_gets_one_line_saying_so(tmp_path: Path, state: dict[str, Any]) -> None:
+    old = {**state, "version": 1}
+    path = _write(tmp_path, old)
+    with pytest.raises(ModelError, match=r"version 1 .*reads version 2") as info:
+        SblAgent.load(path)
+    assert str(path) in str(info.value) and "\n" not in str(info.value)

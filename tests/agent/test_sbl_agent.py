@@ -10,7 +10,7 @@ from typing import Any
 import numpy as np
 import pytest
 
-from sbl.agent import AgentConfig, GoalScene, SblAgent
+from sbl.agent import AgentConfig, GoalScene, SblAgent, with_overrides
 from sbl.arena import ArenaConfig, ArenaEnv
 from sbl.contracts import Agent
 from sbl.errors import ModelError
@@ -146,12 +146,27 @@ def test_bad_state_files_are_model_errors_naming_the_file(tmp_path: Path) -> Non
     raw = agent.to_json()
     for key, value, message in [
         ("version", 99, "unsupported version 99"),
-        ("counters", {"actions": 1, "bogus": 2}, "malformed agent state"),
+        ("counters", {"actions": 1, "bogus": 2}, "counters: expected an object of counts"),
         ("config", {**raw["config"], "extra": 1}, "config: unknown setting 'extra'"),
-        ("config", {**raw["config"], "explore_rate": None}, "config: agent config explore_rate"),
-        ("goals", {"places": 0}, "goals: malformed goal memory"),
+        (
+            "config",
+            {**raw["config"], "explorer": {"rate": None}},
+            "config: explorer.rate: expected a number",
+        ),
+        (
+            "parts",
+            {
+                **raw["parts"],
+                "hidden_goal": {**raw["parts"]["hidden_goal"], "state": {"memory": {"places": 0}}},
+            },
+            "hidden_goal.memory: malformed goal memory",
+        ),
         ("learner", {"format": "nope"}, "learner"),
-        ("rng", {"bit_generator": "nope"}, "malformed agent state"),
+        (
+            "parts",
+            {**raw["parts"], "explorer": {**raw["parts"]["explorer"], "rng": {"x": "nope"}}},
+            "parts.explorer.rng: not a generator's state",
+        ),
     ]:
         path = tmp_path / f"bad-{key}.json"
         path.write_text(json.dumps({**raw, key: value}))
@@ -179,9 +194,11 @@ def cell(k: int) -> Scene:
 def corridor_agent(**config: Any) -> tuple[SblAgent, Learner]:
     """An agent that walked the corridor and got the goal signal on entering cell 4.
 
-    Returns the agent and a bare learner fed the same transitions.
+    ``config`` overrides settings by path (``explorer__rate`` for ``explorer.rate``). Returns
+    the agent and a bare learner fed the same transitions.
     """
-    agent = SblAgent(ACTIONS, seed=1, config=AgentConfig(**config))
+    overrides = {key.replace("__", "."): value for key, value in config.items()}
+    agent = SblAgent(ACTIONS, seed=1, config=with_overrides(AgentConfig(), overrides))
     twin = Learner(agent.config.learner)
     agent.begin_trial(cell(0), {}, None)
     for k in range(3):
@@ -210,7 +227,7 @@ def arrive_without_signal(agent: SblAgent, twin: Learner | None = None) -> None:
 
 
 def test_reaching_the_goal_scene_without_the_signal_means_the_goal_moved() -> None:
-    agent, twin = corridor_agent(explore_rate=0.0)
+    agent, twin = corridor_agent(explorer__rate=0.0)
     assert agent.learner.rules
     agent.begin_trial(cell(0), {}, None)
     for k in range(3):
@@ -234,11 +251,11 @@ def test_reaching_the_goal_scene_without_the_signal_means_the_goal_moved() -> No
     assert agent.counters.goal_moves_noticed == 1
     # It explores again, in runs of one action drawn from its own generator ...
     rng = np.random.default_rng()
-    rng.bit_generator.state = agent.to_json()["rng"]
+    rng.bit_generator.state = agent.to_json()["parts"]["explorer"]["rng"]
     expected: list[str] = []
     while len(expected) < 12:
         action = ACTIONS[int(rng.integers(len(ACTIONS)))]
-        expected += [action] * int(rng.integers(1, agent.config.explore_run + 1))
+        expected += [action] * int(rng.integers(1, agent.config.explorer.run + 1))
     expected = expected[:12]
     planned, random = agent.counters.planned, agent.counters.random
     chosen = [agent.act(cell(4), {}) for _ in range(12)]
@@ -276,7 +293,7 @@ def test_the_signal_at_a_known_place_is_a_success_for_it() -> None:
 
 
 def test_heading_for_a_place_too_long_counts_as_a_failure() -> None:
-    agent, _ = corridor_agent(give_up_after=3)
+    agent, _ = corridor_agent(goal__give_up_after=3)
     agent.begin_trial(cell(0), {}, None)
     agent.act(cell(0), {})  # picks place 0 as the target
     wandering = [(0, "forward", 1), (1, "backward", 0)] * 3

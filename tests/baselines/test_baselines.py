@@ -39,9 +39,19 @@ def test_each_baseline_implements_the_protocol_and_is_named(name: str) -> None:
 
 @pytest.mark.parametrize("name", BASELINES)
 def test_each_baseline_is_deterministic_for_a_seed(name: str) -> None:
-    assert _actions(name, 5, trials=3, max_actions=60) == _actions(
-        name, 5, trials=3, max_actions=60
-    )
+    # Whole trajectories, not action counts: every action and every pose must repeat.
+    one, two = _trajectories(name, 5), _trajectories(name, 5)
+    assert sum(len(actions) for actions, _ in one) >= 3
+    assert one == two
+
+
+def _trajectories(
+    name: str, seed: int, trials: int = 3, max_actions: int = 60
+) -> list[tuple[list[str | None], list[tuple[float, float, float]]]]:
+    env = ArenaEnv(SMALL)
+    agent = make_agent(name, env.action_names, seed=seed, env_config=SMALL)
+    results = run_trials(env, agent, trials=trials, max_actions=max_actions, seed=seed)
+    return [([entry.action for entry in r.log], list(r.poses)) for r in results]
 
 
 def test_random_differs_between_seeds() -> None:

@@ -20,7 +20,15 @@ import numpy as np
 from sbl.agent.config import ARENA_AGENT, GENERAL_AGENT, AgentConfig
 from sbl.agent.config_io import config_from_json
 from sbl.agent.goals import GoalMemory
-from sbl.agent.parts import EXPLORERS, GOAL_SOURCES, PLANNERS, Explorer, GoalSource, Planner
+from sbl.agent.parts import (
+    EXPLORERS,
+    GOAL_SOURCES,
+    PLANNERS,
+    Explorer,
+    GoalSource,
+    Planner,
+    Registry,
+)
 from sbl.agent.state_io import state_object
 from sbl.contracts import ScenePredictor
 from sbl.errors import ConfigError, ModelError
@@ -112,7 +120,7 @@ class SblAgent:
         return memory if isinstance(memory, GoalMemory) else GoalMemory()
 
     @property
-    def parts(self) -> Mapping[str, object]:
+    def parts(self) -> Mapping[str, Planner | GoalSource | Explorer]:
         """The agent's parts by role: planner, visible_goal, hidden_goal, explorer."""
         return dict(zip(PART_NAMES, self._part_list(), strict=True))
 
@@ -170,7 +178,7 @@ class SblAgent:
         return chosen
 
     def dwell(self, scene: Scene, info: Mapping[str, Any]) -> str:
-        """An action while staying on a found hidden goal (:class:`~sbl.contracts.DwellingAgent`)."""
+        """An action while staying on a found hidden goal (``DwellingAgent``)."""
         self.counters.actions += 1
         chosen = self._source.dwell_action(self)
         self._dwelling = True
@@ -274,8 +282,7 @@ class SblAgent:
             not isinstance(counters, dict)
             or set(counters) - names
             or not all(
-                isinstance(v, int) and not isinstance(v, bool) and v >= 0
-                for v in counters.values()
+                isinstance(v, int) and not isinstance(v, bool) and v >= 0 for v in counters.values()
             )
         ):
             raise ModelError(f"{where}: counters: expected an object of counts >= 0")
@@ -303,7 +310,7 @@ class SblAgent:
         return agent
 
     def _restore_parts(self, parts: Mapping[str, Any], *, where: str) -> None:
-        kinds = {
+        kinds: dict[str, tuple[Registry[Any], str]] = {
             "planner": (PLANNERS, self.config.planner.kind),
             "visible_goal": (GOAL_SOURCES, self.config.goal.visible),
             "hidden_goal": (GOAL_SOURCES, self.config.goal.hidden),
@@ -313,7 +320,10 @@ class SblAgent:
         for role, (registry, kind) in kinds.items():
             saved = state_object(parts.get(role), f"{where}.{role}")
             rng = self._rngs[role]
-            rng.bit_generator.state = saved["rng"]
+            try:  # numpy checks the state it is given
+                rng.bit_generator.state = saved.get("rng")  # type: ignore[assignment]
+            except (TypeError, ValueError, KeyError) as exc:
+                raise ModelError(f"{where}.{role}.rng: not a generator's state ({exc})") from None
             built[role] = registry.get_part(kind).from_state(
                 saved.get("state"), self.config, rng, where=f"{where}.{role}"
             )
@@ -360,7 +370,9 @@ def _streams(seed: int) -> dict[str, np.random.Generator]:
     # Every part draws from a generator of its own, so that changing one part's use of random
     # numbers never shifts another's.
     children = np.random.SeedSequence(seed).spawn(len(PART_NAMES))
-    return {name: np.random.default_rng(child) for name, child in zip(PART_NAMES, children, strict=True)}
+    return {
+        name: np.random.default_rng(child) for name, child in zip(PART_NAMES, children, strict=True)
+    }
 
 
 def _read_json(path: str | Path) -> Any:

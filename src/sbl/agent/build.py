@@ -39,9 +39,9 @@ def build_agent(
     "regression"}``, ``explorer={"run": 4}``, ``goal=GoalSettings(...)``; a nested field is
     reached with a mapping (``planner={"search": {"expansions": 200}}``).
 
-    >>> agent = build_agent(["forward", "left"], seed=0, preset="arena", planner={"kind": "regression"})
+    >>> agent = build_agent(["forward", "left"], seed=0, preset="arena", planner={"kind": "search"})
     >>> agent.config.planner.kind, agent.config.explorer.run
-    ('regression', 8)
+    ('search', 8)
 
     Raises:
         ConfigError: an unknown preset or setting, or a value a setting refuses.

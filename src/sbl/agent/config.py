@@ -53,8 +53,7 @@ def _part(default: str, registry: Mapping[str, Any], what: str) -> Any:
     return field(default=default, metadata={"check": "part", "registry": registry, "what": what})
 
 
-def _section(factory: Any) -> Any:
-    return field(default_factory=factory, metadata={"check": "section"})
+_SECTION = {"check": "section"}
 
 
 def _is_number(value: object) -> bool:
@@ -85,9 +84,9 @@ def check_fields(settings: Any, where: str) -> None:
         if check == "part" and value not in meta["registry"]:
             known = ", ".join(sorted(meta["registry"]))
             raise ConfigError(f"{name}: unknown {meta['what']} {value!r} (known: {known})")
-        if check == "section" and type(value) is not item.default_factory:  # type: ignore[misc]
-            kind = item.default_factory.__name__  # type: ignore[misc]
-            raise ConfigError(f"{name}: expected a {kind}, got {value!r}")
+        kind: Any = item.default_factory
+        if check == "section" and type(value) is not kind:
+            raise ConfigError(f"{name}: expected a {kind.__name__}, got {value!r}")
 
 
 @dataclass(frozen=True, slots=True)
@@ -107,7 +106,7 @@ class PlannerSettings:
     """
 
     kind: str = _part("search", PLANNERS, "planner")
-    search: PlannerConfig = _section(PlannerConfig)
+    search: PlannerConfig = field(default_factory=PlannerConfig, metadata=_SECTION)
     regression_depth: int = _count(3, 0)
     commit_steps: int = _count(12, 1)
     replan_distance: float = _distance(0.6)
@@ -184,10 +183,10 @@ class AgentConfig:
         explorer: Exploration, random actions and being stuck.
     """
 
-    learner: LearnerConfig = _section(LearnerConfig)
-    planner: PlannerSettings = _section(PlannerSettings)
-    goal: GoalSettings = _section(GoalSettings)
-    explorer: ExplorerSettings = _section(ExplorerSettings)
+    learner: LearnerConfig = field(default_factory=LearnerConfig, metadata=_SECTION)
+    planner: PlannerSettings = field(default_factory=PlannerSettings, metadata=_SECTION)
+    goal: GoalSettings = field(default_factory=GoalSettings, metadata=_SECTION)
+    explorer: ExplorerSettings = field(default_factory=ExplorerSettings, metadata=_SECTION)
 
     def __post_init__(self) -> None:
         check_fields(self, "agent config")
@@ -229,9 +228,7 @@ def _replaced(settings: Any, path: list[str], value: Any, where: str) -> Any:
     head, rest = path[0], path[1:]
     known = {item.name: item for item in fields(settings)}
     if head not in known:
-        raise ConfigError(
-            f"{where}: unknown setting {head!r} (known: {', '.join(sorted(known))})"
-        )
+        raise ConfigError(f"{where}: unknown setting {head!r} (known: {', '.join(sorted(known))})")
     current = getattr(settings, head)
     if rest:
         if not dataclasses.is_dataclass(current):

@@ -250,16 +250,26 @@ class Registry(Mapping[str, "PartClass[Part]"]):
         self._entries[name] = part
         return part
 
+    def unregister(self, name: str) -> None:
+        """Forget the part called ``name`` (a test's own, say); a missing name is no error."""
+        self._entries.pop(name, None)
+
 
 PLANNERS: Registry[Planner] = Registry(
     "planner",
-    {"search": "sbl.agent.planners:SearchPlanner", "regression": "sbl.agent.planners:RegressionPlanner"},
+    {
+        "search": "sbl.agent.planners:SearchPlanner",
+        "regression": "sbl.agent.planners:RegressionPlanner",
+    },
 )
 """The planners, by name (``AgentConfig.planner.kind``; ``sbl run --planner``)."""
 
 GOAL_SOURCES: Registry[GoalSource] = Registry(
     "goal source",
-    {"shown": "sbl.agent.goal_sources:ShownGoal", "places": "sbl.agent.goal_sources:RememberedPlaces"},
+    {
+        "shown": "sbl.agent.goal_sources:ShownGoal",
+        "places": "sbl.agent.goal_sources:RememberedPlaces",
+    },
 )
 """The goal sources, by name (``AgentConfig.goal.visible``, ``AgentConfig.goal.hidden``)."""
 

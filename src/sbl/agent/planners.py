@@ -151,4 +151,3 @@ class RegressionPlanner:
         """Rebuild a planner saved with :meth:`state`."""
         state_object(state, where)
         return cls(config, rng)
-

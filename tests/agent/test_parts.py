@@ -1,0 +1,352 @@
+"""The agent's parts: conformance of every planner, a planner of a test's own, goal sources
+stepped by script, each part's round trip, and an agent that resumes exactly from its state."""
+
+from __future__ import annotations
+
+import json
+import pickle
+from collections.abc import Iterator, Mapping, Sequence
+from typing import Any
+
+import numpy as np
+import pytest
+
+from sbl.agent import (
+    EXPLORERS,
+    GOAL_SOURCES,
+    PLANNERS,
+    AgentConfig,
+    AgentContext,
+    SblAgent,
+    build_agent,
+    register_planner,
+    with_overrides,
+)
+from sbl.agent.goal_sources import RememberedPlaces
+from sbl.agent.parts import Registry
+from sbl.arena import ArenaConfig, ArenaEnv
+from sbl.errors import ConfigError
+from sbl.learner import Learner
+from sbl.percepts import Blob, Scene, Sensor
+from sbl.planner import FeatureScales
+from sbl.runner import TrialSpec, run_trial
+
+ACTIONS = ("forward", "backward", "left", "right")
+
+
+def cell(k: int) -> Scene:
+    """Cell ``k`` of a corridor: forward makes the red wall grow and shift, the range fall."""
+    return Scene({"Red": Blob(100.0 * 3**k, 10.0 + 12.0 * k, 24.0), "range": Sensor(2.0 - 0.4 * k)})
+
+
+def corridor_learner() -> SblAgent:
+    """An agent whose model learned the corridor: forward goes one cell on, backward one back."""
+    agent = build_agent(ACTIONS, seed=0, explorer={"rate": 0.0})
+    agent.begin_trial(cell(0), {}, cell(3))
+    for k in range(3):
+        for before, action, after in [(k, "forward", k + 1), (k + 1, "backward", k)] * 3:
+            agent.observe(cell(before), action, cell(after), 0.0, {})
+    assert agent.learner.rules
+    return agent
+
+
+# -- every planner -------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("name", sorted(PLANNERS))
+def test_every_planner_heads_the_known_way_on_a_hand_built_model(name: str) -> None:
+    agent = corridor_learner()
+    planner = PLANNERS[name](agent.config, np.random.default_rng(0))
+    planner.begin_trial()
+    assert planner.choose(agent, cell(1), [cell(3)], {}) == "forward"
+    planner.drop()
+    assert planner.choose(agent, cell(3), [cell(1)], {}) == "backward"
+
+
+@pytest.mark.parametrize("name", sorted(PLANNERS))
+def test_every_planner_offers_nothing_without_rules(name: str) -> None:
+    agent = build_agent(ACTIONS, seed=0)
+    agent.begin_trial(cell(0), {}, cell(3))
+    planner = PLANNERS[name](agent.config, np.random.default_rng(0))
+    planner.begin_trial()
+    assert planner.choose(agent, cell(1), [cell(3)], {}) is None
+
+
+@pytest.mark.parametrize("name", sorted(PLANNERS))
+def test_every_planner_is_deterministic_for_a_seed(name: str) -> None:
+    def choices(seed: int) -> list[str | None]:
+        agent = corridor_learner()
+        planner = PLANNERS[name](agent.config, np.random.default_rng(seed))
+        planner.begin_trial()
+        out = []
+        for k in (0, 1, 2, 3, 2, 1):
+            out.append(planner.choose(agent, cell(k), [cell(3 - k % 2)], {}))
+            planner.drop()
+        return out
+
+    assert choices(4) == choices(4)
+
+
+class AlwaysForward:
+    """A planner of this test's own: forward, whatever the model says."""
+
+    chosen = 0
+
+    def __init__(self, config: AgentConfig, rng: np.random.Generator) -> None:
+        self.calls = 0
+
+    def begin_trial(self) -> None:
+        pass
+
+    def choose(
+        self,
+        context: AgentContext,
+        scene: Scene,
+        targets: Sequence[Scene],
+        info: Mapping[str, Any],
+    ) -> str | None:
+        self.calls += 1
+        return "forward"
+
+    def observe(self, context: AgentContext, action: str, after: Scene) -> None:
+        pass
+
+    def drop(self) -> None:
+        pass
+
+    def state(self) -> dict[str, Any]:
+        return {"calls": self.calls}
+
+    @classmethod
+    def from_state(
+        cls, state: Any, config: AgentConfig, rng: np.random.Generator, *, where: str
+    ) -> AlwaysForward:
+        planner = cls(config, rng)
+        planner.calls = int(state["calls"])
+        return planner
+
+
+@pytest.fixture
+def forward_planner() -> Iterator[str]:
+    register_planner("test-forward", AlwaysForward)
+    yield "test-forward"
+    PLANNERS.unregister("test-forward")
+
+
+def test_a_planner_registered_by_a_test_runs_a_trial(forward_planner: str) -> None:
+    env = ArenaEnv()
+    agent = build_agent(
+        env.action_names,
+        seed=0,
+        preset="arena",
+        planner={"kind": forward_planner},
+        explorer={"rate": 0.0},
+    )
+    result = run_trial(env, agent, max_actions=8, visible=True, seed=0)
+    assert result.actions >= 1
+    assert all(entry.action == "forward" for entry in result.log[:-1])
+    assert agent.counters.planned == result.actions
+    copy = SblAgent.from_json(json.loads(json.dumps(agent.to_json())))
+    assert copy.to_json() == agent.to_json()  # its state went through from_state
+
+
+def test_unknown_part_names_are_one_line_config_errors() -> None:
+    with pytest.raises(ConfigError, match=r"planner.kind: unknown planner 'astar' \(known: "):
+        build_agent(ACTIONS, seed=0, planner={"kind": "astar"})
+    with pytest.raises(ConfigError, match="unknown setting 'depth'"):
+        build_agent(ACTIONS, seed=0, planner={"depth": 2})
+    with pytest.raises(ConfigError, match="unknown agent preset 'maze'"):
+        build_agent(ACTIONS, seed=0, preset="maze")
+    with pytest.raises(ConfigError, match=r"explorer\.run: expected an integer from 1"):
+        build_agent(ACTIONS, seed=0, explorer={"run": 0})
+
+
+def test_build_agent_presets_and_overrides() -> None:
+    arena = build_agent(ACTIONS, seed=0, preset="arena")
+    general = build_agent(ACTIONS, seed=0)
+    assert arena.config.explorer.run == 8 and general.config.explorer.run == 1
+    assert arena.config.planner.search.gain_counts_steps
+    assert not general.config.planner.search.gain_counts_steps
+    deep = build_agent(ACTIONS, seed=0, preset="arena", planner={"search": {"expansions": 7}})
+    assert deep.config.planner.search.expansions == 7
+    assert deep.config.planner.search.step_cost == arena.config.planner.search.step_cost
+    dotted = with_overrides(arena.config, {"planner.search.expansions": 7})
+    assert dotted == deep.config
+
+
+# -- goal sources, stepped by script -------------------------------------------------------
+
+
+class Context:
+    """Just enough of an agent for a goal source: the corridor's percepts, counted requests."""
+
+    actions = ACTIONS
+    idle: frozenset[str] = frozenset()
+
+    def __init__(self) -> None:
+        self.learner = Learner()
+        self.scales = FeatureScales()
+        for k in range(5):
+            self.scales.observe(cell(k))
+        self.dropped = 0
+        self.bursts: list[int] = []
+
+    def controllable(self) -> set[str]:
+        return {"Red", "range"}
+
+    def predictor(self, info: Mapping[str, Any]) -> None:
+        return None
+
+    def drop_plan(self) -> None:
+        self.dropped += 1
+
+    def burst(self, actions: int) -> None:
+        self.bursts.append(actions)
+
+
+def places(**goal: Any) -> RememberedPlaces:
+    config = with_overrides(AgentConfig(), {f"goal.{k}": v for k, v in goal.items()})
+    return RememberedPlaces(config, np.random.default_rng(0))
+
+
+def test_the_signal_opens_a_place_and_its_view_becomes_the_target() -> None:
+    source, context = places(), Context()
+    source.begin_trial(None)
+    assert source.targets(context) is None  # nothing known: explore
+    source.signal(context, cell(4))
+    assert source.memory.live_places() == [0]
+    assert source.targets(context) == [cell(4)]
+    assert context.dropped == 1  # a new target: the old plan is dropped
+
+
+def test_arriving_without_the_signal_is_a_miss_of_that_view() -> None:
+    source, context = places(place_patience=2), Context()
+    source.begin_trial(None)
+    source.signal(context, cell(4))
+    source.begin_trial(None)
+    assert source.targets(context) == [cell(4)]
+    assert source.check(context, cell(1)) is None  # far from the view: go on
+    miss = source.check(context, cell(4))
+    assert miss is not None and not miss.moved
+    (view,) = source.memory.views
+    assert (view.failures, view.failures_since_success) == (1, 1)
+
+
+def test_heading_for_a_place_too_long_is_giving_up() -> None:
+    source, context = places(give_up_after=3), Context()
+    source.begin_trial(None)
+    source.signal(context, cell(4))
+    source.begin_trial(None)
+    source.targets(context)
+    outcomes = [source.check(context, cell(k % 2)) for k in range(4)]
+    assert outcomes[:3] == [None, None, None]
+    assert outcomes[3] is not None
+    assert source.memory.views[0].failures == 1
+
+
+def test_the_goal_moved_when_every_place_has_failed() -> None:
+    source, context = places(place_patience=2), Context()
+    source.begin_trial(None)
+    source.signal(context, cell(4))
+    moved = []
+    for _ in range(2):
+        source.begin_trial(None)
+        assert source.targets(context) == [cell(4)]
+        miss = source.check(context, cell(4))
+        assert miss is not None
+        moved.append(miss.moved)
+    assert moved == [False, True]
+    assert source.targets(context) is None  # explore again
+    source.signal(context, cell(0))  # found elsewhere: a new place, live
+    assert source.memory.live_places() == [1]
+
+
+def test_dwelling_prefers_the_action_that_kept_the_signal() -> None:
+    source, context = places(), Context()
+    source.dwelt("forward", kept_signal=False)
+    source.dwelt("left", kept_signal=True)
+    assert {source.dwell_action(context) for _ in range(5)} == {"left"}
+
+
+# -- each part's round trip ----------------------------------------------------------------
+
+ROLES = {"planner": PLANNERS, "visible_goal": GOAL_SOURCES, "hidden_goal": GOAL_SOURCES}
+
+
+@pytest.mark.parametrize(
+    ("role", "kind"),
+    [("planner", k) for k in sorted(PLANNERS)]
+    + [("goal", k) for k in sorted(GOAL_SOURCES)]
+    + [("explorer", k) for k in sorted(EXPLORERS)],
+)
+def test_each_part_round_trips_through_json(role: str, kind: str) -> None:
+    registry: Registry[Any] = {"planner": PLANNERS, "goal": GOAL_SOURCES, "explorer": EXPLORERS}[
+        role
+    ]  # type: ignore[assignment]
+    agent = corridor_learner()
+    part: Any = registry[kind](agent.config, np.random.default_rng(3))
+    # Give the part some state of its own first.
+    if role == "planner":
+        part.begin_trial()
+        part.choose(agent, cell(0), [cell(3)], {})
+    elif role == "goal":
+        part.begin_trial(None)
+        part.signal(agent, cell(4))
+        part.dwelt("left", True)
+        part.targets(agent)
+    else:
+        part.explore(agent)
+        part.burst(2)
+        part.progress(1.0)
+    saved = json.loads(json.dumps(part.state()))
+    again = registry[kind].from_state(saved, agent.config, np.random.default_rng(3), where="test")
+    assert again.state() == part.state()
+
+
+def test_the_explorer_resumes_its_run_exactly() -> None:
+    # The case that failed at 3a9120d: one exploring action, a copy, six more each.
+    env = ArenaEnv()
+    agent = build_agent(env.action_names, seed=0, preset="arena")
+    _, info = env.reset(seed=0)
+    scene = info["scene"]
+    agent.begin_trial(scene, info, None)
+    agent.act(scene, info)
+    copy = SblAgent.from_json(json.loads(json.dumps(agent.to_json())))
+    assert copy.to_json()["parts"]["explorer"]["state"]["run_left"] > 0
+    assert [agent.act(scene, info) for _ in range(6)] == [copy.act(scene, info) for _ in range(6)]
+
+
+# -- an agent that resumes exactly ---------------------------------------------------------
+
+WORLD2 = ArenaConfig.from_mapping(
+    {
+        "arena": {"size": 1.5, "walls": ["orange", "cyan", "purple", "magenta"], "floor": "grey"},
+        "camera": {"width": 48, "height": 36},
+        "start": {"x": 0.4, "y": 0.4},
+        "platform": {"x": 1.1, "y": 1.05},
+        "actions": ["forward", "backward", "left", "right", "left-big", "right-big"],
+    }
+)
+
+
+def _trial(env: ArenaEnv, agent: SblAgent, spec: TrialSpec) -> tuple[Any, ...]:
+    result = run_trial(env, agent, spec)
+    return (result.reached, result.actions, [e.action for e in result.log], result.poses)
+
+
+@pytest.mark.parametrize(("config", "cap"), [(ArenaConfig(), 40), (WORLD2, 45)])
+def test_a_saved_agent_continues_exactly_as_the_original(config: ArenaConfig, cap: int) -> None:
+    # Hidden goal, trial 1 ends unreached in the middle of exploring; the original and its
+    # reloaded copy then run the next trials in identical worlds and must do the same.
+    env = ArenaEnv(config)
+    agent = build_agent(env.action_names, seed=1, preset="arena")
+    first = run_trial(env, agent, TrialSpec(max_actions=cap, seed=1, dwell=12))
+    assert not first.reached
+    state = agent.to_json()
+    assert state["parts"]["explorer"]["state"]["run_left"] > 0  # mid-run: the hard case
+    copy = SblAgent.from_json(json.loads(json.dumps(state)))
+    twin_env: ArenaEnv = pickle.loads(pickle.dumps(env))
+    for spec in (TrialSpec(max_actions=60, dwell=12), TrialSpec(max_actions=60, dwell=12)):
+        assert _trial(env, agent, spec) == _trial(twin_env, copy, spec)
+    assert copy.to_json() == agent.to_json()
+    assert agent.counters.actions > cap + 60  # it did go on
