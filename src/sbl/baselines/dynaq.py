@@ -22,11 +22,10 @@ and the real updates correct what the replays get wrong.
 
 Hyper-parameters: :class:`DynaQConfig` (Q-learning's, plus ``planning_steps``); each agent has one
 set of values, the same in every experiment (:data:`DYNAQ`, :data:`DYNAQ_POSE`). They are
-Q-learning's (:mod:`sbl.baselines.qlearning` says why), with two choices of Dyna-Q's own, made on
-``benchmarks/baselines_soundness.py``'s fixed start and platform (4 seeds, 300 trials, the mean
-of the last 30 against the oracle's actions): 10 replays a step, as with 30 the last-outcome
-model's mistakes outweigh the real steps (2.7× the oracle's actions, 1.9× with 10); and on the
-pose a learning rate of 0.2, which averages the outcomes that slip makes differ (2.9× with 0.5).
+Q-learning's (:mod:`sbl.baselines.qlearning` says why), with two choices of Dyna-Q's own: 10
+replays a step (more, and the last-outcome model's mistakes outweigh the real steps) and, on the
+pose, a learning rate of 0.2, which averages the outcomes that slip makes differ; both were chosen
+on ``benchmarks/baselines_soundness.py``'s fixed start and platform, which prints the figures.
 
 On percepts the last-outcome model is misled: the platform's views are also seen elsewhere, so
 the model says the platform is a few steps from almost everywhere and the replays raise every
