@@ -14,7 +14,16 @@ import tempfile
 from collections.abc import Callable
 from pathlib import Path
 
-import atheris
+try:
+    import atheris
+except ImportError:
+    if __name__ == "__main__":
+        raise
+    # `pytest --doctest-modules` imports this file too; where atheris has no wheel (macOS, ARM,
+    # Python 3.14) the collection skips it, saying why, rather than failing the whole run.
+    import pytest
+
+    pytest.skip("atheris is not installed (it has no wheel here)", allow_module_level=True)
 
 with atheris.instrument_imports(include=["sbl"]):
     from sbl.agent import SblAgent
