@@ -19,11 +19,12 @@ from typing import Any, Literal
 
 import numpy as np
 
+from sbl import seeds
 from sbl.agent import ARENA_AGENT, AgentConfig, SblAgent
 from sbl.arena import ArenaConfig, ArenaEnv, parse_faults
 from sbl.arena.goal import goal_heading
 from sbl.arena.oracle import arena_oracle
-from sbl.arena.starts import start_pose
+from sbl.arena.starts import random_pose, start_pose
 from sbl.errors import ConfigError
 from sbl.io import atomic_write_bytes, atomic_write_json, atomic_write_text
 from sbl.learner import rule_line
@@ -112,16 +113,13 @@ def _start_schedule(
     if goal == "hidden":
         assert config.platform is not None
         platform = [(config.platform.x, config.platform.y)]
-        hidden_rng = np.random.default_rng([seed, 11])
+        hidden_rng = np.random.default_rng(seeds.sequence(seed, "hidden starts"))
         return [{"start": start_pose(config, hidden_rng, platform)} for _ in range(trials)]
-    rng = np.random.default_rng([seed, 7])
-    margin = config.robot.radius * 2
-    high = config.arena.size - margin
-    schedule: list[dict[str, Any] | None] = [None]
-    for _ in range(trials - 1):
-        x, y = (float(v) for v in rng.uniform(margin, high, size=2))
-        schedule.append({"start": (x, y, float(rng.uniform(0, 2 * math.pi)))})
-    return schedule
+    rng = np.random.default_rng(seeds.sequence(seed, "visible starts"))
+    later: list[dict[str, Any] | None] = [
+        {"start": random_pose(config, rng)} for _ in range(trials - 1)
+    ]
+    return [None, *later]
 
 
 def run_session(

@@ -1,9 +1,11 @@
-"""Start poses and platform places for hidden-goal trials that do not give the goal away.
+"""Start poses and platform places: every start a run draws comes from here.
 
 A robot started facing the platform reaches it by driving straight ahead, which measures nothing.
 These helpers draw, from a caller's generator, places away from the walls and start poses whose
 heading points at least ``min_angle_deg`` away from every platform given, and at least
-``min_distance`` metres from each of them, so that a hidden goal has to be found or remembered.
+``min_distance`` metres from each of them, so that a hidden goal has to be found or remembered
+(:func:`start_pose`, the same test with the caller's margins and order: :func:`draw_pose`), or
+poses anywhere (:func:`random_pose`, the later starts of ``sbl run`` with a visible goal).
 
 >>> import numpy as np
 >>> from sbl.arena.config import ArenaConfig
@@ -24,7 +26,7 @@ import numpy as np
 from sbl.arena.config import ArenaConfig
 from sbl.errors import ConfigError
 
-__all__ = ["facing_angle", "platform_places", "start_pose"]
+__all__ = ["draw_pose", "facing_angle", "platform_places", "random_pose", "start_pose"]
 
 _TRIES = 10_000
 
@@ -49,6 +51,47 @@ def _check_room(size: float, margin: float, what: str) -> None:
         )
 
 
+def draw_pose(
+    rng: np.random.Generator,
+    *,
+    size: float,
+    margin: float,
+    platforms: Sequence[Sequence[float]],
+    min_distance: float,
+    min_angle_deg: float,
+    place_first: bool = False,
+) -> tuple[float, float, float]:
+    """A pose ``(x, y, heading_rad)`` ``margin`` inside the walls of a ``size`` m arena.
+
+    Drawn by rejection: the place uniform in the square, the heading uniform, until the pose is
+    at least ``min_distance`` metres from every one of ``platforms`` and faces none of them
+    within ``min_angle_deg``. ``place_first`` redraws a place too near a platform before drawing
+    its heading (the training experiment's order, kept so that its starts stay the same);
+    otherwise a whole pose is drawn, then tested.
+
+    Raises:
+        ConfigError: no such pose exists in this arena (it is too small for the platforms).
+    """
+    _check_room(size, margin, "no start pose")
+    limit = math.radians(min_angle_deg)
+    for _ in range(_TRIES):
+        x, y = (float(v) for v in rng.uniform(margin, size - margin, size=2))
+        if place_first and not all(
+            math.hypot(x - p[0], y - p[1]) >= min_distance for p in platforms
+        ):
+            continue
+        heading = float(rng.uniform(0.0, 2.0 * math.pi))
+        if all(
+            math.hypot(x - p[0], y - p[1]) >= min_distance
+            and facing_angle((x, y, heading), p) > limit
+            for p in platforms
+        ):
+            return x, y, heading
+    raise ConfigError(
+        f"no start pose {min_distance:.2f} m from the platforms fits in a {size} m arena"
+    )
+
+
 def start_pose(
     config: ArenaConfig,
     rng: np.random.Generator,
@@ -59,24 +102,30 @@ def start_pose(
 ) -> tuple[float, float, float]:
     """A pose ``(x, y, heading_rad)`` facing none of ``platforms`` within ``min_angle_deg``.
 
-    ``min_distance`` defaults to a quarter of the arena's side.
+    ``min_distance`` defaults to a quarter of the arena's side; the pose keeps twice the robot's
+    radius off the walls (see :func:`draw_pose`).
 
     Raises:
         ConfigError: no such pose exists in this arena (it is too small for the platforms).
     """
-    size, margin = config.arena.size, _margin(config)
-    _check_room(size, margin, "no start pose")
-    far = size / 4.0 if min_distance is None else min_distance
-    limit = math.radians(min_angle_deg)
-    for _ in range(_TRIES):
-        x, y = (float(v) for v in rng.uniform(margin, size - margin, size=2))
-        heading = float(rng.uniform(0.0, 2.0 * math.pi))
-        if all(
-            math.hypot(x - p[0], y - p[1]) >= far and facing_angle((x, y, heading), p) > limit
-            for p in platforms
-        ):
-            return x, y, heading
-    raise ConfigError(f"no start pose {far:.2f} m from the platforms fits in a {size} m arena")
+    size = config.arena.size
+    return draw_pose(
+        rng,
+        size=size,
+        margin=_margin(config),
+        platforms=platforms,
+        min_distance=size / 4.0 if min_distance is None else min_distance,
+        min_angle_deg=min_angle_deg,
+    )
+
+
+def random_pose(config: ArenaConfig, rng: np.random.Generator) -> tuple[float, float, float]:
+    """A pose ``(x, y, heading_rad)`` anywhere twice the robot's radius off the walls.
+
+    Raises:
+        ConfigError: the arena is too small for the robot.
+    """
+    return start_pose(config, rng, ())
 
 
 def platform_places(

@@ -34,7 +34,7 @@ from typing import Any
 import numpy as np
 
 from sbl.arena.oracle import arena_oracle
-from sbl.arena.starts import facing_angle
+from sbl.arena.starts import draw_pose
 from sbl.experiments.csvio import as_bool, as_float, group_by
 from sbl.experiments.plots import plot_lines
 from sbl.experiments.rows import TRIAL_COLUMNS, trial_row
@@ -86,8 +86,9 @@ def starts(seed: int, params: TrainingParams, size: float) -> list[tuple[float, 
     """The start poses ``(x, y, heading_rad)`` of run ``seed``'s trials, one per trial.
 
     Drawn from the seed's own ``"starts"`` stream (so the same for every agent of a seed) by
-    rejection: uniform in the square ``margin`` inside the walls, at least ``min_distance`` from
-    the platform, the heading uniform and at least ``facing_margin_deg`` off the bearing to it.
+    rejection (:func:`sbl.arena.starts.draw_pose`, the place first): uniform in the square
+    ``margin`` inside the walls, at least ``min_distance`` from the platform, the heading uniform
+    and at least ``facing_margin_deg`` off the bearing to it.
 
     >>> params = TrainingParams(trials=4)
     >>> poses = starts(0, params, 2.0)
@@ -102,17 +103,18 @@ def starts(seed: int, params: TrainingParams, size: float) -> list[tuple[float, 
     True
     """
     rng = np.random.default_rng(seeds_for(seed, "starts"))
-    px, py = params.platform
-    margin = math.radians(params.facing_margin_deg)
-    poses: list[tuple[float, float, float]] = []
-    while len(poses) < params.trials:
-        x, y = (float(v) for v in rng.uniform(params.margin, size - params.margin, size=2))
-        if math.hypot(x - px, y - py) < params.min_distance:
-            continue
-        heading = float(rng.uniform(0.0, 2 * math.pi))
-        if facing_angle((x, y, heading), (px, py)) > margin:
-            poses.append((x, y, heading))
-    return poses
+    return [
+        draw_pose(
+            rng,
+            size=size,
+            margin=params.margin,
+            platforms=[params.platform],
+            min_distance=params.min_distance,
+            min_angle_deg=params.facing_margin_deg,
+            place_first=True,
+        )
+        for _ in range(params.trials)
+    ]
 
 
 def _run(job: Job, params: TrainingParams) -> list[dict[str, Any]]:

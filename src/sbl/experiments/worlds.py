@@ -4,36 +4,15 @@ from __future__ import annotations
 
 import dataclasses
 import math
-import zlib
 from collections.abc import Sequence
 from typing import Any
 
 from sbl.arena import ArenaConfig, ArenaEnv, parse_faults
 from sbl.baselines import make_agent
 from sbl.contracts import Agent
-from sbl.errors import ConfigError
+from sbl.seeds import derive as seeds_for  # the runs' streams: sbl.seeds owns them
 
 __all__ = ["arena_config", "build", "pose_rad", "seeds_for"]
-
-
-def seeds_for(seed: int, purpose: str) -> int:
-    """An independent seed for one purpose (``"env"``, ``"agent"``, ``"actions"``…) of a run.
-
-    Every run draws its environment, agent and scripted actions from separate streams derived
-    from the run's seed, so changing one part never shifts another's random numbers.
-
-    >>> seeds_for(0, "env") == seeds_for(0, "env") != seeds_for(0, "agent")
-    True
-
-    Raises:
-        ConfigError: ``seed`` is negative.
-    """
-    import numpy as np
-
-    if seed < 0:
-        raise ConfigError(f"seed {seed}: a run's seed is 0 or more")
-    sequence = np.random.SeedSequence([seed, zlib.crc32(purpose.encode("utf-8"))])
-    return int(sequence.generate_state(1)[0])
 
 
 def arena_config(**changes: Any) -> ArenaConfig:
