@@ -11,6 +11,7 @@ from __future__ import annotations
 from collections.abc import Mapping
 
 from sbl.contracts import ChangeLike, PredictiveModel, RuleLike, ScenePredictor
+from sbl.counting import success_ratio
 from sbl.percepts import BLOB_ATTRIBUTES, Blob, Percept, Scene, Sensor
 
 __all__ = [
@@ -24,8 +25,8 @@ __all__ = [
 
 
 def _reliability(rule: RuleLike) -> float:
-    # Laplace-smoothed success rate: a new rule counts, a rule that keeps failing counts little.
-    return (rule.successes + 1.0) / (rule.successes + rule.failures + 2.0)
+    # A new rule counts, a rule that keeps failing counts little.
+    return success_ratio(rule.successes, rule.failures)
 
 
 # One rule's effects, ready to pool: (percept, attribute, weight, statistics).
