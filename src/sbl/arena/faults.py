@@ -40,9 +40,7 @@ __all__ = [
     "RotateCamera",
     "SwapLeftRight",
     "apply_faults",
-    "constant_sensor_names",
     "parse_faults",
-    "random_sensor_names",
 ]
 
 
@@ -152,24 +150,6 @@ def apply_faults(
         else:
             raise ConfigError(f"faults: not a fault: {fault!r}")
     return env
-
-
-def _sensor_names(faults: tuple[Fault, ...], kind: type, prefix: str) -> list[tuple[str, int]]:
-    names: list[tuple[str, int]] = []
-    for fault in faults:
-        if isinstance(fault, kind) and isinstance(fault, ConstantSensors | RandomSensors):
-            names.extend((f"{prefix}{len(names) + 1}", fault.start) for _ in range(fault.count))
-    return names
-
-
-def constant_sensor_names(faults: tuple[Fault, ...]) -> list[tuple[str, int]]:
-    """``(name, start)`` of every constant sensor the faults add, in order."""
-    return _sensor_names(faults, ConstantSensors, "const")
-
-
-def random_sensor_names(faults: tuple[Fault, ...]) -> list[tuple[str, int]]:
-    """``(name, start)`` of every random sensor the faults add, in order."""
-    return _sensor_names(faults, RandomSensors, "rand")
 
 
 def check_faults(faults: Sequence[object]) -> None:

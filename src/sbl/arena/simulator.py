@@ -23,7 +23,7 @@ from gymnasium import spaces
 from numpy.typing import NDArray
 
 from sbl.arena.camera import Camera
-from sbl.arena.config import ArenaConfig, PlatformConfig
+from sbl.arena.config import ArenaConfig
 from sbl.arena.observation import (
     RANGE_PERCEPT,
     Observation,
@@ -206,12 +206,7 @@ class World(gym.Env[Observation, np.int64]):
             self._start = _pose_option(options["start"], self.config)
         if "platform" in options:
             # A platform moved keeps its radius; the config's, or the default without one.
-            if self._platform is not None:
-                radius = self._platform[2]
-            elif self.config.platform is not None:
-                radius = self.config.platform.radius
-            else:
-                radius = PlatformConfig().radius
+            radius = self.config.platform_radius if self._platform is None else self._platform[2]
             self._platform = _platform_option(options["platform"], self.config, radius)
         self._pose = self._start
         self._trace = deque([(self._pose.x, self._pose.y)], maxlen=MAX_TRACE_POSES)
