@@ -32,9 +32,9 @@ import sbl  # noqa: F401  (registers sbl/Arena-v0)
 from sbl.arena.camera import Camera
 from sbl.arena.config import ArenaConfig
 from sbl.arena.env import ENV_ID, ArenaEnv, scene_to_observation
+from sbl.arena.motion import Pose
 from sbl.arena.oracle import shortest_actions
 from sbl.arena.perception import Perceiver
-from sbl.arena.world import Pose
 
 MINIGRID_ID = "MiniGrid-Empty-8x8-v0"
 TARGET_RATIO = 2.0

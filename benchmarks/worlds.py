@@ -12,7 +12,7 @@ from collections.abc import Callable, Mapping
 from typing import Any
 
 from sbl.arena import ArenaConfig, ArenaEnv
-from sbl.arena.world import Pose, action_motion, apply_motion
+from sbl.arena.motion import Pose, action_motion, apply_motion
 from sbl.percepts import Scene
 
 __all__ = ["WORLDS", "PerfectPredictor", "perfect_factory", "world"]

@@ -53,7 +53,7 @@ from numpy.typing import NDArray
 
 from sbl.arena.observation import scene_to_observation
 from sbl.arena.perception import Perceiver
-from sbl.arena.simulator import action_index
+from sbl.arena.world import action_index
 from sbl.errors import ConfigError, SceneError
 from sbl.percepts import Percept, Scene, Sensor
 from sbl.wrappers import ImageTransform

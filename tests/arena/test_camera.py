@@ -9,8 +9,8 @@ import pytest
 
 from sbl.arena.camera import BACKGROUND_CLASS, FLOOR_CLASS, Camera
 from sbl.arena.config import ArenaConfig
+from sbl.arena.motion import Pose
 from sbl.arena.perception import Perceiver, misclassify
-from sbl.arena.world import Pose
 from sbl.percepts import Blob
 
 CONFIG = ArenaConfig()

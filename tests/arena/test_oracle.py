@@ -5,8 +5,8 @@ import math
 import pytest
 
 from sbl.arena.config import ArenaConfig, NoiseConfig
+from sbl.arena.motion import Pose, action_motion, apply_motion, on_platform
 from sbl.arena.oracle import next_action, shortest_actions, shortest_length
-from sbl.arena.world import Pose, action_motion, apply_motion, on_platform
 
 CONFIG = ArenaConfig(noise=NoiseConfig(slip=0.0))
 

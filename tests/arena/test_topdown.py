@@ -9,8 +9,8 @@ import numpy as np
 
 from sbl.arena.config import NAMED_COLOURS, ArenaConfig
 from sbl.arena.env import ArenaEnv
+from sbl.arena.motion import Pose
 from sbl.arena.topdown import draw_arena, topdown_image
-from sbl.arena.world import Pose
 
 
 def test_topdown_image_shows_walls_robot_platform_and_trace() -> None:

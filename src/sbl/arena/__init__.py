@@ -1,8 +1,9 @@
 """The simulated world: a square arena of coloured walls, a camera, faults and an oracle.
 
 ``import sbl`` registers the Gymnasium id ``sbl/Arena-v0`` (:class:`ArenaEnv`). The parts:
-``config`` (:class:`ArenaConfig`), ``world`` (poses and motion), ``camera`` (rendering),
-``perception`` (image to blobs), ``faults``, ``env`` (:class:`ArenaEnv`), ``oracle`` and
+``config`` (:class:`ArenaConfig`), ``motion`` (poses and the actions' motions), ``camera``
+(rendering), ``perception`` (image to blobs), ``world`` (the arena without faults), ``faults``,
+``env`` (:class:`ArenaEnv`: the world with its faults), ``starts`` (start poses), ``oracle`` and
 ``topdown``.
 """
 
@@ -16,7 +17,7 @@ from sbl.arena.env import (
     scene_to_observation,
 )
 from sbl.arena.faults import Fault, parse_faults
-from sbl.arena.world import Pose
+from sbl.arena.motion import Pose
 
 __all__ = [
     "ENV_ID",

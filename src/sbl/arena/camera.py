@@ -14,7 +14,7 @@ axes at once) and one ``np.repeat`` of each column's three runs of rows, with no
 work; it is the plain per-pixel ray caster's output exactly (a test keeps them equal).
 
 >>> from sbl.arena.config import ArenaConfig
->>> from sbl.arena.world import Pose
+>>> from sbl.arena.motion import Pose
 >>> camera = Camera(ArenaConfig())
 >>> image = camera.render(Pose(1.0, 1.0, 0.0))
 >>> image.shape, image.dtype.name
@@ -30,7 +30,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from sbl.arena.config import BACKGROUND_RGB, NAMED_COLOURS, ArenaConfig
-from sbl.arena.world import Pose
+from sbl.arena.motion import Pose
 
 __all__ = ["BACKGROUND_CLASS", "FLOOR_CLASS", "Camera"]
 

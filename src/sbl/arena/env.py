@@ -1,6 +1,6 @@
 """The arena as a Gymnasium environment: :class:`ArenaEnv`, registered as ``sbl/Arena-v0``.
 
-:class:`ArenaEnv` is the world (:class:`~sbl.arena.simulator.World`: the room, the camera,
+:class:`ArenaEnv` is the world (:class:`~sbl.arena.world.World`: the room, the camera,
 perception, the range sensor and the platform) wrapped in the fault wrappers of
 :mod:`sbl.wrappers` that its ``faults`` name. The observations and their lossless mapping to and
 from a :class:`~sbl.percepts.Scene` are :mod:`sbl.arena.observation`'s (importable from here too).
@@ -21,14 +21,14 @@ from numpy.typing import NDArray
 from sbl.arena.config import ArenaConfig
 from sbl.arena.faults import Fault, apply_faults, parse_faults
 from sbl.arena.goal import goal_pose
+from sbl.arena.motion import Pose
 from sbl.arena.observation import (
     RANGE_PERCEPT,
     Observation,
     observation_to_scene,
     scene_to_observation,
 )
-from sbl.arena.simulator import World
-from sbl.arena.world import Pose
+from sbl.arena.world import World
 from sbl.errors import ConfigError
 from sbl.percepts import Scene
 from sbl.wrappers import ImageTransform
@@ -187,7 +187,7 @@ class ArenaEnv(gym.Env[Observation, np.int64]):
         """Run one action: an index into :attr:`action_names`.
 
         An ``int``, a numpy integer or a 0-d integer array; ``bool``, floats and strings are
-        refused (:func:`~sbl.arena.simulator.action_index`), never truncated.
+        refused (:func:`~sbl.arena.world.action_index`), never truncated.
 
         Raises:
             ConfigError: the action is not an index of one of the actions.

@@ -9,7 +9,7 @@ from __future__ import annotations
 import math
 
 from sbl.arena.config import ArenaConfig
-from sbl.arena.world import Pose
+from sbl.arena.motion import Pose
 from sbl.errors import ConfigError
 
 __all__ = ["goal_heading", "goal_pose"]

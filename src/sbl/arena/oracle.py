@@ -30,7 +30,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from sbl.arena.config import ArenaConfig
-from sbl.arena.world import action_motion, apply_motion_many
+from sbl.arena.motion import action_motion, apply_motion_many
 from sbl.errors import ConfigError
 
 __all__ = [

@@ -5,7 +5,7 @@
 the caller, so this module never imports matplotlib).
 
 >>> from sbl.arena.config import ArenaConfig
->>> from sbl.arena.world import Pose
+>>> from sbl.arena.motion import Pose
 >>> topdown_image(ArenaConfig(), Pose(1.0, 1.0, 0.0), [(0.5, 0.5), (1.0, 1.0)], None).shape
 (200, 200, 3)
 """
@@ -21,7 +21,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from sbl.arena.config import NAMED_COLOURS, ArenaConfig
-from sbl.arena.world import Pose
+from sbl.arena.motion import Pose
 
 __all__ = ["draw_arena", "topdown_image"]
 

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from sbl.arena.config import ArenaConfig, NoiseConfig
-from sbl.arena.world import (
+from sbl.arena.motion import (
     Pose,
     action_motion,
     apply_motion,
@@ -91,3 +91,15 @@ def test_distance_ahead_and_platform() -> None:
     assert on_platform(1.0, 1.0, (1.05, 1.05, 0.1))
     assert not on_platform(1.0, 1.0, (1.2, 1.0, 0.1))
     assert not on_platform(1.0, 1.0, None)
+
+
+def test_the_old_import_paths_still_work() -> None:
+    # sbl.arena.world held the motions before sbl.arena.motion did, sbl.arena.simulator the World.
+    import sbl.arena.motion as motion
+    import sbl.arena.simulator as simulator
+    import sbl.arena.world as world
+
+    for name in motion.__all__:
+        assert getattr(world, name) is getattr(motion, name)
+    assert simulator.World is world.World
+    assert simulator.action_index is world.action_index
