@@ -94,7 +94,10 @@ def test_distance_ahead_and_platform() -> None:
 
 
 def test_the_old_import_paths_still_work() -> None:
-    # sbl.arena.world held the motions before sbl.arena.motion did, sbl.arena.simulator the World.
+    # sbl.arena.world held the motions before sbl.arena.motion did, sbl.arena.simulator the World,
+    # sbl.arena.goal the visible goal's view.
+    import sbl.arena.goal as goal
+    import sbl.arena.goal_view as goal_view
     import sbl.arena.motion as motion
     import sbl.arena.simulator as simulator
     import sbl.arena.world as world
@@ -103,3 +106,4 @@ def test_the_old_import_paths_still_work() -> None:
         assert getattr(world, name) is getattr(motion, name)
     assert simulator.World is world.World
     assert simulator.action_index is world.action_index
+    assert (goal.goal_pose, goal.goal_heading) == (goal_view.goal_pose, goal_view.goal_heading)

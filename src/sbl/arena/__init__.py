@@ -3,8 +3,8 @@
 ``import sbl`` registers the Gymnasium id ``sbl/Arena-v0`` (:class:`ArenaEnv`). The parts:
 ``config`` (:class:`ArenaConfig`), ``motion`` (poses and the actions' motions), ``camera``
 (rendering), ``perception`` (image to blobs), ``world`` (the arena without faults), ``faults``,
-``env`` (:class:`ArenaEnv`: the world with its faults), ``starts`` (start poses), ``oracle`` and
-``topdown``.
+``env`` (:class:`ArenaEnv`: the world with its faults), ``goal_view`` (the pose the visible
+goal is seen from), ``starts`` (start poses), ``oracle`` and ``topdown``.
 """
 
 from sbl.arena.config import ArenaConfig

@@ -20,7 +20,7 @@ from numpy.typing import NDArray
 
 from sbl.arena.config import ArenaConfig
 from sbl.arena.faults import Fault, apply_faults, parse_faults
-from sbl.arena.goal import goal_pose
+from sbl.arena.goal_view import goal_pose
 from sbl.arena.motion import Pose
 from sbl.arena.observation import (
     RANGE_PERCEPT,
@@ -271,7 +271,7 @@ class ArenaEnv(gym.Env[Observation, np.int64]):
         """What the visible goal looks like now; None without a platform.
 
         The noise-free view (with the faults active now) from the platform's centre, facing
-        :func:`~sbl.arena.goal.goal_heading`: the nearest corner.
+        :func:`~sbl.arena.goal_view.goal_heading`: the nearest corner.
         """
         platform = self.platform
         if platform is None:
