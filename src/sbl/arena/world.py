@@ -24,18 +24,17 @@ import numpy as np
 from gymnasium import spaces
 from numpy.typing import NDArray
 
+from sbl.arena import motion
 from sbl.arena.camera import Camera
 from sbl.arena.config import ArenaConfig
+from sbl.arena.motion import *  # noqa: F403  (the names this module held before motion.py did)
 from sbl.arena.motion import (
-    TWO_PI,
     Motion,
     Pose,
     action_motion,
     apply_motion,
-    apply_motion_many,
     distance_ahead,
     on_platform,
-    swapped_action,
 )
 from sbl.arena.observation import (
     RANGE_PERCEPT,
@@ -49,21 +48,9 @@ from sbl.errors import ConfigError
 from sbl.percepts import Percept, Scene, Sensor
 from sbl.wrappers import ImageTransform
 
-# World and action_index are this module's; the rest are sbl.arena.motion's, importable from here
-# as they were before that module existed.
-__all__ = [
-    "TWO_PI",
-    "Motion",
-    "Pose",
-    "World",
-    "action_index",
-    "action_motion",
-    "apply_motion",
-    "apply_motion_many",
-    "distance_ahead",
-    "on_platform",
-    "swapped_action",
-]
+# sbl.arena.motion's names stay importable from here, as they were before that module existed.
+__all__ = ["World", "action_index"]
+__all__ += motion.__all__
 
 MAX_TRACE_POSES = 100_000
 """The episode's trace (for the top-down view) keeps at most this many of its latest poses, so a
