@@ -124,17 +124,26 @@ _JSON = st.recursive(
 )
 
 
-@settings(max_examples=40)
+_PARTS = ["planner", "visible_goal", "hidden_goal", "explorer"]
+
+
+@settings(max_examples=80)
 @given(
-    key=st.sampled_from(["config", "counters", "scales", "parts", "idle", "source", "actions"]),
+    place=st.sampled_from(
+        [(key,) for key in ["config", "counters", "scales", "parts", "idle", "source", "actions"]]
+        + [("parts", role, key) for role in _PARTS for key in ("state", "rng")]
+    ),
     value=_JSON,
 )
 def test_any_value_in_a_state_loads_or_is_a_model_error(
-    tmp_path_factory: pytest.TempPathFactory, key: str, value: Any
+    tmp_path_factory: pytest.TempPathFactory, place: tuple[str, ...], value: Any
 ) -> None:
     agent = SblAgent(("forward", "left"), seed=0)
     broken = agent.to_json()
-    broken[key] = value
+    inner = broken
+    for key in place[:-1]:
+        inner = inner[key]
+    inner[place[-1]] = value
     path = tmp_path_factory.mktemp("fuzz") / "state.json"
     path.write_text(json.dumps(broken))
     try:
@@ -155,26 +164,6 @@ def test_sbl_run_with_a_bad_state_exits_2_with_one_line(
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "planner.commit_steps" in err[0] and str(path) in err[0]
     assert not (tmp_path / "out").exists()
-
-
-@settings(max_examples=40)
-@given(
-    role=st.sampled_from(["planner", "visible_goal", "hidden_goal", "explorer"]),
-    key=st.sampled_from(["state", "rng"]),
-    value=_JSON,
-)
-def test_any_value_in_a_part_loads_or_is_a_model_error(
-    tmp_path_factory: pytest.TempPathFactory, role: str, key: str, value: Any
-) -> None:
-    agent = SblAgent(("forward", "left"), seed=0)
-    broken = agent.to_json()
-    broken["parts"][role][key] = value
-    path = tmp_path_factory.mktemp("fuzz") / "state.json"
-    path.write_text(json.dumps(broken))
-    try:
-        SblAgent.load(path)
-    except ModelError as exc:
-        assert str(path) in str(exc) and "\n" not in str(exc)
 
 
 def test_a_version_1_state_gets_one_line_saying_so(tmp_path: Path, state: dict[str, Any]) -> None:

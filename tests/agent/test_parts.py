@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import json
 import pickle
-from collections.abc import Iterator, Mapping, Sequence
+from collections.abc import Iterator, Mapping
 from typing import Any
 
 import numpy as np
@@ -23,7 +23,7 @@ from sbl.agent import (
     with_overrides,
 )
 from sbl.agent.goal_sources import RememberedPlaces
-from sbl.agent.parts import Registry
+from sbl.agent.parts import Info, Registry, Targets
 from sbl.arena import ArenaConfig, ArenaEnv
 from sbl.errors import ConfigError
 from sbl.learner import Learner
@@ -98,13 +98,7 @@ class AlwaysForward:
     def begin_trial(self) -> None:
         pass
 
-    def choose(
-        self,
-        context: AgentContext,
-        scene: Scene,
-        targets: Sequence[Scene],
-        info: Mapping[str, Any],
-    ) -> str | None:
+    def choose(self, ctx: AgentContext, scene: Scene, targets: Targets, info: Info) -> str | None:
         self.calls += 1
         return "forward"
 

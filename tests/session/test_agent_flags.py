@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 from pathlib import Path
+from typing import Any
 
 import pytest
 
@@ -85,54 +86,23 @@ def test_planner_with_a_saved_agent_is_refused(
     )
 
 
-def test_planner_with_an_adopted_model_is_honoured_with_the_arena_preset(
-    tmp_path: Path, capsys: pytest.CaptureFixture[str]
-) -> None:
-    main(["run", "--trials", "1", "--max-actions", "20", "--out", str(tmp_path / "first")])
-    model = tmp_path / "first" / "model.json"
+def _saved_config(tmp_path: Path, *source: str) -> dict[str, Any]:
+    # sbl run with --planner regression, briefly; the config of the agent it saved.
     state = tmp_path / "agent.json"
-    main(
-        [
-            "run",
-            "--model-in",
-            str(model),
-            "--planner",
-            "regression",
-            "--trials",
-            "1",
-            "--max-actions",
-            "3",
-            "--out",
-            str(tmp_path / "second"),
-            "--model-out",
-            str(state),
-        ]
-    )
-    config = json.loads(state.read_text())["config"]
+    args = ["run", *source, "--planner", "regression", "--trials", "1", "--max-actions", "3"]
+    main([*args, "--out", str(tmp_path / "out"), "--model-out", str(state)])
+    config: dict[str, Any] = json.loads(state.read_text())["config"]
     assert config["planner"]["kind"] == "regression"
+    return config
+
+
+def test_planner_with_an_adopted_model_is_honoured_with_the_arena_preset(tmp_path: Path) -> None:
+    main(["run", "--trials", "1", "--max-actions", "20", "--out", str(tmp_path / "first")])
+    config = _saved_config(tmp_path, "--model-in", str(tmp_path / "first" / "model.json"))
     assert config["explorer"]["run"] == 8  # the arena's preset, not the general one
 
 
 def test_planner_with_env_is_honoured(tmp_path: Path) -> None:
     pytest.importorskip("minigrid")
-    state = tmp_path / "agent.json"
-    main(
-        [
-            "run",
-            "--env",
-            "MiniGrid-Empty-5x5-v0",
-            "--planner",
-            "regression",
-            "--trials",
-            "1",
-            "--max-actions",
-            "3",
-            "--out",
-            str(tmp_path / "out"),
-            "--model-out",
-            str(state),
-        ]
-    )
-    config = json.loads(state.read_text())["config"]
-    assert config["planner"]["kind"] == "regression"
+    config = _saved_config(tmp_path, "--env", "MiniGrid-Empty-5x5-v0")
     assert config["explorer"]["run"] == 1  # the general preset

@@ -14,6 +14,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass, field, replace
 from typing import Any
 
+from sbl.counting import success_ratio
 from sbl.errors import ModelError
 from sbl.percepts import Scene
 
@@ -38,7 +39,7 @@ class GoalScene:
     @property
     def ratio(self) -> float:
         """Smoothed success ratio: the probability of finding the goal by heading here."""
-        return (self.successes + 1.0) / (self.successes + self.failures + 2.0)
+        return success_ratio(self.successes, self.failures)
 
 
 @dataclass

@@ -41,14 +41,23 @@ __all__ = [
     "AgentContext",
     "Explorer",
     "GoalSource",
+    "Info",
     "Miss",
     "PartClass",
     "Planner",
     "Registry",
+    "Targets",
     "register_explorer",
     "register_goal_source",
     "register_planner",
 ]
+
+
+Targets = Sequence[Scene]
+"""The scenes a planner heads for (the nearest of them)."""
+
+Info = Mapping[str, Any]
+"""A step's ``info`` from the environment."""
 
 
 class AgentContext(Protocol):
@@ -97,14 +106,11 @@ class Planner(Protocol):
     def begin_trial(self) -> None:
         """A trial starts: no plan yet."""
 
-    def choose(
-        self,
-        context: AgentContext,
-        scene: Scene,
-        targets: Sequence[Scene],
-        info: Mapping[str, Any],
-    ) -> str | None:
-        """The next action towards the nearest of ``targets``, or None where the model has none."""
+    def choose(self, ctx: AgentContext, scene: Scene, targets: Targets, info: Info) -> str | None:
+        """The next action towards the nearest of ``targets``, or None where the model has none.
+
+        ``ctx`` is the agent (what the part may read of it), ``info`` the step's ``info``.
+        """
         ...
 
     def observe(self, context: AgentContext, action: str, after: Scene) -> None:

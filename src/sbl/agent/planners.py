@@ -7,12 +7,11 @@ chooses one action at a time (§IV.C).
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from sbl.agent.parts import AgentContext
+from sbl.agent.parts import AgentContext, Info, Targets
 from sbl.agent.state_io import scene_from_json, state_object
 from sbl.errors import ModelError
 from sbl.percepts import Scene
@@ -40,24 +39,18 @@ class SearchPlanner:
         """No plan yet."""
         self._plan = []
 
-    def choose(
-        self,
-        context: AgentContext,
-        scene: Scene,
-        targets: Sequence[Scene],
-        info: Mapping[str, Any],
-    ) -> str | None:
+    def choose(self, ctx: AgentContext, scene: Scene, targets: Targets, info: Info) -> str | None:
         """The plan's next action; a new plan when there is none; None when none is found."""
         if not self._plan:
             found = plan(
-                context.learner,
+                ctx.learner,
                 scene,
                 targets,
-                context.actions,
-                context.scales,
+                ctx.actions,
+                ctx.scales,
                 self._config.planner.search,
-                percepts=context.controllable(),
-                predictor=context.predictor(info),
+                percepts=ctx.controllable(),
+                predictor=ctx.predictor(info),
             )
             if found is None:
                 return None
@@ -116,21 +109,15 @@ class RegressionPlanner:
     def begin_trial(self) -> None:
         """Nothing to reset: there is no plan."""
 
-    def choose(
-        self,
-        context: AgentContext,
-        scene: Scene,
-        targets: Sequence[Scene],
-        info: Mapping[str, Any],
-    ) -> str | None:
+    def choose(self, ctx: AgentContext, scene: Scene, targets: Targets, info: Info) -> str | None:
         """The action of the most reliable rule that achieves the largest wanted change."""
         return regression_action(
-            context.learner,
+            ctx.learner,
             scene,
             targets,
-            context.scales,
-            percepts=context.controllable(),
-            avoid=context.idle,
+            ctx.scales,
+            percepts=ctx.controllable(),
+            avoid=ctx.idle,
             depth=self._config.planner.regression_depth,
         )
 

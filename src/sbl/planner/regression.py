@@ -30,6 +30,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from sbl.contracts import AbstractModel
+from sbl.counting import success_ratio
 from sbl.percepts import Blob, Scene, Sensor
 from sbl.planner.distance import FeatureScales, scene_distance
 
@@ -101,7 +102,7 @@ def _achieves(prediction: Any, want: Want) -> bool:
 
 def _reliability(model: AbstractModel, source: int) -> float:
     rule = model.rule(source)
-    return float((rule.successes + 1.0) / (rule.successes + rule.failures + 2.0))
+    return success_ratio(rule.successes, rule.failures)
 
 
 def regression_action(
