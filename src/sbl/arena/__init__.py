@@ -1,9 +1,10 @@
 """The simulated world: a square arena of coloured walls, a camera, faults and an oracle.
 
 ``import sbl`` registers the Gymnasium id ``sbl/Arena-v0`` (:class:`ArenaEnv`). The parts:
-``config`` (:class:`ArenaConfig`), ``world`` (poses and motion), ``camera`` (rendering),
-``perception`` (image to blobs), ``faults``, ``env`` (:class:`ArenaEnv`), ``oracle`` and
-``topdown``.
+``config`` (:class:`ArenaConfig`), ``motion`` (poses and the actions' motions), ``camera``
+(rendering), ``perception`` (image to blobs), ``world`` (the arena without faults), ``faults``,
+``env`` (:class:`ArenaEnv`: the world with its faults), ``goal_view`` (the pose the visible
+goal is seen from), ``starts`` (start poses), ``oracle`` and ``topdown``.
 """
 
 from sbl.arena.config import ArenaConfig
@@ -16,7 +17,7 @@ from sbl.arena.env import (
     scene_to_observation,
 )
 from sbl.arena.faults import Fault, parse_faults
-from sbl.arena.world import Pose
+from sbl.arena.motion import Pose
 
 __all__ = [
     "ENV_ID",
