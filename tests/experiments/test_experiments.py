@@ -211,13 +211,12 @@ def test_bad_arguments_exit_2_with_one_line(
     assert message in err and len(err.strip().splitlines()) == 1
 
 
-def test_mean_ci_is_a_t_interval() -> None:
-    mean, lo, hi = mean_ci([2.0, 4.0, 6.0, 8.0])
-    assert mean == 5.0
-    # sd = 2.582, t(0.975, 3) = 3.182: half-width 4.108
-    assert hi - mean == pytest.approx(4.108, abs=1e-3) and mean - lo == pytest.approx(
-        4.108, abs=1e-3
-    )
+def test_mean_ci_is_a_bootstrap_interval_inside_the_values() -> None:
+    mean, lo, hi = mean_ci([2.0, 4.0, 6.0, 8.0, 10.0])
+    assert mean == 6.0
+    # The standard error is 1.26 (population sd 2.83 / sqrt 5): about 1.96 of it each side.
+    assert 3.0 < lo < mean < hi < 9.0
+    assert mean - lo == pytest.approx(hi - mean, abs=0.5)
 
 
 def test_fresh_recomputes_stored_runs(tmp_path: Path) -> None:

@@ -20,6 +20,7 @@ from sbl.errors import ConfigError
 from sbl.experiments import EXPERIMENT_NAMES, get_experiment
 from sbl.experiments.backends import BACKENDS
 from sbl.experiments.outputs import reason, shown
+from sbl.experiments.plots import FigureFormat, parse_formats
 from sbl.experiments.sweep import MAX_JOBS, MAX_SEEDS, run_experiment
 
 __all__ = ["experiment"]
@@ -30,7 +31,8 @@ __all__ = ["experiment"]
     help=(
         "Reproduce an experiment of the paper: "
         + ", ".join(EXPERIMENT_NAMES)
-        + ", or all (every one and REPORT.md). Each writes a CSV and PNG plots into OUT/NAME/; "
+        + ", or all (every one and REPORT.md). Each writes a CSV and its figures (PNG, PDF or "
+        "SVG) into OUT/NAME/; "
         "finished runs are reused when the command is run again."
     ),
 )
@@ -75,7 +77,25 @@ __all__ = ["experiment"]
     default=None,
     help="Comma-separated agents (" + ", ".join(AGENTS) + "); default: each experiment's own.",
 )
-@click.option("--progress/--no-progress", default=True, help="Progress bars on stderr.")
+@click.option(
+    "--format",
+    "formats",
+    default="png",
+    show_default=True,
+    help="The figures' file formats, comma-separated: png, pdf, svg (PDF and SVG are vector).",
+)
+@click.option(
+    "--dpi",
+    default=110,
+    show_default=True,
+    type=int,
+    help="The figures' resolution, 20 to 1200 (PNG, and images inside PDF and SVG).",
+)
+@click.option(
+    "--progress/--no-progress",
+    default=True,
+    help="A progress bar on stderr: actions done of planned, runs done, time left.",
+)
 @click.option(
     "--fresh",
     is_flag=True,
@@ -90,13 +110,16 @@ def experiment(
     address: str | None,
     out: str,
     agents: str | None,
+    formats: str,
+    dpi: int,
     progress: bool,
     fresh: bool,
 ) -> None:
     """Run NAME and print where its outputs went."""
+    look = FigureFormat(parse_formats(formats), dpi)
     try:
         with sigterm_unwinds():
-            _experiment(name, seeds, jobs, backend, address, out, agents, progress, fresh)
+            _experiment(name, seeds, jobs, backend, address, out, agents, look, progress, fresh)
     except Terminated:
         click.echo(
             "sbl: terminated (SIGTERM): the runs stored so far are kept; run the command again "
@@ -117,6 +140,7 @@ def _experiment(
     address: str | None,
     out: str,
     agents: str | None,
+    look: FigureFormat,
     progress: bool,
     fresh: bool,
 ) -> None:
@@ -133,6 +157,8 @@ def _experiment(
             fresh=fresh,
             backend=backend,
             address=address,
+            formats=look.formats,
+            dpi=look.dpi,
         )
         click.echo(f"report: {report}")
         return
@@ -146,10 +172,13 @@ def _experiment(
         fresh=fresh,
         backend=backend,
         address=address,
+        formats=look.formats,
+        dpi=look.dpi,
     )
     click.echo(f"{result.name}: {result.ran} runs computed, {result.reused} reused")
     click.echo(f"data: {result.csv}")
     for plot in result.plots:
-        click.echo(f"plot: {plot}")
+        for suffix in look.formats:
+            click.echo(f"plot: {plot.with_suffix('.' + suffix)}")
     for check in result.summary.checks:
         click.echo(f"{check.verdict} {check.claim}: {check.detail}")

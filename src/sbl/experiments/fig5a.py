@@ -25,6 +25,7 @@ from sbl.arena.config import ACTION_NAMES
 from sbl.experiments.csvio import as_float, group_by
 from sbl.experiments.fig5b import ScriptedActions
 from sbl.experiments.plots import plot_lines
+from sbl.experiments.progress import counting
 from sbl.experiments.rows import step_row
 from sbl.experiments.spec import Experiment, Job, Summary
 from sbl.experiments.tables import fmt_ci, markdown_table
@@ -62,7 +63,13 @@ def _run(job: Job, params: Fig5aParams) -> list[dict[str, Any]]:
     def record(step: StepRecord) -> None:
         rows.append(step_row(job, step, n_actions=n))
 
-    run_trial(env, agent, max_actions=params.steps, seed=seeds_for(job.seed, "env"), on_step=record)
+    run_trial(
+        env,
+        agent,
+        max_actions=params.steps,
+        seed=seeds_for(job.seed, "env"),
+        on_step=counting(params.steps, record),
+    )
     return rows
 
 
@@ -92,7 +99,7 @@ def _plot(rows: list[dict[str, str]], out_dir: Path) -> list[Path]:
         series,
         title="Fig. 5a: model size against the number of actions",
         xlabel="available actions",
-        ylabel="active rules (mean, 95% t-interval over seeds)",
+        ylabel="active rules",
         xticks=range(4, len(ACTION_NAMES) + 1),
     )
     return [path]
@@ -153,6 +160,7 @@ EXPERIMENT = Experiment(
     configs=tuple(f"actions-{n}" for n in range(4, len(ACTION_NAMES) + 1)),
     default_agents=("sbl",),
     allowed_agents=("sbl",),
+    actions_planned=lambda params: params.steps,
     params=Fig5aParams(),
     run=_run,
     plot=_plot,

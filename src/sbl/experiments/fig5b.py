@@ -12,6 +12,7 @@ CSV columns: ``config, kind, n_sensors, agent, seed, step, action, rules, reject
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -22,7 +23,8 @@ import numpy as np
 from sbl.arena.config import DEFAULT_ACTIONS
 from sbl.contracts import Agent
 from sbl.experiments.csvio import as_float, group_by
-from sbl.experiments.plots import figure, save_png
+from sbl.experiments.plots import figure, interval_note, save_figure
+from sbl.experiments.progress import counting
 from sbl.experiments.rows import step_row
 from sbl.experiments.spec import Check, Experiment, Job, Summary
 from sbl.experiments.stats import mean_ci
@@ -98,7 +100,13 @@ def _run(job: Job, params: Fig5bParams) -> list[dict[str, Any]]:
     def record(step: StepRecord) -> None:
         rows.append(step_row(job, step, kind=kind, n_sensors=int(count or 0)))
 
-    run_trial(env, agent, max_actions=params.steps, seed=seeds_for(job.seed, "env"), on_step=record)
+    run_trial(
+        env,
+        agent,
+        max_actions=params.steps,
+        seed=seeds_for(job.seed, "env"),
+        on_step=counting(params.steps, record),
+    )
     return rows
 
 
@@ -133,11 +141,12 @@ def coincident(
 
 def _plot(rows: list[dict[str, str]], out_dir: Path) -> list[Path]:
     # Curves that are one and the same (the constant sensors change nothing) are drawn once and
-    # labelled with every name; bands are 95% t-intervals of a count, so they stop at 0.
-    fig = figure(6.4, 4.4)
+    # labelled with every name; bands are bootstrap intervals, inside the counts' own range.
+    fig = figure(8.4, 4.4)
     ax = fig.subplots()
     styles = ["-", "--", "-.", ":"]
-    for index, (labels, points) in enumerate(coincident(_series(rows))):
+    series = _series(rows)
+    for index, (labels, points) in enumerate(coincident(series)):
         xs = sorted(points)
         stats = [mean_ci(points[x]) for x in xs]
         label = labels[0] if len(labels) == 1 else " = ".join(labels) + " (identical)"
@@ -149,15 +158,25 @@ def _plot(rows: list[dict[str, str]], out_dir: Path) -> list[Path]:
             markersize=2.5,
             label=label,
         )
-        low = [max(0.0, lo) for _, lo, _ in stats]
-        ax.fill_between(xs, low, [hi for _, _, hi in stats], color=line.get_color(), alpha=0.15)
+        pairs = zip(xs, stats, strict=True)
+        banded = [(x, lo, hi) for x, (_, lo, hi) in pairs if not math.isnan(lo)]
+        if banded:
+            ax.fill_between(
+                [b[0] for b in banded],
+                [b[1] for b in banded],
+                [b[2] for b in banded],
+                color=line.get_color(),
+                alpha=0.15,
+                linewidth=0,
+            )
     ax.set_title("Fig. 5b: rules over a fixed action sequence, extra sensors")
     ax.set_xlabel("step (actions taken)")
-    ax.set_ylabel("active rules (mean, 95% t-interval over seeds)")
+    ax.set_ylabel("active rules")
     ax.set_ylim(bottom=0)
     ax.grid(alpha=0.3)
-    ax.legend(fontsize="small", loc="upper left")
-    return [save_png(fig, out_dir / "fig5b.png", dpi=110)]
+    ax.legend(fontsize="small", loc="upper left", bbox_to_anchor=(1.01, 1.0), frameon=False)
+    fig.supxlabel(interval_note(series), fontsize="small", color="0.3")
+    return [save_figure(fig, out_dir / "fig5b.png")]
 
 
 def _finals(rows: list[dict[str, str]]) -> dict[tuple[str, str], dict[str, float]]:
@@ -238,6 +257,7 @@ EXPERIMENT = Experiment(
     configs=tuple(CONFIGS),
     default_agents=("sbl",),
     allowed_agents=("sbl",),
+    actions_planned=lambda params: params.steps,
     params=Fig5bParams(),
     run=_run,
     plot=_plot,

@@ -15,7 +15,7 @@ from pathlib import Path
 from typing import Any
 
 from sbl.experiments.csvio import as_bool, as_float, group_by
-from sbl.experiments.plots import figure, save_png
+from sbl.experiments.plots import figure, save_figure
 from sbl.experiments.spec import Experiment, Job, Summary
 from sbl.experiments.tables import markdown_table
 from sbl.experiments.watermaze import WaterMazeParams, run_maze
@@ -86,7 +86,7 @@ def _plot(rows: list[dict[str, str]], out_dir: Path) -> list[Path]:
         fig.suptitle(
             f"Fig. 7: {agent}'s traces, platform moved every 3 trials (seed {rows[0]['seed']})"
         )
-        paths.append(save_png(fig, out_dir / f"fig7-{agent}.png", dpi=100))
+        paths.append(save_figure(fig, out_dir / f"fig7-{agent}.png"))
     return paths
 
 
@@ -114,5 +114,6 @@ EXPERIMENT = Experiment(
     run=_run,
     plot=_plot,
     summarize=_summarize,
+    actions_planned=lambda params: params.trials * params.max_actions,
     seeds_used=lambda seeds: (0,),
 )

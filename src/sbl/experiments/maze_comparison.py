@@ -71,7 +71,8 @@ def maze_floor(panels: Mapping[str, Sequence[dict[str, str]]]) -> str:
 
     A baseline worse than a random walk is no evidence for or against SBL, so the report says
     where one is: the fraction of random's actions, and the mean difference per seed (paired: a
-    seed is the same layout and world for both) with its 95% t-interval. Empty without random.
+    seed is the same layout and world for both) with its 95% bootstrap interval. Empty without
+    random.
     """
     names, table, worse = list(panels), [], []
     per_panel: dict[str, dict[str, dict[str, float]]] = {}
@@ -103,7 +104,8 @@ def maze_floor(panels: Mapping[str, Sequence[dict[str, str]]]) -> str:
                 1.0, sum(totals["random"][s] for s in shared)
             )
             mean, lo, hi = mean_ci(differences)
-            cell = f"{fraction:.2f} ({mean:+.0f} [{lo:+.0f}, {hi:+.0f}])"
+            interval = f" [{lo:+.0f}, {hi:+.0f}]" if not math.isnan(lo) else f", n={len(shared)}"
+            cell = f"{fraction:.2f} ({mean:+.0f}{interval})"
             cells.append(cell)
             if fraction > 1.0:
                 worse.append(f"`{agent}` took more actions than `random` in {panel}: {cell}.")
@@ -113,7 +115,7 @@ def maze_floor(panels: Mapping[str, Sequence[dict[str, str]]]) -> str:
     lines = [
         "Are the baselines sound? Each learning baseline's total actions over the water maze as a "
         "fraction of `random`'s (same seeds), and its mean difference per seed against random "
-        "[95% t-interval]:",
+        "[95% bootstrap interval]:",
         "",
         markdown_table(["baseline", *names], table),
     ]

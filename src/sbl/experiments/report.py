@@ -17,6 +17,7 @@ from typing import Any
 
 from sbl.experiments import EXPERIMENT_NAMES, get_experiment
 from sbl.experiments.outputs import mark_complete, mark_incomplete, prepare, writing
+from sbl.experiments.plots import FigureFormat
 from sbl.experiments.spec import Check, ExperimentResult
 from sbl.experiments.sweep import check_counts, run_experiment
 from sbl.experiments.tables import markdown_table
@@ -48,13 +49,16 @@ def run_all(
     fresh: bool = False,
     backend: str = "joblib",
     address: str | None = None,
+    formats: Sequence[str] = ("png",),
+    dpi: int = 110,
 ) -> Path:
     """Run every experiment (resuming stored results) and write ``out/REPORT.md``.
 
     Experiments that measure only agents outside ``agents`` (fig5a and fig5b without ``sbl``) are
     skipped and the report says so. ``params`` maps experiment names to parameters replacing
     their own (tests use tiny ones); ``fresh`` recomputes everything; ``backend`` and ``address``
-    say where the runs go (:func:`~sbl.experiments.sweep.run_experiment`). ``out`` holds an
+    say where the runs go and ``formats`` and ``dpi`` how the figures are written
+    (:func:`~sbl.experiments.sweep.run_experiment`). ``out`` holds an
     ``INCOMPLETE`` marker (:mod:`sbl.experiments.outputs`) until ``REPORT.md`` is written.
 
     Returns:
@@ -65,6 +69,7 @@ def run_all(
             bad options and an output folder that cannot be written.
     """
     check_counts(seeds, jobs)
+    FigureFormat(tuple(formats), dpi)  # a bad format or dpi is refused before any work
     folder = prepare(out, "", files=("REPORT.md",))
     mark_incomplete(
         folder,
@@ -96,6 +101,8 @@ def run_all(
                 fresh=fresh,
                 backend=backend,
                 address=address,
+                formats=formats,
+                dpi=dpi,
             )
         )
     elapsed = time.perf_counter() - started
@@ -171,7 +178,8 @@ def write_report(
         "",
         "Ranasinghe & Shen (ICDL 2009), §V, in the simulated arena, with baselines on the same "
         f"worlds, seeds and fault schedules. {seeds} seeds, {jobs} worker processes, "
-        f"{elapsed:.0f} s. Intervals are 95% Student-t intervals of the mean over seeds. "
+        f"{elapsed:.0f} s. Intervals are 95% percentile-bootstrap intervals of the mean over "
+        "seeds, given for 5 seeds or more. "
         "Every table and picture is drawn from the CSV beside it.",
         "",
         f"## Checks: {passed} pass, {failed} fail, {len(checks) - passed - failed} not measured",

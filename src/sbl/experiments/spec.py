@@ -81,6 +81,9 @@ class Experiment:
     """Agents this experiment can measure (None: every agent)."""
     seeds_used: Callable[[int], tuple[int, ...]] = field(default=_every_seed)
     """The seeds run for ``--seeds K`` (fig7 draws one seed only)."""
+    actions_planned: Callable[[Any], int] | None = None
+    """Actions one job plans, from the parameters (its trials times their cap): the progress
+    bar's unit (:mod:`sbl.experiments.progress`). None: the bar counts runs."""
 
     def select_agents(self, agents: Sequence[str] | None) -> tuple[str, ...]:
         """The agents to run: the given ones this experiment can measure, or its defaults."""

@@ -13,16 +13,27 @@ from that CSV and ``summary.md``. The folder holds the marker
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
+import functools
 import os
-import sys
+import shutil
+import threading
 import time
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
 from pathlib import Path
 from typing import Any
 
 from sbl.errors import ConfigError
-from sbl.experiments.backends import BACKENDS, connect_ray, import_ray, run_on_joblib, run_on_ray
+from sbl.experiments.backends import (
+    BACKENDS,
+    RaySink,
+    connect_ray,
+    import_ray,
+    progress_actor,
+    run_on_joblib,
+    run_on_ray,
+)
 from sbl.experiments.cache import load_part, part_path, store_part
 from sbl.experiments.csvio import read_csv, write_csv
 from sbl.experiments.outputs import (
@@ -34,7 +45,10 @@ from sbl.experiments.outputs import (
     sweep_temporaries,
     writing,
 )
-from sbl.experiments.spec import Experiment, ExperimentResult, Job, Row
+from sbl.experiments.plots import FigureFormat, figure_format
+from sbl.experiments.progress import REPORT_INTERVAL_S, FileSink, SweepBar, read_file_sinks
+from sbl.experiments.spec import Experiment, ExperimentResult, Job, Row, Summary
+from sbl.experiments.stats import too_few_seeds
 from sbl.io import atomic_write_text
 
 __all__ = ["MAX_JOBS", "MAX_SEEDS", "check_counts", "run_experiment"]
@@ -71,6 +85,8 @@ def run_experiment(
     fresh: bool = False,
     backend: str = "joblib",
     address: str | None = None,
+    formats: Sequence[str] = ("png",),
+    dpi: int = 110,
 ) -> ExperimentResult:
     """Run (or resume) ``experiment`` over ``seeds`` seeds and write its CSV and plots.
 
@@ -91,17 +107,22 @@ def run_experiment(
             reuses the other's runs.
         address: the Ray cluster to run on: ``"auto"`` (the one this machine belongs to),
             ``"host:port"`` or ``"ray://host:port"`` (Ray Client); None starts a local one.
+        formats: the figures' file formats (``png``, ``pdf``, ``svg``), the first one's paths
+            returned; see :mod:`sbl.experiments.plots`.
+        dpi: the figures' resolution (raster formats, and images inside vector ones).
 
     Returns:
         The :class:`~sbl.experiments.spec.ExperimentResult`.
 
     Raises:
         ConfigError: ``seeds`` or ``jobs`` is out of range, none of ``agents`` fits the
-            experiment, the backend is unknown, ``address`` is given without Ray, Ray is not
+            experiment, the backend is unknown, ``address`` is given without Ray, a format or
+            the dpi is not one figures can be written in, Ray is not
             installed, ``out`` cannot be written (before any work, or on the way: a full disk),
             or a stored run of this experiment is not a valid one.
     """
     check_counts(seeds, jobs)
+    look = FigureFormat(tuple(formats), dpi)
     if backend not in BACKENDS:
         raise ConfigError(f"unknown backend {backend!r} (known: {', '.join(BACKENDS)})")
     if address is not None and backend != "ray":
@@ -153,9 +174,11 @@ def run_experiment(
             write_csv(csv_path, ordered, experiment.columns)
         table = read_csv(csv_path)
         try:
-            with writing("a plot", out_dir):
+            with writing("a plot", out_dir), figure_format(look):
                 plots = experiment.plot(table, out_dir)
             summary = experiment.summarize(table, experiment.params)
+            if len(experiment.seeds_used(seeds)) == seeds:  # fig7 draws one seed's traces
+                summary = _with_seed_note(summary, table)
         except (ValueError, TypeError) as exc:
             if not stored_any or isinstance(exc, ConfigError):
                 raise
@@ -182,6 +205,26 @@ def run_experiment(
     )
 
 
+def _with_seed_note(summary: Summary, table: Sequence[dict[str, str]]) -> Summary:
+    """``summary`` and, where some agent ran on fewer seeds than an interval needs, why not."""
+    seeds: dict[tuple[str, str], set[str]] = {}
+    for row in table:
+        seeds.setdefault((row.get("config", ""), row.get("agent", "")), set()).add(
+            row.get("seed", "")
+        )
+    note = too_few_seeds([len(s) for s in seeds.values()])
+    if not note:
+        return summary
+    return dataclasses.replace(summary, markdown=f"{summary.markdown}\n\n{note}")
+
+
+def _planned(experiment: Experiment) -> int:
+    """Actions one job of ``experiment`` plans (1 where it does not say: runs are counted)."""
+    if experiment.actions_planned is None:
+        return 1
+    return max(1, int(experiment.actions_planned(experiment.params)))
+
+
 def _run(
     experiment: Experiment,
     todo: Sequence[Job],
@@ -192,25 +235,89 @@ def _run(
     backend: str,
     address: str | None,
 ) -> None:
-    """Compute ``todo`` on ``backend``, storing each job's rows and putting them in ``rows_of``."""
-    from tqdm import tqdm
+    """Compute ``todo`` on ``backend``, storing each job's rows and putting them in ``rows_of``.
 
-    ray = connect_ray(address, jobs) if backend == "ray" else None
-    bar = tqdm(
-        total=len(todo), desc=experiment.name, unit="run", file=sys.stderr, disable=not progress
-    )
-    with bar:
+    The bar counts actions done of planned (:mod:`sbl.experiments.progress`): joblib's workers
+    report through small files under ``runs/.progress`` that a thread of this process reads,
+    Ray's tasks through an actor, a run in this process directly.
+    """
+    ray = connect_ray(address, jobs, log_file=out_dir / "ray.log") if backend == "ray" else None
+    bar = SweepBar(experiment.name, [_planned(experiment)] * len(todo), enabled=progress)
+    index_of = {job: index for index, job in enumerate(todo)}
 
-        def done(job: Job, rows: list[Row]) -> None:
-            rows_of[job] = rows
-            bar.update()
+    def done(job: Job, rows: list[Row]) -> None:
+        rows_of[job] = rows
+        bar.finish(index_of[job])
 
-        if ray is None:
-            run_on_joblib(experiment, todo, jobs=jobs, out_dir=out_dir, done=done)
+    try:
+        if ray is not None:
+            board = progress_actor(ray)
+
+            def stored(job: Job, rows: list[Row]) -> None:
+                store_part(experiment, job, rows, part_path(out_dir, job))
+                done(job, rows)
+
+            def poll() -> None:
+                for index, count in ray.get(board.read.remote()).items():
+                    bar.report(index, count)
+
+            run_on_ray(
+                ray,
+                experiment,
+                todo,
+                jobs=jobs,
+                done=stored,
+                sinks=lambda index: RaySink(board, index) if progress else None,
+                poll=poll,
+            )
             return
+        if jobs == 1:
+            run_on_joblib(
+                experiment,
+                todo,
+                jobs=1,
+                out_dir=out_dir,
+                done=done,
+                sinks=lambda index: functools.partial(bar.report, index) if progress else None,
+            )
+            return
+        folder = out_dir / "runs" / PROGRESS_FOLDER
+        with _reading_files(folder, bar, enabled=progress):
+            run_on_joblib(
+                experiment,
+                todo,
+                jobs=jobs,
+                out_dir=out_dir,
+                done=done,
+                sinks=lambda index: FileSink(str(folder / str(index))) if progress else None,
+            )
+    finally:
+        bar.close()
 
-        def stored(job: Job, rows: list[Row]) -> None:
-            store_part(experiment, job, rows, part_path(out_dir, job))
-            done(job, rows)
 
-        run_on_ray(ray, experiment, todo, jobs=jobs, done=stored)
+#: The folder (under ``runs/``) where joblib's workers leave their jobs' progress.
+PROGRESS_FOLDER = ".progress"
+
+
+@contextlib.contextmanager
+def _reading_files(folder: Path, bar: SweepBar, *, enabled: bool) -> Iterator[None]:
+    """Read the workers' progress files in ``folder`` into ``bar`` while the block runs."""
+    if not enabled:
+        yield
+        return
+    folder.mkdir(parents=True, exist_ok=True)
+    stop = threading.Event()
+
+    def read() -> None:
+        while not stop.wait(REPORT_INTERVAL_S):
+            for index, count in read_file_sinks(folder).items():
+                bar.report(index, count)
+
+    reader = threading.Thread(target=read, name="sbl-progress", daemon=True)
+    reader.start()
+    try:
+        yield
+    finally:
+        stop.set()
+        reader.join()
+        shutil.rmtree(folder, ignore_errors=True)

@@ -29,6 +29,7 @@ from typing import Any
 from sbl.arena import ArenaEnv, parse_faults
 from sbl.experiments.csvio import as_bool, as_float, group_by
 from sbl.experiments.plots import plot_lines
+from sbl.experiments.progress import counting
 from sbl.experiments.rows import TRIAL_COLUMNS, trial_row
 from sbl.experiments.spec import Check, Experiment, Job, Summary
 from sbl.experiments.tables import fmt, fmt_ci, markdown_table
@@ -100,6 +101,7 @@ def _run(job: Job, params: Table1Params) -> list[dict[str, Any]]:
     env, agent = build(config, base, job.agent, job.seed)
     env_seed: int | None = seeds_for(job.seed, "env")
     rows: list[dict[str, Any]] = []
+    count = counting(params.max_actions)
     for k in range(params.trials):
         after_fault = bool(later) and k >= params.fault_trial
         if later and k == params.fault_trial:
@@ -114,6 +116,7 @@ def _run(job: Job, params: Table1Params) -> list[dict[str, Any]]:
             goal_heading=math.radians(params.goal_heading_deg),
             options={"start": pose_rad(start), "platform": params.platform},
             seed=env_seed,
+            on_step=count,
         )
         env_seed = None
         rows.append(
@@ -142,24 +145,31 @@ def _run_rules(rows: list[dict[str, str]]) -> tuple[float, float]:
 
 
 def _plot(rows: list[dict[str, str]], out_dir: Path) -> list[Path]:
+    # Trials are numbered from 1, as the summary does; the fault's first trial is marked.
     paths = []
     for config in CONFIGS:
         series: dict[str, dict[float, list[float]]] = {}
-        for row in rows:
-            if row["config"] == config:
-                series.setdefault(row["agent"], {}).setdefault(float(row["trial"]), []).append(
-                    as_float(row["actions"])
-                )
-        if series:
-            paths.append(
-                plot_lines(
-                    out_dir / f"table1-{config}.png",
-                    series,
-                    title=f"Table 1, {config}: actions per visible-goal trial",
-                    xlabel="trial",
-                    ylabel="actions (mean, 95% t-interval over seeds)",
-                )
+        mine = [row for row in rows if row["config"] == config]
+        for row in mine:
+            series.setdefault(row["agent"], {}).setdefault(float(row["trial"]) + 1, []).append(
+                as_float(row["actions"])
             )
+        if not series:
+            continue
+        faulted = [int(row["trial"]) + 1 for row in mine if as_bool(row["after_fault"])]
+        fault = CONFIGS[config][3]
+        marks = [(min(faulted) - 0.5, f"{fault} from here")] if faulted else []
+        paths.append(
+            plot_lines(
+                out_dir / f"table1-{config}.png",
+                series,
+                title=f"Table 1, {config}: actions per visible-goal trial",
+                xlabel="trial",
+                ylabel="actions to the goal",
+                xticks=sorted({int(row["trial"]) + 1 for row in mine}),
+                marks=marks,
+            )
+        )
     return paths
 
 
@@ -227,8 +237,8 @@ def _summarize(rows: list[dict[str, str]], params: Table1Params) -> Summary:
         f"{params.trials} visible-goal trials per seed, cap {params.max_actions} actions "
         f"(a capped trial counts {params.max_actions}); faults of rows 4-5 from trial "
         f"{params.fault_trial}. Rules max: the largest active-rule count of a run; rules avg: "
-        "its step-weighted mean; both mean [95% t-interval] over seeds. The paper's figures "
-        "(one robot, real hardware) are beside ours.",
+        "its step-weighted mean; both mean [95% bootstrap interval] over seeds. The paper's "
+        "figures (one robot, real hardware) are beside ours.",
         "",
         markdown_table(header, table),
     ]
@@ -256,4 +266,5 @@ EXPERIMENT = Experiment(
     run=_run,
     plot=_plot,
     summarize=_summarize,
+    actions_planned=lambda params: params.trials * params.max_actions,
 )

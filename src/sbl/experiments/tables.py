@@ -36,12 +36,18 @@ def fmt(value: float, digits: int = 1) -> str:
 def fmt_ci(values: Sequence[float], digits: int = 1) -> str:
     """``mean [lo, hi]`` over seeds (:func:`~sbl.experiments.stats.mean_ci`).
 
-    >>> fmt_ci([1.0, 2.0, 3.0])
-    '2.0 [-0.5, 4.5]'
+    With fewer than :data:`~sbl.experiments.stats.MIN_SEEDS` values there is no interval, and
+    the cell says over how many seeds its mean is (the summary says why:
+    :func:`~sbl.experiments.stats.too_few_seeds`).
+
+    >>> fmt_ci([1.0, 2.0, 3.0, 4.0, 5.0]), fmt_ci([1.0, 2.0]), fmt_ci([4.0] * 5)
+    ('3.0 [1.8, 4.2]', '1.5 (n=2)', '4.0')
     """
     mean, lo, hi = mean_ci(values)
     if math.isnan(mean):
         return "-"
-    if lo == hi:
+    if math.isnan(lo):
+        return f"{fmt(mean, digits)} (n={sum(not math.isnan(v) for v in values)})"
+    if fmt(lo, digits) == fmt(hi, digits) == fmt(mean, digits):
         return fmt(mean, digits)
     return f"{fmt(mean, digits)} [{fmt(lo, digits)}, {fmt(hi, digits)}]"

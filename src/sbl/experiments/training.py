@@ -11,8 +11,9 @@ of the heading, so that no trial is won by driving straight ahead.
 An agent is **trained** once it reaches the platform within ``criterion_ratio`` times the oracle's
 actions (the noise-free shortest path from that trial's start) on ``criterion_run`` trials in a
 row. The summary reports, per agent, the trials and the total actions spent until then (or "not
-within N"), the learning curves (actions per trial, mean and 95% t-interval over seeds), and SBL's
-actions as a fraction of each baseline's on the same seeds; where SBL does not win, it says so.
+within N"), the learning curves (actions per trial, mean and 95% bootstrap interval over
+seeds), and SBL's actions as a fraction of each baseline's on the same seeds; where SBL does not
+win, it says so.
 
 CSV columns: ``config, agent, seed, trial, start_x, start_y, start_heading_deg, platform_x,
 platform_y, within`` (reached within ``criterion_ratio`` times the oracle), then the shared trial
@@ -37,6 +38,7 @@ from sbl.arena.oracle import arena_oracle
 from sbl.arena.starts import facing_angle
 from sbl.experiments.csvio import as_bool, as_float, group_by
 from sbl.experiments.plots import plot_lines
+from sbl.experiments.progress import counting
 from sbl.experiments.rows import TRIAL_COLUMNS, trial_row
 from sbl.experiments.spec import Check, Experiment, Job, Summary
 from sbl.experiments.stats import median
@@ -128,6 +130,7 @@ def _run(job: Job, params: TrainingParams) -> list[dict[str, Any]]:
         seed=seeds_for(job.seed, "env"),
         schedule=[{"start": pose, "platform": platform} for pose in poses],
         oracle=arena_oracle(config),
+        on_step=counting(params.max_actions),
     )
     rows = []
     for k, result in enumerate(results):
@@ -233,14 +236,15 @@ def _plot(rows: list[dict[str, str]], out_dir: Path) -> list[Path]:
             series,
             title="Training: hidden platform fixed, start moved every trial",
             xlabel="trial",
-            ylabel="actions to the platform (mean, 95% t-interval)",
+            ylabel="actions to the platform",
+            cap=TrainingParams().max_actions,
         ),
         plot_lines(
             out_dir / "training-ratio.png",
             ratio,
             title="Training: actions over the oracle's, per trial",
             xlabel="trial",
-            ylabel="actions / oracle actions (mean, 95% t-interval)",
+            ylabel="actions / oracle's actions",
         ),
     ]
 
@@ -307,9 +311,9 @@ def _summarize(rows: list[dict[str, str]], params: TrainingParams) -> Summary:
         f"±{params.facing_margin_deg:g}°), up to {trials} trials of at most "
         f"{params.max_actions} actions. An agent is trained once it reaches the platform within "
         f"{params.criterion_ratio:g}× the oracle's actions on {params.criterion_run} trials in a "
-        'row; "actions to criterion" adds up every action until then (mean [95% t-interval] '
-        "over seeds; a run never trained counts all its actions, so its figure is a lower "
-        "bound).",
+        'row; "actions to criterion" adds up every action until then (mean [95% bootstrap '
+        "interval] over seeds; a run never trained counts all its actions, so its figure is a "
+        "lower bound).",
         "",
         markdown_table(header, table),
     ]
@@ -429,4 +433,5 @@ EXPERIMENT = Experiment(
     run=_run,
     plot=_plot,
     summarize=_summarize,
+    actions_planned=lambda params: params.trials * params.max_actions,
 )

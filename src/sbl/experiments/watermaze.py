@@ -20,6 +20,7 @@ from sbl.arena.oracle import arena_oracle
 from sbl.arena.starts import platform_places, start_pose
 from sbl.experiments.csvio import as_float, group_by
 from sbl.experiments.plots import plot_lines
+from sbl.experiments.progress import counting
 from sbl.experiments.rows import TRIAL_COLUMNS, trial_row
 from sbl.experiments.spec import Check, Experiment, Job, Summary
 from sbl.experiments.stats import median
@@ -113,6 +114,7 @@ def run_maze(job: Job, params: WaterMazeParams, moving: str) -> list[TrialResult
         schedule=schedule(params, moving, job.seed),
         dwell=params.dwell if job.agent == "sbl" else 0,
         oracle=arena_oracle(config),
+        on_step=counting(params.max_actions),
     )
 
 
@@ -156,20 +158,28 @@ def trial_rows(job: Job, params: WaterMazeParams, moving: str) -> list[dict[str,
 
 
 def plot_actions(rows: list[dict[str, str]], path: Path, title: str) -> Path:
-    """Actions per trial, one line per agent (mean and 95% t-interval over seeds)."""
+    """Actions per trial, one panel per agent (mean and 95% bootstrap interval over seeds).
+
+    A dashed line marks each relocation (the start or the platform moved), a dotted one the cap.
+    """
     series: dict[str, dict[float, list[float]]] = {}
     for row in rows:
         series.setdefault(row["agent"], {}).setdefault(float(row["trial"]) + 1, []).append(
             as_float(row["actions"])
         )
     trials = sorted({int(r["trial"]) + 1 for r in rows})
+    blocks = {int(r["trial"]): int(r["block"]) for r in rows}
+    what = rows[0]["config"].split("-")[0] if rows else "start"  # start-moves, platform-moves
+    moved = [k + 1 - 0.5 for k in sorted(blocks) if k > 0 and blocks[k] != blocks.get(k - 1)]
     return plot_lines(
         path,
         series,
         title=title,
         xlabel="trial",
-        ylabel="actions to the platform (mean, 95% t-interval)",
+        ylabel="actions to the platform",
         xticks=trials,
+        marks=[(x, f"{what} moved") for x in moved],
+        cap=WaterMazeParams().max_actions,
     )
 
 
@@ -194,8 +204,8 @@ def summarize_maze(
         table.append([agent, *cells, fmt_ci(list(totals[agent].values()), 0), f"{reached}/{n}"])
     lines = [
         f"{what}; hidden platform, {params.trials} trials, cap {params.max_actions} actions "
-        "(an unreached trial counts the cap). Actions per trial, mean [95% t-interval] over "
-        "seeds. The paper shows 3 runs per panel, no table.",
+        "(an unreached trial counts the cap). Actions per trial, mean [95% bootstrap interval] "
+        "over seeds. The paper shows 3 runs per panel, no table.",
         "",
         markdown_table(header, table),
     ]
@@ -279,4 +289,5 @@ def maze_experiment(
         run=partial(trial_rows, moving=moving),
         plot=partial(_plot_maze, name=name, title=plot_title),
         summarize=partial(summarize_maze, peaks=peaks, what=what),
+        actions_planned=lambda params: params.trials * params.max_actions,
     )
