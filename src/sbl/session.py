@@ -26,7 +26,7 @@ from sbl.arena.oracle import arena_oracle
 from sbl.arena.starts import start_pose
 from sbl.errors import ConfigError
 from sbl.io import atomic_write_bytes, atomic_write_json, atomic_write_text
-from sbl.learner import rule_line
+from sbl.learner import rules_text
 from sbl.runfiles import RunFolder
 from sbl.runner import StepRecord, TrialRecorder, TrialResult, run_trials
 
@@ -262,7 +262,7 @@ def _write_files(
     out = folder.path
     learner = result.agent.learner
     files: dict[str, Path] = {}
-    text = "\n".join(rule_line(rule) for rule in learner.rules)
+    text = rules_text(learner.rules).removesuffix("\n")  # the key to the notation, then the rules
     files["rules"] = atomic_write_text(out / "rules.txt", text + "\n")
     files["model"] = atomic_write_json(out / "model.json", learner.to_json(), indent=None)
     folder.close()  # the log and the trace are complete
@@ -332,7 +332,41 @@ def _plot_learning(result: SessionResult, path: Path) -> Path:
     ax.set_ylabel("count")
     ax.legend(loc="upper left")
     ax.set_title("rules and surprises over time (dotted: trial boundaries)")
+    _write_learning_csv(result, path.with_name(LEARNING_CSV))
     return _png(figure, path)
+
+
+#: The data behind ``learning.png``, one row per counted action.
+LEARNING_CSV = "learning.csv"
+LEARNING_COLUMNS = ("step", "trial", "rules", "surprises", "rejected", "goal")
+
+
+def _write_learning_csv(result: SessionResult, path: Path) -> Path:
+    """Write ``learning.csv``, the data of ``learning.png``: one row per counted action.
+
+    Columns: step (from 1, over all trials), trial (from 1), the learner's counts after that
+    action, and ``goal``: 1 where the goal signal came on with it (a trial's last action, when
+    the trial reached its goal; a trial goes on only while the signal is off).
+    """
+    rules = result.rules_over_time
+    surprises = result.surprises_over_time
+    rejected = (
+        result.folder.rejected
+        if result.folder is not None
+        else tuple(n for trial in result.trials for n in trial.rejected)
+    )
+    lines = [",".join(LEARNING_COLUMNS)]
+    step = 0
+    for number, trial in enumerate(result.trials, start=1):
+        for k in range(trial.actions):
+            if step >= len(rules):
+                break
+            goal = int(trial.reached and k == trial.actions - 1)
+            lines.append(
+                f"{step + 1},{number},{rules[step]},{surprises[step]},{rejected[step]},{goal}"
+            )
+            step += 1
+    return atomic_write_text(path, "\n".join(lines) + "\n")
 
 
 def run_env_session(

@@ -103,7 +103,12 @@ def test_table1_plots_whole_trials_and_marks_the_fault(
     from sbl.experiments import table1
 
     calls: list[dict[str, Any]] = []
-    monkeypatch.setattr(table1, "plot_lines", lambda path, series, **kw: calls.append(kw) or path)
+
+    def capture(path: Path, series: object, **kw: Any) -> Path:
+        calls.append(kw)
+        return path
+
+    monkeypatch.setattr(table1, "plot_lines", capture)
     rows = [
         {"config": config, "agent": "sbl", "seed": "0", "trial": str(k), "actions": "5"}
         | {"after_fault": "true" if config == "rotate-camera" and k >= 2 else "false"}

@@ -154,7 +154,8 @@ def test_sbl_run_writes_everything_and_its_log_replays_to_its_model(
     assert json.loads((out / "summary.json").read_text()) == obj
     rules = model_rules(out / "model.json")
     assert len(rules) == obj["rules"]
-    assert len((out / "rules.txt").read_text().splitlines()) == obj["rules"]
+    listed = (out / "rules.txt").read_text().splitlines()
+    assert len([line for line in listed if not line.startswith("#")]) == obj["rules"]
     entries = read_log(out / "log.jsonl")
     # Every action is logged, those of a dwell on the found platform too.
     logged = sum(t["actions"] + t["dwelt"] for t in obj["trials"])

@@ -3,7 +3,8 @@
 ``Learner.observe(before, action, after)`` is one learning step; ``learner.rules`` is the model;
 ``replay(learner, entries)`` observes a recorded run; ``learner.state()`` is everything the
 learner knows, as one :class:`LearnerState` (``Learner.from_state`` rebuilds it, ``save`` and
-``load`` keep it in a file); ``rule_line(rule)`` is a rule as ``sbl`` lists it.
+``load`` keep it in a file); ``rule_line(rule)`` is a rule as ``sbl`` lists it,
+``rules_text(rules)`` a listing with the key to its notation (``rules.txt``).
 
 Modules, one job each: ``config`` (thresholds), ``operators`` and ``expressions`` (the rules'
 language), ``rules`` (a rule and its statistics), ``analysis`` (changes and causes),
@@ -44,10 +45,19 @@ from sbl.learner.config import LearnerConfig
 from sbl.learner.expressions import Condition, Prediction
 from sbl.learner.learner import Learner, StepReport, Surprise, replay
 from sbl.learner.operators import Op, Tolerance
-from sbl.learner.rules import AbstractRule, ChangeStats, Rule, format_rule, rule_line
+from sbl.learner.rules import (
+    RULES_KEY,
+    AbstractRule,
+    ChangeStats,
+    Rule,
+    format_rule,
+    rule_line,
+    rules_text,
+)
 from sbl.learner.state import LearnerState
 
 __all__ = [
+    "RULES_KEY",
     "AbstractRule",
     "ChangeStats",
     "Condition",
@@ -63,4 +73,5 @@ __all__ = [
     "format_rule",
     "replay",
     "rule_line",
+    "rules_text",
 ]

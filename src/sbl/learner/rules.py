@@ -9,8 +9,9 @@ was created for; later conditions follow in the order they were added.
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass, field, replace
-from typing import Literal
+from typing import Final, Literal
 
 from sbl.learner.analysis import feature as shared_feature
 from sbl.learner.expressions import (
@@ -25,6 +26,7 @@ from sbl.learner.operators import Tolerance
 from sbl.percepts import BLOB_ATTRIBUTES, SENSOR_ATTRIBUTES, Blob, Feature, Scene
 
 __all__ = [
+    "RULES_KEY",
     "AbstractRule",
     "ChangeStats",
     "Rule",
@@ -32,6 +34,7 @@ __all__ = [
     "complementary",
     "format_rule",
     "rule_line",
+    "rules_text",
 ]
 
 RuleKind = Literal["single", "a", "b"]
@@ -262,6 +265,44 @@ def rule_line(rule: Rule, *, ascii: bool = False) -> str:
     """
     counts = f"[{rule.successes} ok, {rule.failures} failed]"
     return f"{rule.id:>5}  {rule.text(ascii=ascii)}  {counts}"
+
+
+#: The key to the notation of a rule listing (``rules.txt``): each line starts with ``#``.
+RULES_KEY: Final[str] = """\
+# Prediction rules learned by Surprise-Based Learning (Ranasinghe & Shen, ICDL 2009), one a line:
+#   ID  CONDITION → ACTION → PREDICTION  [N ok, M failed]
+# ID: the rule's number in model.json; [N ok, M failed]: how often its prediction came true and
+# how often not since it was made. The condition is tested on the scene before the action, the
+# prediction on the change the action makes.
+# A condition atom is (PERCEPT,OPERATOR,VALUE); VALUE is the threshold the robot learned:
+#   (Red,%,0)      Red is seen                 (Red,~,0)      Red is not seen
+#   (Red,↑,900)    Red's size is above 900 px  (Red,↓,900)    below 900 px
+#   (Red,↑=,900)   at least 900 px             (Red,↓=,900)   at most 900 px
+#   (Red,=,900)    900 px, within the noise    (range,↓,0.5)  a sensor's value below 0.5
+#   (Red,x↑,32)    Red's centre is right of image column 32; (Red,y↑,10) below row 10 (y grows
+#                  downward, x to the right; sizes and positions in camera pixels)
+# A prediction atom is (PERCEPT,CHANGE):
+#   (Red,%)  Red is seen after   (Red,~)  Red is gone after
+#   (Red,↑)  its size grows      (Red,↓)  shrinks   (Red,=)  stays (within the noise)
+#   (Red,↑=) does not shrink     (Red,↓=) does not grow
+#   (Red,x↑) it moves right      (Red,x↓) left      (Red,y↑) down   (Red,y↓) up
+#   (Red,x=) it stays put across, (Red,x↑=) does not move left, (Red,x↓=) not right;
+#   y=, y↑=, y↓= the same up and down. In a condition, (Red,x↓=,32) etc. compare with a value.
+# ¬ not, ∧ and, ∨ or. ASCII listings (sbl learn --ascii) write ! ^ v -> and up, down, x+, x-.
+# Example: 7  (Red,%,0) ∧ (Red,↓,1250) → FORWARD → (Red,↑)  [8 ok, 0 failed]
+#   rule 7: where Red is seen and is smaller than 1250 px, moving forward makes it bigger;
+#   that came true all 8 times it was tested.
+"""
+
+
+def rules_text(rules: Sequence[Rule], *, ascii: bool = False) -> str:
+    """A rule listing as ``rules.txt`` holds it: :data:`RULES_KEY`, then one :func:`rule_line` each.
+
+    >>> lines = rules_text([]).splitlines()
+    >>> lines[0].startswith("# Prediction rules"), all(line.startswith("#") for line in lines)
+    (True, True)
+    """
+    return RULES_KEY + "".join(rule_line(rule, ascii=ascii) + "\n" for rule in rules)
 
 
 def complementary(rule: Rule, sibling: Rule) -> bool:
