@@ -177,7 +177,9 @@ class StartConfig:
     """The pose each episode starts from, unless ``reset(options={"start": ...})`` moves it."""
 
     x: float = 0.5
+    """Start position east of the west wall, metres."""
     y: float = 0.5
+    """Start position north of the south wall, metres."""
     heading_deg: float = 45.0
     """Heading in degrees, counter-clockwise from the +x axis (east)."""
 
@@ -187,8 +189,11 @@ class PlatformConfig:
     """The hidden platform: a disk sensed only when the robot's centre is on it."""
 
     x: float = 1.5
+    """Centre east of the west wall, metres."""
     y: float = 1.5
+    """Centre north of the south wall, metres."""
     radius: float = 0.15
+    """Radius, metres: the signal is on while the robot's centre is within it."""
 
 
 #: The tables of a config file and the class of each (shared with :mod:`sbl.arena.config_files`).

@@ -2,8 +2,10 @@
 
 Writes into ``--out``: ``frames.jsonl`` (one ``{"scene": ..., "action": ...}`` object a line, the
 last line without ``"action"``, ``"goal": true`` where the platform signal was on),
-``camera.png`` (the first and the last camera frames side by side, upscaled) and ``topdown.png``
-(the arena from above with the robot's trace). The walk ignores termination: it is one unbroken
+``camera.png`` (the first and the last camera frames side by side, titled, axes in pixels) and
+``topdown.png`` (the arena from above with the robot's trace, axes in metres, a legend below).
+``--print-config`` prints a config file of every key with its meaning and default
+(:func:`sbl.arena.config_toml.config_toml`). The walk ignores termination: it is one unbroken
 run, so every line's scene is the one its action was taken in.
 
 A bad ``--config`` (or ``--out`` that is a file) ends before any work with one line and exit
@@ -26,28 +28,72 @@ from sbl.io import atomic_write_bytes, atomic_write_text
 
 __all__ = ["arena"]
 
-_UPSCALE = 6
-# camera.png's longer side is upscaled to about this many pixels at most (a 64-pixel camera: 6×).
+# camera.png's frames are drawn about this many pixels wide each (at 110 dpi).
 _PICTURE_SIDE = 400
 
 
-def _png_bytes(image: NDArray[np.uint8]) -> bytes:
-    from matplotlib import image as mpimage
-
+def _png_bytes(figure: Any) -> bytes:
     buffer = io.BytesIO()
-    mpimage.imsave(buffer, image, format="png")
+    figure.savefig(buffer, format="png", dpi=110)
     return buffer.getvalue()
 
 
-def _side_by_side(first: NDArray[np.uint8], last: NDArray[np.uint8]) -> NDArray[np.uint8]:
-    gap = np.full((first.shape[0], 2, 3), 255, dtype=np.uint8)
-    both = np.concatenate([first, gap, last], axis=1)
-    scale = max(1, min(_UPSCALE, _PICTURE_SIDE // max(first.shape[:2])))
-    upscaled: NDArray[np.uint8] = np.repeat(np.repeat(both, scale, axis=0), scale, axis=1)
-    return upscaled
+def _camera_picture(
+    first: NDArray[np.uint8], last: NDArray[np.uint8], steps: int, seed: int
+) -> bytes:
+    """The first and the last camera frames side by side, titled, axes in pixels."""
+    from matplotlib.figure import Figure
+
+    height, width = first.shape[:2]
+    side = min(_PICTURE_SIDE / 100, 4.0)
+    figure = Figure(figsize=(2 * side + 0.6, side * height / width + 1.1), layout="constrained")
+    whens = ("before the first action", f"after {steps} actions")
+    for ax, image, when in zip(figure.subplots(1, 2), (first, last), whens, strict=True):
+        ax.imshow(image, interpolation="nearest")
+        ax.set_title(f"camera, {when}", fontsize="medium")
+        ax.set_xlabel("x (pixel column)")
+        ax.set_ylabel("y (pixel row)")
+    figure.suptitle(f"sbl arena: what the robot's camera saw (seed {seed})")
+    return _png_bytes(figure)
+
+
+def _topdown_picture(
+    config: Any, positions: list[tuple[float, float]], platform: Any, steps: int, seed: int
+) -> bytes:
+    """The arena from above with the walk's trace, titled, axes in metres, a legend below."""
+    from matplotlib.figure import Figure
+
+    from sbl.arena.topdown import draw_arena
+
+    figure = Figure(figsize=(5, 5.6), layout="constrained")
+    ax = figure.subplots()
+    platforms = [] if platform is None else [(platform[0], platform[1], config.platform_radius)]
+    label = f"random walk, {steps} actions"
+    draw_arena(ax, config, traces=[positions], platforms=platforms, labels=[label])
+    ax.set_title(f"sbl arena: the walk from above (seed {seed})")
+    return _png_bytes(figure)
+
+
+def _print_config(context: click.Context, _param: click.Parameter, value: bool) -> None:
+    # Eager: prints the file of every key and exits before the other options are looked at.
+    if not value or context.resilient_parsing:
+        return
+    from sbl.arena.config_toml import config_toml
+
+    click.echo(config_toml(), nl=False)
+    context.exit(0)
 
 
 @click.command("arena")
+@click.option(
+    "--print-config",
+    is_flag=True,
+    is_eager=True,
+    expose_value=False,
+    callback=_print_config,
+    help="Print a config file of every table and key, each with its meaning and default "
+    "(TOML, commented), and exit.",
+)
 @click.option(
     "--config",
     "config_path",
@@ -62,7 +108,7 @@ def _side_by_side(first: NDArray[np.uint8], last: NDArray[np.uint8]) -> NDArray[
 @click.option(
     "--out",
     type=click.Path(file_okay=False, path_type=Path),
-    default=Path("arena-run"),
+    default=Path("sbl-out/arena"),
     show_default=True,
     help="Folder to write frames.jsonl, camera.png and topdown.png into.",
 )
@@ -99,10 +145,8 @@ def arena(config_path: Path | None, seed: int, steps: int, out: Path) -> None:
     lines.append(json.dumps(last, allow_nan=False))
     last_image = env.camera_image()
 
-    from sbl.arena.topdown import topdown_image
-
-    camera_png = _png_bytes(_side_by_side(first_image, last_image))
-    topdown_png = _png_bytes(topdown_image(config, env.pose, positions, env.platform, pixels=400))
+    camera_png = _camera_picture(first_image, last_image, steps, seed)
+    topdown_png = _topdown_picture(config, positions, env.platform, steps, seed)
     frames = atomic_write_text(out / "frames.jsonl", "\n".join(lines) + "\n")
     camera = atomic_write_bytes(out / "camera.png", camera_png)
     topdown = atomic_write_bytes(out / "topdown.png", topdown_png)

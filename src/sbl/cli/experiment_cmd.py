@@ -68,7 +68,7 @@ __all__ = ["experiment"]
 )
 @click.option(
     "--out",
-    default="sbl-experiments",
+    default="sbl-out/experiments",
     show_default=True,
     help="Output folder; each experiment's folder in it holds a file INCOMPLETE until it is whole.",
 )

@@ -86,7 +86,7 @@ from sbl.session import (
     "--out",
     "out_text",
     type=click.Path(),
-    default="sbl-out",
+    default="sbl-out/run",
     show_default=True,
     help="Folder for rules, log, trace and plots; holds a file INCOMPLETE until it is whole.",
 )
