@@ -64,7 +64,9 @@ __all__ = [
     "action_names_of",
     "colour_name",
     "discover_palette",
+    "legend_of",
     "make_env",
+    "minigrid_legend",
     "parse_palette",
 ]
 
@@ -140,6 +142,73 @@ def colour_name(rgb: RGB, taken: Sequence[str] = ()) -> str:
     return "#{:02x}{:02x}{:02x}".format(*rgb)
 
 
+#: A name for a colour of an environment's images, or None to fall back on :func:`colour_name`.
+Legend = Mapping[RGB, str]
+
+
+def minigrid_legend(codes: Sequence[RGB]) -> dict[RGB, str] | None:
+    """Names for MiniGrid's grid codes ``(object, colour, state)`` from MiniGrid's own tables.
+
+    Each code is named by its object (``Goal``, ``Wall``, ``Empty``, ``Unseen``, ``Lava``...);
+    objects that come in colours (``key``, ``ball``, ``box``, ``door``) also by their colour, a
+    door by its state too (``YellowDoorLocked``); where two codes would share a name, the colour
+    tells them apart. Names are capitalised as the arena's percepts are (``Red``): they sort
+    before sensors such as MiniGrid's ``direction``, as the colour names did, and the learner
+    meets a scene's percepts in that order. None when a code is not one of MiniGrid's (an RGB
+    rendering of it, say) or MiniGrid is not installed.
+
+    >>> legend = minigrid_legend([(8, 1, 0), (2, 5, 0), (1, 0, 0), (0, 0, 0), (4, 4, 2)])
+    >>> list(legend.values())
+    ['Goal', 'Wall', 'Empty', 'Unseen', 'YellowDoorLocked']
+    >>> minigrid_legend([(200, 10, 10)]) is None
+    True
+    """
+    try:
+        from minigrid.core.constants import IDX_TO_COLOR, IDX_TO_OBJECT, STATE_TO_IDX
+    except ImportError:
+        return None
+    states = {index: name for name, index in STATE_TO_IDX.items()}
+    if not codes or not all(
+        o in IDX_TO_OBJECT and c in IDX_TO_COLOR and s < 256 for o, c, s in codes
+    ):
+        return None
+    names: dict[RGB, str] = {}
+    for code in codes:
+        thing = IDX_TO_OBJECT[code[0]].capitalize()
+        colour, state = IDX_TO_COLOR[code[1]].capitalize(), code[2]
+        if thing in ("Key", "Ball", "Box"):
+            names[code] = f"{colour}{thing}"
+        elif thing == "Door":
+            names[code] = f"{colour}Door{str(states.get(state, state)).capitalize()}"
+        else:
+            names[code] = thing
+    for code, name in list(names.items()):
+        if sum(n == name for n in names.values()) > 1:
+            names[code] = f"{IDX_TO_COLOR[code[1]].capitalize()}{name}"
+    for code, name in list(names.items()):  # the same object and colour, another state
+        if sum(n == name for n in names.values()) > 1:
+            names[code] = f"{name}{code[2]}"
+    return names
+
+
+def legend_of(env: gym.Env[Any, Any], codes: Sequence[RGB]) -> dict[RGB, str]:
+    """The names the environment gives the colours ``codes`` of its images, where it gives any.
+
+    An environment may carry its own legend, ``percept_legend`` (``"#rrggbb"`` or ``(r, g, b)``
+    -> name), on itself or a wrapper; MiniGrid's grid codes are named from MiniGrid's tables
+    (:func:`minigrid_legend`). Colours it does not name are named by :func:`colour_name`.
+    """
+    try:
+        own = env.get_wrapper_attr("percept_legend")
+    except AttributeError:
+        own = None
+    if isinstance(own, Mapping):
+        return {_rgb(colour, "percept_legend"): str(name) for colour, name in own.items()}
+    if type(env.unwrapped).__module__.split(".")[0] == "minigrid":
+        return minigrid_legend(codes) or {}
+    return {}
+
+
 def _image_of(observation: Any, key: str) -> NDArray[np.uint8]:
     image = observation[key] if isinstance(observation, Mapping) else observation
     return np.asarray(image, dtype=np.uint8)
@@ -192,7 +261,8 @@ def discover_palette(
     distinct values (flat colours, or grid codes such as MiniGrid's) give every value a class.
     Otherwise colours are taken most frequent first, each covering at least ``min_share`` of all
     pixels seen and at least ``min_distance`` (RGB) away from every colour already taken, so that
-    anti-aliased edges go to their neighbours. Names come from :func:`colour_name`.
+    anti-aliased edges go to their neighbours. Names come from the environment's own legend
+    (:func:`legend_of`: MiniGrid's objects are ``Goal``, ``Wall``...), else :func:`colour_name`.
 
     Raises:
         ConfigError: the observations are not images.
@@ -231,9 +301,11 @@ def discover_palette(
         rgb = ((code >> 16) & 255, (code >> 8) & 255, code & 255)
         if few or all(math.dist(rgb, other) >= min_distance for other in chosen):
             chosen.append(rgb)
+    legend = legend_of(env, chosen)
     palette: dict[str, RGB] = {}
     for rgb in chosen:
-        palette[colour_name(rgb, taken=list(palette))] = rgb
+        name = legend.get(rgb)
+        palette[name if name and name not in palette else colour_name(rgb, list(palette))] = rgb
     return palette
 
 
@@ -482,6 +554,13 @@ def make_env(env_id: str, *, wrappers: Sequence[str] = (), **kwargs: Any) -> gym
     return env
 
 
+#: How to install the packages of environments ``sbl run --env`` knows by name.
+INSTALL: Final[dict[str, str]] = {
+    "minigrid": 'pip install "sbl[minigrid]", or pip install -e ".[minigrid]" in a clone',
+    "ale_py": "pip install ale-py",
+}
+
+
 def _make(env_id: str, **kwargs: Any) -> gym.Env[Any, Any]:
     try:
         return gym.make(env_id, **kwargs)
@@ -494,6 +573,7 @@ def _make(env_id: str, **kwargs: Any) -> gym.Env[Any, Any]:
         except ImportError:
             raise gym.error.NameNotFound(
                 f"{env_id!r} is not registered, and there is no package {module!r} to register "
-                "it: name its package as PACKAGE:ID"
+                f"it: install it ({INSTALL.get(module, f'pip install {module}')}), or name the "
+                "package that registers it as PACKAGE:ID"
             ) from None
         return gym.make(env_id, **kwargs)

@@ -1,4 +1,4 @@
-"""Every config key documented from the classes (``sbl arena --print-config``); the example ships."""
+"""Every config key documented from its class (``sbl arena --print-config``); an example ships."""
 
 from __future__ import annotations
 
@@ -52,10 +52,8 @@ def test_the_example_config_moves_the_platform_and_runs(tmp_path: Path) -> None:
     main(["arena", "--config", str(EXAMPLE), "--steps", "5", "--out", str(tmp_path / "a")])
     assert (tmp_path / "a" / "topdown.png").exists()
     out = tmp_path / "r"
-    main(
-        ["run", "--config", str(EXAMPLE), "--goal", "hidden", "--trials", "1"]
-        + ["--max-actions", "5", "--out", str(out)]
-    )
+    small = ["--trials", "1", "--max-actions", "5", "--out", str(out)]
+    main(["run", "--config", str(EXAMPLE), "--goal", "hidden", *small])
     assert (out / "rules.txt").exists()
 
 

@@ -152,9 +152,9 @@ def test_the_adapter_passes_check_env_and_faults_apply_to_it() -> None:
             assert isinstance(turned, Blob)
             space = env.observation_space
             assert isinstance(space, gym.spaces.Dict)
-            black = space["Black"]
-            assert isinstance(black, gym.spaces.Dict)
-            x_space = black["x"]
+            blob_space = space[name]
+            assert isinstance(blob_space, gym.spaces.Dict)
+            x_space = blob_space["x"]
             assert isinstance(x_space, gym.spaces.Box)
             side = x_space.high[0]
             assert (turned.x, turned.y) == pytest.approx((blob.y, side - 1 - blob.x))
@@ -165,6 +165,10 @@ def test_minigrids_palette_and_action_names_are_its_own() -> None:
     assert action_names_of(raw)[:3] == ("left", "right", "forward")
     # The grid codes of empty floor, wall and goal: few values, each a class.
     assert sorted(discover_palette(raw).values()) == [(1, 0, 0), (2, 5, 0), (8, 1, 0)]
+    # ... named by what they are, from MiniGrid's own object table.
+    assert discover_palette(raw) == {"Wall": (2, 5, 0), "Empty": (1, 0, 0), "Goal": (8, 1, 0)}
+    doors = discover_palette(gym.make("MiniGrid-DoorKey-5x5-v0"))
+    assert {"Goal", "Wall", "YellowKey", "YellowDoorLocked"} <= set(doors)
     rgb = minigrid.wrappers.RGBImgPartialObsWrapper(gym.make("MiniGrid-Empty-6x6-v0"))
     found = discover_palette(rgb)
     # Rendered pixels: the goal's green and the agent's red (lightened where the agent sees)
@@ -228,7 +232,7 @@ def test_sbl_run_env_on_minigrid(tmp_path: Path, capsys: pytest.CaptureFixture[s
     ("argv", "message"),
     [
         (["--env", "CartPole-v1"], "must be an H×W×3 uint8 image"),
-        (["--env", "Nowhere-v0"], "no package 'nowhere'"),
+        (["--env", "Nowhere-v0"], "no package 'nowhere' to register it: install it (pip"),
         (["--env", "MiniGrid-Empty-6x6-v0", "--goal", "visible"], "the goal is the environment"),
         (["--env", "MiniGrid-Empty-6x6-v0", "--actions", "jump"], "unknown action 'jump'"),
         (["--palette", "A=#000000"], "--palette is for --env"),
