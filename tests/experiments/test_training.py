@@ -205,7 +205,8 @@ def test_maze_floor_says_where_a_baseline_is_worse_than_random() -> None:
         *(row("dynaq-pose", s, 50) for s in range(3)),
     ]
     text = maze_floor({"fig6a": fig6a})
-    assert "| dynaq-pose | 0.50 (-50 [-50, -50]) |" in text
-    assert "`qlearning` took more actions than `random` in fig6a: 1.20 (+20 [-5, +45])." in text
+    # Three seeds: the mean difference, no interval (fewer than 5 seeds).
+    assert "| dynaq-pose | 0.50 (-50, n=3) |" in text
+    assert "`qlearning` took more actions than `random` in fig6a: 1.20 (+20, n=3)." in text
     assert "a view stands for many places" in text
     assert maze_floor({"fig6a": fig6a[3:]}) == ""  # no random: no floor to compare with
