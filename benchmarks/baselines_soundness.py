@@ -16,7 +16,8 @@ Prints:
    ``results/``: fig6a and fig6b with their default parameters (9 trials, cap 300) and seeds
    ``0 … --maze-seeds - 1``, the very runs ``sbl experiment fig6a`` / ``fig6b`` make. Target: total
    actions at most random's, in each panel; with the mean difference per seed against random
-   (paired: the same seed is the same layout and world) and its 95% t-interval.
+   (paired: the same seed is the same layout and world) and its 95% bootstrap interval (none
+   below 5 seeds: nan).
 3. **why the percept learners cannot do much better** -- the percept states of ``qlearning`` and
    ``dynaq`` over a grid of poses (every 5 cm, every 15°, noise-free views): how many states there
    are, the share of the poses sharing a state with a pose on the platform that are on it, and how

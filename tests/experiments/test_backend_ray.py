@@ -27,6 +27,9 @@ needs_ray = pytest.mark.skipif(
     not HAS_RAY, reason='Ray is not installed (an optional extra: pip install -e ".[ray]")'
 )
 
+# One xdist worker runs them in turn: each starts and ends a local Ray instance.
+pytestmark = pytest.mark.xdist_group("ray")
+
 TINY = WaterMazeParams(trials=3, block=2, max_actions=8)
 RUN: dict[str, Any] = {
     "seeds": 2,

@@ -175,3 +175,28 @@ def test_progress_is_shown_in_actions_with_runs(
     assert "64.0/64.0 [" in err or "64/64 [" in err  # 2 seeds × 4 trials × 8 actions
     assert "runs 2/2" in err
     assert not (tmp_path / "fig6a" / "runs" / ".progress").exists()
+
+
+@pytest.mark.xdist_group("ray")
+def test_ray_keeps_its_log_lines_off_the_terminal(
+    tmp_path: Path, capfd: pytest.CaptureFixture[str]
+) -> None:
+    ray = pytest.importorskip("ray", reason='Ray is not installed (pip install -e ".[ray]")')
+    ray.shutdown()
+    try:
+        run_experiment(
+            get_experiment("fig6a"),
+            seeds=2,
+            out=tmp_path,
+            jobs=2,
+            agents=("random",),
+            progress=True,
+            params=TINY_MAZE,
+            backend="ray",
+        )
+    finally:
+        ray.shutdown()
+    err = capfd.readouterr().err
+    lines = [line for line in err.replace("\r", "\n").splitlines() if line.strip()]
+    assert lines and all(line.startswith("fig6a:") for line in lines), lines[:5]
+    assert "runs 2/2" in err
