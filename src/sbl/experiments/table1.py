@@ -168,6 +168,7 @@ def _plot(rows: list[dict[str, str]], out_dir: Path) -> list[Path]:
                 ylabel="actions to the goal",
                 xticks=sorted({int(row["trial"]) + 1 for row in mine}),
                 marks=marks,
+                cap=Table1Params().max_actions,
             )
         )
     return paths
