@@ -291,7 +291,11 @@ def discover_palette(
         if probe is not env:
             probe.close()
     return palette_from_counts(
-        counts, max_colours=max_colours, min_share=min_share, min_distance=min_distance
+        counts,
+        max_colours=max_colours,
+        min_share=min_share,
+        min_distance=min_distance,
+        env=env,
     )
 
 
@@ -310,10 +314,12 @@ def palette_from_counts(
     max_colours: int = 8,
     min_share: float = 0.002,
     min_distance: float = 40.0,
+    env: gym.Env[Any, Any] | None = None,
 ) -> dict[str, RGB]:
     """The colour classes of images whose colours :func:`count_colours` counted.
 
-    The choice of :func:`discover_palette`, whose parameters these are.
+    The choice of :func:`discover_palette`, whose parameters these are; ``env``, where given,
+    names the colours from its own legend (:func:`legend_of`).
     """
     total = sum(counts.values())
     few = len(counts) <= max_colours
@@ -324,7 +330,7 @@ def palette_from_counts(
         rgb = ((code >> 16) & 255, (code >> 8) & 255, code & 255)
         if few or all(math.dist(rgb, other) >= min_distance for other in chosen):
             chosen.append(rgb)
-    legend = legend_of(env, chosen)
+    legend = {} if env is None else legend_of(env, chosen)
     palette: dict[str, RGB] = {}
     for rgb in chosen:
         name = legend.get(rgb)

@@ -71,8 +71,13 @@ def test_shell_commands_are_valid_as_copied(command: list[str]) -> None:
         name, *rest = args
         sub = cli.get_command(click.Context(cli), name)
         assert sub is not None, f"no command sbl {name}"
-        with contextlib.suppress(click.exceptions.Exit):  # --help, --print-config end at once
-            sub.make_context(name, list(rest), parent=click.Context(cli, info_name="sbl"))
+        try:
+            with contextlib.suppress(click.exceptions.Exit):  # --help, --print-config end at once
+                sub.make_context(name, list(rest), parent=click.Context(cli, info_name="sbl"))
+        except click.BadParameter as exc:
+            # The user's own files (a bag, a log) are not here; every other option must parse.
+            if "does not exist" not in str(exc):
+                raise
     elif program == "pip":
         extras = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"][
             "optional-dependencies"
