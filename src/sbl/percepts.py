@@ -27,7 +27,7 @@ from __future__ import annotations
 
 import json
 import math
-from collections.abc import Iterator, Mapping
+from collections.abc import ItemsView, Iterator, KeysView, Mapping
 from dataclasses import dataclass
 from typing import Any, Final, Literal
 
@@ -258,6 +258,18 @@ class Scene(Mapping[str, Percept]):
 
     def __contains__(self, name: object) -> bool:
         return name in self._percepts
+
+    def keys(self) -> KeysView[str]:
+        """The names, sorted (the underlying dict's view: set operations run at C speed)."""
+        return self._percepts.keys()
+
+    def items(self) -> ItemsView[str, Percept]:
+        """``(name, percept)`` pairs, sorted by name (the underlying dict's read-only view).
+
+        Mapping's own view looks every item up again through ``__getitem__``; the learner reads
+        every percept of two scenes each step, so with many sensors that lookup is its cost.
+        """
+        return self._percepts.items()
 
     def get(self, name: str, default: Percept | None = None) -> Percept | None:  # type: ignore[override]
         """The percept called ``name``, or ``default`` when it is not in view."""

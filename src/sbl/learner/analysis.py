@@ -20,12 +20,21 @@ from typing import NamedTuple
 
 from sbl.learner.expressions import Condition, Prediction
 from sbl.learner.operators import Op, Tolerance, changed, direction
-from sbl.percepts import BLOB_ATTRIBUTES, SENSOR_ATTRIBUTES, Attribute, Blob, Feature, Scene
+from sbl.percepts import (
+    BLOB_ATTRIBUTES,
+    SENSOR_ATTRIBUTES,
+    Attribute,
+    Blob,
+    Feature,
+    Scene,
+    Sensor,
+)
 
 __all__ = [
     "Cause",
     "Difference",
     "difference_candidates",
+    "differing",
     "feature",
     "observed_changes",
     "observed_consequence",
@@ -45,14 +54,54 @@ def _attrs(old: object, new: object) -> tuple[Attribute, ...]:
     return BLOB_ATTRIBUTES if isinstance(old, Blob) else SENSOR_ATTRIBUTES
 
 
-def observed_changes(before: Scene, after: Scene, tolerance: Tolerance) -> tuple[Prediction, ...]:
+def differing(before: Scene, after: Scene) -> list[str]:
+    """The names of the percepts that are not the same in both scenes, sorted.
+
+    A percept in one scene only, or whose values are not all equal. Equal values are no change
+    under any dead-band, so whatever compares the scenes attribute by attribute needs to look at
+    these names only: a scene may hold many sensors that read the same every step.
+
+    >>> a = Scene({"Red": Blob(10, 1, 2), "c": Sensor(0.5), "r": Sensor(0.1)})
+    >>> differing(a, Scene({"Red": Blob(10, 1, 2), "c": Sensor(0.5), "r": Sensor(0.9)}))
+    ['r']
+    >>> differing(a, Scene({"c": Sensor(0.5), "r": Sensor(0.1), "z": Sensor(1)}))
+    ['Red', 'z']
+    """
+    old_of = dict(before.items())
+    pop = old_of.pop
+    found: list[str] = []
+    for name, new in after.items():
+        old = pop(name, None)
+        if old is new:
+            continue
+        if type(new) is Sensor:
+            if type(old) is Sensor and old.value == new.value:
+                continue
+        elif (
+            type(old) is Blob and old.size == new.size and old.x == new.x and old.y == new.y  # type: ignore[union-attr]
+        ):
+            continue
+        found.append(name)
+    if old_of:  # percepts that vanished
+        found.extend(old_of)
+        found.sort()
+    return found
+
+
+def observed_changes(
+    before: Scene,
+    after: Scene,
+    tolerance: Tolerance,
+    names: list[str] | None = None,
+) -> tuple[Prediction, ...]:
     """Every change from ``before`` to ``after``, as the prediction that describes it.
 
     A percept appearing is ``(X,%)``, vanishing ``(X,~)``; a value beyond its dead-band ``↑``/``↓``.
-    Sorted by percept name, existence first.
+    Sorted by percept name, existence first. ``names``, when given, is ``differing(before,
+    after)`` already computed (only those percepts can have changed).
     """
     found: list[Prediction] = []
-    for name in sorted(before.keys() | after.keys()):
+    for name in differing(before, after) if names is None else names:
         old, new = before.get(name), after.get(name)
         if old is None or new is None:
             op = Op.PRESENT if old is None else Op.ABSENT
@@ -112,7 +161,7 @@ def difference_candidates(
     scenes, so that many rules sharing a base scene cost one comparison between them.
     """
     found: list[Difference] = []
-    for name in sorted(base.keys() | surprised.keys()):
+    for name in differing(base, surprised):
         old, new = base.get(name), surprised.get(name)
         if old is None or new is None:
             exists = feature(name, "exists")

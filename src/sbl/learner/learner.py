@@ -31,6 +31,7 @@ from sbl.learner.analysis import (
     Cause,
     Difference,
     difference_candidates,
+    differing,
     feature,
     observed_changes,
     observed_consequence,
@@ -96,6 +97,8 @@ class Learner:
         self._candidates: dict[int, tuple[Difference, ...]] = {}
         self._next_id = 1
         self._ranges: dict[Feature, tuple[float, float]] = {}
+        # The scene whose values the ranges hold already (the last step's ``after``).
+        self._noted: Scene | None = None
         self.relevance = RelevanceTable()
         self.steps = 0
         self.rejected_count = 0
@@ -175,9 +178,12 @@ class Learner:
         tolerance = self._tolerance
         self.steps += 1
         self._candidates.clear()
-        self._note_ranges(before)
-        self._note_ranges(after)
-        changes = observed_changes(before, after, tolerance)
+        differ = differing(before, after)
+        if before is not self._noted:  # the runner's ``before`` is the last step's ``after``
+            self._note_ranges(before, before)
+        self._note_ranges(after, differ)  # the rest of it equals ``before``, noted already
+        self._noted = after
+        changes = observed_changes(before, after, tolerance, differ)
         self.relevance.changed.update(change.feature for change in changes)
 
         matching = self.matching(before, action)
@@ -226,9 +232,13 @@ class Learner:
             reactivated=tuple(reactivated),
         )
 
-    def _note_ranges(self, scene: Scene) -> None:
+    def _note_ranges(self, scene: Scene, names: Iterable[str]) -> None:
         ranges = self._ranges
-        for name, percept in scene.items():
+        get = scene.get
+        for name in names:
+            percept = get(name)
+            if percept is None:  # vanished: nothing to note
+                continue
             if isinstance(percept, Blob):
                 values: tuple[tuple[Attribute, float], ...] = (
                     ("size", percept.size),
