@@ -323,7 +323,8 @@ class SblAgent:
             "format": STATE_FORMAT,
             "version": STATE_VERSION,
             "actions": list(self.actions),
-            "config": asdict(self.config),
+            # The learner's own JSON: it leaves out later settings at their defaults.
+            "config": {**asdict(self.config), "learner": self.config.learner.to_json()},
             "learner": self.learner.to_json(),
             "goals": self.goals.to_json(),
             "scales": self.scales.to_json(),

@@ -10,7 +10,10 @@ from typing import Any
 from sbl.errors import ConfigError
 from sbl.learner.operators import DeadBand, Tolerance
 
-__all__ = ["LearnerConfig"]
+__all__ = ["LATER_FIELDS", "LearnerConfig"]
+
+#: Fields added after the first saved models, with their defaults (written only when different).
+LATER_FIELDS: dict[str, object] = {"max_rules": 20000}
 
 
 @dataclass(frozen=True, slots=True)
@@ -53,6 +56,12 @@ class LearnerConfig:
     surprise_min_probability: float = 0.0
     """A failed prediction is a surprise when the rule's success rate before it was at least this
     (0.0: every failure is a surprise, as in the paper's experiments)."""
+    max_rules: int = 20000
+    """The most rules the model keeps. A rule that would be made beyond it (a new single rule,
+    or a complementary pair of a split) is refused, and counted (``Learner.capped_count``).
+    A bound on memory and on the cost of a step, not a learning rule: the default arena keeps
+    a few hundred rules (at most 650 or so with 100 random sensors, ``benchmarks/
+    irrelevant_sensors.py``), so the default never bites on ordinary runs."""
 
     def __post_init__(self) -> None:
         for item in fields(self):
@@ -71,6 +80,7 @@ class LearnerConfig:
             "max_causes",
             "max_refinements",
             "max_condition_atoms",
+            "max_rules",
         ):
             if not isinstance(getattr(self, name), int) or getattr(self, name) < 1:
                 raise ConfigError(f"learner config {name}: expected an integer >= 1")
@@ -89,8 +99,17 @@ class LearnerConfig:
         )
 
     def to_json(self) -> dict[str, Any]:
-        """The fields as a JSON object."""
-        return asdict(self)
+        """The fields as a JSON object.
+
+        A field added after models were first saved (:data:`LATER_FIELDS`) is written only when
+        it differs from its default: a model saved with the defaults reads the same bytes as
+        before the field existed, and reading fills in the default.
+        """
+        raw = asdict(self)
+        for name, default in LATER_FIELDS.items():
+            if raw[name] == default:
+                del raw[name]
+        return raw
 
     @classmethod
     def from_json(cls, raw: Any, *, where: str = "config") -> LearnerConfig:

@@ -69,6 +69,7 @@ class _Adaptation:
     refined: list[tuple[int, int]] = field(default_factory=list)
     rejected: list[int] = field(default_factory=list)
     irrelevant: list[tuple[Feature, str]] = field(default_factory=list)
+    capped: int = 0
 
 
 class Learner:
@@ -80,6 +81,7 @@ class Learner:
         steps: Observations so far.
         rejected_count: Rules forgotten so far.
         surprise_count: Surprises so far.
+        capped_count: Rules refused so far because the model held ``config.max_rules``.
     """
 
     def __init__(self, config: LearnerConfig | None = None) -> None:
@@ -103,6 +105,7 @@ class Learner:
         self.steps = 0
         self.rejected_count = 0
         self.surprise_count = 0
+        self.capped_count = 0
 
     # -- reading the model -------------------------------------------------------------------
 
@@ -230,6 +233,7 @@ class Learner:
             rejected=tuple(done.rejected),
             irrelevant=tuple(done.irrelevant),
             reactivated=tuple(reactivated),
+            capped=done.capped,
         )
 
     def _note_ranges(self, scene: Scene, names: Iterable[str]) -> None:
@@ -352,7 +356,17 @@ class Learner:
     def _split(
         self, rule: Rule, causes: tuple[Cause, ...], before: Scene, after: Scene, done: _Adaptation
     ) -> None:
-        """Eqs. 5–6: the single rule is replaced by one complementary pair per cause."""
+        """Eqs. 5–6: the single rule is replaced by one complementary pair per cause.
+
+        Only as many pairs as ``max_rules`` leaves room for are made; none, and the rule stays.
+        """
+        room = (self.config.max_rules - len(self._rules) + 1) // 2
+        if room < len(causes):
+            done.capped += 2 * (len(causes) - max(room, 0))
+            self.capped_count += 2 * (len(causes) - max(room, 0))
+            if room <= 0:
+                return
+            causes = causes[:room]
         self._drop(rule)
         c0, p0 = rule.c0, rule.p0
         for cause in causes:
@@ -439,6 +453,10 @@ class Learner:
                 r.c0 == c0 and r.p0 == change for r in self._by_key.get((feat, action), {}).values()
             ):
                 continue  # never a duplicate, even of a rule that did not match
+            if len(self._rules) >= self.config.max_rules:
+                done.capped += 1
+                self.capped_count += 1
+                continue
             rule = Rule(
                 id=self._new_id(),
                 action=action,
@@ -465,6 +483,7 @@ class Learner:
             next_id=self._next_id,
             rejected_count=self.rejected_count,
             surprise_count=self.surprise_count,
+            capped_count=self.capped_count,
             actions=self.actions,
             ranges=dict(sorted(self._ranges.items())),
             relevance=copy_relevance(self.relevance),
@@ -486,6 +505,7 @@ class Learner:
         learner._next_id = state.next_id
         learner.rejected_count = state.rejected_count
         learner.surprise_count = state.surprise_count
+        learner.capped_count = state.capped_count
         learner._by_action = {action: {} for action in state.actions}
         learner._ranges = dict(state.ranges)
         learner.relevance = copy_relevance(state.relevance)

@@ -137,6 +137,8 @@ def to_json(config: LearnerConfig, state: LearnerState) -> dict[str, Any]:
             "next_id": state.next_id,
             "rejected": state.rejected_count,
             "surprises": state.surprise_count,
+            # Written only once the cap has bitten: models that never met it read as before.
+            **({"capped": state.capped_count} if state.capped_count else {}),
             "actions": list(state.actions),
             "ranges": [[f.percept, f.attr, lo, hi] for f, (lo, hi) in sorted(state.ranges.items())],
             "changed": [_feature_json(feat) for feat in sorted(relevance.changed)],
@@ -421,6 +423,7 @@ def _decode(raw: Any) -> tuple[LearnerConfig, LearnerState]:
         next_id=_int(_get(state, "next_id", "state"), "state next_id"),
         rejected_count=_int(_get(state, "rejected", "state"), "state rejected"),
         surprise_count=_int(_get(state, "surprises", "state"), "state surprises"),
+        capped_count=_int(state.get("capped", 0), "state capped"),
         actions=actions,
         ranges=ranges,
         relevance=relevance,

@@ -48,6 +48,8 @@ class StepReport:
         rejected: Ids of rules forgotten.
         irrelevant: (feature, action) rows that became irrelevant.
         reactivated: Features made relevant again for the action (forced relevance).
+        capped: Rules not made because the model held ``max_rules`` already (singles, and two
+            for each pair of a split).
     """
 
     step: int
@@ -63,3 +65,4 @@ class StepReport:
     rejected: tuple[int, ...] = ()
     irrelevant: tuple[tuple[Feature, str], ...] = ()
     reactivated: tuple[Feature, ...] = ()
+    capped: int = 0

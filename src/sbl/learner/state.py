@@ -43,6 +43,7 @@ class LearnerState:
         next_id: The id the next rule made will get (every active rule's id is below it).
         rejected_count: Rules forgotten so far.
         surprise_count: Surprises so far.
+        capped_count: Rules refused because the model held ``max_rules`` already.
         actions: Every action observed, sorted.
         ranges: The observed (lowest, highest) value of each feature, to normalise differences.
         relevance: The feature-relevance table.
@@ -53,6 +54,7 @@ class LearnerState:
     next_id: int = 1
     rejected_count: int = 0
     surprise_count: int = 0
+    capped_count: int = 0
     actions: tuple[str, ...] = ()
     ranges: Mapping[Feature, tuple[float, float]] = field(default_factory=dict)
     relevance: RelevanceTable = field(default_factory=RelevanceTable)
