@@ -48,6 +48,12 @@ def feature(percept: str, attr: Attribute) -> Feature:
     return Feature(percept, attr)
 
 
+@lru_cache(maxsize=65536)
+def _change(feat: Feature, op: Op) -> Prediction:
+    # Shared like features: with many sensors, most of a step's changes were seen before.
+    return Prediction(feat, op)
+
+
 def _attrs(old: object, new: object) -> tuple[Attribute, ...]:
     if type(old) is not type(new):
         return ()
@@ -105,14 +111,14 @@ def observed_changes(
         old, new = before.get(name), after.get(name)
         if old is None or new is None:
             op = Op.PRESENT if old is None else Op.ABSENT
-            found.append(Prediction(feature(name, "exists"), op))
+            found.append(_change(feature(name, "exists"), op))
             continue
         for attr in _attrs(old, new):
             a, b = old.get(attr), new.get(attr)
             assert a is not None and b is not None
             step = direction(tolerance.band(attr), a, b)
             if step:
-                found.append(Prediction(feature(name, attr), Op.GT if step > 0 else Op.LT))
+                found.append(_change(feature(name, attr), Op.GT if step > 0 else Op.LT))
     return tuple(found)
 
 
@@ -170,12 +176,13 @@ def difference_candidates(
                 found.append(Difference((0, -1.0, name, "exists"), exists, op, 0.0, 1.0))
             continue
         for attr in _attrs(old, new):
+            # Relevance first: with many irrelevant sensors it is what rules most of them out.
+            feat = feature(name, attr)
+            if not usable(feat):
+                continue
             a, b = old.get(attr), new.get(attr)
             assert a is not None and b is not None
             if not changed(tolerance.band(attr), a, b):
-                continue
-            feat = feature(name, attr)
-            if not usable(feat):
                 continue
             low, high = ranges.get(feat, (min(a, b), max(a, b)))
             diff = abs(a - b) / max(high - low, abs(a - b))

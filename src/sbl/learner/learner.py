@@ -331,10 +331,19 @@ class Learner:
         base = rule.base_condition_scene
         candidates = self._candidates.get(id(base))
         if candidates is None:
+            ever_changed, row_of = relevance.changed, relevance.rows.get
+
+            def usable(feat: Feature) -> bool:
+                # ever_changed(feat) and is_relevant(feat, action), without two calls a feature
+                if feat not in ever_changed:
+                    return False
+                row = row_of((feat, action))
+                return row is None or row.relevant
+
             candidates = difference_candidates(
                 base,
                 before,
-                usable=lambda f: relevance.ever_changed(f) and relevance.is_relevant(f, action),
+                usable=usable,
                 ranges=self._ranges,
                 tolerance=self._tolerance,
             )
@@ -442,9 +451,13 @@ class Learner:
             for rule in matching
             for atom in _atoms_about(rule, rule.c0.feature.percept)
         }
+        row_of = self.relevance.rows.get
         for change in changes:
             feat = change.feature
-            if feat in covered or not self.relevance.is_relevant(feat, action):
+            if feat in covered:
+                continue
+            row = row_of((feat, action))  # is_relevant, inlined: it runs for every change
+            if row is not None and not row.relevant:
                 continue
             exists = feature(feat.percept, "exists")
             appeared = feat.attr == "exists" and change.op is Op.PRESENT
