@@ -49,9 +49,12 @@ def feature(percept: str, attr: Attribute) -> Feature:
 
 
 @lru_cache(maxsize=65536)
-def _change(feat: Feature, op: Op) -> Prediction:
-    # Shared like features: with many sensors, most of a step's changes were seen before.
-    return Prediction(feat, op)
+def _change(percept: str, attr: Attribute, step: int) -> Prediction:
+    # Shared like features (and keyed by strings, which hash in C): with many sensors, most of
+    # a step's changes were seen before. ``step``: 1 up, -1 down, 2 appeared, -2 vanished.
+    if step in (2, -2):
+        return Prediction(feature(percept, "exists"), Op.PRESENT if step > 0 else Op.ABSENT)
+    return Prediction(feature(percept, attr), Op.GT if step > 0 else Op.LT)
 
 
 def _attrs(old: object, new: object) -> tuple[Attribute, ...]:
@@ -107,18 +110,28 @@ def observed_changes(
     after)`` already computed (only those percepts can have changed).
     """
     found: list[Prediction] = []
+    band = tolerance.value
+    low_tol, rel_tol = band.abs_tol, band.rel_tol
     for name in differing(before, after) if names is None else names:
         old, new = before.get(name), after.get(name)
         if old is None or new is None:
-            op = Op.PRESENT if old is None else Op.ABSENT
-            found.append(_change(feature(name, "exists"), op))
+            found.append(_change(name, "exists", 2 if old is None else -2))
+            continue
+        if type(old) is Sensor and type(new) is Sensor:
+            # direction(tolerance.value, ...) inlined: a scene may hold many sensors.
+            a, delta = old.value, new.value - old.value
+            width = max(low_tol, rel_tol * abs(a))
+            if delta > width:
+                found.append(_change(name, "value", 1))
+            elif delta < -width:
+                found.append(_change(name, "value", -1))
             continue
         for attr in _attrs(old, new):
             a, b = old.get(attr), new.get(attr)
             assert a is not None and b is not None
             step = direction(tolerance.band(attr), a, b)
             if step:
-                found.append(_change(feature(name, attr), Op.GT if step > 0 else Op.LT))
+                found.append(_change(name, attr, step))
     return tuple(found)
 
 
@@ -167,6 +180,8 @@ def difference_candidates(
     scenes, so that many rules sharing a base scene cost one comparison between them.
     """
     found: list[Difference] = []
+    band = tolerance.value
+    low_tol, rel_tol = band.abs_tol, band.rel_tol
     for name in differing(base, surprised):
         old, new = base.get(name), surprised.get(name)
         if old is None or new is None:
@@ -174,6 +189,19 @@ def difference_candidates(
             if usable(exists):
                 op = Op.PRESENT if new is None else Op.ABSENT
                 found.append(Difference((0, -1.0, name, "exists"), exists, op, 0.0, 1.0))
+            continue
+        if type(old) is Sensor and type(new) is Sensor:
+            # The loop below for a sensor's one attribute, inlined: a scene may hold many.
+            feat = feature(name, "value")
+            if not usable(feat):
+                continue
+            a, b = old.value, new.value
+            if not abs(b - a) > max(low_tol, rel_tol * abs(a)):
+                continue
+            low, high = ranges.get(feat, (min(a, b), max(a, b)))
+            diff = abs(a - b) / max(high - low, abs(a - b))
+            op = Op.LT if a < b else Op.GT
+            found.append(Difference((1, -diff, name, "value"), feat, op, (a + b) / 2, diff))
             continue
         for attr in _attrs(old, new):
             # Relevance first: with many irrelevant sensors it is what rules most of them out.

@@ -55,7 +55,7 @@ from sbl.learner.relevance import RelevanceTable
 from sbl.learner.reports import StepReport, Surprise
 from sbl.learner.rules import AbstractRule, Rule, fold_effects
 from sbl.learner.state import LearnerState, copy_relevance
-from sbl.percepts import Attribute, Blob, Feature, Scene, name_problem
+from sbl.percepts import Attribute, Blob, Feature, Scene, Sensor, name_problem
 from sbl.runlog import LogEntry
 
 __all__ = ["Learner", "LearnerConfig", "StepReport", "Surprise", "replay"]
@@ -242,6 +242,16 @@ class Learner:
         for name in names:
             percept = get(name)
             if percept is None:  # vanished: nothing to note
+                continue
+            if type(percept) is Sensor:  # one value: the loop below, inlined
+                feat, value = feature(name, "value"), percept.value
+                low_high = ranges.get(feat)
+                if low_high is None:
+                    ranges[feat] = (value, value)
+                elif value < low_high[0]:
+                    ranges[feat] = (value, low_high[1])
+                elif value > low_high[1]:
+                    ranges[feat] = (low_high[0], value)
                 continue
             if isinstance(percept, Blob):
                 values: tuple[tuple[Attribute, float], ...] = (
