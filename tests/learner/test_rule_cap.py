@@ -4,14 +4,17 @@ from __future__ import annotations
 
 import json
 from itertools import pairwise
+from pathlib import Path
 
 import numpy as np
 import pytest
 
+from sbl.cli import main
 from sbl.errors import ConfigError
 from sbl.learner import Learner, LearnerConfig
 from sbl.learner.checks import check_learner
 from sbl.percepts import Blob, Scene, Sensor
+from sbl.runlog import LogEntry, write_log
 
 
 def walk(steps: int, seed: int = 0) -> list[tuple[Scene, str]]:
@@ -76,3 +79,19 @@ def test_saved_models_keep_the_cap_and_its_count_and_leave_defaults_out() -> Non
 def test_the_cap_must_be_a_whole_number_of_at_least_one(bad: object) -> None:
     with pytest.raises(ConfigError, match="max_rules"):
         LearnerConfig(max_rules=bad)  # type: ignore[arg-type]
+
+
+def test_sbl_learn_shows_what_the_cap_refused(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    log = tmp_path / "walk.jsonl"
+    write_log(log, [LogEntry(scene, action) for scene, action in walk(150)])
+    model = tmp_path / "empty.json"
+    Learner(LearnerConfig(max_rules=12)).save(model)
+    with pytest.raises(SystemExit) as stop:
+        main(["learn", str(log), "--model-in", str(model), "--json"])
+        raise SystemExit(0)  # main returns when it succeeds without exiting
+    assert stop.value.code in (0, None)
+    out = json.loads(capsys.readouterr().out)
+    assert len(out["rules"]) <= 12
+    assert out["capped"] > 0

@@ -53,6 +53,8 @@ def learn(
             ],
             "rejected": learner.rejected_count,
             "surprises": learner.surprise_count,
+            # Only once LearnerConfig.max_rules has bitten, as in the saved model.
+            **({"capped": learner.capped_count} if learner.capped_count else {}),
         }
         click.echo(json.dumps(obj, ensure_ascii=False))
         return
@@ -61,4 +63,5 @@ def learn(
     click.echo(
         f"{len(learner.rules)} rules, {learner.rejected_count} rejected, "
         f"{learner.surprise_count} surprises, {learner.steps} steps"
+        + (f", {learner.capped_count} refused by the rule cap" if learner.capped_count else "")
     )
