@@ -115,3 +115,16 @@ def test_constant_sensors_change_nothing_in_the_model() -> None:
     replay(padded, [LogEntry(Scene({**e.scene, **extra}), e.action) for e in walk])
     assert [str(r) for r in plain.rules] == [str(r) for r in padded.rules]
     assert plain.surprise_count == padded.surprise_count
+
+
+def test_a_surprise_prints_its_rule_as_it_read_when_surprised() -> None:
+    learner = Learner()
+    seen = 0
+    for here, following in pairwise(synthetic_walk(seed=4, steps=200)):
+        if here.action is None:
+            continue
+        texts = {rule.id: rule.text() for rule in learner.rules}  # before this step changes them
+        for surprise in learner.observe(here.scene, here.action, following.scene).surprises:
+            assert surprise.rule_text == texts[surprise.rule]
+            seen += 1
+    assert seen > 20

@@ -364,7 +364,15 @@ class Learner:
             self.config.max_causes,
             usable=lambda feat: relevance.is_relevant(feat, action),
         )
-        done.surprises.append(Surprise(rule.id, rule.text(), tuple(c.condition for c in causes)))
+        done.surprises.append(
+            Surprise(
+                rule.id,
+                tuple(c.condition for c in causes),
+                rule.conditions,
+                rule.action,
+                rule.predictions,
+            )
+        )
         if not causes:
             return
         if rule.sibling is None:

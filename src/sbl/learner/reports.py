@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from sbl.learner.expressions import Condition, Prediction
+from sbl.learner.expressions import Condition, ConditionExpr, Prediction, PredictionExpr
 from sbl.percepts import Feature
 
 __all__ = ["StepReport", "Surprise"]
@@ -16,13 +16,26 @@ class Surprise:
 
     Attributes:
         rule: The id of the surprised rule.
-        rule_text: The rule as it read when surprised (it may be replaced since).
         causes: The causes found, best first; empty when the analysis found none.
+        conditions: The rule's conditions when it was surprised (it may be refined since).
+        action: The rule's action.
+        predictions: The rule's predictions.
     """
 
     rule: int
-    rule_text: str
     causes: tuple[Condition, ...]
+    conditions: tuple[ConditionExpr, ...]
+    action: str
+    predictions: PredictionExpr
+
+    @property
+    def rule_text(self) -> str:
+        """The rule as it read when surprised, as ``Rule.text()`` prints it.
+
+        Printed on demand: a step with many sensors has many surprises, and few are read.
+        """
+        left = " ∧ ".join(condition.text() for condition in self.conditions)
+        return f"{left} → {self.action.upper()} → {self.predictions.text()}"
 
     @property
     def no_cause(self) -> bool:
