@@ -119,8 +119,8 @@ def observed_changes(
             continue
         if type(old) is Sensor and type(new) is Sensor:
             # direction(tolerance.value, ...) inlined: a scene may hold many sensors.
-            a, delta = old.value, new.value - old.value
-            width = max(low_tol, rel_tol * abs(a))
+            delta = new.value - old.value
+            width = max(low_tol, rel_tol * abs(old.value))
             if delta > width:
                 found.append(_change(name, "value", 1))
             elif delta < -width:
@@ -195,13 +195,13 @@ def difference_candidates(
             feat = feature(name, "value")
             if not usable(feat):
                 continue
-            a, b = old.value, new.value
-            if not abs(b - a) > max(low_tol, rel_tol * abs(a)):
+            was, now = old.value, new.value
+            if not abs(now - was) > max(low_tol, rel_tol * abs(was)):
                 continue
-            low, high = ranges.get(feat, (min(a, b), max(a, b)))
-            diff = abs(a - b) / max(high - low, abs(a - b))
-            op = Op.LT if a < b else Op.GT
-            found.append(Difference((1, -diff, name, "value"), feat, op, (a + b) / 2, diff))
+            low, high = ranges.get(feat, (min(was, now), max(was, now)))
+            diff = abs(was - now) / max(high - low, abs(was - now))
+            op = Op.LT if was < now else Op.GT
+            found.append(Difference((1, -diff, name, "value"), feat, op, (was + now) / 2, diff))
             continue
         for attr in _attrs(old, new):
             # Relevance first: with many irrelevant sensors it is what rules most of them out.
