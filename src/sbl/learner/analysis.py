@@ -20,12 +20,21 @@ from typing import NamedTuple
 
 from sbl.learner.expressions import Condition, Prediction
 from sbl.learner.operators import Op, Tolerance, changed, direction
-from sbl.percepts import BLOB_ATTRIBUTES, SENSOR_ATTRIBUTES, Attribute, Blob, Feature, Scene
+from sbl.percepts import (
+    BLOB_ATTRIBUTES,
+    SENSOR_ATTRIBUTES,
+    Attribute,
+    Blob,
+    Feature,
+    Scene,
+    Sensor,
+)
 
 __all__ = [
     "Cause",
     "Difference",
     "difference_candidates",
+    "differing",
     "feature",
     "observed_changes",
     "observed_consequence",
@@ -39,31 +48,90 @@ def feature(percept: str, attr: Attribute) -> Feature:
     return Feature(percept, attr)
 
 
+@lru_cache(maxsize=65536)
+def _change(percept: str, attr: Attribute, step: int) -> Prediction:
+    # Shared like features (and keyed by strings, which hash in C): with many sensors, most of
+    # a step's changes were seen before. ``step``: 1 up, -1 down, 2 appeared, -2 vanished.
+    if step in (2, -2):
+        return Prediction(feature(percept, "exists"), Op.PRESENT if step > 0 else Op.ABSENT)
+    return Prediction(feature(percept, attr), Op.GT if step > 0 else Op.LT)
+
+
 def _attrs(old: object, new: object) -> tuple[Attribute, ...]:
     if type(old) is not type(new):
         return ()
     return BLOB_ATTRIBUTES if isinstance(old, Blob) else SENSOR_ATTRIBUTES
 
 
-def observed_changes(before: Scene, after: Scene, tolerance: Tolerance) -> tuple[Prediction, ...]:
+def differing(before: Scene, after: Scene) -> list[str]:
+    """The names of the percepts that are not the same in both scenes, sorted.
+
+    A percept in one scene only, or whose values are not all equal. Equal values are no change
+    under any dead-band, so whatever compares the scenes attribute by attribute needs to look at
+    these names only: a scene may hold many sensors that read the same every step.
+
+    >>> a = Scene({"Red": Blob(10, 1, 2), "c": Sensor(0.5), "r": Sensor(0.1)})
+    >>> differing(a, Scene({"Red": Blob(10, 1, 2), "c": Sensor(0.5), "r": Sensor(0.9)}))
+    ['r']
+    >>> differing(a, Scene({"c": Sensor(0.5), "r": Sensor(0.1), "z": Sensor(1)}))
+    ['Red', 'z']
+    """
+    old_of = dict(before.items())
+    pop = old_of.pop
+    found: list[str] = []
+    for name, new in after.items():
+        old = pop(name, None)
+        if old is new:
+            continue
+        if type(new) is Sensor:
+            if type(old) is Sensor and old.value == new.value:
+                continue
+        elif (
+            type(old) is Blob and old.size == new.size and old.x == new.x and old.y == new.y  # type: ignore[union-attr]
+        ):
+            continue
+        found.append(name)
+    if old_of:  # percepts that vanished
+        found.extend(old_of)
+        found.sort()
+    return found
+
+
+def observed_changes(
+    before: Scene,
+    after: Scene,
+    tolerance: Tolerance,
+    names: list[str] | None = None,
+) -> tuple[Prediction, ...]:
     """Every change from ``before`` to ``after``, as the prediction that describes it.
 
     A percept appearing is ``(X,%)``, vanishing ``(X,~)``; a value beyond its dead-band ``↑``/``↓``.
-    Sorted by percept name, existence first.
+    Sorted by percept name, existence first. ``names``, when given, is ``differing(before,
+    after)`` already computed (only those percepts can have changed).
     """
     found: list[Prediction] = []
-    for name in sorted(before.keys() | after.keys()):
+    band = tolerance.value
+    low_tol, rel_tol = band.abs_tol, band.rel_tol
+    for name in differing(before, after) if names is None else names:
         old, new = before.get(name), after.get(name)
         if old is None or new is None:
-            op = Op.PRESENT if old is None else Op.ABSENT
-            found.append(Prediction(feature(name, "exists"), op))
+            found.append(_change(name, "exists", 2 if old is None else -2))
+            continue
+        if type(old) is Sensor and type(new) is Sensor:
+            # direction(tolerance.value, ...) inlined: a scene may hold many sensors.
+            delta = new.value - old.value
+            width = max(low_tol, rel_tol * abs(old.value))
+            if delta > width:
+                found.append(_change(name, "value", 1))
+            elif delta < -width:
+                found.append(_change(name, "value", -1))
             continue
         for attr in _attrs(old, new):
             a, b = old.get(attr), new.get(attr)
             assert a is not None and b is not None
             step = direction(tolerance.band(attr), a, b)
             if step:
-                found.append(Prediction(feature(name, attr), Op.GT if step > 0 else Op.LT))
+                found.append(_change(name, attr, step))
     return tuple(found)
 
 
@@ -112,7 +180,9 @@ def difference_candidates(
     scenes, so that many rules sharing a base scene cost one comparison between them.
     """
     found: list[Difference] = []
-    for name in sorted(base.keys() | surprised.keys()):
+    band = tolerance.value
+    low_tol, rel_tol = band.abs_tol, band.rel_tol
+    for name in differing(base, surprised):
         old, new = base.get(name), surprised.get(name)
         if old is None or new is None:
             exists = feature(name, "exists")
@@ -120,13 +190,27 @@ def difference_candidates(
                 op = Op.PRESENT if new is None else Op.ABSENT
                 found.append(Difference((0, -1.0, name, "exists"), exists, op, 0.0, 1.0))
             continue
+        if type(old) is Sensor and type(new) is Sensor:
+            # The loop below for a sensor's one attribute, inlined: a scene may hold many.
+            feat = feature(name, "value")
+            if not usable(feat):
+                continue
+            was, now = old.value, new.value
+            if not abs(now - was) > max(low_tol, rel_tol * abs(was)):
+                continue
+            low, high = ranges.get(feat, (min(was, now), max(was, now)))
+            diff = abs(was - now) / max(high - low, abs(was - now))
+            op = Op.LT if was < now else Op.GT
+            found.append(Difference((1, -diff, name, "value"), feat, op, (was + now) / 2, diff))
+            continue
         for attr in _attrs(old, new):
+            # Relevance first: with many irrelevant sensors it is what rules most of them out.
+            feat = feature(name, attr)
+            if not usable(feat):
+                continue
             a, b = old.get(attr), new.get(attr)
             assert a is not None and b is not None
             if not changed(tolerance.band(attr), a, b):
-                continue
-            feat = feature(name, attr)
-            if not usable(feat):
                 continue
             low, high = ranges.get(feat, (min(a, b), max(a, b)))
             diff = abs(a - b) / max(high - low, abs(a - b))

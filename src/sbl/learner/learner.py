@@ -31,6 +31,7 @@ from sbl.learner.analysis import (
     Cause,
     Difference,
     difference_candidates,
+    differing,
     feature,
     observed_changes,
     observed_consequence,
@@ -54,7 +55,7 @@ from sbl.learner.relevance import RelevanceTable
 from sbl.learner.reports import StepReport, Surprise
 from sbl.learner.rules import AbstractRule, Rule, fold_effects
 from sbl.learner.state import LearnerState, copy_relevance
-from sbl.percepts import Attribute, Blob, Feature, Scene, name_problem
+from sbl.percepts import Attribute, Blob, Feature, Scene, Sensor, name_problem
 from sbl.runlog import LogEntry
 
 __all__ = ["Learner", "LearnerConfig", "StepReport", "Surprise", "replay"]
@@ -68,6 +69,7 @@ class _Adaptation:
     refined: list[tuple[int, int]] = field(default_factory=list)
     rejected: list[int] = field(default_factory=list)
     irrelevant: list[tuple[Feature, str]] = field(default_factory=list)
+    capped: int = 0
 
 
 class Learner:
@@ -79,6 +81,7 @@ class Learner:
         steps: Observations so far.
         rejected_count: Rules forgotten so far.
         surprise_count: Surprises so far.
+        capped_count: Rules refused so far because the model held ``config.max_rules``.
     """
 
     def __init__(self, config: LearnerConfig | None = None) -> None:
@@ -96,10 +99,13 @@ class Learner:
         self._candidates: dict[int, tuple[Difference, ...]] = {}
         self._next_id = 1
         self._ranges: dict[Feature, tuple[float, float]] = {}
+        # The scene whose values the ranges hold already (the last step's ``after``).
+        self._noted: Scene | None = None
         self.relevance = RelevanceTable()
         self.steps = 0
         self.rejected_count = 0
         self.surprise_count = 0
+        self.capped_count = 0
 
     # -- reading the model -------------------------------------------------------------------
 
@@ -175,9 +181,12 @@ class Learner:
         tolerance = self._tolerance
         self.steps += 1
         self._candidates.clear()
-        self._note_ranges(before)
-        self._note_ranges(after)
-        changes = observed_changes(before, after, tolerance)
+        differ = differing(before, after)
+        if before is not self._noted:  # the runner's ``before`` is the last step's ``after``
+            self._note_ranges(before, before)
+        self._note_ranges(after, differ)  # the rest of it equals ``before``, noted already
+        self._noted = after
+        changes = observed_changes(before, after, tolerance, differ)
         self.relevance.changed.update(change.feature for change in changes)
 
         matching = self.matching(before, action)
@@ -224,11 +233,26 @@ class Learner:
             rejected=tuple(done.rejected),
             irrelevant=tuple(done.irrelevant),
             reactivated=tuple(reactivated),
+            capped=done.capped,
         )
 
-    def _note_ranges(self, scene: Scene) -> None:
+    def _note_ranges(self, scene: Scene, names: Iterable[str]) -> None:
         ranges = self._ranges
-        for name, percept in scene.items():
+        get = scene.get
+        for name in names:
+            percept = get(name)
+            if percept is None:  # vanished: nothing to note
+                continue
+            if type(percept) is Sensor:  # one value: the loop below, inlined
+                feat, value = feature(name, "value"), percept.value
+                low_high = ranges.get(feat)
+                if low_high is None:
+                    ranges[feat] = (value, value)
+                elif value < low_high[0]:
+                    ranges[feat] = (value, low_high[1])
+                elif value > low_high[1]:
+                    ranges[feat] = (low_high[0], value)
+                continue
             if isinstance(percept, Blob):
                 values: tuple[tuple[Attribute, float], ...] = (
                     ("size", percept.size),
@@ -317,10 +341,19 @@ class Learner:
         base = rule.base_condition_scene
         candidates = self._candidates.get(id(base))
         if candidates is None:
+            ever_changed, row_of = relevance.changed, relevance.rows.get
+
+            def usable(feat: Feature) -> bool:
+                # ever_changed(feat) and is_relevant(feat, action), without two calls a feature
+                if feat not in ever_changed:
+                    return False
+                row = row_of((feat, action))
+                return row is None or row.relevant
+
             candidates = difference_candidates(
                 base,
                 before,
-                usable=lambda f: relevance.ever_changed(f) and relevance.is_relevant(f, action),
+                usable=usable,
                 ranges=self._ranges,
                 tolerance=self._tolerance,
             )
@@ -331,7 +364,15 @@ class Learner:
             self.config.max_causes,
             usable=lambda feat: relevance.is_relevant(feat, action),
         )
-        done.surprises.append(Surprise(rule.id, rule.text(), tuple(c.condition for c in causes)))
+        done.surprises.append(
+            Surprise(
+                rule.id,
+                tuple(c.condition for c in causes),
+                rule.conditions,
+                rule.action,
+                rule.predictions,
+            )
+        )
         if not causes:
             return
         if rule.sibling is None:
@@ -342,7 +383,17 @@ class Learner:
     def _split(
         self, rule: Rule, causes: tuple[Cause, ...], before: Scene, after: Scene, done: _Adaptation
     ) -> None:
-        """Eqs. 5–6: the single rule is replaced by one complementary pair per cause."""
+        """Eqs. 5–6: the single rule is replaced by one complementary pair per cause.
+
+        Only as many pairs as ``max_rules`` leaves room for are made; none, and the rule stays.
+        """
+        room = (self.config.max_rules - len(self._rules) + 1) // 2
+        if room < len(causes):
+            done.capped += 2 * (len(causes) - max(room, 0))
+            self.capped_count += 2 * (len(causes) - max(room, 0))
+            if room <= 0:
+                return
+            causes = causes[:room]
         self._drop(rule)
         c0, p0 = rule.c0, rule.p0
         for cause in causes:
@@ -418,9 +469,13 @@ class Learner:
             for rule in matching
             for atom in _atoms_about(rule, rule.c0.feature.percept)
         }
+        row_of = self.relevance.rows.get
         for change in changes:
             feat = change.feature
-            if feat in covered or not self.relevance.is_relevant(feat, action):
+            if feat in covered:
+                continue
+            row = row_of((feat, action))  # is_relevant, inlined: it runs for every change
+            if row is not None and not row.relevant:
                 continue
             exists = feature(feat.percept, "exists")
             appeared = feat.attr == "exists" and change.op is Op.PRESENT
@@ -429,6 +484,10 @@ class Learner:
                 r.c0 == c0 and r.p0 == change for r in self._by_key.get((feat, action), {}).values()
             ):
                 continue  # never a duplicate, even of a rule that did not match
+            if len(self._rules) >= self.config.max_rules:
+                done.capped += 1
+                self.capped_count += 1
+                continue
             rule = Rule(
                 id=self._new_id(),
                 action=action,
@@ -455,6 +514,7 @@ class Learner:
             next_id=self._next_id,
             rejected_count=self.rejected_count,
             surprise_count=self.surprise_count,
+            capped_count=self.capped_count,
             actions=self.actions,
             ranges=dict(sorted(self._ranges.items())),
             relevance=copy_relevance(self.relevance),
@@ -476,6 +536,7 @@ class Learner:
         learner._next_id = state.next_id
         learner.rejected_count = state.rejected_count
         learner.surprise_count = state.surprise_count
+        learner.capped_count = state.capped_count
         learner._by_action = {action: {} for action in state.actions}
         learner._ranges = dict(state.ranges)
         learner.relevance = copy_relevance(state.relevance)
