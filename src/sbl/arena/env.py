@@ -185,8 +185,12 @@ class ArenaEnv(gym.Env[Observation, np.int64]):
         self, *, seed: int | None = None, options: dict[str, Any] | None = None
     ) -> tuple[Observation, dict[str, Any]]:
         """Put the robot at the start; see the class docstring for ``seed`` and ``options``."""
-        world_options = None if options is None else dict(options)
-        dwell = 0 if world_options is None else world_options.pop("dwell", 0)
+        # The dwell is this wrapper's option; the world checks the rest (and a non-mapping).
+        world_options: Any = options
+        dwell: Any = 0
+        if isinstance(options, Mapping) and "dwell" in options:
+            world_options = {k: v for k, v in options.items() if k != "dwell"}
+            dwell = options["dwell"]
         if isinstance(dwell, bool) or not isinstance(dwell, int | np.integer) or dwell < 0:
             raise ConfigError(f"reset options: dwell: expected a whole number >= 0, got {dwell!r}")
         observation, info = self._env.reset(seed=seed, options=world_options)
