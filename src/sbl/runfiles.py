@@ -1,13 +1,16 @@
 """A run's output folder, written as the run goes: either complete or visibly incomplete.
 
 ``sbl run`` checks its output paths before any work starts (:func:`check_output_folder`,
-:func:`check_output_file`), then streams the log and the trace to disk as they are made, so that a
-run of any length takes bounded memory: into ``.log.jsonl.partial`` and ``.trace.csv.partial``,
-renamed to ``log.jsonl`` and ``trace.csv`` when the run is whole. While it runs, and whenever it
-did not finish, the folder holds a file named ``INCOMPLETE``; it is removed last, after every
-other file is written. A run that fails therefore never clobbers the files of an earlier one, and
-its log so far stays readable in ``.log.jsonl.partial``. A new run into the folder first removes
-the temporary files an interrupted one left (``.NAME.XXXX.tmp``).
+:func:`check_output_file`), then takes the folder's lock (:mod:`sbl.folderlock`: one writer a
+folder) and streams the log and the trace to disk as they are made, so that a run of any length
+takes bounded memory: into ``.log.jsonl.XXXXXXXXXXXX.partial`` and
+``.trace.csv.XXXXXXXXXXXX.partial``, names of 48 random bits made exclusively, never through a
+symbolic link. Every other output is staged under a temporary name too (:class:`sbl.io.Staging`,
+:attr:`RunFolder.stage`); :meth:`RunFolder.complete` renames them all into place only once the last
+is written. While the run goes, and whenever it did not finish, the folder holds a file named
+``INCOMPLETE``; it is removed last. A run that fails therefore leaves every file of an earlier one
+byte for byte, and its log so far stays readable in its ``.log.jsonl.*.partial``. A new run into
+the folder first removes the temporary files and partial logs an interrupted one left.
 """
 
 from __future__ import annotations
@@ -21,7 +24,16 @@ from pathlib import Path
 from typing import IO
 
 from sbl.errors import ConfigError
-from sbl.io import INCOMPLETE, atomic_write_text, named_os_error, remove_stale_temporaries
+from sbl.folderlock import lock_folder
+from sbl.io import (
+    INCOMPLETE,
+    Staging,
+    atomic_write_text,
+    create_temporary,
+    named_os_error,
+    remove_stale_temporaries,
+    shown,
+)
 from sbl.runlog import LogEntry, LogWriter
 
 __all__ = [
@@ -30,7 +42,35 @@ __all__ = [
     "RunFolder",
     "check_output_file",
     "check_output_folder",
+    "run_outputs",
 ]
+
+RUN_OUTPUTS = (
+    "rules.txt",
+    "model.json",
+    "log.jsonl",
+    "summary.json",
+    "trace.png",
+    "learning.png",
+    "trace.csv",
+    INCOMPLETE,
+)
+"""The files ``sbl run`` writes into its folder."""
+
+_PARTIALS = ("log.jsonl", "trace.csv")
+
+
+def run_outputs(out: str | os.PathLike[str]) -> list[Path]:
+    """The paths of the files a run writes into the folder ``out``."""
+    return [Path(out) / name for name in RUN_OUTPUTS]
+
+
+def _remove_stale_partials(folder: Path) -> None:
+    # The partial logs and traces of runs that did not finish (regular files only).
+    for stem in _PARTIALS:
+        for path in [*folder.glob(f".{stem}.*.partial"), folder / f".{stem}.partial"]:
+            if path.is_file() and not path.is_symlink():
+                path.unlink(missing_ok=True)
 
 TRACE_COLUMNS = ("trial", "x", "y", "heading")
 """``trace.csv``: one pose a line, the trial's start pose first (trials count from 1)."""
@@ -70,7 +110,7 @@ def check_output_folder(out: str | os.PathLike[str], *, option: str = "--out") -
     folder = Path(text)
     problem = _folder_problem(folder)
     if problem is not None:
-        raise ConfigError(f"{option} {folder}: {problem}")
+        raise ConfigError(f"{option} {shown(text)}: {shown(problem)}")
     return folder
 
 
@@ -85,22 +125,24 @@ def check_output_file(path: str | os.PathLike[str], *, option: str) -> Path:
         raise ConfigError(f"{option}: the path is empty; give a file")
     target = Path(text)
     if target.is_dir():
-        raise ConfigError(f"{option} {target}: is a folder; give a file")
+        raise ConfigError(f"{option} {shown(text)}: is a folder; give a file")
     if target.exists() and not target.is_file():
-        raise ConfigError(f"{option} {target}: exists and is not a regular file")
+        raise ConfigError(f"{option} {shown(text)}: exists and is not a regular file")
     problem = _folder_problem(target.parent)
     if problem is not None:
-        raise ConfigError(f"{option} {target}: cannot write the file there: {problem}")
+        raise ConfigError(f"{option} {shown(text)}: cannot write the file there: {shown(problem)}")
     return target
 
 
 class RunFolder:
     """The output folder of one run, and the :class:`~sbl.runner.TrialRecorder` that fills it.
 
-    Opening it marks the folder ``INCOMPLETE`` and starts ``log.jsonl`` and ``trace.csv``; each
-    log entry and pose is written (and flushed) when it is recorded; the learner's counts stay in
-    compact arrays (12 bytes a step) for the summary and the learning curve. :meth:`complete`
-    removes the marker; a run that fails or is killed leaves it.
+    Opening it takes the folder's lock (a second run into it ends at once, naming this one),
+    marks the folder ``INCOMPLETE`` and starts ``log.jsonl`` and ``trace.csv``; each log entry and
+    pose is written (and flushed) when it is recorded; the learner's counts stay in compact arrays
+    (12 bytes a step) for the summary and the learning curve. The other outputs are staged in
+    :attr:`stage`; :meth:`complete` puts every file in place and removes the marker, and
+    :meth:`close` lets the lock go. A run that fails or is killed leaves the marker.
     """
 
     def __init__(self, out: str | os.PathLike[str]) -> None:
@@ -109,20 +151,32 @@ class RunFolder:
             self.path.mkdir(parents=True, exist_ok=True)
         except OSError as exc:
             raise ConfigError(
-                f"--out {self.path}: cannot make the folder ({_problem(exc)})"
+                f"--out {shown(os.fspath(self.path))}: cannot make the folder ({_problem(exc)})"
             ) from None
+        self._lock = lock_folder(self.path)
+        self._trace: IO[str] | None = None
+        self.stage = Staging()
+        """The run's other outputs, staged until :meth:`complete` puts them all in place."""
+        try:
+            self._open()
+        except BaseException:
+            self.close()
+            raise
+
+    def _open(self) -> None:
         remove_stale_temporaries(self.path)
+        _remove_stale_partials(self.path)
         atomic_write_text(
             self.path / INCOMPLETE,
             "This run is being written, or it stopped before it finished: the files here are "
-            "not all there, or not up to date. Its log so far is in .log.jsonl.partial.\n",
+            "not all there, or not up to date. Its log so far is in .log.jsonl.*.partial.\n",
         )
         self.log_path = self.path / "log.jsonl"
         self.trace_path = self.path / "trace.csv"
-        self._partial_log = self.path / ".log.jsonl.partial"
-        self._partial_trace = self.path / ".trace.csv.partial"
-        self._log = LogWriter(self._partial_log)
-        self._trace: IO[str] | None = self._partial_trace.open("w", encoding="utf-8", newline="")
+        log_fd, self._partial_log = create_temporary(self.path, "log.jsonl", ".partial")
+        self._log = LogWriter(self._partial_log, handle=_text_handle(log_fd))
+        trace_fd, self._partial_trace = create_temporary(self.path, "trace.csv", ".partial")
+        self._trace = _text_handle(trace_fd)
         self._trace_rows = csv.writer(self._trace, lineterminator="\n")
         self._trace_rows.writerow(TRACE_COLUMNS)
         self.trial = 1
@@ -185,22 +239,43 @@ class RunFolder:
         if self._trace is not None:
             self._trace.flush()
 
-    def close(self) -> None:
-        """Close the streamed files (idempotent); the folder stays marked incomplete."""
-        self._log.close()
+    def end_streams(self) -> None:
+        """Close the streamed log and trace (idempotent): they are complete."""
+        log = getattr(self, "_log", None)
+        if log is not None:
+            log.close()
         if self._trace is not None:
             self._trace.close()
             self._trace = None
 
-    def complete(self, *, trace: bool = True) -> None:
-        """Put the log (and the trace, if ``trace``) in place and remove the ``INCOMPLETE`` marker.
+    def close(self) -> None:
+        """Close the streamed files, drop what was staged and let the lock go (idempotent).
 
-        The folder is then whole.
+        The folder stays marked incomplete, with the log so far in its ``.partial`` file.
         """
-        self.close()
-        os.replace(self._partial_log, self.log_path)
-        if trace:
-            os.replace(self._partial_trace, self.trace_path)
-        else:
-            self._partial_trace.unlink(missing_ok=True)
-        (self.path / INCOMPLETE).unlink(missing_ok=True)
+        try:
+            self.end_streams()
+        finally:
+            self.stage.discard()
+            self._lock.release()
+
+    def complete(self, *, trace: bool = True) -> None:
+        """Put every staged file, the log (and the trace, if ``trace``) in place; mark it whole.
+
+        The renames come only after every file is written; the ``INCOMPLETE`` marker goes last.
+        """
+        try:
+            self.end_streams()
+            self.stage.adopt(self._partial_log, self.log_path, keep=True)
+            if trace:
+                self.stage.adopt(self._partial_trace, self.trace_path)
+            self.stage.commit()
+            if not trace:
+                self._partial_trace.unlink(missing_ok=True)
+            (self.path / INCOMPLETE).unlink(missing_ok=True)
+        finally:
+            self.close()
+
+
+def _text_handle(fd: int) -> IO[str]:
+    return os.fdopen(fd, "w", encoding="utf-8", newline="")

@@ -18,17 +18,20 @@ from __future__ import annotations
 
 import json
 import os
-from collections.abc import Iterable, Mapping
+from collections.abc import Iterable, Iterator, Mapping
 from dataclasses import dataclass
 from pathlib import Path
 from types import TracebackType
 from typing import IO, Any
 
 from sbl.errors import LogError, SceneError
-from sbl.io import atomic_write_text, loads_json, named_os_error
+from sbl.io import MAX_TEXT_BYTES, atomic_write_text, iter_lines, loads_json, named_os_error, shown
 from sbl.percepts import Scene, name_problem
 
-__all__ = ["LogEntry", "LogWriter", "entry_from_json", "read_log", "write_log"]
+__all__ = ["MAX_LINE_BYTES", "LogEntry", "LogWriter", "entry_from_json", "iter_log", "read_log", "write_log"]
+
+MAX_LINE_BYTES = MAX_TEXT_BYTES
+"""Longest line of a log ``sbl`` reads (1 MiB); a log may have any number of lines."""
 
 _KEYS = frozenset({"scene", "action", "goal"})
 
@@ -84,25 +87,31 @@ def entry_from_json(raw: Any, *, where: str) -> LogEntry:
     return LogEntry(scene, action, goal)
 
 
-def read_log(path: str | os.PathLike[str]) -> list[LogEntry]:
-    """Read and validate a log; blank lines are skipped.
+def iter_log(path: str | os.PathLike[str]) -> Iterator[LogEntry]:
+    """Read and validate a log one line at a time; blank lines are skipped.
+
+    Memory does not grow with the log: each line is read, validated and handed on. Lines end at
+    ``\\n`` only, so a U+2028 inside a name is no line break; a UTF-8 byte order mark is dropped.
+    Only a regular file is read, each line at most :data:`MAX_LINE_BYTES`.
 
     Raises:
         LogError: ``file:line: what`` for the first malformed line, or an unreadable file.
     """
-    name = str(path)
-    try:
-        text = Path(path).read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as exc:
-        raise LogError(f"{name}: cannot read the log ({exc})") from None
-    entries: list[LogEntry] = []
-    for number, line in enumerate(text.splitlines(), start=1):
+    for number, line in iter_lines(path, what="log", error=LogError, limit=MAX_LINE_BYTES):
         if not line.strip():
             continue
-        where = f"{name}:{number}"
+        where = f"{shown(os.fspath(path))}:{number}"
         raw = loads_json(line, where=where, error=LogError)
-        entries.append(entry_from_json(raw, where=where))
-    return entries
+        yield entry_from_json(raw, where=where)
+
+
+def read_log(path: str | os.PathLike[str]) -> list[LogEntry]:
+    """Read and validate a whole log (:func:`iter_log`'s entries as a list).
+
+    Raises:
+        LogError: ``file:line: what`` for the first malformed line, or an unreadable file.
+    """
+    return list(iter_log(path))
 
 
 def write_log(path: str | os.PathLike[str], entries: Iterable[LogEntry]) -> Path:
@@ -125,10 +134,13 @@ class LogWriter:
     ['forward', None]
     """
 
-    def __init__(self, path: str | os.PathLike[str]) -> None:
+    def __init__(self, path: str | os.PathLike[str], *, handle: IO[str] | None = None) -> None:
+        """Start the log at ``path``, or write it through ``handle`` (a file opened at ``path``)."""
         self.path = Path(path)
-        self.path.parent.mkdir(parents=True, exist_ok=True)
-        self._handle: IO[str] | None = self.path.open("w", encoding="utf-8")
+        if handle is None:
+            self.path.parent.mkdir(parents=True, exist_ok=True)
+            handle = self.path.open("w", encoding="utf-8")
+        self._handle: IO[str] | None = handle
 
     def write(self, scene: Scene, action: str | None = None, *, goal: bool = False) -> None:
         """Append one line."""

@@ -9,6 +9,7 @@ while the trials run (``recorder=`` a :class:`sbl.runfiles.RunFolder`), so memor
 from __future__ import annotations
 
 import contextlib
+import contextvars
 import io
 import math
 import os
@@ -25,7 +26,7 @@ from sbl.arena.goal import goal_heading
 from sbl.arena.oracle import arena_oracle
 from sbl.arena.starts import start_pose
 from sbl.errors import ConfigError
-from sbl.io import atomic_write_bytes, atomic_write_json, atomic_write_text
+from sbl.io import Staging
 from sbl.learner import rule_line
 from sbl.runfiles import RunFolder
 from sbl.runner import StepRecord, TrialRecorder, TrialResult, run_trials
@@ -227,18 +228,20 @@ def write_outputs(
     """Write rules, model, log, trace and learning curves into ``out``; return what was written.
 
     ``out`` is a folder, or the :class:`~sbl.runfiles.RunFolder` the run streamed into (its
-    log and trace are then written already). The folder is marked ``INCOMPLETE`` until the last
-    file is written. The trace picture needs the arena (``config``) and the poses it reports;
-    another environment's run (``config`` None) has none.
+    log and trace are then written already). All or nothing: every file (``model_out`` too) is
+    staged under a temporary name and renamed into place only once the last is written, so a run
+    that fails (a full disk) leaves every file of the previous run byte for byte; the folder is
+    marked ``INCOMPLETE`` until then. The trace picture needs the arena (``config``) and the
+    poses it reports; another environment's run (``config`` None) has none.
     """
     folder = out if isinstance(out, RunFolder) else _replayed(result, out)
     try:
         files = _write_files(result, folder, config, model_out)
+        folder.complete(trace="trace_csv" in files)
     except BaseException:
         with contextlib.suppress(OSError):  # the error that stopped the writing is the one to see
             folder.close()
         raise
-    folder.complete(trace="trace_csv" in files)
     return files
 
 
@@ -246,26 +249,35 @@ def _replayed(result: SessionResult, out: Path) -> RunFolder:
     # A run kept in memory is written through the same folder a streamed run fills.
     folder = RunFolder(out)
     recorder: TrialRecorder = folder
-    for trial in result.trials:
-        for pose in trial.poses:
-            recorder.pose(pose)
-        for entry in trial.log:
-            recorder.entry(entry)
-        for counts in zip(trial.rules, trial.rejected, trial.surprises, strict=True):
-            recorder.counts(*counts)
+    try:
+        for trial in result.trials:
+            for pose in trial.poses:
+                recorder.pose(pose)
+            for entry in trial.log:
+                recorder.entry(entry)
+            for counts in zip(trial.rules, trial.rejected, trial.surprises, strict=True):
+                recorder.counts(*counts)
+    except BaseException:
+        with contextlib.suppress(OSError):
+            folder.close()
+        raise
     return folder
 
 
 def _write_files(
     result: SessionResult, folder: RunFolder, config: ArenaConfig | None, model_out: Path | None
 ) -> dict[str, Path]:
+    # Every file is staged; RunFolder.complete renames them all into place after the last.
     out = folder.path
+    stage = folder.stage
+    _STAGE.set(stage)  # where _png puts the pictures
     learner = result.agent.learner
     files: dict[str, Path] = {}
     text = "\n".join(rule_line(rule) for rule in learner.rules)
-    files["rules"] = atomic_write_text(out / "rules.txt", text + "\n")
-    files["model"] = atomic_write_json(out / "model.json", learner.to_json(), indent=None)
-    folder.close()  # the log and the trace are complete
+    files["rules"] = stage.write_text(out / "rules.txt", text + "\n")
+    # One rule a line, as `sbl learn --model-out` writes it, so an error in it names its line.
+    files["model"] = stage.write_text(out / "model.json", learner.dumps())
+    folder.end_streams()  # the log and the trace are complete
     files["log"] = folder.log_path
     # The summary is written last (it says the run is whole), but listed where it always was.
     files["summary"] = out / "summary.json"
@@ -275,17 +287,21 @@ def _write_files(
         files["trace"] = _plot_traces(result, folder.traces(), config, out / "trace.png")
     files["learning"] = _plot_learning(result, out / "learning.png")
     if model_out is not None:
-        files["agent"] = result.agent.save(model_out)
+        files["agent"] = stage.write_json(model_out, result.agent.to_json(), indent=None)
     if traced:
         files["trace_csv"] = folder.trace_path  # put in place by RunFolder.complete
-    atomic_write_json(files["summary"], summary(result))
+    stage.write_json(files["summary"], summary(result))
     return files
 
 
+_STAGE: contextvars.ContextVar[Staging] = contextvars.ContextVar("_STAGE")
+
+
 def _png(figure: Any, path: Path) -> Path:
+    # Staged with the run's other outputs (_write_files sets where).
     buffer = io.BytesIO()
     figure.savefig(buffer, format="png", dpi=110, bbox_inches="tight")
-    return atomic_write_bytes(path, buffer.getvalue())
+    return _STAGE.get().write_bytes(path, buffer.getvalue())
 
 
 def _plot_traces(

@@ -110,9 +110,15 @@ def test_sigterm_leaves_no_temporary_and_marks_the_folder_incomplete(tmp_path: P
         stderr=subprocess.PIPE,
         text=True,
     )
-    partial = out / ".log.jsonl.partial"
+    def partial() -> Path | None:
+        found = sorted(out.glob(".log.jsonl.*.partial")) if out.is_dir() else []
+        return found[0] if found else None
+
     deadline = time.monotonic() + 60
-    while time.monotonic() < deadline and (not partial.exists() or partial.stat().st_size < 2000):
+    while time.monotonic() < deadline:
+        log = partial()
+        if log is not None and log.stat().st_size >= 2000:
+            break
         time.sleep(0.1)
     process.send_signal(signal.SIGTERM)
     _, err = process.communicate(timeout=60)
@@ -122,7 +128,9 @@ def test_sigterm_leaves_no_temporary_and_marks_the_folder_incomplete(tmp_path: P
     assert INCOMPLETE in names and "summary.json" not in names
     assert not any(n.endswith(".tmp") for n in names)
     # The log so far is there and readable, line by line.
-    lines = partial.read_text(encoding="utf-8").splitlines()
+    log = partial()
+    assert log is not None
+    lines = log.read_text(encoding="utf-8").splitlines()
     assert len(lines) > 5 and all(line.startswith('{"scene"') for line in lines[:-1])
 
 

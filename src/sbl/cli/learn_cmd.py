@@ -3,13 +3,15 @@
 from __future__ import annotations
 
 import json
+from collections import deque
+from itertools import pairwise
 from pathlib import Path
 
 import click
 
-from sbl.learner import Learner, replay, rule_line
+from sbl.learner import Learner, rule_line
 from sbl.runfiles import check_output_file
-from sbl.runlog import read_log
+from sbl.runlog import iter_log
 
 __all__ = ["learn"]
 
@@ -35,7 +37,7 @@ def learn(
     if model_out is not None:
         check_output_file(model_out, option="--model-out")  # before the work, not after it
     learner = Learner.load(model_in) if model_in is not None else Learner()
-    replay(learner, read_log(log))  # the log is validated whole before anything is learned
+    _replay_streamed(learner, log)
     if model_out is not None:
         learner.save(model_out)
     if as_json:
@@ -62,3 +64,12 @@ def learn(
         f"{len(learner.rules)} rules, {learner.rejected_count} rejected, "
         f"{learner.surprise_count} surprises, {learner.steps} steps"
     )
+
+
+def _replay_streamed(learner: Learner, log: Path) -> None:
+    # Two passes, a line at a time: the log is validated whole before anything is learned, and
+    # memory does not grow with it (sbl.learner.replay would keep every step's report).
+    deque(iter_log(log), maxlen=0)
+    for here, following in pairwise(iter_log(log)):
+        if here.action is not None:
+            learner.observe(here.scene, here.action, following.scene)
