@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-__all__ = ["ConfigError", "LogError", "ModelError", "SblError", "SceneError"]
+__all__ = ["ConfigError", "LogError", "ModelError", "SblError", "SblWarning", "SceneError"]
 
 
 class SblError(Exception):
@@ -23,3 +23,7 @@ class ModelError(SblError, ValueError):
 
 class LogError(SblError, ValueError):
     """A recorded run (JSON lines) is malformed."""
+
+
+class SblWarning(UserWarning):
+    """Something ``sbl`` accepted but the user should know (a model's actions the agent lacks)."""

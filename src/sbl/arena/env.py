@@ -29,7 +29,7 @@ from sbl.arena.observation import (
 )
 from sbl.arena.simulator import World
 from sbl.arena.world import Pose
-from sbl.errors import ConfigError
+from sbl.errors import ConfigError, SblError
 from sbl.percepts import Scene
 from sbl.wrappers import ImageTransform
 
@@ -82,6 +82,21 @@ def arena_config(
         f"config: expected an ArenaConfig, a mapping or a path to a .toml or .json file, "
         f"got {type(config).__name__}"
     )
+
+
+_MAX_SEED: Final = 2**63 - 1
+
+
+def _checked_seed(seed: object) -> int | None:
+    # Gymnasium takes any non-negative int (2**70 too) and raises its own error for the rest.
+    if seed is None:
+        return None
+    if isinstance(seed, bool) or not isinstance(seed, int | np.integer):
+        raise TypeError(f"reset: seed must be an integer or None, got {type(seed).__name__}")
+    value = int(seed)
+    if not 0 <= value <= _MAX_SEED:
+        raise ConfigError(f"reset: seed must be between 0 and 2**63 - 1, got {value}")
+    return value
 
 
 class ArenaEnv(gym.Env[Observation, np.int64]):
@@ -171,14 +186,27 @@ class ArenaEnv(gym.Env[Observation, np.int64]):
         space = self._env.observation_space
         assert isinstance(space, spaces.Dict)  # the world's, with the faults' percepts added
         self.observation_space = space
+        self._ready = False  # reset() comes first
+        self._closed = False
 
     # -- the Gymnasium API -------------------------------------------------------------------
 
     def reset(
-        self, *, seed: int | None = None, options: dict[str, Any] | None = None
+        self, *, seed: int | np.integer[Any] | None = None, options: dict[str, Any] | None = None
     ) -> tuple[Observation, dict[str, Any]]:
-        """Put the robot at the start; see the class docstring for ``seed`` and ``options``."""
-        observation, info = self._env.reset(seed=seed, options=options)
+        """Put the robot at the start; see the class docstring for ``seed`` and ``options``.
+
+        ``seed`` is ``None``, an ``int`` or a numpy integer from 0 to 2**63 - 1 (as ``sbl run
+        --seed``).
+
+        Raises:
+            TypeError: ``seed`` is not an integer (a float, a string, ``bool``).
+            SblError: ``seed`` is out of range, or the env is closed.
+        """
+        if self._closed:
+            raise SblError("ArenaEnv.reset: the env is closed")
+        observation, info = self._env.reset(seed=_checked_seed(seed), options=options)
+        self._ready = True
         return observation, info
 
     def step(
@@ -191,7 +219,14 @@ class ArenaEnv(gym.Env[Observation, np.int64]):
 
         Raises:
             ConfigError: the action is not an index of one of the actions.
+            SblError: the env was not reset yet, or is closed.
         """
+        if not self._ready:
+            raise SblError(
+                "ArenaEnv.step: the env is closed"
+                if self._closed
+                else "ArenaEnv.step: call reset() before the first step"
+            )
         observation, reward, terminated, truncated, info = self._env.step(action)
         return observation, reward, terminated, truncated, info
 
@@ -200,8 +235,10 @@ class ArenaEnv(gym.Env[Observation, np.int64]):
         return self._world.render()
 
     def close(self) -> None:
-        """Close the world and its wrappers."""
+        """Close the world and its wrappers (stepping or resetting after it is an error)."""
         self._env.close()
+        self._closed = True
+        self._ready = False
 
     # The world beneath holds the generator that reset(seed=...) seeds; the checker reads it.
     @property

@@ -1,22 +1,31 @@
 """The ``sbl`` command line: one subcommand a module, loaded only when it is used.
 
 Every :class:`~sbl.errors.SblError`, every usage error (an unknown option, a value of the wrong
-type) and every operating-system error on a file (a full disk, a folder that cannot be written)
-becomes one line on standard error and exit status 2, never a traceback. SIGTERM ends a command
+type), every operating-system error on a file (a full disk, a folder that cannot be written), a
+closed or full standard output and running out of memory become one line on standard error and
+exit status 2, never a traceback; what cannot be printed in a message (a newline or an escape
+sequence in a path) is written as an escape, so the line stays one line. A warning
+(:class:`~sbl.errors.SblWarning`) is one line too, ``sbl: warning: ...``. SIGTERM ends a command
 as Ctrl-C does, through its clean-up: no temporary file stays behind, and an output folder it did
 not finish stays marked ``INCOMPLETE``; the exit status is 143.
 """
 
 from __future__ import annotations
 
+import errno
 import importlib
+import os
 import sys
-from typing import Any
+import warnings
+from collections.abc import Iterator
+from contextlib import contextmanager, suppress
+from typing import Any, TextIO
 
 import click
 
 from sbl.cli.signals import Terminated, sigterm_unwinds
-from sbl.errors import SblError
+from sbl.errors import SblError, SblWarning
+from sbl.io import shown
 
 __all__ = ["main"]
 
@@ -59,23 +68,91 @@ def cli() -> None:
 
 
 def _os_error_line(exc: OSError) -> str:
-    where = f"{exc.filename}: " if exc.filename is not None else ""
+    where = f"{shown(exc.filename)}: " if exc.filename is not None else ""
     return f"{where}{exc.strerror or exc}"
+
+
+class _StdoutError(Exception):
+    """Writing to standard output failed (closed, full): not a file error of the command's."""
+
+    def __init__(self, cause: OSError) -> None:
+        super().__init__(cause.strerror or str(cause))
+        self.cause = cause
+
+
+class _NamedStdout:
+    # Standard output whose write errors say they are standard output's (click would turn a
+    # broken pipe into a silent exit 1, and a full disk would not name the file).
+    def __init__(self, stream: TextIO) -> None:
+        self._stream = stream
+
+    def __getattr__(self, name: str) -> Any:
+        return getattr(self._stream, name)
+
+    def write(self, text: str) -> int:
+        try:
+            return self._stream.write(text)
+        except OSError as exc:
+            raise _StdoutError(exc) from None
+
+    def flush(self) -> None:
+        try:
+            self._stream.flush()
+        except OSError as exc:
+            raise _StdoutError(exc) from None
+
+
+def _stdout_line(exc: _StdoutError) -> str:
+    if exc.cause.errno == errno.EPIPE:
+        return "standard output is closed (broken pipe): the rest of the output is lost"
+    return f"standard output: cannot write ({exc})"
+
+
+def _silence_stdout() -> None:
+    # Nothing more reaches the closed or full output, not even the flush at exit.
+    with suppress(OSError, ValueError, AttributeError):
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.__stdout__.fileno() if sys.__stdout__ else 1)
+
+
+@contextmanager
+def _one_line_warnings() -> Iterator[None]:
+    # sbl's warnings as one line each on standard error; others as Python shows them.
+    with warnings.catch_warnings():
+        shown_before = warnings.showwarning
+
+        def show(message: Any, category: type[Warning], *args: Any, **kwargs: Any) -> None:
+            if issubclass(category, SblWarning):
+                click.echo(f"sbl: warning: {shown(str(message))}", err=True)
+            else:
+                shown_before(message, category, *args, **kwargs)
+
+        warnings.showwarning = show
+        warnings.simplefilter("always", SblWarning)
+        yield
+
+
+def _error(line: str, status: int = 2) -> None:
+    click.echo(f"sbl: error: {shown(line)}", err=True)
+    sys.exit(status)
 
 
 def main(argv: list[str] | None = None) -> Any:
     """Entry point of the ``sbl`` console script."""
+    stdout = sys.stdout
+    sys.stdout = _NamedStdout(stdout)  # type: ignore[assignment]
     try:
-        with sigterm_unwinds():
-            return cli.main(args=argv, prog_name="sbl", standalone_mode=False)
+        with sigterm_unwinds(), _one_line_warnings():
+            result = cli.main(args=argv, prog_name="sbl", standalone_mode=False)
+            sys.stdout.flush()
+            return result
     except click.exceptions.Exit as exc:
         sys.exit(exc.exit_code)
     except click.UsageError as exc:
         # One line, as every bad input ends; the usage is one --help away.
         command = exc.ctx.command_path if exc.ctx is not None else "sbl"
         message = " ".join(exc.format_message().split())
-        click.echo(f"sbl: error: {message} (see '{command} --help')", err=True)
-        sys.exit(2)
+        _error(f"{message} (see '{command} --help')")
     except click.ClickException as exc:
         exc.show()
         sys.exit(exc.exit_code)
@@ -83,11 +160,18 @@ def main(argv: list[str] | None = None) -> Any:
         click.echo("sbl: aborted", err=True)
         sys.exit(130)
     except SblError as exc:
-        click.echo(f"sbl: error: {exc}", err=True)
-        sys.exit(2)
+        _error(str(exc))
+    except _StdoutError as exc:
+        sys.stdout = stdout
+        _silence_stdout()
+        _error(_stdout_line(exc))
     except OSError as exc:
-        click.echo(f"sbl: error: {_os_error_line(exc)}", err=True)
-        sys.exit(2)
+        _error(_os_error_line(exc))
+    except MemoryError:
+        _error("out of memory (an input too large for this machine, or a run too long)")
     except Terminated:
         click.echo("sbl: terminated", err=True)
         sys.exit(143)
+    finally:
+        if isinstance(sys.stdout, _NamedStdout):
+            sys.stdout = stdout

@@ -7,14 +7,19 @@ last line without ``"action"``, ``"goal": true`` where the platform signal was o
 run, so every line's scene is the one its action was taken in.
 
 A bad ``--config`` (or ``--out`` that is a file) ends before any work with one line and exit
-status 2. Every output is made in memory first and each file is written whole (atomically), so
-a failure leaves no file half-written.
+status 2. ``--steps`` is at most :data:`MAX_STEPS`; ``frames.jsonl`` is streamed to a temporary
+file as the walk goes (memory does not grow with it), and every output is renamed into place
+only once all are written (:class:`sbl.io.Staging`), so a failure leaves no file half-written
+and the previous walk's files as they were.
 """
 
 from __future__ import annotations
 
 import io
 import json
+import math
+import os
+from array import array
 from pathlib import Path
 from typing import Any
 
@@ -22,9 +27,14 @@ import click
 import numpy as np
 from numpy.typing import NDArray
 
-from sbl.io import atomic_write_bytes, atomic_write_text
+from sbl.io import Staging, create_temporary, named_os_error, shown
 
-__all__ = ["arena"]
+__all__ = ["MAX_STEPS", "arena"]
+
+MAX_STEPS = 1_000_000
+"""Most actions of one walk (``--steps``)."""
+# The trace drawn in topdown.png: at most this many points (a longer walk is thinned evenly).
+_TRACE_POINTS = 20_000
 
 _UPSCALE = 6
 # camera.png's longer side is upscaled to about this many pixels at most (a 64-pixel camera: 6×).
@@ -57,7 +67,11 @@ def _side_by_side(first: NDArray[np.uint8], last: NDArray[np.uint8]) -> NDArray[
 )
 @click.option("--seed", type=int, default=0, show_default=True, help="Seed of the env and walk.")
 @click.option(
-    "--steps", type=click.IntRange(min=0), default=200, show_default=True, help="Actions to take."
+    "--steps",
+    type=click.IntRange(min=0, max=MAX_STEPS),
+    default=200,
+    show_default=True,
+    help=f"Actions to take (at most {MAX_STEPS:,}).",
 )
 @click.option(
     "--out",
@@ -77,36 +91,62 @@ def arena(config_path: Path | None, seed: int, steps: int, out: Path) -> None:
         raise ConfigError(f"--seed must be between 0 and 2**63 - 1, got {seed}")
     config = ArenaConfig.from_file(config_path) if config_path is not None else ArenaConfig()
     check_output_folder(out, option="--out")
+    out.mkdir(parents=True, exist_ok=True)
     env = ArenaEnv(config, render_mode="rgb_array")
+    fd, frames_tmp = create_temporary(out, "frames.jsonl")
+    with Staging() as stage, os.fdopen(fd, "w", encoding="utf-8") as frames_file:
+        stage.adopt(frames_tmp, out / "frames.jsonl")
+        goals, first_image, xs, ys = _walk(env, seed, steps, frames_file, frames_tmp)
+        frames_file.close()
+        last_image = env.camera_image()
+
+        from sbl.arena.topdown import topdown_image
+
+        every = max(1, math.ceil(len(xs) / _TRACE_POINTS))
+        trace = [(xs[k], ys[k]) for k in range(0, len(xs), every)]
+        if (len(xs) - 1) % every:
+            trace.append((xs[-1], ys[-1]))
+        camera_png = _png_bytes(_side_by_side(first_image, last_image))
+        topdown_png = _png_bytes(topdown_image(config, env.pose, trace, env.platform, pixels=400))
+        camera = stage.write_bytes(out / "camera.png", camera_png)
+        topdown = stage.write_bytes(out / "topdown.png", topdown_png)
+        stage.commit()
+    click.echo(f"{steps} steps, {goals} frames on the platform")
+    for path in (out / "frames.jsonl", camera, topdown):
+        click.echo(f"wrote {shown(str(path))}")
+
+
+def _walk(
+    env: Any, seed: int, steps: int, frames: Any, frames_path: Path
+) -> tuple[int, NDArray[np.uint8], array[float], array[float]]:
+    # The walk, each frame written as it is seen: (frames on the platform, first image, trace).
     # The walk's choices have a generator of their own, apart from the world's noise.
     choices = np.random.default_rng([seed, 1])
     _, info = env.reset(seed=seed)
     first_image = env.camera_image()
-    lines: list[str] = []
-    positions = [(info["pose"].x, info["pose"].y)]
+    xs, ys = array("d", [info["pose"].x]), array("d", [info["pose"].y])
+    goals = 0
+
+    def write(record: dict[str, Any]) -> None:
+        try:
+            frames.write(json.dumps(record, allow_nan=False) + "\n")
+        except OSError as exc:
+            raise named_os_error(exc, str(frames_path)) from None
+
     for _ in range(steps):
         action = int(choices.integers(len(env.action_names)))
         record: dict[str, Any] = {"scene": info["scene"].to_json()}
         record["action"] = env.action_names[action]
         if info["on_platform"]:
             record["goal"] = True
-        lines.append(json.dumps(record, allow_nan=False))
+            goals += 1
+        write(record)
         _, _, _, _, info = env.step(action)
-        positions.append((info["pose"].x, info["pose"].y))
+        xs.append(info["pose"].x)
+        ys.append(info["pose"].y)
     last: dict[str, Any] = {"scene": info["scene"].to_json()}
     if info["on_platform"]:
         last["goal"] = True
-    lines.append(json.dumps(last, allow_nan=False))
-    last_image = env.camera_image()
-
-    from sbl.arena.topdown import topdown_image
-
-    camera_png = _png_bytes(_side_by_side(first_image, last_image))
-    topdown_png = _png_bytes(topdown_image(config, env.pose, positions, env.platform, pixels=400))
-    frames = atomic_write_text(out / "frames.jsonl", "\n".join(lines) + "\n")
-    camera = atomic_write_bytes(out / "camera.png", camera_png)
-    topdown = atomic_write_bytes(out / "topdown.png", topdown_png)
-    goals = sum(1 for line in lines if '"goal": true' in line)
-    click.echo(f"{steps} steps, {goals} frames on the platform")
-    for path in (frames, camera, topdown):
-        click.echo(f"wrote {path}")
+        goals += 1
+    write(last)
+    return goals, first_image, xs, ys

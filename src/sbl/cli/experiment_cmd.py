@@ -19,7 +19,7 @@ from sbl.cli.signals import Terminated, sigterm_unwinds
 from sbl.errors import ConfigError
 from sbl.experiments import EXPERIMENT_NAMES, get_experiment
 from sbl.experiments.backends import BACKENDS
-from sbl.experiments.outputs import reason, shown
+from sbl.experiments.outputs import holding, reason, shown
 from sbl.experiments.sweep import MAX_JOBS, MAX_SEEDS, run_experiment
 
 __all__ = ["experiment"]
@@ -95,7 +95,7 @@ def experiment(
 ) -> None:
     """Run NAME and print where its outputs went."""
     try:
-        with sigterm_unwinds():
+        with sigterm_unwinds(), holding(out):  # one writer per --out folder
             _experiment(name, seeds, jobs, backend, address, out, agents, progress, fresh)
     except Terminated:
         click.echo(

@@ -18,7 +18,9 @@ from sbl.agent import ARENA_AGENT
 from sbl.agent.agent import PLANNERS
 from sbl.arena import ArenaConfig
 from sbl.errors import ConfigError
-from sbl.runfiles import check_output_file, check_output_folder
+from sbl.folderlock import LOCK_NAME
+from sbl.io import shown
+from sbl.runfiles import check_output_file, check_output_folder, run_outputs
 from sbl.runner import StepRecord
 from sbl.session import (
     DWELL,
@@ -154,6 +156,8 @@ def run(
     model_out = (
         None if model_out_text is None else check_output_file(model_out_text, option="--model-out")
     )
+    if model_out is not None:
+        _check_not_an_output(model_out, out_text)
     config: ArenaConfig | None = None
     if env_id is None:
         for given, name in ((palette, "--palette"), (actions_text, "--actions")):
@@ -228,6 +232,20 @@ def run(
         click.echo(f"{name:>9}: {path}")
     if as_json:
         click.echo(json.dumps(obj))
+
+
+def _check_not_an_output(model_out: Path, out: str) -> None:
+    # The agent's state and the run's own files cannot share a name: one would silently lose.
+    target = model_out.resolve()
+    for output in [*run_outputs(out), Path(out) / LOCK_NAME]:
+        same = output.resolve() == target
+        if not same and output.exists() and model_out.exists():
+            same = output.samefile(model_out)
+        if same:
+            raise ConfigError(
+                f"--model-out {shown(str(model_out))}: is the run's own {output.name} in --out; "
+                "save the agent elsewhere"
+            )
 
 
 def _run_env(

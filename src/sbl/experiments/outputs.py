@@ -9,8 +9,9 @@ writes) that a killed run left behind.
 While an experiment runs, and whenever its run did not finish (killed, an error, a full disk),
 its folder holds a file named :data:`INCOMPLETE` (as ``sbl run``'s folders do): it is written
 before anything else and removed last, after the CSV, the plots and the summary. Running the
-command again resumes the run from its stored runs. Two runs into one folder at the same time
-are not supported: each removes the other's temporaries.
+command again resumes the run from its stored runs. ``sbl experiment`` holds the ``--out``
+folder's lock (:func:`holding`, :mod:`sbl.folderlock`) while it works: a second command into it
+ends at once, naming the first.
 """
 
 from __future__ import annotations
@@ -22,10 +23,12 @@ from contextlib import contextmanager, suppress
 from pathlib import Path
 
 from sbl.errors import ConfigError
-from sbl.io import INCOMPLETE, atomic_write_text, remove_stale_temporaries
+from sbl.folderlock import lock_folder
+from sbl.io import INCOMPLETE, atomic_write_text, create_exclusive, remove_stale_temporaries, shown
 
 __all__ = [
     "INCOMPLETE",
+    "holding",
     "is_complete",
     "mark_complete",
     "mark_incomplete",
@@ -35,18 +38,6 @@ __all__ = [
     "sweep_temporaries",
     "writing",
 ]
-
-
-def shown(path: str | bytes | os.PathLike[str]) -> str:
-    r"""``path`` for a one-line message: characters that are not printable written as escapes.
-
-    >>> shown("runs/a" + chr(13) + "b"), shown("été")
-    ('runs/a\\rb', 'été')
-    """
-    text = os.fsdecode(path)
-    if text.isprintable():
-        return text
-    return "".join(c if c.isprintable() else repr(c)[1:-1] for c in text)
 
 
 def reason(exc: OSError) -> str:
@@ -71,21 +62,8 @@ def writing(what: str, path: str | os.PathLike[str]) -> Iterator[None]:
         raise ConfigError(f"{shown(path)}: cannot write {what} ({reason(exc)})") from None
 
 
-def prepare(out: str | os.PathLike[str], name: str, *, files: tuple[str, ...] = ()) -> Path:
-    """The folder ``out/name``, made, checked writable, cleared of stale temporaries.
-
-    Args:
-        out: the output folder (``--out``).
-        name: the folder to write in it (an experiment's name; ``""``: ``out`` itself).
-        files: the names of files the run will replace there; each must not be a folder.
-
-    Returns:
-        ``out/name``.
-
-    Raises:
-        ConfigError: ``out`` is empty or has a NUL byte, or ``out/name`` cannot be made or
-            written (the message names ``--out``, the path and the system's reason).
-    """
+def _made(out: str | os.PathLike[str], name: str) -> tuple[str, Path, bool]:
+    # The folder out/name made (after the checks prepare documents); whether it was made now.
     text = os.fspath(out)
     if not text.strip():
         raise ConfigError("--out: the path is empty; give a folder (. for the current one)")
@@ -114,6 +92,50 @@ def prepare(out: str | os.PathLike[str], name: str, *, files: tuple[str, ...] = 
         raise ConfigError(
             f"--out {shown(text)}: cannot write into {where} ({reason(exc)})"
         ) from None
+    return text, folder, created
+
+
+@contextmanager
+def holding(out: str | os.PathLike[str]) -> Iterator[Path]:
+    """Hold the lock of the output folder ``out`` (made if need be) for the ``with`` block.
+
+    Raises:
+        ConfigError: ``out`` cannot be made or written (as :func:`prepare` says), or another
+            command holds its lock (naming its pid).
+    """
+    _, folder, created = _made(out, "")
+    try:
+        lock = lock_folder(folder, option="--out")
+    except ConfigError:
+        if created:  # leave no empty folder behind
+            with suppress(OSError):
+                folder.rmdir()
+        raise
+    try:
+        yield folder
+    finally:
+        lock.release()
+        if created:  # a command that ended before writing anything leaves no empty folder
+            with suppress(OSError):
+                folder.rmdir()
+
+
+def prepare(out: str | os.PathLike[str], name: str, *, files: tuple[str, ...] = ()) -> Path:
+    """The folder ``out/name``, made, checked writable, cleared of stale temporaries.
+
+    Args:
+        out: the output folder (``--out``).
+        name: the folder to write in it (an experiment's name; ``""``: ``out`` itself).
+        files: the names of files the run will replace there; each must not be a folder.
+
+    Returns:
+        ``out/name``.
+
+    Raises:
+        ConfigError: ``out`` is empty or has a NUL byte, or ``out/name`` cannot be made or
+            written (the message names ``--out``, the path and the system's reason).
+    """
+    text, folder, created = _made(out, name)
     try:
         for child in files:
             if (folder / child).is_dir():
@@ -136,7 +158,7 @@ def _probe(folder: Path) -> None:
     # One byte written and removed: fails as the run's first file would (permissions, a
     # read-only or full file system, a file-size limit of 0).
     probe = folder / f".write-check.{secrets.token_hex(6)}.tmp"
-    fd = os.open(probe, os.O_WRONLY | os.O_CREAT | os.O_EXCL | getattr(os, "O_BINARY", 0), 0o666)
+    fd = create_exclusive(probe)
     try:
         os.write(fd, b"\n")
     finally:
