@@ -43,16 +43,16 @@ __all__ = [
     "check_depth",
     "create_exclusive",
     "create_temporary",
+    "decode_utf8",
+    "iter_lines",
     "loads_json",
     "named_os_error",
     "open_regular",
     "read_bytes",
-    "decode_utf8",
-    "iter_lines",
     "read_text",
     "remove_stale_temporaries",
-    "unique_keys",
     "shown",
+    "unique_keys",
 ]
 
 INCOMPLETE = "INCOMPLETE"
@@ -268,9 +268,7 @@ def atomic_write_json(path: str | os.PathLike[str], obj: Any, *, indent: int | N
     )
 
 
-def open_regular(
-    path: str | os.PathLike[str], *, what: str, error: type[SblError]
-) -> IO[bytes]:
+def open_regular(path: str | os.PathLike[str], *, what: str, error: type[SblError]) -> IO[bytes]:
     """Open ``path`` for reading, binary, if it is a regular file; ``error`` naming it if not.
 
     A FIFO, a device, a socket or a folder is refused before a byte is read (the open does not
@@ -317,7 +315,9 @@ def read_bytes(
         try:
             data = handle.read(limit + 1)
         except OSError as exc:
-            raise error(f"{shown(os.fspath(path))}: cannot read the {what} ({exc.strerror})") from None
+            raise error(
+                f"{shown(os.fspath(path))}: cannot read the {what} ({exc.strerror})"
+            ) from None
     if len(data) > limit:
         raise error(
             f"{shown(os.fspath(path))}: the {what} is larger than {_size(limit)} "
@@ -369,7 +369,7 @@ def iter_lines(
 ) -> Iterator[tuple[int, str]]:
     """``(number, text)`` of each line of the regular file ``path``, read one line at a time.
 
-    Lines end at ``\\n`` only (a U+2028 inside a JSON string is no line break), each holds at most
+    Lines end at a newline only (a U+2028 inside a JSON string is no line break), each holds at most
     ``limit`` bytes and is UTF-8 (a byte order mark before the first is dropped); memory does not
     grow with the file.
 
@@ -391,7 +391,9 @@ def iter_lines(
             if body.endswith(b"\r"):
                 body = body[:-1]
             if len(body) > limit:
-                raise error(f"{name}:{number}: a line longer than {_size(limit)} (the most sbl reads)")
+                raise error(
+                    f"{name}:{number}: a line longer than {_size(limit)} (the most sbl reads)"
+                )
             if number == 1 and body.startswith(_BOM):
                 body = body[len(_BOM) :]
             yield number, decode_utf8(body, where=f"{name}:{number}", what="line", error=error)

@@ -72,6 +72,7 @@ def _remove_stale_partials(folder: Path) -> None:
             if path.is_file() and not path.is_symlink():
                 path.unlink(missing_ok=True)
 
+
 TRACE_COLUMNS = ("trial", "x", "y", "heading")
 """``trace.csv``: one pose a line, the trial's start pose first (trials count from 1)."""
 

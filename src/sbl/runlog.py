@@ -28,7 +28,15 @@ from sbl.errors import LogError, SceneError
 from sbl.io import MAX_TEXT_BYTES, atomic_write_text, iter_lines, loads_json, named_os_error, shown
 from sbl.percepts import Scene, name_problem
 
-__all__ = ["MAX_LINE_BYTES", "LogEntry", "LogWriter", "entry_from_json", "iter_log", "read_log", "write_log"]
+__all__ = [
+    "MAX_LINE_BYTES",
+    "LogEntry",
+    "LogWriter",
+    "entry_from_json",
+    "iter_log",
+    "read_log",
+    "write_log",
+]
 
 MAX_LINE_BYTES = MAX_TEXT_BYTES
 """Longest line of a log ``sbl`` reads (1 MiB); a log may have any number of lines."""
@@ -91,7 +99,7 @@ def iter_log(path: str | os.PathLike[str]) -> Iterator[LogEntry]:
     """Read and validate a log one line at a time; blank lines are skipped.
 
     Memory does not grow with the log: each line is read, validated and handed on. Lines end at
-    ``\\n`` only, so a U+2028 inside a name is no line break; a UTF-8 byte order mark is dropped.
+    a newline only, so a U+2028 inside a name is no line break; a UTF-8 byte order mark is dropped.
     Only a regular file is read, each line at most :data:`MAX_LINE_BYTES`.
 
     Raises:

@@ -110,6 +110,7 @@ def test_sigterm_leaves_no_temporary_and_marks_the_folder_incomplete(tmp_path: P
         stderr=subprocess.PIPE,
         text=True,
     )
+
     def partial() -> Path | None:
         found = sorted(out.glob(".log.jsonl.*.partial")) if out.is_dir() else []
         return found[0] if found else None

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import re
 import sys
+import warnings
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import asdict, dataclass
 from pathlib import Path
@@ -18,9 +19,10 @@ import numpy as np
 
 from sbl.agent.config import ARENA_AGENT, PLANNERS, AgentConfig
 from sbl.agent.goals import GoalMemory, GoalScene
-from sbl.errors import ConfigError, ModelError
-from sbl.io import atomic_write_json, loads_json, read_text
+from sbl.errors import ConfigError, ModelError, SblWarning
+from sbl.io import atomic_write_json, loads_json, read_text, shown
 from sbl.learner import Learner, LearnerConfig
+from sbl.learner.model_io import MAX_MODEL_BYTES
 from sbl.percepts import Scene
 from sbl.planner import (
     FeatureScales,
@@ -391,7 +393,8 @@ class SblAgent:
         raw = _read_json(path)
         if isinstance(raw, dict) and raw.get("format") == "sbl-model":
             agent = cls(actions, seed=seed)
-            agent.learner = Learner.from_json(raw, where=str(path))
+            agent.learner = Learner.from_json(raw, where=shown(str(path)))
+            _warn_of_unknown_actions(agent.learner, actions, path)
             return agent
         agent = cls.from_json(raw, where=str(path))
         if agent.actions != tuple(actions):
@@ -399,8 +402,24 @@ class SblAgent:
         return agent
 
 
+def _warn_of_unknown_actions(learner: Learner, actions: Sequence[str], path: str | Path) -> None:
+    # A model of another robot's actions is kept (its rules stay), but never silently.
+    spoken = set(learner.actions) | {rule.action for rule in learner.rules}
+    missing = sorted(spoken - set(actions))
+    if missing:
+        listed = ", ".join(shown(repr(name)) for name in missing[:5])
+        more = f" and {len(missing) - 5} more" if len(missing) > 5 else ""
+        warnings.warn(
+            SblWarning(
+                f"{shown(str(path))}: the model has rules for actions this agent lacks "
+                f"({listed}{more}); they are kept but never used"
+            ),
+            stacklevel=3,
+        )
+
+
 def _read_json(path: str | Path) -> Any:
-    text = read_text(path, what="agent state", error=ModelError)
+    text = read_text(path, what="agent state", error=ModelError, limit=MAX_MODEL_BYTES)
     # Any finite number: a long run's second moments pass 1e12; Learner.from_json checks them.
     return loads_json(text, where=str(path), error=ModelError, magnitude=sys.float_info.max)
 

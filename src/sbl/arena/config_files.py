@@ -19,7 +19,16 @@ from typing import Any, TypeVar
 
 from sbl.arena.values import describe, parse_value
 from sbl.errors import ConfigError
-from sbl.io import MAX_DEPTH, MAX_INT_DIGITS, MAX_MAGNITUDE, check_depth, loads_json, read_text
+from sbl.io import (
+    MAX_DEPTH,
+    MAX_INT_DIGITS,
+    MAX_MAGNITUDE,
+    MAX_TEXT_BYTES,
+    check_depth,
+    loads_json,
+    read_text,
+    shown,
+)
 
 __all__ = ["config_from_file", "config_from_mapping"]
 
@@ -50,16 +59,17 @@ def config_from_file(
     path: str | Path, *, build: Callable[..., Config], sections: Mapping[str, type]
 ) -> Config:
     """:meth:`ArenaConfig.from_file <sbl.arena.config.ArenaConfig.from_file>`."""
-    where = str(path)
+    where = shown(str(path))
     file = Path(path)
-    text = read_text(file, what="config", error=ConfigError)
-    raw: Any
-    if file.suffix.lower() == ".json":
-        raw = loads_json(text, where=where, error=ConfigError)
-    elif file.suffix.lower() == ".toml":
-        raw = _loads_toml(text, where)
-    else:
+    suffix = file.suffix.lower()
+    if suffix not in (".json", ".toml"):  # before a byte is read (/dev/zero is no config)
         raise ConfigError(f"{where}: expected a .toml or .json file")
+    text = read_text(file, what="config", error=ConfigError, limit=MAX_TEXT_BYTES)
+    raw: Any
+    if suffix == ".json":
+        raw = loads_json(text, where=where, error=ConfigError)
+    else:
+        raw = _loads_toml(text, where)
     if not isinstance(raw, Mapping):
         raise ConfigError(f"{where}: expected a table of settings at the top level")
     return config_from_mapping(raw, where, build=build, sections=sections)

@@ -140,7 +140,7 @@ def _error(line: str, status: int = 2) -> None:
 def main(argv: list[str] | None = None) -> Any:
     """Entry point of the ``sbl`` console script."""
     stdout = sys.stdout
-    sys.stdout = _NamedStdout(stdout)  # type: ignore[assignment]
+    sys.stdout = _NamedStdout(stdout)
     try:
         with sigterm_unwinds(), _one_line_warnings():
             result = cli.main(args=argv, prog_name="sbl", standalone_mode=False)

@@ -24,7 +24,7 @@ from sbl.experiments.outputs import shown, writing
 from sbl.experiments.spec import Experiment, Job, Row
 from sbl.io import atomic_write_json, loads_json, read_text
 
-__all__ = ["key", "load_part", "part_path", "store_part"]
+__all__ = ["MAX_PART_BYTES", "key", "load_part", "part_path", "store_part"]
 
 _HINT = "delete it (or run with --fresh) to recompute the run"
 
@@ -48,6 +48,10 @@ def part_path(out_dir: Path, job: Job) -> Path:
     return out_dir / "runs" / job.config / job.agent / f"seed-{job.seed}.json"
 
 
+MAX_PART_BYTES = 64 << 20
+"""Largest stored run read back (64 MiB; one run's rows are kilobytes)."""
+
+
 def load_part(path: Path, experiment: Experiment, job: Job) -> list[Row] | None:
     """The stored rows of ``job`` at ``path``, or None where there are none of its key.
 
@@ -58,7 +62,7 @@ def load_part(path: Path, experiment: Experiment, job: Job) -> list[Row] | None:
     if not path.exists() and not path.is_symlink():
         return None
     try:
-        text = read_text(path, what="stored run", error=ConfigError)
+        text = read_text(path, what="stored run", error=ConfigError, limit=MAX_PART_BYTES)
     except ConfigError as exc:  # it names the file as it is: keep the line one line
         raise ConfigError(shown(str(exc))) from None
     if not text.strip():

@@ -12,7 +12,7 @@ from typing import Any
 from sbl.errors import ConfigError
 from sbl.io import atomic_write_text, read_text
 
-__all__ = ["as_bool", "as_float", "cell", "group_by", "read_csv", "write_csv"]
+__all__ = ["MAX_CSV_BYTES", "as_bool", "as_float", "cell", "group_by", "read_csv", "write_csv"]
 
 
 def cell(value: Any) -> str:
@@ -50,13 +50,17 @@ def write_csv(path: Path, rows: Iterable[Mapping[str, Any]], columns: Sequence[s
     return atomic_write_text(path, buffer.getvalue())
 
 
+MAX_CSV_BYTES = 1 << 30
+"""Largest CSV read back for the plots and the summary (1 GiB)."""
+
+
 def read_csv(path: Path) -> list[dict[str, str]]:
     """The rows of a CSV written by :func:`write_csv`, as strings.
 
     Raises:
         ConfigError: the file cannot be read or is not UTF-8 text.
     """
-    text = read_text(path, what="CSV file", error=ConfigError)
+    text = read_text(path, what="CSV file", error=ConfigError, limit=MAX_CSV_BYTES)
     return list(csv.DictReader(io.StringIO(text, newline="")))
 
 

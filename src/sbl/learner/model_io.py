@@ -25,7 +25,7 @@ from collections.abc import Mapping
 from typing import Any, Final
 
 from sbl.errors import ConfigError, ModelError, SceneError
-from sbl.io import MAX_MAGNITUDE, atomic_write_text, check_depth, loads_json, read_text
+from sbl.io import MAX_MAGNITUDE, atomic_write_text, check_depth, loads_json, read_text, shown
 from sbl.learner.config import LearnerConfig
 from sbl.learner.expressions import (
     CondAnd,
@@ -45,7 +45,10 @@ from sbl.learner.rules import ChangeStats, Rule
 from sbl.learner.state import LearnerState
 from sbl.percepts import ATTRIBUTES, Feature, Scene, name_problem
 
-__all__ = ["FORMAT", "VERSION", "dumps", "from_json", "load", "save", "to_json"]
+__all__ = ["FORMAT", "MAX_MODEL_BYTES", "VERSION", "dumps", "from_json", "load", "save", "to_json"]
+
+MAX_MODEL_BYTES: Final = 64 << 20
+"""Largest model (and agent state) file ``sbl`` reads: 64 MiB (about 50,000 rules)."""
 
 FORMAT: Final = "sbl-model"
 VERSION: Final = 1
@@ -464,13 +467,19 @@ def load(path: str | os.PathLike[str]) -> tuple[LearnerConfig, LearnerState]:
             UTF-8 JSON within :func:`sbl.io.loads_json`'s limits, a truncation, an unknown
             operator or any other malformed part.
     """
-    name = str(path)
-    text = read_text(path, what="model", error=ModelError)
+    name = shown(os.fspath(path))
+    text = read_text(path, what="model", error=ModelError, limit=MAX_MODEL_BYTES)
     # Parsed leniently first, so that a NaN, an infinity or a number out of range is refused
     # by the decoder, which names its line (the rule's) and key; what the plain parser cannot
     # survive (nesting thousands deep, integers of thousands of digits) is left to loads_json.
     try:
-        raw = json.loads(text)
+        raw = json.loads(text, object_pairs_hook=_unique_pairs)
+    except _DuplicateKeyError as exc:
+        needle = json.dumps(exc.key, ensure_ascii=False) + ":"
+        raise ModelError(
+            f"{name}{_locate(text, (needle,), nth=2)}: the key {shown(repr(exc.key))} is given "
+            "twice in one object"
+        ) from None
     except json.JSONDecodeError as exc:
         raise ModelError(
             f"{name}:{exc.lineno}: not valid JSON, truncated? ({exc.msg}, column {exc.colno})"
@@ -485,10 +494,29 @@ def load(path: str | os.PathLike[str]) -> tuple[LearnerConfig, LearnerState]:
         raise ModelError(f"{name}{_locate(text, exc.needles)}: {exc}") from None
 
 
-def _locate(text: str, needles: tuple[str, ...]) -> str:
-    lines = text.splitlines()
+class _DuplicateKeyError(Exception):
+    def __init__(self, key: str) -> None:
+        super().__init__(key)
+        self.key = key
+
+
+def _unique_pairs(pairs: list[tuple[str, Any]]) -> dict[str, Any]:
+    # A hand-merged model with a second "rules": [] must not load with no rules.
+    obj = dict(pairs)
+    if len(obj) < len(pairs):
+        seen: set[str] = set()
+        for key, _ in pairs:
+            if key in seen:
+                raise _DuplicateKeyError(key)
+            seen.add(key)
+    return obj
+
+
+def _locate(text: str, needles: tuple[str, ...], *, nth: int = 1) -> str:
+    # ":LINE" of the nth line holding a needle (the last one found if fewer), best needle first.
+    lines = text.split("\n")  # as JSON counts lines: U+2028 inside a string is no line break
     for needle in needles:
-        for number, line in enumerate(lines, start=1):
-            if needle in line:
-                return f":{number}"
+        found = [number for number, line in enumerate(lines, start=1) if needle in line]
+        if found:
+            return f":{found[min(nth, len(found)) - 1]}"
     return ""
