@@ -1,24 +1,36 @@
 # ruff: noqa: E501  (the cases are long literal inputs, clearer on one line each)
-"""Every family of bad input of issue 12, tried on the real command line: exit 2 and one line?
+"""Every family of bad input of issues 12 and 22, tried on the real command line: exit 2, one line?
 
 Run: ``python benchmarks/bad_inputs.py``. Prints a Markdown table, one row a case: the family,
 the case, the exit status, whether it ended as promised (status 2, one line on standard error,
-no traceback) and that line. The library calls at the end are made in this process and must
-raise an ``SblError`` or a ``TypeError`` of one line. The regression tests of each family are in
-``tests/`` (``test_run_outputs.py``, ``test_learner_inputs.py``, ``test_fuzz.py``, ...).
+no traceback, nothing unprintable in it) and that line. The library calls at the end are made in
+this process and must raise an ``SblError`` or a ``TypeError`` of one line. Issue 22's promises
+that are not an exit 2 (a second writer refused while the first goes on, a planted symbolic link
+not followed, a failed run leaving the previous one byte for byte, a mode kept, a byte order
+mark accepted, a warning line) are checked by the functions of the second table. The closing
+lines count the cases tried and handled by family. The regression tests of each family are in
+``tests/`` (``test_run_outputs.py``, ``test_one_writer.py``, ``test_bounded_reading.py``,
+``test_cli_one_line.py``, ``test_learner_inputs.py``, ``test_fuzz.py``, ...).
 """
 
 import json
 import math
 import os
 import resource
+import shutil
+import stat
 import subprocess
 import sys
 import tempfile
+import time
+from collections import Counter
 from pathlib import Path
+
+import numpy as np
 
 from sbl.arena import ArenaEnv
 from sbl.errors import SblError
+from sbl.io import atomic_write_text
 from sbl.learner import Learner
 
 D = Path(tempfile.mkdtemp(prefix="sbl-bad-inputs-"))
@@ -298,6 +310,147 @@ cases = [
     ),
 ]
 
+# -- issue 22 ---------------------------------------------------------------------------------
+os.mkfifo(D / "fifo.jsonl")
+os.mkfifo(D / "fifo.toml")
+(D / "zero.json").symlink_to("/dev/zero")
+(D / "urandom.json").symlink_to("/dev/urandom")
+(D / "adir.json").mkdir()
+NASTY = "evil\nsbl: ok\x1b[2J\u2028"
+w(NASTY + ".jsonl", '{"scene": 1}\n')
+w(NASTY + ".toml", "[arena]\nsize = -1\n")
+w("out" + NASTY, "a file")
+big_config = D / "big.json"
+with big_config.open("wb") as _handle:
+    _handle.write(b"{" + b" " * (1 << 20) + b"}")
+big_model = D / "big-model.json"
+with big_model.open("wb") as _handle:
+    _handle.write(b"{" + b" " * (64 << 20) + b"}")
+model_text = (D / "base" / "model.json").read_text()
+cases += [
+    ("special files", "log /dev/zero", ["learn", "/dev/zero"]),
+    ("special files", "log a FIFO", ["learn", str(D / "fifo.jsonl")]),
+    ("special files", "config /dev/zero (no suffix)", ["run", "--config", "/dev/zero"]),
+    ("special files", "config zero.json -> /dev/zero", ["run", "--config", str(D / "zero.json")]),
+    ("special files", "config a FIFO", ["run", "--config", str(D / "fifo.toml")]),
+    (
+        "special files",
+        "sbl arena --config a FIFO",
+        ["arena", "--config", str(D / "fifo.toml"), "--out", str(D / "a1")],
+    ),
+    (
+        "special files",
+        "model /dev/urandom",
+        ["learn", str(D / "ok.jsonl"), "--model-in", str(D / "urandom.json")],
+    ),
+    (
+        "special files",
+        "agent state /dev/zero",
+        ["run", "--model-in", str(D / "zero.json"), "--out", str(D / "o17")],
+    ),
+    (
+        "special files",
+        "model a folder",
+        ["learn", str(D / "ok.jsonl"), "--model-in", str(D / "adir.json")],
+    ),
+    ("limits", "config of 1 MiB + 2 bytes", ["run", "--config", str(big_config)]),
+    (
+        "limits",
+        "log line of 2 MiB",
+        ["learn", w("long.jsonl", '{"scene": {}, "action": "' + "f" * (2 << 20) + '"}\n')],
+    ),
+    (
+        "limits",
+        "model of 64 MiB + 2 bytes",
+        ["learn", str(D / "ok.jsonl"), "--model-in", str(big_model)],
+    ),
+    ("limits", "sbl arena --steps 10^7", ["arena", "--steps", "10000000", "--out", str(D / "a2")]),
+    (
+        "nothing silent",
+        "--model-out OUT/log.jsonl",
+        ["run", "--out", str(D / "o18"), "--model-out", str(D / "o18" / "log.jsonl")],
+    ),
+    (
+        "nothing silent",
+        "--model-out OUT/model.json",
+        ["run", "--out", str(D / "o18"), "--model-out", str(D / "o18" / "model.json")],
+    ),
+    (
+        "nothing silent",
+        "--model-out OUT/../OUT/summary.json",
+        [
+            "run",
+            "--out",
+            str(D / "o18"),
+            "--model-out",
+            str(D / "o18" / ".." / "o18" / "summary.json"),
+        ],
+    ),
+    (
+        "nothing silent",
+        'model with a second "rules": []',
+        [
+            "learn",
+            str(D / "ok.jsonl"),
+            "--model-in",
+            w("dup.json", model_text.rstrip().removesuffix("}") + ', "rules": []}'),
+        ],
+    ),
+    (
+        "nothing silent",
+        "agent state with a key twice",
+        [
+            "run",
+            "--model-in",
+            w("dups.json", json.dumps(state)[:-1] + ', "format": "sbl-agent"}'),
+            "--out",
+            str(D / "o19"),
+        ],
+    ),
+    (
+        "nothing silent",
+        "JSON config with a key twice",
+        ["run", "--config", w("dupc.json", '{"arena": {"size": 2}, "arena": {"size": 3}}')],
+    ),
+    (
+        "nothing silent",
+        "log line with a key twice",
+        ["learn", w("dupl.jsonl", '{"scene": {}, "scene": {"a": {"value": 1}}}\n')],
+    ),
+    (
+        "one line",
+        "sbl learn LOG with newline + ESC in its name",
+        ["learn", str(D / (NASTY + ".jsonl"))],
+    ),
+    (
+        "one line",
+        "sbl run --config with newline + ESC",
+        ["run", "--config", str(D / (NASTY + ".toml"))],
+    ),
+    (
+        "one line",
+        "sbl arena --config with newline + ESC",
+        ["arena", "--config", str(D / (NASTY + ".toml")), "--out", str(D / "a3")],
+    ),
+    (
+        "one line",
+        "sbl run --out a file with newline + ESC",
+        ["run", "--out", str(D / ("out" + NASTY))],
+    ),
+    ("one line", "sbl learn missing LOG with newline + ESC", ["learn", str(D / "missing" / NASTY)]),
+    (
+        "one line",
+        "U+2028 in a log line names line 1",
+        [
+            "learn",
+            w(
+                "u2028.jsonl",
+                '{"scene": {"a\u2028b": {"value": 1}}, "action": "f"}\n{"scene": {}}\n',
+            ),
+        ],
+    ),
+]
+
 
 def _full_disk() -> None:
     resource.setrlimit(resource.RLIMIT_FSIZE, (20000, 20000))
@@ -316,12 +469,19 @@ for family, what, args in [*cases, full_disk]:
         timeout=300,
         preexec_fn=pre,
         cwd=D,
+        stdin=subprocess.DEVNULL,
     )
-    err = done.stderr.strip().splitlines()
-    ok = done.returncode == 2 and len(err) == 1 and "Traceback" not in done.stderr
+    err = done.stderr.strip().split("\n")
+    ok = (
+        done.returncode == 2
+        and len(err) == 1
+        and "Traceback" not in done.stderr
+        and err[0].isprintable()
+    )
     rows.append((family, what, done.returncode, len(err), ok, err[-1][:110] if err else ""))
+    shown_line = err[-1][:100].encode("unicode_escape").decode() if err else ""
     print(
-        f"| {family} | {what} | {done.returncode} | {'yes' if ok else 'NO'} | {err[-1][:100] if err else ''} |",
+        f"| {family} | {what} | {done.returncode} | {'yes' if ok else 'NO'} | {shown_line} |",
         flush=True,
     )
 
@@ -338,13 +498,256 @@ lib = [
     ('reset(options={"start": "abc"})', lambda: env.reset(options={"start": "abc"})),
     ("scene_at((nan, 1, 0))", lambda: env.scene_at((math.nan, 1.0, 0.0))),
     ("scene_at((50, 1, 0)) outside", lambda: env.scene_at((50.0, 1.0, 0.0))),
+    ("reset(seed=1.5)", lambda: ArenaEnv().reset(seed=1.5)),
+    ('reset(seed="3")', lambda: ArenaEnv().reset(seed="3")),
+    ("reset(seed=-1)", lambda: ArenaEnv().reset(seed=-1)),
+    ("reset(seed=2**70)", lambda: ArenaEnv().reset(seed=2**70)),
+    ("step before reset", lambda: ArenaEnv().step(0)),
+    ("step after close", lambda: (lambda e: (e.reset(seed=0), e.close(), e.step(0)))(ArenaEnv())),
 ]
+tally: Counter[tuple[str, bool]] = Counter((family, ok) for family, _, _, _, ok, _ in rows)
 for what, call in lib:
     try:
         call()
         print(f"| library | {what} | accepted | NO |")
+        tally["library", False] += 1
     except (SblError, TypeError) as exc:
         one = "\n" not in str(exc)
+        tally["library", one] += 1
         print(
             f"| library | {what} | {type(exc).__name__} | {'yes' if one else 'NO'} | {str(exc)[:100]} |"
         )
+
+# -- issue 22: promises that are not an exit 2 ------------------------------------------------
+
+
+def sbl(*args, **kwargs):
+    return subprocess.run(
+        [sys.executable, "-m", "sbl", *args], capture_output=True, text=True, timeout=300, **kwargs
+    )
+
+
+def busy_folder(second):
+    out = D / f"busy-{len(second)}"
+    first = subprocess.Popen(
+        [
+            sys.executable,
+            "-m",
+            "sbl",
+            "run",
+            "--trials",
+            "200",
+            "--max-actions",
+            "100000",
+            "--out",
+            str(out),
+        ],
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+    )
+    try:
+        deadline = time.monotonic() + 60
+        while time.monotonic() < deadline and not any(out.glob(".log.jsonl.*.partial")):
+            time.sleep(0.1)
+        done = sbl(*second, "--out", str(out))
+        err = done.stderr.strip().split("\n")
+        ok = done.returncode == 2 and len(err) == 1 and f"process {first.pid}" in err[0]
+        return ok and first.poll() is None, err[-1]
+    finally:
+        first.kill()
+        first.wait()
+
+
+def planted_symlinks():
+    out = D / "planted"
+    out.mkdir()
+    victim = D / "victim-bashrc"
+    victim.write_text("precious\n")
+    for name in (".log.jsonl.partial", ".trace.csv.partial", ".summary.json.partial"):
+        (out / name).symlink_to(victim)
+    done = sbl("run", "--trials", "1", "--max-actions", "5", "--out", str(out))
+    ok = done.returncode == 0 and victim.read_text() == "precious\n"
+    return ok, f"exit {done.returncode}; the link's target {'untouched' if ok else 'WRITTEN'}"
+
+
+def planted_lock():
+    out = D / "planted-lock"
+    out.mkdir()
+    victim = D / "victim-lock"
+    victim.write_text("precious\n")
+    (out / ".sbl-lock").symlink_to(victim)
+    done = sbl("run", "--trials", "1", "--max-actions", "5", "--out", str(out))
+    err = done.stderr.strip().split("\n")
+    ok = done.returncode == 2 and len(err) == 1 and victim.read_text() == "precious\n"
+    return ok, err[-1]
+
+
+def stale_lock():
+    out = D / "stale"
+    out.mkdir()
+    dead = subprocess.run(
+        [sys.executable, "-c", "import os; print(os.getpid())"], capture_output=True, text=True
+    )
+    (out / ".sbl-lock").write_text(dead.stdout)
+    done = sbl("run", "--trials", "1", "--max-actions", "5", "--out", str(out))
+    return done.returncode == 0 and (out / "summary.json").exists(), f"exit {done.returncode}"
+
+
+def full_tmpfs():
+    if os.geteuid() != 0 or shutil.which("mount") is None:
+        return None, "skipped: mounting a tmpfs needs root"
+    disk = D / "disk"
+    disk.mkdir()
+    mounted = subprocess.run(
+        ["mount", "-t", "tmpfs", "-o", "size=4m", "tmpfs", str(disk)],
+        capture_output=True,
+        text=True,
+    )
+    if mounted.returncode != 0:
+        return None, f"skipped: {mounted.stderr.strip()}"
+    try:
+        out = disk / "out"
+        args = [
+            "run",
+            "--trials",
+            "1",
+            "--max-actions",
+            "40",
+            "--out",
+            str(out),
+            "--model-out",
+            str(disk / "agent.json"),
+        ]
+        if sbl(*args).returncode != 0:
+            return False, "the first run failed"
+        before = {p.name: p.read_bytes() for p in out.iterdir()}
+        agent = (disk / "agent.json").read_bytes()
+        pages = sum(-(-len(b) // 4096) for n, b in before.items() if not n.endswith("png"))
+        free = os.statvfs(disk).f_bavail * os.statvfs(disk).f_frsize
+        with (disk / "filler").open("wb") as handle:
+            os.posix_fallocate(handle.fileno(), 0, max(0, free - (pages + 2) * 4096))
+        done = sbl(*args, "--seed", "1")
+        err = done.stderr.strip().split("\n")
+        same = all((out / n).read_bytes() == b for n, b in before.items())
+        same = same and (disk / "agent.json").read_bytes() == agent
+        return done.returncode == 2 and len(err) == 1 and same, err[-1]
+    finally:
+        subprocess.run(["umount", "-l", str(disk)], check=False)
+
+
+def mode_kept():
+    path = D / "private.json"
+    path.write_text("{}")
+    path.chmod(0o600)
+    atomic_write_text(path, "{}\n")
+    mode = stat.S_IMODE(path.stat().st_mode)
+    return mode == 0o600, f"0600 rewritten: {mode:04o}"
+
+
+def bom_accepted():
+    log = D / "bom.jsonl"
+    log.write_bytes(b"\xef\xbb\xbf" + (D / "ok.jsonl").read_bytes())
+    done = sbl("learn", str(log))
+    return done.returncode == 0, f"exit {done.returncode}"
+
+
+def foreign_actions_warned():
+    learner = Learner.load(D / "base" / "model.json")
+    text = learner.dumps().replace('"action": "forward"', '"action": "jump"')
+    model = Path(w("foreign.json", text))
+    done = sbl(
+        "run",
+        "--trials",
+        "1",
+        "--max-actions",
+        "3",
+        "--model-in",
+        str(model),
+        "--out",
+        str(D / "o20"),
+    )
+    warnings = [line for line in done.stderr.splitlines() if line.startswith("sbl: warning:")]
+    return done.returncode == 0 and len(warnings) == 1, warnings[0][
+        :100
+    ] if warnings else done.stderr[-100:]
+
+
+def closed_stdout():
+    reader = subprocess.Popen(["head", "-c", "1"], stdin=subprocess.PIPE, stdout=subprocess.DEVNULL)
+    log = D / "many.jsonl"
+    log.write_text((D / "ok.jsonl").read_text() * 400)
+    done = subprocess.run(
+        [sys.executable, "-m", "sbl", "learn", str(log)],
+        stdout=reader.stdin,
+        stderr=subprocess.PIPE,
+        text=True,
+        timeout=300,
+    )
+    reader.stdin.close()
+    reader.wait()
+    err = done.stderr.strip().split("\n")
+    return done.returncode == 2 and len(err) == 1 and "standard output is closed" in err[0], err[-1]
+
+
+def full_stdout():
+    with open("/dev/full", "w") as full:
+        done = subprocess.run(
+            [sys.executable, "-m", "sbl", "learn", str(D / "ok.jsonl")],
+            stdout=full,
+            stderr=subprocess.PIPE,
+            text=True,
+            timeout=300,
+        )
+    err = done.stderr.strip().split("\n")
+    return done.returncode == 2 and len(err) == 1 and "standard output" in err[0], err[-1]
+
+
+def numpy_seed():
+    ArenaEnv().reset(seed=np.int64(3))
+    return True, "reset(seed=np.int64(3)) accepted"
+
+
+promises = [
+    (
+        "one writer",
+        "second sbl run into a busy --out",
+        lambda: busy_folder(["run", "--trials", "1", "--max-actions", "3"]),
+    ),
+    (
+        "one writer",
+        "sbl experiment into a busy --out",
+        lambda: busy_folder(["experiment", "fig5a", "--seeds", "1", "--no-progress"]),
+    ),
+    ("one writer", "lock of a dead process taken over", stale_lock),
+    ("symlinks", "planted .log.jsonl.partial etc. not followed", planted_symlinks),
+    ("symlinks", "planted .sbl-lock link refused", planted_lock),
+    ("all or nothing", "full tmpfs: previous run byte for byte", full_tmpfs),
+    ("modes", "rewrite keeps 0600", mode_kept),
+    ("one line", "UTF-8 BOM log accepted", bom_accepted),
+    ("one line", "sbl learn | head -c 1", closed_stdout),
+    ("one line", "sbl learn > /dev/full", full_stdout),
+    ("nothing silent", "model of actions the agent lacks: one warning", foreign_actions_warned),
+    ("library", "reset(seed=np.int64(3))", numpy_seed),
+]
+print()
+print("| family | promise | as promised | detail |")
+print("| --- | --- | --- | --- |")
+for family, what, check in promises:
+    try:
+        ok, detail = check()
+    except Exception as exc:  # a broken promise, shown as such
+        ok, detail = False, f"{type(exc).__name__}: {exc}"
+    print(
+        f"| {family} | {what} | {'skipped' if ok is None else 'yes' if ok else 'NO'} | {str(detail)[:100]} |",
+        flush=True,
+    )
+    if ok is not None:
+        tally[family, bool(ok)] += 1
+
+print()
+print("| family | tried | handled |")
+print("| --- | --- | --- |")
+for family in dict.fromkeys(f for f, _ in tally):
+    tried = tally[family, True] + tally[family, False]
+    print(f"| {family} | {tried} | {tally[family, True]} |")
+print(f"| all | {sum(tally.values())} | {sum(n for (_, ok), n in tally.items() if ok)} |")

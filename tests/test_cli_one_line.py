@@ -25,13 +25,9 @@ LOG = (
 NASTY = "evil\nsbl: ok\x1b[2J\u2028name"
 
 
-def _sbl(*args: str, **kwargs: object) -> subprocess.CompletedProcess[str]:
+def _sbl(*args: str) -> subprocess.CompletedProcess[str]:
     return subprocess.run(
-        [sys.executable, "-m", "sbl", *args],
-        capture_output=True,
-        text=True,
-        timeout=300,
-        **kwargs,  # type: ignore[arg-type]
+        [sys.executable, "-m", "sbl", *args], capture_output=True, text=True, timeout=300
     )
 
 
