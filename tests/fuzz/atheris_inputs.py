@@ -1,10 +1,11 @@
 """Coverage-guided fuzzing (atheris) of everything ``sbl`` reads from a user's files.
 
 Run: ``python tests/fuzz/atheris_inputs.py -runs=2000`` (any libFuzzer option). Each input is
-taken as the text of an arena config (TOML and JSON), a log line, a learner model, an agent state
-and a fault spec; reading it must succeed or raise an :class:`~sbl.errors.SblError` whose message
-is one line. Anything else (another exception, a message of several lines) is a crash, which
-atheris reports with the input that caused it. ``tests/fuzz/test_atheris.py`` runs it in CI.
+taken as the text of an arena config (TOML and JSON), a log (read whole and streamed line by
+line), a learner model, an agent state, a fault spec, and through the bounded readers of
+:mod:`sbl.io` (a file within a size limit, JSON with unique keys); reading it must succeed or raise
+an :class:`~sbl.errors.SblError` whose message is one line. Anything else (another exception, a
+message of several lines) is a crash, which atheris reports with the input that caused it. ``tests/fuzz/test_atheris.py`` runs it in CI.
 """
 
 from __future__ import annotations
@@ -20,8 +21,9 @@ with atheris.instrument_imports(include=["sbl"]):
     from sbl.agent import SblAgent
     from sbl.arena import ArenaConfig, parse_faults
     from sbl.errors import SblError
+    from sbl.io import loads_json, read_text
     from sbl.learner import Learner
-    from sbl.runlog import read_log
+    from sbl.runlog import iter_log, read_log
 
 FOLDER = Path(tempfile.mkdtemp(prefix="sbl-atheris-"))
 
@@ -36,6 +38,9 @@ READERS: list[Callable[[bytes], object]] = [
     lambda data: ArenaConfig.from_file(_file("config.toml", data)),
     lambda data: ArenaConfig.from_file(_file("config.json", data)),
     lambda data: read_log(_file("log.jsonl", data)),
+    lambda data: sum(1 for _ in iter_log(_file("streamed.jsonl", data))),
+    lambda data: read_text(_file("small.txt", data), what="file", error=SblError, limit=256),
+    lambda data: loads_json(data.decode("utf-8", errors="replace"), where="x", error=SblError),
     lambda data: Learner.load(_file("model.json", data)),
     lambda data: SblAgent.load(_file("agent.json", data)),
     lambda data: parse_faults(data.decode("utf-8", errors="replace")),

@@ -25,6 +25,9 @@ def test_fuzzing_the_file_readers_finds_no_crash(tmp_path: Path) -> None:
         "log": '{"scene": {"Red": {"size": 9, "x": 3, "y": 1}}, "action": "forward"}\n',
         "model": json.dumps({"format": "sbl-model", "version": 1, "rules": []}),
         "faults": "random-sensors=2@10,swap-left-right",
+        "bom": "\ufeff" + '{"scene": {"a": {"value": 1}}, "action": "f"}\n{"scene": {}}\n',
+        "dup": '{"format": "sbl-model", "format": "sbl-model", "rules": []}',
+        "u2028": '{"scene": {"a\u2028b": {"value": 1}}}\n',
     }
     for name, text in seeds.items():
         (corpus / name).write_text(text, encoding="utf-8")
