@@ -34,8 +34,7 @@ def _peak_mib(log: Path) -> tuple[float, float, str]:
     started = time.perf_counter()
     done = subprocess.run(
         [sys.executable, "-c", _MEASURE, str(log)],
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
+        capture_output=True,
         text=True,
         check=False,
     )
@@ -57,7 +56,7 @@ def main() -> None:
     walk = folder / "walk"
     subprocess.run(
         [sys.executable, "-m", "sbl", "arena", "--steps", str(args.lines), "--seed", str(args.seed)]
-        + ["--out", str(walk)],
+        + ["--out", str(walk)],  # noqa: RUF005
         check=True,
         stdout=subprocess.DEVNULL,
     )
@@ -75,7 +74,7 @@ def main() -> None:
         size = log.stat().st_size / 1e6
         print(f"| {log.name} | {lines:,} | {size:.1f} | {peak:.1f} | {seconds:.0f} | {said} |")
     ratio = peaks[1] / peaks[0]
-    print(f"\npeak RSS ratio ({args.lines:,} / {args.small:,} lines): {ratio:.2f}x (promise: <= 1.5x)")
+    print(f"\npeak RSS ratio ({args.lines:,} / {args.small:,} lines): {ratio:.2f}x (at most 1.5x)")
 
 
 if __name__ == "__main__":

@@ -70,8 +70,8 @@ def _grown(model: dict[str, object], copies: int, path: Path) -> None:
                 copy["sibling"] = rule["sibling"] + c * step
             out.append(copy)
     head = {**model, "state": {**state, "next_id": step * copies}}
-    text = ",\n".join(f"{json.dumps(k)}: {json.dumps(head[k])}" for k in ("format", "version"))
-    text += ",\n" + ",\n".join(f"{json.dumps(k)}: {json.dumps(head[k])}" for k in ("config", "state"))
+    keys = ("format", "version", "config", "state")
+    text = ",\n".join(f"{json.dumps(k)}: {json.dumps(head[k])}" for k in keys)
     path.write_text(
         "{" + text + ',\n"rules": [\n' + ",\n".join(json.dumps(r) for r in out) + "\n]}\n",
         encoding="utf-8",

@@ -5,7 +5,8 @@ taken as the text of an arena config (TOML and JSON), a log (read whole and stre
 line), a learner model, an agent state, a fault spec, and through the bounded readers of
 :mod:`sbl.io` (a file within a size limit, JSON with unique keys); reading it must succeed or raise
 an :class:`~sbl.errors.SblError` whose message is one line. Anything else (another exception, a
-message of several lines) is a crash, which atheris reports with the input that caused it. ``tests/fuzz/test_atheris.py`` runs it in CI.
+message of several lines) is a crash, which atheris reports with the input that caused it.
+``tests/fuzz/test_atheris.py`` runs it in CI.
 """
 
 from __future__ import annotations
