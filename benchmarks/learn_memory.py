@@ -16,6 +16,7 @@ import tempfile
 import time
 from pathlib import Path
 
+_SBL = (sys.executable, "-m", "sbl")
 _MEASURE = """
 import resource, sys
 from sbl.cli import main
@@ -55,8 +56,7 @@ def main() -> None:
     folder = Path(tempfile.mkdtemp(prefix="sbl-learn-memory-"))
     walk = folder / "walk"
     subprocess.run(
-        [sys.executable, "-m", "sbl", "arena", "--steps", str(args.lines), "--seed", str(args.seed)]
-        + ["--out", str(walk)],  # noqa: RUF005
+        [*_SBL, "arena", "--steps", str(args.lines), "--seed", str(args.seed), "--out", str(walk)],
         check=True,
         stdout=subprocess.DEVNULL,
     )
