@@ -62,7 +62,8 @@ __all__ = ["experiment"]
     "--address",
     default=None,
     help="With --backend ray: the cluster, 'auto' (the one this machine is part of), HOST:PORT "
-    "or ray://HOST:PORT (Ray Client); default: start a local Ray instance of --jobs CPUs.",
+    "or ray://HOST:PORT (Ray Client); default: start a local Ray instance of --jobs CPUs. "
+    "Connect only to clusters you trust: their results are unpickled here.",
 )
 @click.option(
     "--out",
