@@ -382,7 +382,7 @@ class SblAgent:
     @classmethod
     def load(cls, path: str | Path) -> SblAgent:
         """Read a state written by :meth:`save`; errors name the file."""
-        return cls.from_json(_read_json(path), where=str(path))
+        return cls.from_json(_read_json(path), where=shown(str(path)))
 
     @classmethod
     def load_or_adopt(cls, path: str | Path, actions: Sequence[str], *, seed: int) -> SblAgent:
@@ -396,9 +396,11 @@ class SblAgent:
             agent.learner = Learner.from_json(raw, where=shown(str(path)))
             _warn_of_unknown_actions(agent.learner, actions, path)
             return agent
-        agent = cls.from_json(raw, where=str(path))
+        agent = cls.from_json(raw, where=shown(str(path)))
         if agent.actions != tuple(actions):
-            raise ModelError(f"{path}: the agent knows actions {agent.actions}, not {actions}")
+            raise ModelError(
+                f"{shown(str(path))}: the agent knows actions {agent.actions}, not {actions}"
+            )
         return agent
 
 

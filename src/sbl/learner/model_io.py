@@ -456,7 +456,9 @@ def save(path: str | os.PathLike[str], config: LearnerConfig, state: LearnerStat
     try:
         atomic_write_text(path, dumps(config, state))
     except OSError as exc:
-        raise ModelError(f"{path}: cannot write the model ({exc.strerror or exc})") from None
+        raise ModelError(
+            f"{shown(os.fspath(path))}: cannot write the model ({exc.strerror or exc})"
+        ) from None
 
 
 def load(path: str | os.PathLike[str]) -> tuple[LearnerConfig, LearnerState]:
