@@ -20,7 +20,7 @@ import numpy as np
 from sbl.agent.config import ARENA_AGENT, PLANNERS, AgentConfig
 from sbl.agent.goals import GoalMemory, GoalScene
 from sbl.errors import ConfigError, ModelError, SblWarning
-from sbl.io import atomic_write_json, loads_json, read_text, shown
+from sbl.io import atomic_write_json, gc_paused, loads_json, read_text, shown
 from sbl.learner import Learner, LearnerConfig
 from sbl.learner.model_io import MAX_MODEL_BYTES
 from sbl.percepts import Scene
@@ -423,7 +423,10 @@ def _warn_of_unknown_actions(learner: Learner, actions: Sequence[str], path: str
 def _read_json(path: str | Path) -> Any:
     text = read_text(path, what="agent state", error=ModelError, limit=MAX_MODEL_BYTES)
     # Any finite number: a long run's second moments pass 1e12; Learner.from_json checks them.
-    return loads_json(text, where=str(path), error=ModelError, magnitude=sys.float_info.max)
+    with gc_paused():  # a large state's load time in proportion to its size
+        return loads_json(
+            text, where=shown(str(path)), error=ModelError, magnitude=sys.float_info.max
+        )
 
 
 def _dwell_from_json(raw: Any) -> dict[str, tuple[int, int]]:

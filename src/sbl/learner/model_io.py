@@ -25,7 +25,15 @@ from collections.abc import Mapping
 from typing import Any, Final
 
 from sbl.errors import ConfigError, ModelError, SceneError
-from sbl.io import MAX_MAGNITUDE, atomic_write_text, check_depth, loads_json, read_text, shown
+from sbl.io import (
+    MAX_MAGNITUDE,
+    atomic_write_text,
+    check_depth,
+    gc_paused,
+    loads_json,
+    read_text,
+    shown,
+)
 from sbl.learner.config import LearnerConfig
 from sbl.learner.expressions import (
     CondAnd,
@@ -442,7 +450,8 @@ def from_json(obj: Any, *, where: str = "model") -> tuple[LearnerConfig, Learner
     """
     try:
         check_depth(obj, where=where, error=ModelError)
-        return _decode(obj)
+        with gc_paused():
+            return _decode(obj)
     except _InvalidModelError as exc:
         raise ModelError(f"{where}: {exc}") from None
 
@@ -471,6 +480,11 @@ def load(path: str | os.PathLike[str]) -> tuple[LearnerConfig, LearnerState]:
     """
     name = shown(os.fspath(path))
     text = read_text(path, what="model", error=ModelError, limit=MAX_MODEL_BYTES)
+    with gc_paused():  # time in proportion to the size (sbl.io.gc_paused)
+        return _load_text(name, text)
+
+
+def _load_text(name: str, text: str) -> tuple[LearnerConfig, LearnerState]:
     # Parsed leniently first, so that a NaN, an infinity or a number out of range is refused
     # by the decoder, which names its line (the rule's) and key; what the plain parser cannot
     # survive (nesting thousands deep, integers of thousands of digits) is left to loads_json.
