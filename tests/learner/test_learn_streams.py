@@ -39,12 +39,14 @@ def test_only_a_few_entries_are_alive_while_the_log_is_replayed(
         return observe(self, *args, **kwargs)  # type: ignore[arg-type]
 
     monkeypatch.setattr(Learner, "observe", counting)
+    gc.collect()
+    before = sum(isinstance(o, LogEntry) for o in gc.get_objects())  # other tests' entries
     with pytest.raises(SystemExit) as stop:
         main(["learn", str(_log(tmp_path / "run.jsonl", steps))])
         raise SystemExit(0)
     assert stop.value.code == 0, capsys.readouterr().err
     assert f"{steps} steps" in capsys.readouterr().out
-    assert alive and alive[0] <= 4, alive
+    assert alive and alive[0] - before <= 4, (alive, before)
 
 
 def test_a_bad_last_line_is_found_before_anything_is_learned(
