@@ -135,7 +135,7 @@ def _experiment(
             backend=backend,
             address=address,
         )
-        click.echo(f"report: {report}")
+        click.echo(f"report: {shown(report)}")
         return
     result = run_experiment(
         get_experiment(name),
@@ -149,8 +149,8 @@ def _experiment(
         address=address,
     )
     click.echo(f"{result.name}: {result.ran} runs computed, {result.reused} reused")
-    click.echo(f"data: {result.csv}")
+    click.echo(f"data: {shown(result.csv)}")
     for plot in result.plots:
-        click.echo(f"plot: {plot}")
+        click.echo(f"plot: {shown(plot)}")
     for check in result.summary.checks:
         click.echo(f"{check.verdict} {check.claim}: {check.detail}")

@@ -229,7 +229,7 @@ def run(
         f"{obj['surprises']} surprises, {obj['rejected']} rejected"
     )
     for name, path in files.items():
-        click.echo(f"{name:>9}: {path}")
+        click.echo(f"{name:>9}: {shown(str(path))}")
     if as_json:
         click.echo(json.dumps(obj))
 
