@@ -30,7 +30,7 @@ import numpy as np
 
 from sbl.arena import ArenaEnv
 from sbl.errors import SblError
-from sbl.io import atomic_write_text
+from sbl.io import atomic_write_text, shown
 from sbl.learner import Learner
 
 D = Path(tempfile.mkdtemp(prefix="sbl-bad-inputs-"))
@@ -479,7 +479,7 @@ for family, what, args in [*cases, full_disk]:
         and err[0].isprintable()
     )
     rows.append((family, what, done.returncode, len(err), ok, err[-1][:110] if err else ""))
-    shown_line = err[-1][:100].encode("unicode_escape").decode() if err else ""
+    shown_line = shown(err[-1][:100]) if err else ""
     print(
         f"| {family} | {what} | {done.returncode} | {'yes' if ok else 'NO'} | {shown_line} |",
         flush=True,
