@@ -32,6 +32,7 @@ from sbl.arena import ArenaEnv
 from sbl.errors import SblError
 from sbl.io import atomic_write_text, shown
 from sbl.learner import Learner
+from sbl.runlog import read_log
 
 D = Path(tempfile.mkdtemp(prefix="sbl-bad-inputs-"))
 print("| family | case | exit | as promised | message |")
@@ -528,7 +529,7 @@ def sbl(*args, **kwargs):
 
 
 def busy_folder(second):
-    out = D / f"busy-{len(second)}"
+    out = D / f"busy-{second[0]}"
     first = subprocess.Popen(
         [
             sys.executable,
@@ -653,8 +654,10 @@ def bom_accepted():
 
 def foreign_actions_warned():
     learner = Learner.load(D / "base" / "model.json")
-    text = learner.dumps().replace('"action": "forward"', '"action": "jump"')
-    model = Path(w("foreign.json", text))
+    first, second = read_log(D / "ok.jsonl")[:2]
+    learner.observe(first.scene, "jump", second.scene)  # an action the arena's robot lacks
+    model = D / "foreign.json"
+    learner.save(model)
     done = sbl(
         "run",
         "--trials",
