@@ -676,18 +676,16 @@ def foreign_actions_warned():
 
 
 def closed_stdout():
-    reader = subprocess.Popen(["head", "-c", "1"], stdin=subprocess.PIPE, stdout=subprocess.DEVNULL)
-    log = D / "many.jsonl"
-    log.write_text((D / "ok.jsonl").read_text() * 400)
+    read_end, write_end = os.pipe()
+    os.close(read_end)  # the reader is gone before the first line (sbl learn | head -0)
     done = subprocess.run(
-        [sys.executable, "-m", "sbl", "learn", str(log)],
-        stdout=reader.stdin,
+        [sys.executable, "-m", "sbl", "learn", str(D / "ok.jsonl")],
+        stdout=write_end,
         stderr=subprocess.PIPE,
         text=True,
         timeout=300,
     )
-    reader.stdin.close()
-    reader.wait()
+    os.close(write_end)
     err = done.stderr.strip().split("\n")
     return done.returncode == 2 and len(err) == 1 and "standard output is closed" in err[0], err[-1]
 
@@ -727,7 +725,7 @@ promises = [
     ("all or nothing", "full tmpfs: previous run byte for byte", full_tmpfs),
     ("modes", "rewrite keeps 0600", mode_kept),
     ("one line", "UTF-8 BOM log accepted", bom_accepted),
-    ("one line", "sbl learn | head -c 1", closed_stdout),
+    ("one line", "sbl learn | (reader gone)", closed_stdout),
     ("one line", "sbl learn > /dev/full", full_stdout),
     ("nothing silent", "model of actions the agent lacks: one warning", foreign_actions_warned),
     ("library", "reset(seed=np.int64(3))", numpy_seed),

@@ -8,6 +8,7 @@ actions the agent lacks is one warning line; ``sbl arena --steps`` has a limit.
 from __future__ import annotations
 
 import json
+import os
 import subprocess
 import sys
 from pathlib import Path
@@ -63,18 +64,20 @@ def test_paths_with_a_newline_or_an_escape_are_one_escaped_line(tmp_path: Path) 
 
 def test_a_closed_standard_output_is_named(tmp_path: Path) -> None:
     log = tmp_path / "run.jsonl"
-    log.write_text(LOG * 2000)
-    reader = subprocess.Popen(["head", "-c", "1"], stdin=subprocess.PIPE, stdout=subprocess.DEVNULL)
-    assert reader.stdin is not None
-    done = subprocess.run(
-        [sys.executable, "-m", "sbl", "learn", str(log)],
-        stdout=reader.stdin,
-        stderr=subprocess.PIPE,
-        text=True,
-        timeout=300,
-    )
-    reader.stdin.close()
-    reader.wait(timeout=60)
+    log.write_text(LOG)
+    # The reader of the pipe is gone before the first line is written (`sbl learn | head -0`).
+    read_end, write_end = os.pipe()
+    os.close(read_end)
+    try:
+        done = subprocess.run(
+            [sys.executable, "-m", "sbl", "learn", str(log)],
+            stdout=write_end,
+            stderr=subprocess.PIPE,
+            text=True,
+            timeout=300,
+        )
+    finally:
+        os.close(write_end)
     line = _one_escaped_line(done)
     assert line.startswith("sbl: error: standard output is closed")
 
