@@ -10,6 +10,7 @@ goal's remembered places), and an **explorer** that acts where the model offers 
 from __future__ import annotations
 
 import sys
+import warnings
 from collections.abc import Callable, Collection, Mapping, Sequence
 from dataclasses import asdict, dataclass, fields
 from pathlib import Path
@@ -31,9 +32,10 @@ from sbl.agent.parts import (
 )
 from sbl.agent.state_io import state_object
 from sbl.contracts import ScenePredictor
-from sbl.errors import ConfigError, ModelError
-from sbl.io import atomic_write_json, loads_json, read_text
+from sbl.errors import ConfigError, ModelError, SblWarning
+from sbl.io import atomic_write_json, gc_paused, loads_json, read_text, shown
 from sbl.learner import Learner
+from sbl.learner.model_io import MAX_MODEL_BYTES
 from sbl.percepts import Scene
 from sbl.planner import FeatureScales, goal_distance, scene_distance
 
@@ -340,7 +342,7 @@ class SblAgent:
     @classmethod
     def load(cls, path: str | Path) -> SblAgent:
         """Read a state written by :meth:`save`; errors name the file."""
-        return cls.from_json(_read_json(path), where=str(path))
+        return cls.from_json(_read_json(path), where=shown(str(path)))
 
     @classmethod
     def load_or_adopt(
@@ -359,11 +361,14 @@ class SblAgent:
         raw = _read_json(path)
         if isinstance(raw, dict) and raw.get("format") == "sbl-model":
             agent = cls(actions, seed=seed, config=config)
-            agent.learner = Learner.from_json(raw, where=str(path))
+            agent.learner = Learner.from_json(raw, where=shown(str(path)))
+            _warn_of_unknown_actions(agent.learner, actions, path)
             return agent
-        agent = cls.from_json(raw, where=str(path))
+        agent = cls.from_json(raw, where=shown(str(path)))
         if agent.actions != tuple(actions):
-            raise ModelError(f"{path}: the agent knows actions {agent.actions}, not {actions}")
+            raise ModelError(
+                f"{shown(str(path))}: the agent knows actions {agent.actions}, not {actions}"
+            )
         return agent
 
 
@@ -376,7 +381,26 @@ def _streams(seed: int) -> dict[str, np.random.Generator]:
     }
 
 
+def _warn_of_unknown_actions(learner: Learner, actions: Sequence[str], path: str | Path) -> None:
+    # A model of another robot's actions is kept (its rules stay), but never silently.
+    spoken = set(learner.actions) | {rule.action for rule in learner.rules}
+    missing = sorted(spoken - set(actions))
+    if missing:
+        listed = ", ".join(shown(repr(name)) for name in missing[:5])
+        more = f" and {len(missing) - 5} more" if len(missing) > 5 else ""
+        warnings.warn(
+            SblWarning(
+                f"{shown(str(path))}: the model has rules for actions this agent lacks "
+                f"({listed}{more}); they are kept but never used"
+            ),
+            stacklevel=3,
+        )
+
+
 def _read_json(path: str | Path) -> Any:
-    text = read_text(path, what="agent state", error=ModelError)
+    text = read_text(path, what="agent state", error=ModelError, limit=MAX_MODEL_BYTES)
     # Any finite number: a long run's second moments pass 1e12; Learner.from_json checks them.
-    return loads_json(text, where=str(path), error=ModelError, magnitude=sys.float_info.max)
+    with gc_paused():  # a large state's load time in proportion to its size
+        return loads_json(
+            text, where=shown(str(path)), error=ModelError, magnitude=sys.float_info.max
+        )

@@ -19,7 +19,7 @@ from sbl.cli.signals import Terminated, sigterm_unwinds
 from sbl.errors import ConfigError
 from sbl.experiments import EXPERIMENT_NAMES, get_experiment
 from sbl.experiments.backends import BACKENDS
-from sbl.experiments.outputs import reason, shown
+from sbl.experiments.outputs import holding, reason, shown
 from sbl.experiments.plots import FigureFormat, parse_formats
 from sbl.experiments.sweep import MAX_JOBS, MAX_SEEDS, run_experiment
 
@@ -64,7 +64,8 @@ __all__ = ["experiment"]
     "--address",
     default=None,
     help="With --backend ray: the cluster, 'auto' (the one this machine is part of), HOST:PORT "
-    "or ray://HOST:PORT (Ray Client); default: start a local Ray instance of --jobs CPUs.",
+    "or ray://HOST:PORT (Ray Client); default: start a local Ray instance of --jobs CPUs. "
+    "Connect only to clusters you trust: their results are unpickled here.",
 )
 @click.option(
     "--out",
@@ -118,7 +119,7 @@ def experiment(
     """Run NAME and print where its outputs went."""
     look = FigureFormat(parse_formats(formats), dpi)
     try:
-        with sigterm_unwinds():
+        with sigterm_unwinds(), holding(out):  # one writer per --out folder
             _experiment(name, seeds, jobs, backend, address, out, agents, look, progress, fresh)
     except Terminated:
         click.echo(
@@ -160,7 +161,7 @@ def _experiment(
             formats=look.formats,
             dpi=look.dpi,
         )
-        click.echo(f"report: {report}")
+        click.echo(f"report: {shown(report)}")
         return
     result = run_experiment(
         get_experiment(name),
@@ -176,9 +177,9 @@ def _experiment(
         dpi=look.dpi,
     )
     click.echo(f"{result.name}: {result.ran} runs computed, {result.reused} reused")
-    click.echo(f"data: {result.csv}")
+    click.echo(f"data: {shown(result.csv)}")
     for plot in result.plots:
         for suffix in look.formats:
-            click.echo(f"plot: {plot.with_suffix('.' + suffix)}")
+            click.echo(f"plot: {shown(plot.with_suffix('.' + suffix))}")
     for check in result.summary.checks:
         click.echo(f"{check.verdict} {check.claim}: {check.detail}")
