@@ -52,6 +52,7 @@ RUN_OUTPUTS = (
     "summary.json",
     "trace.png",
     "learning.png",
+    "learning.csv",
     "trace.csv",
     INCOMPLETE,
 )

@@ -245,7 +245,10 @@ def test_a_run_that_fails_on_a_full_disk_leaves_the_previous_run_byte_for_byte(
     pages = sum(-(-len(data) // page) for name, data in before.items() if not name.endswith("png"))
     # Room for the marker, the streamed log and trace, rules.txt and model.json: not the plots.
     _fill(small_disk, (pages + 2) * page)
-    second = subprocess.run([*args, "--seed", "1"], capture_output=True, text=True, timeout=300)
+    # The same run one action shorter: other files of about the same size (another seed may
+    # reach its goal at once and write files small enough to fit).
+    shorter = [a if a != "40" else "39" for a in args]
+    second = subprocess.run(shorter, capture_output=True, text=True, timeout=300)
     err = second.stderr.strip().splitlines()
     assert second.returncode == 2 and len(err) == 1, second.stderr
     assert "No space left on device" in err[0]
