@@ -20,6 +20,7 @@ import numpy as np
 from sbl.agent.config import ARENA_AGENT, GENERAL_AGENT, AgentConfig
 from sbl.agent.config_io import config_from_json
 from sbl.agent.goals import GoalMemory
+from sbl.agent.motion import ActionRoles
 from sbl.agent.parts import (
     EXPLORERS,
     GOAL_SOURCES,
@@ -103,6 +104,7 @@ class SblAgent:
         )
         self._source: GoalSource = self._hidden
         self._idle: set[str] = set()
+        self._roles = ActionRoles()
         self._dwelling = False
         self._controllable_cache: tuple[tuple[int, int], set[str]] = ((0, -1), set())
 
@@ -112,6 +114,11 @@ class SblAgent:
     def idle(self) -> Collection[str]:
         """Actions that changed nothing the last time they were taken (blocked)."""
         return self._idle
+
+    @property
+    def roles(self) -> ActionRoles:
+        """What the actions do, learned from what changed when (:mod:`sbl.agent.motion`)."""
+        return self._roles
 
     @property
     def goals(self) -> GoalMemory:
@@ -165,6 +172,11 @@ class SblAgent:
     def act(self, scene: Scene, info: Mapping[str, Any]) -> str:
         """Follow the planner towards the goal source's targets, or explore."""
         self.counters.actions += 1
+        steered = self._source.steer(self, scene)
+        if steered is not None:
+            self.counters.planned += 1
+            self._planner.drop()
+            return steered
         targets = self._source.targets(self)
         if targets is None:
             return self._random(self._explorer.explore(self))
@@ -204,6 +216,7 @@ class SblAgent:
             self._idle.add(action)  # it changed nothing here (blocked): try another
         self._explorer.observe(action, changed)
         self.scales.observe(after)
+        self._roles.observe(before, action, after, self.scales, changed)
         self._planner.observe(self, action, after)
         if reward > 0:
             self.counters.goal_signals += 1
@@ -244,6 +257,7 @@ class SblAgent:
             "scales": self.scales.to_json(),
             "counters": asdict(self.counters),
             "idle": sorted(self._idle),
+            "roles": self._roles.to_json(),
             "source": "hidden" if self._source is self._hidden else "visible",
             "parts": {
                 role: {"state": part.state(), "rng": self._rngs[role].bit_generator.state}
@@ -298,6 +312,8 @@ class SblAgent:
             agent.scales = FeatureScales.from_json(raw["scales"])
             agent.counters = _Counters(**counters)
             agent._idle = set(idle)
+            if "roles" in raw:
+                agent._roles = ActionRoles.from_json(raw["roles"], where=f"{where}.roles")
             agent._restore_parts(parts, where=f"{where}.parts")
             agent._source = agent._hidden if raw["source"] == "hidden" else agent._visible
         except ModelError as exc:

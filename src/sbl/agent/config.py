@@ -131,6 +131,11 @@ class GoalSettings:
             there, before the place is given up.
         give_up_after: Actions spent heading for one hidden-goal place before it counts as failed.
         search_burst: Random actions taken around a place reached without the goal signal.
+        homing_lines: Line searches in one homing try on a panorama (``panorama`` source).
+        homing_patience: Steps of a line that come no closer to the view before it ends.
+        homing_tries: Homing tries on a place before it is given up.
+        homing_hits: Views as close to the panorama as past arrivals were, without the goal
+            signal, before a homing try ends (the goal has moved, or the line missed it).
     """
 
     visible: str = _part("shown", GOAL_SOURCES, "goal source")
@@ -141,6 +146,10 @@ class GoalSettings:
     place_patience: int = _count(2, 1)
     give_up_after: int = _count(60, 1)
     search_burst: int = _count(4, 0)
+    homing_lines: int = _count(6, 1)
+    homing_patience: int = _count(2, 1)
+    homing_tries: int = _count(2, 1)
+    homing_hits: int = _count(2, 1)
 
     def __post_init__(self) -> None:
         check_fields(self, "goal")
@@ -159,6 +168,7 @@ class ExplorerSettings:
             flip per step.
         stuck_patience: Actions without getting closer to the goal before a random burst.
         stuck_burst: How many random actions that burst takes.
+        lane: The longest lane of the ``sweep`` explorer, in steps (a lane ends at a wall).
     """
 
     kind: str = _part("random", EXPLORERS, "explorer")
@@ -167,6 +177,7 @@ class ExplorerSettings:
     run: int = _count(1, 1)
     stuck_patience: int = _count(8, 1)
     stuck_burst: int = _count(2, 0)
+    lane: int = _count(30, 1)
 
     def __post_init__(self) -> None:
         check_fields(self, "explorer")

@@ -20,7 +20,7 @@ from sbl.errors import ModelError
 if TYPE_CHECKING:
     from sbl.agent.config import AgentConfig
 
-__all__ = ["RandomExplorer"]
+__all__ = ["RandomExplorer", "SweepExplorer"]
 
 
 class RandomExplorer:
@@ -121,6 +121,167 @@ class RandomExplorer:
         explorer._no_progress = count(raw.get("no_progress", 0), f"{where}.no_progress")
         explorer._run_left = count(raw.get("run_left", 0), f"{where}.run_left")
         for name in ("run_action", "last_random"):
+            value = raw.get(name)
+            if value is not None and not isinstance(value, str):
+                raise ModelError(f"{where}.{name}: expected an action name or null")
+            setattr(explorer, f"_{name}", value)
+        return explorer
+
+
+class SweepExplorer(RandomExplorer):
+    """A boustrophedon sweep: lanes wall to wall, one step apart, found by learned actions.
+
+    It first learns what its actions do (each taken twice, in random order, until a turn and a
+    step are known: :class:`sbl.agent.motion.ActionRoles`), then scans a full turn to learn its
+    period; a quarter turn is a quarter of it. Then it drives a lane until the step changes
+    nothing (a wall) or ``lane`` steps, backs off one step (where there is a step back), turns a
+    quarter, steps aside, turns a quarter the same way, and drives back; the side alternates. A
+    blocked step aside (a corner) reverses the sweep. The sweep goes on where it was after the goal
+    moved, so lanes already covered are not swept first again. With something to head for it is
+    :class:`RandomExplorer`; where its actions cannot be learned it explores as that does.
+    """
+
+    #: Rounds of trying every action before the sweep gives up learning them.
+    ROUNDS = 4
+    #: Most turns spent scanning for the period.
+    SCAN = 40
+    #: Lanes in a row of at most one step before the sweep shakes itself loose.
+    SHORT_LANES = 3
+    #: Random actions that shake it loose.
+    SHAKE = 4
+
+    def __init__(self, config: AgentConfig, rng: np.random.Generator) -> None:
+        super().__init__(config, rng)
+        self._queue: list[str] = []
+        self._rounds = 0
+        self._scanned = 0
+        self._side = 1
+        self._aside: int | None = None
+        self._lane_steps = 0
+        self._ahead: str | None = None
+        self._back: str | None = None
+        self._scan_turn: str | None = None
+        self._short_lanes = 0
+
+    def explore(self, context: AgentContext) -> str:
+        """The sweep's next action."""
+        if self._queue:
+            return self._queue.pop(0)
+        roles = context.roles
+        translations = roles.translations()
+        turns = roles.turns()
+        if not translations or not turns:
+            if self._rounds >= self.ROUNDS:
+                return super().explore(context)
+            self._rounds += 1
+            order = self._rng.permutation(len(context.actions))
+            self._queue = [context.actions[int(i)] for i in order for _ in range(2)]
+            return self._queue.pop(0)
+        period = self._period(context)
+        if period is None:
+            if self._scanned >= self.SCAN:
+                return super().explore(context)
+            self._scanned += 1
+            if self._scan_turn not in turns:
+                self._scan_turn = roles.finest_turn()
+            assert self._scan_turn is not None
+            return self._scan_turn
+        # The step and its inverse are chosen once: their running averages wobble.
+        if (
+            self._ahead not in translations
+            or (self._back is not None and self._back not in translations)
+            or (self._back is None and len(translations) > 1)
+        ):
+            self._ahead = translations[0]
+            self._back = translations[-1] if len(translations) > 1 else None
+        ahead, back = self._ahead, self._back
+        assert ahead is not None
+        if self._short_lanes >= self.SHORT_LANES:
+            # Lanes that end at once: caught in a corner. A random run gets out of it.
+            self._short_lanes = 0
+            self._queue = [context.actions[int(self._rng.integers(len(context.actions)))]
+                           for _ in range(self.SHAKE)]
+            return self._queue.pop(0)
+        quarter = max(1, round(period / 4))
+        if self._aside is not None:
+            side = self._aside
+            self._aside = None
+            self._lane_steps = 0
+            if ahead in context.idle:
+                # A blocked step aside: a wall that way. Step aside the other way, face back
+                # along the lane, and keep sweeping that way (the side no longer alternates once).
+                self._queue = self._turn(context, -side, 2 * quarter, period) + [ahead]
+                self._queue += self._turn(context, -side, quarter, period)
+                self._side = side
+            else:
+                self._queue = self._turn(context, side, quarter, period)
+                self._side = -side
+            return self._queue.pop(0) if self._queue else ahead
+        if ahead in context.idle or self._lane_steps >= self._settings.lane:
+            self._short_lanes = self._short_lanes + 1 if self._lane_steps <= 1 else 0
+            side = self._side
+            self._queue = ([back] if back is not None else []) + self._turn(
+                context, side, quarter, period
+            )
+            self._queue.append(ahead)
+            self._aside = side
+            return self._queue.pop(0)
+        self._lane_steps += 1
+        return ahead
+
+    def _period(self, context: AgentContext) -> int | None:
+        # Learned from at least three pairs of views a full turn apart (a scan of period + 3).
+        for way in (1, -1):
+            known = context.roles.full_turn_of(way)
+            if known is not None and context.roles.evidence.get(known[0], 0) >= 3:
+                return known[1]
+        return None
+
+    def _turn(self, context: AgentContext, way: int, turns: int, period: int) -> list[str]:
+        turn = context.roles.finest_turn(way)
+        if turn is not None:
+            return [turn] * turns
+        other = context.roles.finest_turn(-way)
+        return [] if other is None else [other] * ((period - turns) % period)
+
+    def state(self) -> dict[str, Any]:
+        """The random explorer's state and the sweep under way."""
+        return super().state() | {
+            "queue": list(self._queue),
+            "rounds": self._rounds,
+            "scanned": self._scanned,
+            "side": self._side,
+            "aside": self._aside,
+            "lane_steps": self._lane_steps,
+            "ahead": self._ahead,
+            "back": self._back,
+            "scan_turn": self._scan_turn,
+            "short_lanes": self._short_lanes,
+        }
+
+    @classmethod
+    def from_state(
+        cls, state: Any, config: AgentConfig, rng: np.random.Generator, *, where: str
+    ) -> SweepExplorer:
+        """Rebuild an explorer saved with :meth:`state`."""
+        raw = state_object(state, where)
+        base = RandomExplorer.from_state(raw, config, rng, where=where)
+        explorer = cls(config, rng)
+        for name in ("burst", "best_distance", "no_progress", "run_action", "run_left", "last_random"):
+            setattr(explorer, f"_{name}", getattr(base, f"_{name}"))
+        queue = raw.get("queue", [])
+        if not isinstance(queue, list) or not all(isinstance(a, str) for a in queue):
+            raise ModelError(f"{where}.queue: expected a list of action names")
+        explorer._queue = list(queue)
+        explorer._rounds = count(raw.get("rounds", 0), f"{where}.rounds")
+        explorer._scanned = count(raw.get("scanned", 0), f"{where}.scanned")
+        explorer._lane_steps = count(raw.get("lane_steps", 0), f"{where}.lane_steps")
+        side, aside = raw.get("side", 1), raw.get("aside")
+        if side not in (1, -1) or aside not in (None, 1, -1):
+            raise ModelError(f"{where}: side and aside: expected 1 or -1 (aside: or null)")
+        explorer._side, explorer._aside = side, aside
+        explorer._short_lanes = count(raw.get("short_lanes", 0), f"{where}.short_lanes")
+        for name in ("ahead", "back", "scan_turn"):
             value = raw.get(name)
             if value is not None and not isinstance(value, str):
                 raise ModelError(f"{where}.{name}: expected an action name or null")

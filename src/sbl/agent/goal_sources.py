@@ -50,6 +50,10 @@ class ShownGoal:
         """The shown goal scene."""
         return None if self._goal is None else [self._goal]
 
+    def steer(self, context: AgentContext, scene: Scene) -> str | None:
+        """Never: the planner heads for the shown goal."""
+        return None
+
     def signal(self, context: AgentContext, scene: Scene) -> None:
         """Nothing to remember: the goal is shown."""
 
@@ -121,6 +125,10 @@ class RememberedPlaces:
             if d < best[1]:
                 best = (view.place, d)
         return best
+
+    def steer(self, context: AgentContext, scene: Scene) -> str | None:
+        """Never: the planner heads for the remembered views."""
+        return None
 
     def signal(self, context: AgentContext, scene: Scene) -> None:
         """Credit the place the signal came at, or open a new one; keep the view if it is new."""

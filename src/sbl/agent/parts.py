@@ -5,7 +5,8 @@ model is delegated:
 
 - a :class:`Planner` chooses the next action towards target scenes, from the model;
 - a :class:`GoalSource` says what to head for: the goal scene shown for a visible goal, or the
-  places remembered for a hidden one (and what to do while dwelling on one);
+  places remembered for a hidden one (and what to do while dwelling on one); it may also steer
+  the robot itself (``steer``: homing on a remembered panorama), before the planner is asked;
 - an :class:`Explorer` acts where there is nothing to head for, interjects random actions, takes
   a burst of them when asked, and notices being stuck.
 
@@ -31,6 +32,7 @@ from sbl.percepts import Scene
 
 if TYPE_CHECKING:
     from sbl.agent.config import AgentConfig
+    from sbl.agent.motion import ActionRoles
     from sbl.learner import Learner
     from sbl.planner import FeatureScales
 
@@ -72,6 +74,11 @@ class AgentContext(Protocol):
     @property
     def idle(self) -> Collection[str]:
         """Actions that changed nothing the last time they were taken here (blocked)."""
+        ...
+
+    @property
+    def roles(self) -> ActionRoles:
+        """What the actions do, learned from what changed when (turns, steps, full turns)."""
         ...
 
     def controllable(self) -> set[str]:
@@ -133,6 +140,13 @@ class GoalSource(Protocol):
 
     def targets(self, context: AgentContext) -> list[Scene] | None:
         """The scenes to head for now, or None: nothing known, explore."""
+        ...
+
+    def steer(self, context: AgentContext, scene: Scene) -> str | None:
+        """An action of the source's own (homing on what it remembers), or None: ask the planner.
+
+        Asked first at every step; a source that steers keeps the robot until it returns None.
+        """
         ...
 
     def signal(self, context: AgentContext, scene: Scene) -> None:
@@ -269,12 +283,14 @@ GOAL_SOURCES: Registry[GoalSource] = Registry(
     {
         "shown": "sbl.agent.goal_sources:ShownGoal",
         "places": "sbl.agent.goal_sources:RememberedPlaces",
+        "panorama": "sbl.agent.homing:PanoramaHoming",
     },
 )
 """The goal sources, by name (``AgentConfig.goal.visible``, ``AgentConfig.goal.hidden``)."""
 
 EXPLORERS: Registry[Explorer] = Registry(
-    "explorer", {"random": "sbl.agent.explorers:RandomExplorer"}
+    "explorer",
+    {"random": "sbl.agent.explorers:RandomExplorer", "sweep": "sbl.agent.explorers:SweepExplorer"},
 )
 """The explorers, by name (``AgentConfig.explorer.kind``)."""
 

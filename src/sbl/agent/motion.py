@@ -1,0 +1,277 @@
+"""What the robot's actions do, learned from what changed when: turns, translations, full turns.
+
+Nothing here knows an action by its name. :class:`ActionRoles` watches every transition and keeps,
+per action, how far the blobs seen before and after moved sideways (in image widths, signed) and
+how much they grew (mean log size ratio, signed). An action that shifts every blob the same way
+and hardly changes their sizes **turns** the robot; its shift's sign says which way. An action
+that makes blobs grow is a step **forward**, one that makes them shrink a step **back**. The
+effects are medians of the latest uses, so that a swap of the turning actions mid-run (the
+paper's fault) is learned within a few uses.
+
+How many turns make a **full turn** is learned from runs of one turning action: the first view
+of the run that comes back close to the run's first view (:func:`full_turn`). The dwell's
+panorama is such a run; so is the sweep's scan.
+"""
+
+from __future__ import annotations
+
+import math
+import statistics
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+from sbl.agent.state_io import count, scene_from_json, state_object
+from sbl.errors import ModelError
+from sbl.percepts import Blob, Scene, Sensor
+from sbl.planner import FeatureScales
+
+__all__ = ["ActionEffect", "ActionRoles", "full_turn", "view_distance"]
+
+#: Latest uses of an action its effect is the median of (a swap of turns is learned in 5).
+RECENT = 9
+#: Transitions of an action (that changed the scene) before its role is judged.
+LEAST_SAMPLES = 2
+#: A turn shifts blobs sideways by at least this much of the image width on average.
+TURN_SHIFT = 0.06
+#: Blobs within this much of the image width from its middle are what the robot faces.
+CENTRE = 0.2
+#: A turn shifts blobs at least this part of the largest mean shift of any action.
+TURN_SHARE = 0.4
+#: Longest run of one action that is kept to look for a full turn.
+MAX_RUN = 30
+#: Fewest views of a run before a full turn is looked for in it (the median needs them).
+LEAST_RUN = 7
+#: A view a full turn on is this alike its first (a share of the run's median distance).
+RETURN_SHARE = 0.34
+#: Fewest turns a full turn may have (fewer would be a turn of 120° or more, not a scan).
+LEAST_PERIOD = 3
+
+
+def view_distance(scene: Scene, goal: Scene, scales: FeatureScales) -> float:
+    """The planner's scene distance without its cap of 1 a percept: a slope far from the goal.
+
+    With the cap, every far-off blob costs 1 wherever the robot stands and a line of steps has
+    no slope to follow; without it, a wall's size and place keep telling how far off it is.
+    """
+    total = 0.0
+    for name in set(goal) | set(scene):
+        want, have = goal.get(name), scene.get(name)
+        if want is None:
+            total += 0.5
+        elif have is None:
+            total += 1.0
+        elif isinstance(want, Blob) and isinstance(have, Blob):
+            total += (
+                abs(have.x - want.x) / scales.x_span
+                + abs(have.y - want.y) / scales.y_span
+                + abs(math.log((have.size + 1.0) / (want.size + 1.0))) / 2.0
+            )
+        elif isinstance(want, Sensor) and isinstance(have, Sensor):
+            total += abs(have.value - want.value) / scales.value_span(name)
+        else:
+            total += 1.0
+    return total
+
+
+def full_turn(views: Sequence[Scene], scales: FeatureScales) -> int | None:
+    """How many turns of a run of one turning action bring its views back, or None.
+
+    The least j >= 3 such that every view j turns on from another is like it: the mean distance
+    of the pairs (view i, view i + j) is under a third of the median distance of the run's views
+    to its first one, over at least two pairs. One pair alone is fooled by a wall seen close up,
+    which looks alike from many headings.
+    """
+    if len(views) < LEAST_RUN:
+        return None
+    middle = statistics.median(view_distance(view, views[0], scales) for view in views[1:])
+    scores = {}
+    for j in range(LEAST_PERIOD, len(views) - 1):
+        pairs = [view_distance(views[i + j], views[i], scales) for i in range(len(views) - j)]
+        if len(pairs) >= 2:
+            scores[j] = statistics.fmean(pairs)
+    passing = {j: score for j, score in scores.items() if score < RETURN_SHARE * middle}
+    if not passing:
+        return None
+    # The least that is nearly as good as the best: a turn short of a full one also passes
+    # on a wall seen close up; two full turns pass as well as one.
+    best = min(passing.values())
+    return min(j for j, score in passing.items() if score <= 1.5 * best + 1e-9)
+
+
+@dataclass
+class ActionEffect:
+    """What one action did to the view at its latest uses (medians: a few odd views do not count)."""
+
+    shifts: list[float] = field(default_factory=list)
+    """Sideways moves of the blobs seen before and after, in image widths (signed), latest last."""
+    growths: list[float] = field(default_factory=list)
+    """Log ratios of the sizes of the blobs in the middle of the image (signed)."""
+    samples: int = 0
+    """Transitions that changed the scene."""
+
+    @property
+    def shift(self) -> float:
+        """The median sideways move of the latest uses."""
+        return statistics.median(self.shifts) if self.shifts else 0.0
+
+    @property
+    def growth(self) -> float:
+        """The median growth of the latest uses."""
+        return statistics.median(self.growths) if self.growths else 0.0
+
+    def update(self, shift: float, growth: float) -> None:
+        """Fold in one transition; the oldest beyond :data:`RECENT` is forgotten."""
+        self.shifts = (self.shifts + [shift])[-RECENT:]
+        self.growths = (self.growths + [growth])[-RECENT:]
+        self.samples += 1
+
+
+@dataclass
+class ActionRoles:
+    """Which actions turn (and which way), which step forward or back, and full turns."""
+
+    effects: dict[str, ActionEffect] = field(default_factory=dict)
+    periods: dict[str, int] = field(default_factory=dict)
+    evidence: dict[str, int] = field(default_factory=dict)
+    """How many pairs of views a full turn was learned from: a longer run's period wins."""
+    run_action: str | None = None
+    run_views: list[Scene] = field(default_factory=list)
+
+    def observe(
+        self, before: Scene, action: str, after: Scene, scales: FeatureScales, changed: bool
+    ) -> None:
+        """Learn from one transition."""
+        self._follow_run(before, action, after, scales)
+        if not changed:
+            return
+        shifts, growths = [], []
+        for name, have in after.items():
+            was = before.get(name)
+            if isinstance(have, Blob) and isinstance(was, Blob):
+                shifts.append((have.x - was.x) / scales.x_span)
+                # What the robot faces is in the middle of the image; blobs at the edges also
+                # grow or shrink as they slide in or out of view, whichever way it moves.
+                if abs(was.x / scales.x_span - 0.5) < CENTRE and abs(have.x / scales.x_span - 0.5) < CENTRE:
+                    growths.append(math.log((have.size + 1.0) / (was.size + 1.0)))
+        if shifts:
+            effect = self.effects.setdefault(action, ActionEffect())
+            effect.update(statistics.fmean(shifts), statistics.fmean(growths) if growths else 0.0)
+
+    def _follow_run(self, before: Scene, action: str, after: Scene, scales: FeatureScales) -> None:
+        if action != self.run_action or not self.run_views:
+            self.run_action, self.run_views = action, [before]
+        self.run_views.append(after)
+        if len(self.run_views) > MAX_RUN:
+            self.run_views = []
+            return
+        # A run can only beat the evidence it was learned from by being longer (and the search
+        # is quadratic in the run): skip runs too short for that.
+        longest_pairs = len(self.run_views) - LEAST_PERIOD
+        if longest_pairs > self.evidence.get(action, 0) and action in self.turns():
+            period = full_turn(self.run_views, scales)
+            pairs = 0 if period is None else len(self.run_views) - period
+            if period is not None and pairs > self.evidence.get(action, 0):
+                self.periods[action] = period
+                self.evidence[action] = pairs
+
+    def turns(self) -> dict[str, int]:
+        """The turning actions and which way each turns (+1 or -1: the sign of the blobs' shift)."""
+        known = {a: e for a, e in self.effects.items() if e.samples >= LEAST_SAMPLES}
+        if not known:
+            return {}
+        largest = max(abs(e.shift) for e in known.values())
+        return {
+            action: 1 if effect.shift > 0 else -1
+            for action, effect in known.items()
+            if abs(effect.shift) >= max(TURN_SHIFT, TURN_SHARE * largest)
+        }
+
+    def translations(self) -> list[str]:
+        """The actions that change the view and do not turn, most growing first.
+
+        The first is taken as the step ahead and the last as the step back: a line search and
+        a sweep need only a step and its inverse, and which of them the camera faces does not
+        matter to either. A world with one such action (MiniGrid's ``forward``) has no step back.
+        """
+        turns = self.turns()
+        moves = [
+            (-effect.growth, action)
+            for action, effect in self.effects.items()
+            if action not in turns and effect.samples >= LEAST_SAMPLES
+        ]
+        return [action for _, action in sorted(moves)]
+
+    def finest_turn(self, way: int | None = None) -> str | None:
+        """The turning action that turns least (of direction ``way``, if given), or None."""
+        turns = self.turns()
+        choices = [
+            (abs(self.effects[a].shift), a) for a, w in turns.items() if way is None or w == way
+        ]
+        return min(choices)[1] if choices else None
+
+    def period(self, action: str) -> int | None:
+        """How many ``action`` turns make a full turn, if learned."""
+        return self.periods.get(action)
+
+    def full_turn_of(self, way: int) -> tuple[str, int] | None:
+        """A turn of direction ``way`` whose full turn is known (or the opposite's, by symmetry)."""
+        turn = self.finest_turn(way)
+        if turn is None:
+            return None
+        period = self.period(turn)
+        if period is None:
+            opposite = self.finest_turn(-way)
+            period = None if opposite is None else self.period(opposite)
+        return None if period is None else (turn, period)
+
+    def to_json(self) -> dict[str, Any]:
+        """The roles as JSON (inside an agent state)."""
+        return {
+            "effects": {
+                a: {"shifts": e.shifts, "growths": e.growths, "samples": e.samples}
+                for a, e in sorted(self.effects.items())
+            },
+            "periods": {a: [p, self.evidence.get(a, 0)] for a, p in sorted(self.periods.items())},
+            "run_action": self.run_action,
+            "run_views": [view.to_json() for view in self.run_views],
+        }
+
+    @classmethod
+    def from_json(cls, raw: Any, *, where: str) -> ActionRoles:
+        """Rebuild roles saved with :meth:`to_json`; errors name ``where``."""
+        data = state_object(raw, where)
+        effects = state_object(data.get("effects", {}), f"{where}.effects")
+        roles = cls()
+        for action, value in effects.items():
+            at = f"{where}.effects.{action}"
+            entry = state_object(value, at)
+            lists = [entry.get("shifts"), entry.get("growths")]
+            if not all(
+                isinstance(xs, list)
+                and len(xs) <= RECENT
+                and all(isinstance(v, int | float) and not isinstance(v, bool) for v in xs)
+                for xs in lists
+            ):
+                raise ModelError(f"{at}: expected lists of at most {RECENT} numbers")
+            roles.effects[action] = ActionEffect(
+                [float(v) for v in entry["shifts"]],
+                [float(v) for v in entry["growths"]],
+                count(entry.get("samples", 0), f"{at}.samples"),
+            )
+        periods = state_object(data.get("periods", {}), f"{where}.periods")
+        for action, value in periods.items():
+            if not isinstance(value, list) or len(value) != 2:
+                raise ModelError(f"{where}.periods.{action}: expected [period, pairs]")
+            roles.periods[action] = count(value[0], f"{where}.periods.{action}", least=1)
+            roles.evidence[action] = count(value[1], f"{where}.periods.{action}")
+        run_action = data.get("run_action")
+        if run_action is not None and not isinstance(run_action, str):
+            raise ModelError(f"{where}.run_action: expected an action name or null")
+        roles.run_action = run_action
+        views = data.get("run_views", [])
+        if not isinstance(views, list):
+            raise ModelError(f"{where}.run_views: expected a list of scenes")
+        roles.run_views = [scene_from_json(v, f"{where}.run_views[{i}]") for i, v in enumerate(views)]
+        return roles
+
