@@ -39,7 +39,12 @@ def _write(tmp_path: Path, obj: Any, name: str = "state.json") -> Path:
         ("explorer", "run", 2.5, "explorer.run: expected an integer"),
         ("planner", "kind", "astar", "planner.kind: unknown planner 'astar' (known: regression"),
         ("goal", "hidden", "nowhere", "goal.hidden: unknown goal source 'nowhere'"),
-        ("explorer", "kind", "sweep", "explorer.kind: unknown explorer 'sweep' (known: random)"),
+        (
+            "explorer",
+            "kind",
+            "spiral",
+            "explorer.kind: unknown explorer 'spiral' (known: random, sweep)",
+        ),
         ("planner", "bogus", 1, "unknown setting 'bogus' in planner"),
         (None, "bogus", 1, "unknown setting 'bogus'"),
     ],

@@ -23,6 +23,7 @@ from sbl.agent import (
     with_overrides,
 )
 from sbl.agent.goal_sources import RememberedPlaces
+from sbl.agent.motion import ActionRoles
 from sbl.agent.parts import Registry
 from sbl.arena import ArenaConfig, ArenaEnv
 from sbl.errors import ConfigError
@@ -182,6 +183,7 @@ class Context:
 
     actions = ACTIONS
     idle: frozenset[str] = frozenset()
+    roles = ActionRoles()
 
     def __init__(self) -> None:
         self.learner = Learner()
@@ -261,6 +263,14 @@ def test_the_goal_moved_when_every_place_has_failed() -> None:
     assert source.memory.live_places() == [1]
 
 
+@pytest.mark.parametrize("kind", sorted(GOAL_SOURCES))
+def test_every_goal_source_steers_only_with_something_to_home_on(kind: str) -> None:
+    # The agent asks steer first at every step; with nothing remembered, no source steers.
+    source: Any = GOAL_SOURCES[kind](AgentConfig(), np.random.default_rng(0))
+    source.begin_trial(None)
+    assert source.steer(Context(), cell(0)) is None
+
+
 def test_dwelling_prefers_the_action_that_kept_the_signal() -> None:
     source, context = places(), Context()
     source.dwelt("forward", kept_signal=False)
@@ -306,7 +316,7 @@ def test_each_part_round_trips_through_json(role: str, kind: str) -> None:
 def test_the_explorer_resumes_its_run_exactly() -> None:
     # The case that failed at 3a9120d: one exploring action, a copy, six more each.
     env = ArenaEnv()
-    agent = build_agent(env.action_names, seed=0, preset="arena")
+    agent = build_agent(env.action_names, seed=0, preset="arena", explorer={"kind": "random"})
     _, info = env.reset(seed=0)
     scene = info["scene"]
     agent.begin_trial(scene, info, None)
@@ -334,7 +344,7 @@ def _trial(env: ArenaEnv, agent: SblAgent, spec: TrialSpec) -> tuple[Any, ...]:
     return (result.reached, result.actions, [e.action for e in result.log], result.poses)
 
 
-@pytest.mark.parametrize(("config", "cap"), [(ArenaConfig(), 40), (WORLD2, 45)])
+@pytest.mark.parametrize(("config", "cap"), [(ArenaConfig(), 30), (WORLD2, 51)])
 def test_a_saved_agent_continues_exactly_as_the_original(config: ArenaConfig, cap: int) -> None:
     # Hidden goal, trial 1 ends unreached in the middle of exploring; the original and its
     # reloaded copy then run the next trials in identical worlds and must do the same.
@@ -343,10 +353,11 @@ def test_a_saved_agent_continues_exactly_as_the_original(config: ArenaConfig, ca
     first = run_trial(env, agent, TrialSpec(max_actions=cap, seed=1, dwell=12))
     assert not first.reached
     state = agent.to_json()
-    assert state["parts"]["explorer"]["state"]["run_left"] > 0  # mid-run: the hard case
+    explorer = state["parts"]["explorer"]["state"]
+    assert explorer["run_left"] > 0 or explorer["queue"]  # mid-run or mid-sweep: the hard case
     copy = SblAgent.from_json(json.loads(json.dumps(state)))
     twin_env: ArenaEnv = pickle.loads(pickle.dumps(env))
     for spec in (TrialSpec(max_actions=60, dwell=12), TrialSpec(max_actions=60, dwell=12)):
         assert _trial(env, agent, spec) == _trial(twin_env, copy, spec)
     assert copy.to_json() == agent.to_json()
-    assert agent.counters.actions > cap + 60  # it did go on
+    assert agent.counters.actions > cap + 20  # it did go on

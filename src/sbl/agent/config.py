@@ -208,13 +208,16 @@ GENERAL_AGENT = AgentConfig()
 wants a coin flip per step and a 150-expansion search."""
 
 ARENA_AGENT = AgentConfig(
-    explorer=ExplorerSettings(run=8),
+    explorer=ExplorerSettings(kind="sweep", run=8),
+    goal=GoalSettings(hidden="panorama", search_burst=0),
     planner=PlannerSettings(
         search=PlannerConfig(expansions=60, step_cost=0.03, gain_counts_steps=True)
     ),
 )
-"""The SBL agent's parameters in the arena: it explores in runs of up to 8 actions, plans with
-60 expansions and a plan must gain more than its step cost, 0.03 an action. Why, and what each
+"""The SBL agent's parameters in the arena: a hidden goal is remembered by the panorama seen
+while dwelling on it and homed on by line searches (``panorama``), searched for by a sweep
+(``sweep``; runs of up to 8 random actions where the sweep cannot learn its actions); it plans
+with 60 expansions and a plan must gain more than its step cost, 0.03 an action. Why, and what each
 changes, is measured by ``benchmarks/agent_quality.py`` (see the README's design choices)."""
 
 PRESETS: Mapping[str, AgentConfig] = {"arena": ARENA_AGENT, "general": GENERAL_AGENT}

@@ -142,7 +142,7 @@ class SweepExplorer(RandomExplorer):
     """
 
     #: Rounds of trying every action before the sweep gives up learning them.
-    ROUNDS = 4
+    ROUNDS = 3
     #: Most turns spent scanning for the period.
     SCAN = 40
     #: Lanes in a row of at most one step before the sweep shakes itself loose.
@@ -170,7 +170,8 @@ class SweepExplorer(RandomExplorer):
         roles = context.roles
         translations = roles.translations()
         turns = roles.turns()
-        if not translations or not turns:
+        unknown = not all(roles.known(action) for action in context.actions)
+        if not translations or not turns or (unknown and self._rounds < self.ROUNDS):
             if self._rounds >= self.ROUNDS:
                 return super().explore(context)
             self._rounds += 1
@@ -199,8 +200,10 @@ class SweepExplorer(RandomExplorer):
         if self._short_lanes >= self.SHORT_LANES:
             # Lanes that end at once: caught in a corner. A random run gets out of it.
             self._short_lanes = 0
-            self._queue = [context.actions[int(self._rng.integers(len(context.actions)))]
-                           for _ in range(self.SHAKE)]
+            self._queue = [
+                context.actions[int(self._rng.integers(len(context.actions)))]
+                for _ in range(self.SHAKE)
+            ]
             return self._queue.pop(0)
         quarter = max(1, round(period / 4))
         if self._aside is not None:
@@ -210,7 +213,7 @@ class SweepExplorer(RandomExplorer):
             if ahead in context.idle:
                 # A blocked step aside: a wall that way. Step aside the other way, face back
                 # along the lane, and keep sweeping that way (the side no longer alternates once).
-                self._queue = self._turn(context, -side, 2 * quarter, period) + [ahead]
+                self._queue = [*self._turn(context, -side, 2 * quarter, period), ahead]
                 self._queue += self._turn(context, -side, quarter, period)
                 self._side = side
             else:
@@ -267,7 +270,14 @@ class SweepExplorer(RandomExplorer):
         raw = state_object(state, where)
         base = RandomExplorer.from_state(raw, config, rng, where=where)
         explorer = cls(config, rng)
-        for name in ("burst", "best_distance", "no_progress", "run_action", "run_left", "last_random"):
+        for name in (
+            "burst",
+            "best_distance",
+            "no_progress",
+            "run_action",
+            "run_left",
+            "last_random",
+        ):
             setattr(explorer, f"_{name}", getattr(base, f"_{name}"))
         queue = raw.get("queue", [])
         if not isinstance(queue, list) or not all(isinstance(a, str) for a in queue):

@@ -16,8 +16,9 @@ The Morris water maze of §IV.F, done by snapshot homing on the real views:
    actions between tries. The goal signal ends the trial wherever it comes.
 3. **A moved platform noticed fast.** A try also ends when the view has matched the panorama as
    well as at past arrivals ``homing_hits`` times without the signal. After the last try the
-   place is given up at once: when it was the only one, the goal has moved and the explorer
-   searches.
+   place has failed once, and the planner heads for its goal views for the rest of the trial;
+   a place failed ``place_patience`` times is given up: when it was the only one, the goal has
+   moved and the explorer searches.
 
 Places without a panorama are left to the planner over their goal views (``places``' way).
 """
@@ -33,7 +34,7 @@ import numpy as np
 from sbl.agent.goal_sources import PlaceMiss, RememberedPlaces
 from sbl.agent.motion import full_turn, view_distance
 from sbl.agent.parts import AgentContext
-from sbl.agent.state_io import count, scene_from_json, state_object
+from sbl.agent.state_io import scene_from_json, state_object
 from sbl.errors import ModelError
 from sbl.percepts import Scene
 
@@ -99,7 +100,13 @@ class PanoramaHoming(RememberedPlaces):
 
     def dwell_action(self, context: AgentContext) -> str | None:
         """The finest turn, the same way all dwell long; what kept the signal until one is known."""
-        turn = self._recording_turn or context.roles.finest_turn()
+        roles = context.roles
+        turn = self._recording_turn
+        if turn is None:
+            with_period = [a for a in roles.turns() if roles.period(a) is not None]
+            # The finest turn whose full turn is known: the most views in the panorama.
+            turn = max(with_period, key=lambda a: roles.period(a) or 0) if with_period else None
+        turn = turn or roles.finest_turn()
         return turn if turn is not None else super().dwell_action(context)
 
     def dwelt(self, action: str, kept_signal: bool) -> None:
@@ -112,11 +119,14 @@ class PanoramaHoming(RememberedPlaces):
         dwell_step, self._dwell_step = self._dwell_step, None
         if dwell_step is None:
             self._arrived(context, scene)
-        elif self._recording and dwell_step == (self._recording_turn or dwell_step):
-            if dwell_step in context.roles.turns():
-                self._recording_turn = dwell_step
-                self._recording.append(scene)
-                self._keep_panorama(context)
+        elif (
+            self._recording
+            and dwell_step == (self._recording_turn or dwell_step)
+            and dwell_step in context.roles.turns()
+        ):
+            self._recording_turn = dwell_step
+            self._recording.append(scene)
+            self._keep_panorama(context)
         super().signal(context, scene)
 
     def _arrived(self, context: AgentContext, scene: Scene) -> None:
@@ -126,14 +136,14 @@ class PanoramaHoming(RememberedPlaces):
             best = min(
                 view_distance(scene, view, context.scales) for view in self._panoramas[home.place]
             )
-            self._arrivals = (self._arrivals + [best])[-ARRIVALS_KEPT:]
+            self._arrivals = [*self._arrivals, best][-ARRIVALS_KEPT:]
         self._recording, self._recording_turn = [scene], None
 
     def _keep_panorama(self, context: AgentContext) -> None:
         # The full turn learned from the longest run of this turn (the sweep's scan) is surer
         # than one dwell's: 12 dwell views show a 12-turn period by a single pair of views.
         turn = self._recording_turn
-        period = None if turn is None else context.roles.period(turn)
+        period = None if turn is None else context.roles.period_of(turn)
         if period is None:
             period = full_turn(self._recording, context.scales)
         if period is not None and len(self._recording) < period:
@@ -171,11 +181,11 @@ class PanoramaHoming(RememberedPlaces):
         line = home.line
         if line is None:
             home.k = self._facing(context, scene, views, home.k)
-            line = home.line = _Line(best=view_distance(scene, views[home.k], context.scales))
+            line = home.line = _Line(best=self._distance(context, scene, views, home.k))
         if line.waiting:
             line.waiting = False
             return self._step(home, line.direction)
-        distance = view_distance(scene, views[home.k], context.scales)
+        distance = self._distance(context, scene, views, home.k)
         moved = not any(a in context.idle for a in (home.ahead, home.back) if a is not None)
         if moved and distance < line.best - BETTER:
             line.best, line.moved_since_best, line.fails, line.improved = distance, 0, 0, True
@@ -217,8 +227,18 @@ class PanoramaHoming(RememberedPlaces):
 
     def _facing(self, context: AgentContext, scene: Scene, views: list[Scene], k: int) -> int:
         # After a turn the heading is known within one view; after random actions (k < 0), not.
-        around = range(len(views)) if k < 0 else [(k + offset) % len(views) for offset in (0, -1, 1)]
+        around = (
+            range(len(views)) if k < 0 else [(k + offset) % len(views) for offset in (0, -1, 1)]
+        )
         return min(around, key=lambda i: view_distance(scene, views[i], context.scales))
+
+    def _distance(self, context: AgentContext, scene: Scene, views: list[Scene], k: int) -> float:
+        # Slip turns the robot a little off the panorama's headings: the nearest of k's
+        # neighbours is the view it faces.
+        return min(
+            view_distance(scene, views[(k + offset) % len(views)], context.scales)
+            for offset in (-1, 0, 1)
+        )
 
     def _matched_without_signal(
         self, context: AgentContext, scene: Scene, views: list[Scene]
@@ -263,9 +283,7 @@ class PanoramaHoming(RememberedPlaces):
             return [self._step(home, -direction)] * steps
         # No step back (MiniGrid): turn around, walk, turn around again.
         return (
-            self._half_turn(context, home)
-            + [home.ahead] * steps
-            + self._half_turn(context, home)
+            self._half_turn(context, home) + [home.ahead] * steps + self._half_turn(context, home)
         )
 
     def _reverse(self, context: AgentContext, home: _Homing, line: _Line) -> None:
@@ -282,9 +300,9 @@ class PanoramaHoming(RememberedPlaces):
         home.tries += 1
         home.lines, home.hits, home.line, home.k = 0, 0, None, -1
         if home.tries >= self._settings.homing_tries:
-            # Given up at once: a platform that moved is noticed now, not after more searches.
-            while home.place in self.memory.live_places():
-                self.memory.debit(home.place)
+            # A failure of the place; the planner heads for its views for the rest of the trial,
+            # and a place failed ``place_patience`` times is given up (the goal has moved).
+            self.memory.debit(home.place)
             self._pending = PlaceMiss(moved=self.memory.goal_moved)
             self._home, self._queue, self._given_up = None, [], True
             return None

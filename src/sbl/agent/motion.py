@@ -101,7 +101,7 @@ def full_turn(views: Sequence[Scene], scales: FeatureScales) -> int | None:
 
 @dataclass
 class ActionEffect:
-    """What one action did to the view at its latest uses (medians: a few odd views do not count)."""
+    """What one action did to the view at its latest uses (medians: odd views do not count)."""
 
     shifts: list[float] = field(default_factory=list)
     """Sideways moves of the blobs seen before and after, in image widths (signed), latest last."""
@@ -122,8 +122,8 @@ class ActionEffect:
 
     def update(self, shift: float, growth: float) -> None:
         """Fold in one transition; the oldest beyond :data:`RECENT` is forgotten."""
-        self.shifts = (self.shifts + [shift])[-RECENT:]
-        self.growths = (self.growths + [growth])[-RECENT:]
+        self.shifts = [*self.shifts, shift][-RECENT:]
+        self.growths = [*self.growths, growth][-RECENT:]
         self.samples += 1
 
 
@@ -152,7 +152,10 @@ class ActionRoles:
                 shifts.append((have.x - was.x) / scales.x_span)
                 # What the robot faces is in the middle of the image; blobs at the edges also
                 # grow or shrink as they slide in or out of view, whichever way it moves.
-                if abs(was.x / scales.x_span - 0.5) < CENTRE and abs(have.x / scales.x_span - 0.5) < CENTRE:
+                if (
+                    abs(was.x / scales.x_span - 0.5) < CENTRE
+                    and abs(have.x / scales.x_span - 0.5) < CENTRE
+                ):
                     growths.append(math.log((have.size + 1.0) / (was.size + 1.0)))
         if shifts:
             effect = self.effects.setdefault(action, ActionEffect())
@@ -195,12 +198,19 @@ class ActionRoles:
         matter to either. A world with one such action (MiniGrid's ``forward``) has no step back.
         """
         turns = self.turns()
+        # One use is enough for a step that hardly shifts the view (a step back seldom used).
         moves = [
             (-effect.growth, action)
             for action, effect in self.effects.items()
-            if action not in turns and effect.samples >= LEAST_SAMPLES
+            if action not in turns
+            and (effect.samples >= LEAST_SAMPLES or abs(effect.shift) < 0.5 * TURN_SHIFT)
         ]
         return [action for _, action in sorted(moves)]
+
+    def known(self, action: str) -> bool:
+        """Whether ``action`` has changed the view often enough for its role to be judged."""
+        effect = self.effects.get(action)
+        return effect is not None and effect.samples >= LEAST_SAMPLES
 
     def finest_turn(self, way: int | None = None) -> str | None:
         """The turning action that turns least (of direction ``way``, if given), or None."""
@@ -213,6 +223,21 @@ class ActionRoles:
     def period(self, action: str) -> int | None:
         """How many ``action`` turns make a full turn, if learned."""
         return self.periods.get(action)
+
+    def period_of(self, turn: str) -> int | None:
+        """The full turn of ``turn``: its own, or that of an opposite turn as large, if learned."""
+        own = self.period(turn)
+        if own is not None or turn not in self.effects:
+            return own
+        size = abs(self.effects[turn].shift)
+        way = self.turns().get(turn)
+        for other, other_way in self.turns().items():
+            other_size = abs(self.effects[other].shift)
+            if other_way != way and abs(other_size - size) <= 0.25 * max(size, other_size):
+                period = self.period(other)
+                if period is not None:
+                    return period
+        return None
 
     def full_turn_of(self, way: int) -> tuple[str, int] | None:
         """A turn of direction ``way`` whose full turn is known (or the opposite's, by symmetry)."""
@@ -272,6 +297,7 @@ class ActionRoles:
         views = data.get("run_views", [])
         if not isinstance(views, list):
             raise ModelError(f"{where}.run_views: expected a list of scenes")
-        roles.run_views = [scene_from_json(v, f"{where}.run_views[{i}]") for i, v in enumerate(views)]
+        roles.run_views = [
+            scene_from_json(v, f"{where}.run_views[{i}]") for i, v in enumerate(views)
+        ]
         return roles
-
