@@ -3,6 +3,7 @@
 Usage::
 
     python benchmarks/minigrid_transfer.py [--seeds 10] [--trials 8] [--jobs 2] [--out FILE]
+        [--envs MiniGrid-Empty-8x8-v0,...] [--set explorer.kind="sweep"]
 
 For each environment (``MiniGrid-Empty-6x6-v0``: fixed start and goal; ``MiniGrid-Empty-Random-
 6x6-v0``: a random start each episode) and each seed 0, 1, …, one agent runs ``--trials``
@@ -22,6 +23,7 @@ A benchmark, not a test: nothing is asserted. ``--out`` writes every trial as JS
 from __future__ import annotations
 
 import argparse
+import json
 import statistics
 import time
 from pathlib import Path
@@ -31,7 +33,7 @@ import gymnasium as gym
 from joblib import Parallel, delayed
 
 from sbl.adapters import SceneAdapter, make_env
-from sbl.agent import SblAgent
+from sbl.agent import AgentConfig, SblAgent, preset, with_overrides
 from sbl.baselines import make_agent
 from sbl.contracts import Agent
 from sbl.io import atomic_write_json
@@ -43,12 +45,14 @@ ACTIONS = ("left", "right", "forward")
 CAP = 500  # above MiniGrid's own 144-step episodes: the environment's limit rules
 
 
-def job(env_id: str, agent_name: str, seed: int, trials: int) -> dict[str, Any]:
+def job(
+    env_id: str, agent_name: str, seed: int, trials: int, settings: tuple[str, ...] = ()
+) -> dict[str, Any]:
     started = time.perf_counter()
     env: gym.Env[Any, Any] = SceneAdapter(make_env(env_id), actions=ACTIONS)
     names = env.get_wrapper_attr("action_names")
     agent: Agent = (
-        SblAgent(names, seed=seed)
+        SblAgent(names, seed=seed, config=_config(settings))
         if agent_name == "sbl"
         else make_agent(agent_name, names, seed=seed, env_config=None)
     )
@@ -65,6 +69,15 @@ def job(env_id: str, agent_name: str, seed: int, trials: int) -> dict[str, Any]:
     }
 
 
+def _config(settings: tuple[str, ...]) -> AgentConfig:
+    """The general preset with ``path=value`` overrides (values in JSON)."""
+    overrides = {}
+    for item in settings:
+        key, _, text = item.partition("=")
+        overrides[key] = json.loads(text)
+    return with_overrides(preset("general"), overrides)
+
+
 def _median(values: list[int]) -> float | None:
     return round(float(statistics.median(values)), 1) if values else None
 
@@ -75,15 +88,18 @@ def main() -> None:
     parser.add_argument("--trials", type=int, default=8)
     parser.add_argument("--jobs", type=int, default=2)
     parser.add_argument("--out", type=Path)
+    parser.add_argument("--envs", default=",".join(ENVS), help="MiniGrid ids, comma-separated")
+    parser.add_argument("--set", action="append", default=[], help="agent config override")
     args = parser.parse_args()
+    envs = args.envs.split(",")
     runs = Parallel(n_jobs=args.jobs)(
-        delayed(job)(env_id, agent, seed, args.trials)
-        for env_id in ENVS
+        delayed(job)(env_id, agent, seed, args.trials, tuple(args.set))
+        for env_id in envs
         for agent in AGENTS
         for seed in range(args.seeds)
     )
     print(f"{args.seeds} seeds × {args.trials} trials; actions {', '.join(ACTIONS)}")
-    for env_id in ENVS:
+    for env_id in envs:
         print(f"\n{env_id}")
         print("  agent   reached   trial 1 median   trials 2.. median   reached later median")
         for agent in AGENTS:
