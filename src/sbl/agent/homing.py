@@ -347,12 +347,9 @@ class PanoramaHoming(RememberedPlaces):
     ) -> PanoramaHoming:
         """Rebuild a source saved with :meth:`state`."""
         raw = state_object(state, where)
-        base = RememberedPlaces.from_state(raw, config, rng, where=where)
-        source = cls(config, rng)
-        source.memory = base.memory
-        source._dwell_stats = base._dwell_stats
-        source._target, source._towards_target = base._target, base._towards_target
-        source._last_place = base._last_place
+        # The memory, dwell counts and target, read by the parent into a source of this class.
+        source = super().from_state(raw, config, rng, where=where)
+        assert isinstance(source, PanoramaHoming)
         try:
             for place, entry in state_object(raw.get("panoramas", {}), where).items():
                 at = f"{where}.panoramas.{place}"
