@@ -1,31 +1,55 @@
-"""How well the learned model predicts the next scene, in the planner's own scene distance.
+"""How well the learned model predicts the next scenes, in the planner's own scene distance.
 
 Usage::
 
-    python benchmarks/model_prediction.py [--world default] [--seeds 5] [--train 300,1000]
-        [--test 1000]
+    python benchmarks/model_prediction.py [--world default] [--seeds 40] [--train 100,1000]
+        [--test 1000] [--minigrid MiniGrid-Empty-6x6-v0,MiniGrid-Empty-8x8-v0] [--no-ridge]
 
-For each seed, a random walk in the arena: the learner learns from the first ``--train`` actions
-and is then scored, without learning, on the next ``--test`` transitions: the mean scene distance
-(:func:`sbl.planner.scene_distance`, scales from the training scenes) from the scene the model
-predicts to the one that came. Beside it, two references on the same transitions: "nothing
-changes" (the scene before) and a per-action ridge regression over every feature (existence and
-attributes of every percept, trained on the same actions; it is no rule model, only a yardstick).
-Prints means over seeds with min-max; asserts nothing.
+For each seed, a random walk: the learner learns from the first ``--train`` actions and is then
+scored, without learning, on the next ``--test`` transitions, in the mean scene distance
+(:func:`sbl.planner.scene_distance`, scales from the training scenes) from what the model
+predicts to what came. Each figure is printed as the median over seeds with a 95% bootstrap
+interval (each seed's figure is a mean over its held-out transitions). On the arena:
+
+- ``one step``: the model (:class:`~sbl.planner.prediction.CompiledModel`) against "nothing
+  changes" (the scene before), a per-action ridge regression over every feature (no rule model,
+  only a yardstick), and the noise floor: the simulator's noise-free scene after the noise-free
+  motion from the true pose (what a perfect model predicts) against the scene that came. The
+  model's distance is split into the part from percepts it put in or left out wrongly
+  (existence) and the part from the attributes of percepts there in both.
+- ``five steps``: five actions of the walk predicted open-loop from its first scene, against the
+  scene after the five; "nothing changes" is the first scene; the ratio is model / nothing.
+- ``inverse``: from each held-out scene, ``forward`` then ``backward`` (and the reverse, and
+  ``left``/``right`` both ways) predicted: the share of (scene, pair) whose prediction lands
+  within 0.3 of the start scene.
+- ``existence``: which percepts are there after an action, per transition: the share of percept
+  names (of those seen in training) predicted right, and the errors per transition, of the model
+  and of "keep what is seen"; and over the transitions where something appeared or disappeared.
+- ``CPU``: process time of one prediction (the compiled model built once per seed, included).
+
+On MiniGrid (``--minigrid``, wrapped as ``benchmarks/minigrid_transfer.py`` does: actions
+``left``, ``right``, ``forward``; an episode's end starts a new one and its last transition is
+not used): one step against "nothing changes". Asserts nothing.
 """
 
 from __future__ import annotations
 
 import argparse
+import math
 import statistics
 import sys
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).parent))
 from sbl.agent import AgentConfig
 from sbl.arena import ArenaEnv
+from sbl.arena.world import Pose, action_motion, apply_motion
 from sbl.learner import Learner
 from sbl.percepts import Blob, Scene, Sensor
 from sbl.planner import FeatureScales, scene_distance
@@ -33,20 +57,78 @@ from sbl.planner.prediction import CompiledModel
 from worlds import WORLDS, world
 
 Transition = tuple[Scene, str, Scene]
+INVERSE = {
+    "forward": "backward",
+    "backward": "forward",
+    "left": "right",
+    "right": "left",
+    "left-big": "right-big",
+    "right-big": "left-big",
+}
+BACK_WITHIN = 0.3
+HORIZON = 5
+INVERSE_SCENES = 250
+MINIGRID_ACTIONS = ("left", "right", "forward")
 
 
-def walk(world_name: str, steps: int, seed: int) -> list[Transition]:
+@dataclass(frozen=True)
+class Walk:
+    """A random walk: its transitions, and for the arena the noise-free next scene of each."""
+
+    transitions: list[Transition]
+    clean_next: list[Scene] | None  # what a perfect model predicts, one per transition
+    clean_after: Callable[[int, Sequence[str]], Scene] | None  # noise-free, open-loop
+
+
+def arena_walk(world_name: str, steps: int, seed: int) -> Walk:
     env = ArenaEnv(world(world_name))
     _, info = env.reset(seed=seed)
     rng = np.random.default_rng([seed, 99])
-    scene = info["scene"]
-    out = []
+    config = env.config
+    scene, pose = info["scene"], Pose(*info["pose"])
+    out: list[Transition] = []
+    poses: list[Pose] = []
+    clean: list[Scene] = []
+
+    def moved(start: Pose, actions: Sequence[str]) -> Pose:
+        for action in actions:
+            start = apply_motion(start, action_motion(action, config), config, 1.0)
+        return start
+
     for _ in range(steps):
         index = int(rng.integers(len(env.action_names)))
+        action = env.action_names[index]
+        clean.append(env.scene_at(moved(pose, [action]), noise=False, faults=True))
         _, _, _, _, info = env.step(index)
-        out.append((scene, env.action_names[index], info["scene"]))
+        out.append((scene, action, info["scene"]))
+        poses.append(pose)
+        scene, pose = info["scene"], Pose(*info["pose"])
+
+    def clean_after(start: int, actions: Sequence[str]) -> Scene:
+        return env.scene_at(moved(poses[start], actions), noise=False, faults=True)
+
+    return Walk(out, clean, clean_after)
+
+
+def minigrid_walk(env_id: str, steps: int, seed: int) -> Walk:
+    from sbl.adapters import SceneAdapter, make_env
+
+    env = SceneAdapter(make_env(env_id), actions=MINIGRID_ACTIONS)
+    names = env.get_wrapper_attr("action_names")
+    _, info = env.reset(seed=seed)
+    rng = np.random.default_rng([seed, 99])
+    scene = info["scene"]
+    out: list[Transition] = []
+    while len(out) < steps:
+        index = int(rng.integers(len(names)))
+        _, _, terminated, truncated, info = env.step(index)
+        if terminated or truncated:
+            _, info = env.reset()
+        else:
+            out.append((scene, names[index], info["scene"]))
         scene = info["scene"]
-    return out
+    env.close()
+    return Walk(out, None, None)
 
 
 class Ridge:
@@ -107,55 +189,209 @@ class Ridge:
         return Scene(percepts)
 
 
-def score(world_name: str, seed: int, train_n: int, test_n: int) -> dict[str, float]:
-    data = walk(world_name, train_n + test_n, seed)
-    train, test = data[:train_n], data[train_n:]
+def split_distance(predicted: Scene, actual: Scene, scales: FeatureScales) -> tuple[float, float]:
+    """The distance from the percepts whose existence is wrong, and from the rest."""
+    wrong = set(predicted) ^ set(actual)
+    both = set(predicted) & set(actual)
+    return (
+        scene_distance(predicted, actual, scales, percepts=wrong),
+        scene_distance(predicted, actual, scales, percepts=both),
+    )
+
+
+def learn(train: list[Transition]) -> tuple[Learner, FeatureScales]:
     learner = Learner(AgentConfig().learner)
     scales = FeatureScales()
     for before, action, after in train:
         learner.observe(before, action, after)
         scales.observe(before)
         scales.observe(after)
+    return learner, scales
+
+
+def score(walk: Walk, train_n: int, test_n: int, ridge: bool) -> dict[str, float]:
+    data = walk.transitions
+    train, test = data[:train_n], data[train_n : train_n + test_n]
+    learner, scales = learn(train)
+    known = set().union(*(set(b) | set(a) for b, _, a in train))
+    started = time.process_time()
     model = CompiledModel(learner)
-    ridge = Ridge(train)
-    sbl, frame, reg = [], [], []
-    for before, action, after in test:
-        predicted = model.predict(before, action)
-        sbl.append(scene_distance(predicted if predicted is not None else before, after, scales))
-        frame.append(scene_distance(before, after, scales))
-        reg.append(scene_distance(ridge.predict(before, action), after, scales))
+
+    def predict(scene: Scene, action: str) -> Scene:
+        predicted = model.predict(scene, action)
+        return scene if predicted is None else predicted
+
+    predicted_next = [predict(before, action) for before, action, _ in test]
+    cpu = (time.process_time() - started) / max(1, len(test))
+    out: dict[str, float] = {"rules": float(len(learner.rules)), "cpu_ms": 1000 * cpu}
+    sbl = [scene_distance(p, t[2], scales) for p, t in zip(predicted_next, test, strict=True)]
+    parts = [split_distance(p, t[2], scales) for p, t in zip(predicted_next, test, strict=True)]
+    out["sbl"] = statistics.fmean(sbl)
+    out["sbl_existence"] = statistics.fmean(e for e, _ in parts)
+    out["sbl_attributes"] = statistics.fmean(a for _, a in parts)
+    out["frame"] = statistics.fmean(scene_distance(b, a, scales) for b, _, a in test)
+    if ridge:
+        reg = Ridge(train)
+        out["ridge"] = statistics.fmean(scene_distance(reg.predict(b, x), a, scales) for b, x, a in test)
+    if walk.clean_next is not None:
+        clean = walk.clean_next[train_n : train_n + test_n]
+        out["floor"] = statistics.fmean(
+            scene_distance(c, t[2], scales) for c, t in zip(clean, test, strict=True)
+        )
+    out.update(existence(predicted_next, test, known))
+    if walk.clean_after is None:
+        return out
+    out.update(five_steps(predict, walk, train_n, test, scales))
+    out["inverse_back"] = inverse_share(predict, [b for b, _, _ in test[:INVERSE_SCENES]], scales)
+    return out
+
+
+def existence(predicted: list[Scene], test: list[Transition], known: set[str]) -> dict[str, float]:
+    """Share of names whose presence after is predicted right, model and "keep what is seen"."""
+    right = kept = right_changed = kept_changed = names_changed = 0
+    errors = keep_errors = 0
+    for guess, (before, _, after) in zip(predicted, test, strict=True):
+        names = known | set(after) | set(before)
+        model_wrong = len((set(guess) ^ set(after)) & names)
+        keep_wrong = len(set(before) ^ set(after))
+        errors += model_wrong
+        keep_errors += keep_wrong
+        right += len(names) - model_wrong
+        kept += len(names) - keep_wrong
+        if keep_wrong:
+            names_changed += len(names)
+            right_changed += len(names) - model_wrong
+            kept_changed += len(names) - keep_wrong
+    total = sum(len(known | set(a) | set(b)) for b, _, a in test)
     return {
-        "sbl": statistics.fmean(sbl),
-        "frame": statistics.fmean(frame),
-        "ridge": statistics.fmean(reg),
-        "rules": float(len(learner.rules)),
+        "exist_model": right / total,
+        "exist_keep": kept / total,
+        "exist_model_errors": errors / len(test),
+        "exist_keep_errors": keep_errors / len(test),
+        "exist_model_changed": right_changed / max(1, names_changed),
+        "exist_keep_changed": kept_changed / max(1, names_changed),
     }
+
+
+def five_steps(
+    predict: Callable[[Scene, str], Scene],
+    walk: Walk,
+    train_n: int,
+    test: list[Transition],
+    scales: FeatureScales,
+) -> dict[str, float]:
+    model, frame, floor = [], [], []
+    assert walk.clean_after is not None
+    for start in range(0, len(test) - HORIZON + 1):
+        window = test[start : start + HORIZON]
+        actions = [a for _, a, _ in window]
+        scene = window[0][0]
+        for action in actions:
+            scene = predict(scene, action)
+        actual = window[-1][2]
+        model.append(scene_distance(scene, actual, scales))
+        frame.append(scene_distance(window[0][0], actual, scales))
+        if start % 5 == 0:
+            floor.append(scene_distance(walk.clean_after(train_n + start, actions), actual, scales))
+    return {
+        "five_sbl": statistics.fmean(model),
+        "five_frame": statistics.fmean(frame),
+        "five_ratio": statistics.fmean(model) / statistics.fmean(frame),
+        "five_floor": statistics.fmean(floor),
+    }
+
+
+def inverse_share(
+    predict: Callable[[Scene, str], Scene], scenes: list[Scene], scales: FeatureScales
+) -> float:
+    back = pairs = 0
+    for scene in scenes:
+        for action, undo in INVERSE.items():
+            if undo is None:
+                continue
+            there = predict(scene, action)
+            again = predict(there, undo)
+            pairs += 1
+            back += scene_distance(again, scene, scales) <= BACK_WITHIN
+    return back / max(1, pairs)
+
+
+def bootstrap(values: list[float], draws: int = 2000) -> tuple[float, float, float]:
+    rng = np.random.default_rng(12345)
+    picks = rng.integers(len(values), size=(draws, len(values)))
+    medians = np.median(np.asarray(values)[picks], axis=1)
+    lo, hi = np.percentile(medians, [2.5, 97.5])
+    return statistics.median(values), float(lo), float(hi)
+
+
+def cell(rows: list[dict[str, float]], key: str, digits: int = 3) -> str:
+    values = [r[key] for r in rows if key in r and not math.isnan(r[key])]
+    if not values:
+        return f"{key} -"
+    mid, lo, hi = bootstrap(values)
+    return f"{key} {mid:.{digits}f} [{lo:.{digits}f}, {hi:.{digits}f}]"
+
+
+def report(name: str, train_n: int, rows: list[dict[str, float]], arena: bool) -> None:
+    head = f"{name}: after {train_n} actions, {len(rows)} seeds (median [95% CI]):"
+    lines = [
+        "one step  "
+        + "; ".join(
+            cell(rows, k)
+            for k in ("sbl", "frame", "ridge", "floor", "sbl_existence", "sbl_attributes")
+        ),
+    ]
+    if arena:
+        lines.append(
+            "five steps " + "; ".join(cell(rows, k) for k in ("five_sbl", "five_frame", "five_ratio", "five_floor"))
+        )
+        lines.append(f"inverse    {cell(rows, 'inverse_back')} (share back within {BACK_WITHIN})")
+    lines.append(
+        "existence  "
+        + "; ".join(
+            cell(rows, k)
+            for k in (
+                "exist_model",
+                "exist_keep",
+                "exist_model_errors",
+                "exist_keep_errors",
+                "exist_model_changed",
+                "exist_keep_changed",
+            )
+        )
+    )
+    lines.append(f"model      {cell(rows, 'rules', 0)}; {cell(rows, 'cpu_ms', 4)} (CPU per prediction)")
+    print(head + "".join("\n  " + line for line in lines), flush=True)
 
 
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--world", default="default", help=f"one of {sorted(WORLDS)}")
-    parser.add_argument("--seeds", type=int, default=5)
+    parser.add_argument("--seeds", type=int, default=40)
     parser.add_argument("--first-seed", type=int, default=0)
-    parser.add_argument("--train", default="300,1000")
+    parser.add_argument("--train", default="100,1000")
     parser.add_argument("--test", type=int, default=1000)
+    parser.add_argument(
+        "--minigrid",
+        default="MiniGrid-Empty-6x6-v0,MiniGrid-Empty-8x8-v0",
+        help="comma-separated MiniGrid ids ('' for none)",
+    )
+    parser.add_argument("--no-ridge", action="store_true", help="skip the ridge yardstick")
+    parser.add_argument("--no-arena", action="store_true", help="only MiniGrid")
     args = parser.parse_args()
-    for train_n in (int(v) for v in args.train.split(",")):
-        rows = [
-            score(args.world, s, train_n, args.test)
-            for s in range(args.first_seed, args.first_seed + args.seeds)
-        ]
-        cells = []
-        for key in ("sbl", "frame", "ridge", "rules"):
-            values = [r[key] for r in rows]
-            cells.append(
-                f"{key} {statistics.fmean(values):.3f} [{min(values):.3f}, {max(values):.3f}]"
-            )
-        print(
-            f"{args.world}: after {train_n} actions, distance to the real next scene over "
-            f"{args.test} held-out transitions, {args.seeds} seeds: " + "; ".join(cells),
-            flush=True,
-        )
+    trains = [int(v) for v in args.train.split(",")]
+    seeds = range(args.first_seed, args.first_seed + args.seeds)
+    longest = max(trains) + args.test
+    envs: list[tuple[str, Callable[[int], Walk], bool]] = []
+    if not args.no_arena:
+        envs.append((args.world, lambda s: arena_walk(args.world, longest, s), True))
+    for env_id in (e for e in args.minigrid.split(",") if e):
+        envs.append((env_id, lambda s, e=env_id: minigrid_walk(e, longest, s), False))
+    for name, make, arena in envs:
+        walks = [make(s) for s in seeds]
+        for train_n in trains:
+            rows = [score(w, train_n, args.test, not args.no_ridge) for w in walks]
+            report(name, train_n, rows, arena)
     return 0
 
 

@@ -52,7 +52,7 @@ from sbl.learner.expressions import (
 from sbl.learner.operators import Op, Tolerance
 from sbl.learner.relevance import RelevanceTable
 from sbl.learner.reports import StepReport, Surprise
-from sbl.learner.rules import AbstractRule, Rule, fold_effects
+from sbl.learner.rules import AbstractRule, Rule, fold_effects, fold_outcomes
 from sbl.learner.state import LearnerState, copy_relevance
 from sbl.percepts import Attribute, Blob, Feature, Scene, name_problem
 from sbl.runlog import LogEntry
@@ -193,6 +193,8 @@ class Learner:
                 probability = rule.probability
                 rule.failures += 1
                 rule.consecutive_failures += 1
+                # What the action did where the rule matched, for prediction (rules.ChangeStats).
+                fold_outcomes(rule.effects, before, after)
                 failed.append((rule, probability))
         for rule in succeeded:
             self._mark_tested(rule)

@@ -22,11 +22,12 @@ from sbl.learner.expressions import (
     prediction_atoms,
 )
 from sbl.learner.operators import Tolerance
-from sbl.percepts import BLOB_ATTRIBUTES, SENSOR_ATTRIBUTES, Blob, Feature, Scene
+from sbl.percepts import BLOB_ATTRIBUTES, SENSOR_ATTRIBUTES, Blob, Feature, Percept, Scene
 
 __all__ = [
     "AbstractRule",
     "ChangeStats",
+    "OwnFit",
     "Rule",
     "RuleKind",
     "complementary",
@@ -40,20 +41,136 @@ RuleKind = Literal["single", "a", "b"]
 
 
 @dataclass(frozen=True, slots=True)
-class ChangeStats:
-    """Running means over the observations where a rule matched and its prediction held.
+class OwnFit:
+    """Running least-squares moments of one outcome on the values its percept had before.
 
-    For an attribute (``size``, ``x``, ``y``, ``value``) the observations are those where the
-    percept was there after the action; the change is measured on those where it was there before
-    too (a percept coming into view has a value after but no change). For ``exists`` every
-    observation counts, with values 1.0 (there) and 0.0 (not there): ``mean_after`` is then how
-    often the percept was there after the action.
+    The inputs are the percept's own values before the action (a blob's ``x`` and ``size``, a
+    sensor's ``value``), so that a change can depend on where the percept starts: a blob near the
+    image's edge leaves the view on a turn, one in the middle moves across it. Moments are kept
+    centred (Welford's updates), so they stay exact over long runs.
+
+    Attributes:
+        n: Observations folded in.
+        mean_in: Mean of each input.
+        mean_out: Mean of the outcome.
+        co_in: Co-moments of the inputs: ``(xx,)`` for one input, ``(xx, xs, ss)`` for two.
+        co_out: Co-moment of each input with the outcome.
+    """
+
+    n: int = 0
+    mean_in: tuple[float, ...] = ()
+    mean_out: float = 0.0
+    co_in: tuple[float, ...] = ()
+    co_out: tuple[float, ...] = ()
+
+    def updated(self, inputs: tuple[float, ...], out: float) -> OwnFit:
+        """These moments with one more observation (``inputs`` of the length used so far)."""
+        n = self.n + 1
+        if self.n == 0:
+            return OwnFit(1, inputs, out, (0.0,) * _triangle(len(inputs)), (0.0,) * len(inputs))
+        d_in = [v - m for v, m in zip(inputs, self.mean_in, strict=True)]
+        mean_in = tuple(m + d / n for m, d in zip(self.mean_in, d_in, strict=True))
+        d_out = out - self.mean_out
+        mean_out = self.mean_out + d_out / n
+        late = [v - m for v, m in zip(inputs, mean_in, strict=True)]
+        co_out = tuple(c + d * (out - mean_out) for c, d in zip(self.co_out, d_in, strict=True))
+        if len(inputs) == 1:
+            co_in: tuple[float, ...] = (self.co_in[0] + d_in[0] * late[0],)
+        else:
+            xx, xs, ss = self.co_in
+            co_in = (xx + d_in[0] * late[0], xs + d_in[0] * late[1], ss + d_in[1] * late[1])
+        return OwnFit(n, mean_in, mean_out, co_in, co_out)
+
+    def slopes(self, shrink: float) -> tuple[float, ...]:
+        """Ridge slopes, each input's penalty ``shrink / n`` of its own co-moment.
+
+        With one input this is the least-squares slope times ``n / (n + shrink)``: while evidence
+        is thin the fit stays near the mean, so it cannot follow a few noisy observations.
+        """
+        if self.n < 2 or not self.co_in:
+            return (0.0,) * len(self.mean_in)
+        grow = 1.0 + shrink / self.n
+        if len(self.co_in) == 1:
+            xx = self.co_in[0] * grow
+            return (self.co_out[0] / xx if xx > 1e-12 else 0.0,)
+        xx, xs, ss = self.co_in[0] * grow, self.co_in[1], self.co_in[2] * grow
+        det = xx * ss - xs * xs
+        if det <= 1e-12 * max(xx * ss, 1e-300):
+            # Inputs that move together (or not at all): the first alone, if it varies.
+            return (self.co_out[0] / xx if xx > 1e-12 else 0.0, 0.0)
+        cx, cs = self.co_out
+        return ((ss * cx - xs * cs) / det, (xx * cs - xs * cx) / det)
+
+    def spreads(self) -> tuple[float, ...]:
+        """Two standard deviations of each input: a fit is applied no further from the mean."""
+        if self.n < 2:
+            return (0.0,) * len(self.mean_in)
+        diagonal = (self.co_in[0],) if len(self.co_in) == 1 else (self.co_in[0], self.co_in[2])
+        return tuple(2.0 * math.sqrt(max(c, 0.0) / self.n) for c in diagonal)
+
+    def to_list(self) -> list[float]:
+        """The moments as numbers: ``[n, *mean_in, mean_out, *co_in, *co_out]``."""
+        return [float(self.n), *self.mean_in, self.mean_out, *self.co_in, *self.co_out]
+
+    @classmethod
+    def from_list(cls, values: list[float], inputs: int) -> OwnFit:
+        """Moments written by :meth:`to_list` for ``inputs`` inputs (``n`` 0: none)."""
+        if values[0] == 0:
+            return _NO_FIT
+        k, t = inputs, _triangle(inputs)
+        return cls(
+            int(values[0]),
+            tuple(values[1 : 1 + k]),
+            values[1 + k],
+            tuple(values[2 + k : 2 + k + t]),
+            tuple(values[2 + k + t : 2 + 2 * k + t]),
+        )
+
+
+def _triangle(inputs: int) -> int:
+    return 1 if inputs == 1 else 3
+
+
+_NO_FIT = OwnFit()
+
+
+def own_inputs(percept: Percept) -> tuple[float, ...]:
+    """What an :class:`OwnFit` regresses on: a blob's ``(x, size)``, a sensor's ``(value,)``."""
+    if isinstance(percept, Blob):
+        return (percept.x, percept.size)
+    return (percept.value,)
+
+
+@dataclass(frozen=True, slots=True)
+class ChangeStats:
+    """Running statistics of one feature over the observations where a rule matched.
+
+    The first fields are over the observations where the rule's prediction *held*. For an
+    attribute (``size``, ``x``, ``y``, ``value``) those are the ones where the percept was there
+    after the action; the change is measured on those where it was there before too (a percept
+    coming into view has a value after but no change). For ``exists`` every observation counts,
+    with values 1.0 (there) and 0.0 (not there): ``mean_after`` is then how often the percept was
+    there after the action.
+
+    The outcome fields (``moved``, ``appeared_n``, ``appeared_mean``) are over *every*
+    observation where the rule matched, held or not, so that they say what the action does where
+    the condition holds, not what it does when the rule is right: they are what prediction uses.
 
     Attributes:
         n: How many observations ``mean_after`` is over.
         mean_delta: Mean of ``after - before`` (0.0 while ``n_delta`` is 0).
         mean_after: Mean of the value after the action.
         n_delta: How many observations ``mean_delta`` is over (``n`` unless given).
+        mean_before: Mean of the value before, over the ``n_delta`` observations.
+        m2_before: Sum of squared deviations of the value before from its mean.
+        co_moment: Sum of the products of the deviations of the value before and of the change.
+        moved: Where the percept was there before: for an attribute, its change (where it was
+            there after too), for ``exists``, whether it was still there (1.0 or 0.0), regressed
+            on the percept's own values before (:class:`OwnFit`).
+        appeared_n: Observations where the percept was not there before: for an attribute, those
+            where it came into view; for ``exists``, all of them.
+        appeared_mean: Over those, the attribute's mean value after (for ``exists``, how often it
+            came into view).
     """
 
     n: int
@@ -63,13 +180,20 @@ class ChangeStats:
     mean_before: float = 0.0
     m2_before: float = 0.0
     co_moment: float = 0.0
+    moved: OwnFit = _NO_FIT
+    appeared_n: int = 0
+    appeared_mean: float = 0.0
 
     def __post_init__(self) -> None:
         if self.n_delta < 0:
             object.__setattr__(self, "n_delta", self.n)
 
     def updated(self, before: float | None, after: float) -> ChangeStats:
-        """These statistics with one more observation folded in (``before`` None: no change)."""
+        """These statistics with one more observation folded in (``before`` None: no change).
+
+        Only the fields over the observations where the prediction held change: the outcome
+        fields are :meth:`with_outcome`'s.
+        """
         n = self.n + 1
         mean_after = self.mean_after + (after - self.mean_after) / n
         if before is None:
@@ -81,6 +205,9 @@ class ChangeStats:
                 self.mean_before,
                 self.m2_before,
                 self.co_moment,
+                self.moved,
+                self.appeared_n,
+                self.appeared_mean,
             )
         # Welford's updates, so that the change can be regressed on the value it starts from.
         n_delta = self.n_delta + 1
@@ -90,7 +217,33 @@ class ChangeStats:
         mean_delta = self.mean_delta + (delta - self.mean_delta) / n_delta
         m2_before = self.m2_before + d_before * (before - mean_before)
         co_moment = self.co_moment + d_before * (delta - mean_delta)
-        return ChangeStats(n, mean_delta, mean_after, n_delta, mean_before, m2_before, co_moment)
+        return ChangeStats(
+            n,
+            mean_delta,
+            mean_after,
+            n_delta,
+            mean_before,
+            m2_before,
+            co_moment,
+            self.moved,
+            self.appeared_n,
+            self.appeared_mean,
+        )
+
+    def with_outcome(self, inputs: tuple[float, ...] | None, outcome: float) -> ChangeStats:
+        """These statistics with one more matched observation in the outcome fields.
+
+        ``inputs`` are the percept's own values before (:func:`own_inputs`), None where it was
+        not there; ``outcome`` is the change (or, for ``exists`` and for a percept that came into
+        view, the value after).
+        """
+        if inputs is None:
+            n = self.appeared_n + 1
+            mean = self.appeared_mean + (outcome - self.appeared_mean) / n
+            return replace(self, appeared_n=n, appeared_mean=mean)
+        if self.moved.n and len(inputs) != len(self.moved.mean_in):
+            return self  # the percept changed kind (blob / sensor): no common regression
+        return replace(self, moved=self.moved.updated(inputs, outcome))
 
     def expected_delta(self, before: float) -> float:
         """The change expected from ``before``.
@@ -113,7 +266,7 @@ _EMPTY = ChangeStats(0, 0.0, 0.0, 0)
 def fold_effects(
     effects: dict[Feature, ChangeStats], percepts: tuple[str, ...], before: Scene, after: Scene
 ) -> None:
-    """Fold one observation of ``percepts`` (existence and every attribute) into ``effects``."""
+    """Fold one observation where the prediction held into ``effects`` (and its outcome)."""
     for name in percepts:
         old, new = before.get(name), after.get(name)
         exists = shared_feature(name, "exists")
@@ -129,6 +282,40 @@ def fold_effects(
             feature = shared_feature(name, attr)
             previous = old.get(attr) if same_kind and old is not None else None
             effects[feature] = effects.get(feature, _EMPTY).updated(previous, value)
+    fold_outcomes(effects, before, after)
+
+
+def fold_outcomes(effects: dict[Feature, ChangeStats], before: Scene, after: Scene) -> None:
+    """Fold one observation where the rule matched, held or not, into the outcome fields.
+
+    Every percept in view before or after counts, not only those the rule's predictions name:
+    where its condition holds, the rule records what the action did to the whole scene (each
+    percept it has seen so far). A feature first seen here gets an entry with no observations
+    where the prediction held (``n`` 0).
+    """
+    # Percepts it saw before and not now count too: their coming into view is a rate.
+    names = {feature.percept for feature in effects} | set(before) | set(after)
+    for name in names:
+        old, new = before.get(name), after.get(name)
+        inputs = own_inputs(old) if old is not None else None
+        exists = shared_feature(name, "exists")
+        effects[exists] = effects.get(exists, _EMPTY).with_outcome(
+            inputs, 1.0 if new is not None else 0.0
+        )
+        if new is None:
+            continue
+        same_kind = old is not None and type(old) is type(new)
+        for attr in BLOB_ATTRIBUTES if isinstance(new, Blob) else SENSOR_ATTRIBUTES:
+            feature = shared_feature(name, attr)
+            value = new.get(attr)
+            assert value is not None
+            stats = effects.get(feature, _EMPTY)
+            if same_kind and old is not None:
+                previous = old.get(attr)
+                assert previous is not None
+                effects[feature] = stats.with_outcome(inputs, value - previous)
+            elif old is None:
+                effects[feature] = stats.with_outcome(None, value)
 
 
 @dataclass(eq=False, slots=True, kw_only=True)

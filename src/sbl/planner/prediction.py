@@ -1,14 +1,26 @@
 """Numeric scene prediction from learned rules: what the model expects an action to do.
 
-Every rule records, for the percepts its predictions name, the mean before→after change and the
-mean after value of each attribute over the times it held (``Rule.effects``). Applying the effects
-of all rules that match a scene for an action gives the expected next scene; percepts no rule speaks
-about are assumed unchanged (the frame assumption).
+Every rule records, for the percepts its predictions name, what the action did to each of their
+features wherever the rule matched (``Rule.effects``, see ``sbl.learner.ChangeStats``): a
+percept's change, and whether it stayed in view, regressed on the values it had before (its
+``x`` and ``size``, shrunk toward the mean change while evidence is thin); how often it came
+into view where it was not, and where. The expected next scene pools, per feature, the estimates
+of every rule that matches the scene for the action, each weighted by its evidence:
+
+- a percept in view stays unless the pooled chance that it stays, with "keep what is seen"
+  counted as one more observation, is below one half; it moves by the pooled change;
+- a percept not in view comes into view where the pooled chance is at least one half, at the
+  pooled values it came in at;
+- percepts no matching rule speaks about are assumed unchanged (the frame assumption).
+
+Statistics saved before outcomes were kept (the running means over successes alone) are pooled
+as before: each rule weighted by its smoothed success rate times its evidence.
 """
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Sequence
+from typing import Any
 
 from sbl.contracts import ChangeLike, PredictiveModel, RuleLike, ScenePredictor
 from sbl.percepts import BLOB_ATTRIBUTES, Blob, Percept, Scene, Sensor
@@ -22,45 +34,100 @@ __all__ = [
     "predict_scene",
 ]
 
+#: Ridge penalty of the regressions on a percept's own values, in observations: a slope counts
+#: ``n / (n + SHRINK)`` of its least-squares value.
+SHRINK = 3.0
+
 
 def _reliability(rule: RuleLike) -> float:
     # Laplace-smoothed success rate: a new rule counts, a rule that keeps failing counts little.
     return (rule.successes + 1.0) / (rule.successes + rule.failures + 2.0)
 
 
-# One rule's effects, ready to pool: (percept, attribute, weight, statistics).
-_Effect = tuple[str, str, float, ChangeLike]
+# One rule's estimate of one feature, ready to pool. Where the percept is in view:
+# (weight, mean, mean inputs, slopes, spreads) of the regression on its own values, or, for
+# statistics without outcomes, (weight, stats). Where it is not: (weight, mean value after).
+_Fit = tuple[float, float, tuple[float, ...], tuple[float, ...], tuple[float, ...]]
+_Legacy = tuple[float, ChangeLike]
+_Appear = tuple[float, float]
+_Effect = tuple[str, str, _Fit | None, _Legacy | None, _Appear | None]
+
+
+def _own_inputs(percept: Percept) -> tuple[float, ...]:
+    # The inputs ChangeStats' regressions were fitted on (sbl.learner.rules.own_inputs).
+    if isinstance(percept, Blob):
+        return (percept.x, percept.size)
+    return (percept.value,)
+
+
+def _fitted(fit: _Fit, inputs: tuple[float, ...]) -> float:
+    _, mean, mean_in, slopes, spreads = fit
+    value = mean
+    for v, m, b, s in zip(inputs, mean_in, slopes, spreads, strict=False):
+        value += b * min(max(v - m, -s), s)
+    return value
 
 
 class CompiledModel:
     """A snapshot of a model's rules with their effects weighed once, for many predictions.
 
     Planning predicts hundreds of scenes with a model that does not change meanwhile; weighing
-    each rule's effects once per plan instead of once per prediction is what makes it cheap.
+    each rule's effects (and solving its regressions) once per plan instead of once per
+    prediction is what makes it cheap.
+
+    Args:
+        model: The learned model.
+        evidence_cap: Most observations one rule's estimate counts for, so that no single old
+            rule outweighs every more specific one.
+        keep_weight: How many observations "keep what is seen" counts for in a percept's chance
+            of being there: where the rules know little, what is seen stays seen.
     """
 
-    def __init__(self, model: PredictiveModel, *, evidence_cap: int = 10) -> None:
+    def __init__(
+        self, model: PredictiveModel, *, evidence_cap: int = 10, keep_weight: float = 1.0
+    ) -> None:
         self._model = model
         self._evidence_cap = evidence_cap
+        self._keep_weight = keep_weight
         self._effects: dict[int, list[_Effect]] = {}
 
     def _weighed(self, rule: RuleLike) -> list[_Effect]:
         key = id(rule)
         effects = self._effects.get(key)
         if effects is None:
-            reliability = _reliability(rule)
             effects = [
-                (
-                    feature.percept,
-                    feature.attr,
-                    reliability * min(stats.n, self._evidence_cap),
-                    stats,
-                )
+                effect
                 for feature, stats in sorted(rule.effects.items())
-                if stats.n > 0
+                if (effect := self._effect(feature.percept, feature.attr, stats, rule)) is not None
             ]
             self._effects[key] = effects
         return effects
+
+    def _effect(self, percept: str, attr: str, stats: ChangeLike, rule: RuleLike) -> _Effect | None:
+        cap = self._evidence_cap
+        moved: Any = getattr(stats, "moved", None)
+        appeared_n: int = getattr(stats, "appeared_n", 0)
+        fit: _Fit | None = None
+        legacy: _Legacy | None = None
+        appear: _Appear | None = None
+        if moved is not None and moved.n > 0:
+            fit = (
+                float(min(moved.n, cap)),
+                moved.mean_out,
+                moved.mean_in,
+                moved.slopes(SHRINK),
+                moved.spreads(),
+            )
+        if appeared_n > 0:
+            appear = (float(min(appeared_n, cap)), getattr(stats, "appeared_mean", 0.0))
+        if fit is None and appear is None:
+            if stats.n <= 0:
+                return None
+            weight = _reliability(rule) * min(stats.n, cap)
+            legacy = (weight, stats)
+            if attr == "exists" or getattr(stats, "n_delta", stats.n) < stats.n:
+                appear = (weight, stats.mean_after)
+        return (percept, attr, fit, legacy, appear)
 
     def predict(self, scene: Scene, action: str) -> Scene | None:
         """The expected scene after ``action`` (see :func:`predict_scene`)."""
@@ -78,25 +145,66 @@ class CompiledModel:
         rules = self._model.matching(scene, action)
         if not rules:
             return None
+        return self._pooled(scene, rules)
+
+    def _pooled(
+        self, scene: Scene, rules: Sequence[RuleLike]
+    ) -> tuple[Scene, dict[str, float]]:
+        # Per percept and attribute: [total weight, weighted estimate].
         pooled: dict[str, dict[str, list[float]]] = {}
+        inputs: dict[str, tuple[float, ...] | None] = {}
         for rule in rules:
-            for percept, attr, weight, stats in self._weighed(rule):
-                acc = pooled.setdefault(percept, {}).setdefault(attr, [0.0, 0.0, 0.0])
-                now = scene.get(percept)
-                start = None if now is None else now.get(attr)
-                delta = stats.mean_delta if start is None else stats.expected_delta(start)
+            for percept, attr, fit, legacy, appear in self._weighed(rule):
+                if percept not in inputs:
+                    now = scene.get(percept)
+                    inputs[percept] = None if now is None else _own_inputs(now)
+                own = inputs[percept]
+                if own is not None:
+                    if fit is not None:
+                        weight, estimate = fit[0], _fitted(fit, own)
+                    elif legacy is not None:
+                        weight, stats = legacy
+                        if attr == "exists":
+                            estimate = stats.mean_after
+                        else:
+                            start = scene.get(percept)
+                            value = None if start is None else start.get(attr)
+                            if value is None:
+                                continue
+                            estimate = stats.expected_delta(value)
+                    else:
+                        continue
+                elif appear is not None:
+                    weight, estimate = appear
+                else:
+                    continue
+                acc = pooled.setdefault(percept, {}).setdefault(attr, [0.0, 0.0])
                 acc[0] += weight
-                acc[1] += weight * delta
-                acc[2] += weight * stats.mean_after
+                acc[1] += weight * estimate
         if not pooled:
             return scene, {}
         percepts: dict[str, Percept] = dict(scene.items())
         presence: dict[str, float] = {}
+        keep = self._keep_weight
         for name in sorted(pooled):
-            exists = pooled[name].get("exists")
+            attrs = pooled[name]
+            current = percepts.get(name)
+            exists = attrs.get("exists")
             if exists is not None:
-                presence[name] = exists[2] / exists[0]
-            _apply(percepts, name, pooled[name])
+                seen = 1.0 if current is not None else 0.0
+                chance = (exists[1] + keep * seen) / (exists[0] + keep)
+                presence[name] = chance
+                if chance < 0.5:
+                    percepts.pop(name, None)
+                    continue
+            elif current is None:
+                continue
+            if current is not None:
+                percepts[name] = _shifted(current, attrs)
+            else:
+                appeared = _appearing(attrs)
+                if appeared is not None:
+                    percepts[name] = appeared
         return Scene(percepts), presence
 
 
@@ -105,35 +213,16 @@ def predict_scene(
 ) -> Scene | None:
     """The scene the model expects after ``action`` in ``scene``; ``None`` if no rule applies.
 
-    Effects of several matching rules on one feature are pooled, each weighted by the rule's
-    smoothed success rate times its evidence (``n``, capped at ``evidence_cap``).
+    Estimates of several matching rules of one feature are pooled, each weighted by its evidence
+    (capped at ``evidence_cap``); see :class:`CompiledModel`.
     """
     return CompiledModel(model, evidence_cap=evidence_cap).predict(scene, action)
 
 
-# Pooled statistics of one attribute: [total weight, weighted change, weighted after value].
-_Pool = list[float]
-
-
-def _apply(percepts: dict[str, Percept], name: str, attrs: Mapping[str, _Pool]) -> None:
-    current = percepts.get(name)
-    exists = attrs.get("exists")
-    present = exists[2] / exists[0] >= 0.5 if exists is not None else current is not None
-    if not present:
-        percepts.pop(name, None)
-        return
-    if current is not None:
-        percepts[name] = _shifted(current, attrs)
-        return
-    appeared = _appearing(attrs)
-    if appeared is not None:
-        percepts[name] = appeared
-
-
-def _shifted(current: Percept, attrs: Mapping[str, _Pool]) -> Percept:
+def _shifted(current: Percept, attrs: dict[str, list[float]]) -> Percept:
     def moved(attr: str, value: float) -> float:
         acc = attrs.get(attr)
-        return value if acc is None else value + acc[1] / acc[0]
+        return value if acc is None or acc[0] <= 0.0 else value + acc[1] / acc[0]
 
     if isinstance(current, Sensor):
         return Sensor(moved("value", current.value))
@@ -142,12 +231,12 @@ def _shifted(current: Percept, attrs: Mapping[str, _Pool]) -> Percept:
     )
 
 
-def _appearing(attrs: Mapping[str, _Pool]) -> Percept | None:
-    # A percept that comes into view takes the mean values it had when it appeared before.
+def _appearing(attrs: dict[str, list[float]]) -> Percept | None:
+    # A percept that comes into view takes the mean values it had when it came into view before.
     if "value" in attrs:
         acc = attrs["value"]
-        return Sensor(acc[2] / acc[0])
+        return Sensor(acc[1] / acc[0])
     if all(attr in attrs for attr in BLOB_ATTRIBUTES):
-        size, x, y = (attrs[a][2] / attrs[a][0] for a in BLOB_ATTRIBUTES)
+        size, x, y = (attrs[a][1] / attrs[a][0] for a in BLOB_ATTRIBUTES)
         return Blob.trusted(max(0.0, size), x, y)
     return None
