@@ -28,6 +28,8 @@ __all__ = [
     "AbstractRule",
     "ChangeStats",
     "OwnFit",
+    "apply_change",
+    "outcome_change",
     "Rule",
     "RuleKind",
     "complementary",
@@ -44,17 +46,19 @@ RuleKind = Literal["single", "a", "b"]
 class OwnFit:
     """Running least-squares moments of one outcome on the values its percept had before.
 
-    The inputs are the percept's own values before the action (a blob's ``x`` and ``size``, a
-    sensor's ``value``), so that a change can depend on where the percept starts: a blob near the
-    image's edge leaves the view on a turn, one in the middle moves across it. Moments are kept
-    centred (Welford's updates), so they stay exact over long runs.
+    The inputs are the percept's own values before the action (:func:`own_inputs`: a blob's
+    ``x``, ``x²`` and ``size``, a sensor's ``value``), so that a change can depend on where the
+    percept starts: a blob near the image's edge leaves the view on a turn, one in the middle
+    moves across it and grows as the robot nears it. Moments are kept centred (Welford's
+    updates), so they stay exact over long runs.
 
     Attributes:
         n: Observations folded in.
         mean_in: Mean of each input.
         mean_out: Mean of the outcome.
-        co_in: Co-moments of the inputs: ``(xx,)`` for one input, ``(xx, xs, ss)`` for two.
+        co_in: Co-moments of the inputs, the upper triangle row by row (``k(k+1)/2`` numbers).
         co_out: Co-moment of each input with the outcome.
+        m2_out: Sum of squared deviations of the outcome from its mean.
     """
 
     n: int = 0
@@ -62,83 +66,157 @@ class OwnFit:
     mean_out: float = 0.0
     co_in: tuple[float, ...] = ()
     co_out: tuple[float, ...] = ()
+    m2_out: float = 0.0
 
     def updated(self, inputs: tuple[float, ...], out: float) -> OwnFit:
         """These moments with one more observation (``inputs`` of the length used so far)."""
-        n = self.n + 1
+        k = len(inputs)
         if self.n == 0:
-            return OwnFit(1, inputs, out, (0.0,) * _triangle(len(inputs)), (0.0,) * len(inputs))
+            return OwnFit(1, inputs, out, (0.0,) * (k * (k + 1) // 2), (0.0,) * k, 0.0)
+        n = self.n + 1
         d_in = [v - m for v, m in zip(inputs, self.mean_in, strict=True)]
         mean_in = tuple(m + d / n for m, d in zip(self.mean_in, d_in, strict=True))
+        late = [v - m for v, m in zip(inputs, mean_in, strict=True)]
         d_out = out - self.mean_out
         mean_out = self.mean_out + d_out / n
-        late = [v - m for v, m in zip(inputs, mean_in, strict=True)]
-        co_out = tuple(c + d * (out - mean_out) for c, d in zip(self.co_out, d_in, strict=True))
-        if len(inputs) == 1:
-            co_in: tuple[float, ...] = (self.co_in[0] + d_in[0] * late[0],)
-        else:
-            xx, xs, ss = self.co_in
-            co_in = (xx + d_in[0] * late[0], xs + d_in[0] * late[1], ss + d_in[1] * late[1])
-        return OwnFit(n, mean_in, mean_out, co_in, co_out)
+        late_out = out - mean_out
+        co_out = tuple(c + d * late_out for c, d in zip(self.co_out, d_in, strict=True))
+        co_in = list(self.co_in)
+        index = 0
+        for i in range(k):
+            for j in range(i, k):
+                co_in[index] += d_in[i] * late[j]
+                index += 1
+        return OwnFit(n, mean_in, mean_out, tuple(co_in), co_out, self.m2_out + d_out * late_out)
+
+    def _matrix(self) -> list[list[float]]:
+        k = len(self.mean_in)
+        matrix = [[0.0] * k for _ in range(k)]
+        index = 0
+        for i in range(k):
+            for j in range(i, k):
+                matrix[i][j] = matrix[j][i] = self.co_in[index]
+                index += 1
+        return matrix
 
     def slopes(self, shrink: float) -> tuple[float, ...]:
         """Ridge slopes, each input's penalty ``shrink / n`` of its own co-moment.
 
         With one input this is the least-squares slope times ``n / (n + shrink)``: while evidence
-        is thin the fit stays near the mean, so it cannot follow a few noisy observations.
+        is thin the fit stays near the mean, so it cannot follow a few noisy observations. An
+        input that has not varied gets slope 0.
         """
-        if self.n < 2 or not self.co_in:
-            return (0.0,) * len(self.mean_in)
+        k = len(self.mean_in)
+        if self.n < 2 or k == 0:
+            return (0.0,) * k
+        matrix = self._matrix()
+        live = [i for i in range(k) if matrix[i][i] > 1e-9 * (1.0 + abs(self.mean_in[i])) ** 2]
+        if not live:
+            return (0.0,) * k
         grow = 1.0 + shrink / self.n
-        if len(self.co_in) == 1:
-            xx = self.co_in[0] * grow
-            return (self.co_out[0] / xx if xx > 1e-12 else 0.0,)
-        xx, xs, ss = self.co_in[0] * grow, self.co_in[1], self.co_in[2] * grow
-        det = xx * ss - xs * xs
-        if det <= 1e-12 * max(xx * ss, 1e-300):
-            # Inputs that move together (or not at all): the first alone, if it varies.
-            return (self.co_out[0] / xx if xx > 1e-12 else 0.0, 0.0)
-        cx, cs = self.co_out
-        return ((ss * cx - xs * cs) / det, (xx * cs - xs * cx) / det)
+        system = [
+            [matrix[i][j] * (grow if i == j else 1.0) for j in live] + [self.co_out[i]]
+            for i in live
+        ]
+        solved = _solve(system)
+        out = [0.0] * k
+        for i, value in zip(live, solved, strict=True):
+            out[i] = value
+        return tuple(out)
+
+    def residual(self, slopes: tuple[float, ...]) -> float:
+        """Sum of squared residuals of the fit with ``slopes`` (about; 0.0 for a perfect fit)."""
+        return max(0.0, self.m2_out - sum(b * c for b, c in zip(slopes, self.co_out, strict=True)))
 
     def spreads(self) -> tuple[float, ...]:
         """Two standard deviations of each input: a fit is applied no further from the mean."""
         if self.n < 2:
             return (0.0,) * len(self.mean_in)
-        diagonal = (self.co_in[0],) if len(self.co_in) == 1 else (self.co_in[0], self.co_in[2])
-        return tuple(2.0 * math.sqrt(max(c, 0.0) / self.n) for c in diagonal)
-
-    def to_list(self) -> list[float]:
-        """The moments as numbers: ``[n, *mean_in, mean_out, *co_in, *co_out]``."""
-        return [float(self.n), *self.mean_in, self.mean_out, *self.co_in, *self.co_out]
-
-    @classmethod
-    def from_list(cls, values: list[float], inputs: int) -> OwnFit:
-        """Moments written by :meth:`to_list` for ``inputs`` inputs (``n`` 0: none)."""
-        if values[0] == 0:
-            return _NO_FIT
-        k, t = inputs, _triangle(inputs)
-        return cls(
-            int(values[0]),
-            tuple(values[1 : 1 + k]),
-            values[1 + k],
-            tuple(values[2 + k : 2 + k + t]),
-            tuple(values[2 + k + t : 2 + 2 * k + t]),
+        matrix = self._matrix()
+        return tuple(
+            2.0 * math.sqrt(max(matrix[i][i], 0.0) / self.n) for i in range(len(self.mean_in))
         )
 
+    def to_list(self) -> list[float]:
+        """The moments as numbers: ``[n, *mean_in, mean_out, *co_in, *co_out, m2_out]``."""
+        return [
+            float(self.n),
+            *self.mean_in,
+            self.mean_out,
+            *self.co_in,
+            *self.co_out,
+            self.m2_out,
+        ]
 
-def _triangle(inputs: int) -> int:
-    return 1 if inputs == 1 else 3
+    @classmethod
+    def from_list(cls, values: list[float]) -> OwnFit | None:
+        """Moments written by :meth:`to_list`; None if their count fits no number of inputs."""
+        if len(values) == 1 and values[0] == 0:
+            return _NO_FIT
+        for k in range(1, 5):
+            if len(values) == 3 + 2 * k + k * (k + 1) // 2:
+                t = k * (k + 1) // 2
+                return cls(
+                    int(values[0]),
+                    tuple(values[1 : 1 + k]),
+                    values[1 + k],
+                    tuple(values[2 + k : 2 + k + t]),
+                    tuple(values[2 + k + t : 2 + 2 * k + t]),
+                    values[2 + 2 * k + t],
+                )
+        return None
+
+
+def _solve(system: list[list[float]]) -> list[float]:
+    """Gaussian elimination with partial pivoting of a small augmented system (0 where singular)."""
+    k = len(system)
+    rows = [row[:] for row in system]
+    for col in range(k):
+        pivot = max(range(col, k), key=lambda r: abs(rows[r][col]))
+        if abs(rows[pivot][col]) < 1e-12:
+            return [0.0] * k
+        rows[col], rows[pivot] = rows[pivot], rows[col]
+        for r in range(col + 1, k):
+            factor = rows[r][col] / rows[col][col]
+            for c in range(col, k + 1):
+                rows[r][c] -= factor * rows[col][c]
+    out = [0.0] * k
+    for r in range(k - 1, -1, -1):
+        total = rows[r][k] - sum(rows[r][c] * out[c] for c in range(r + 1, k))
+        out[r] = total / rows[r][r]
+    return out
 
 
 _NO_FIT = OwnFit()
 
 
 def own_inputs(percept: Percept) -> tuple[float, ...]:
-    """What an :class:`OwnFit` regresses on: a blob's ``(x, size)``, a sensor's ``(value,)``."""
+    """What an :class:`OwnFit` regresses on: a blob's ``(x, x², size)``, a sensor's ``(value,)``.
+
+    ``x²`` lets a change differ between the middle of the view and its edges (a blob there is
+    cut off by the frame), which no straight line in ``x`` can.
+    """
     if isinstance(percept, Blob):
-        return (percept.x, percept.size)
+        return (percept.x, percept.x * percept.x, percept.size)
     return (percept.value,)
+
+
+def outcome_change(attr: str, before: float, after: float) -> float:
+    """The change an :class:`OwnFit` of ``attr`` measures: the log ratio for sizes.
+
+    A blob grows by a share of its size as the robot nears it, and the planner's scene distance
+    compares sizes by their log ratio: in logs the change is one number for near and far.
+    """
+    if attr == "size":
+        return math.log((after + 1.0) / (before + 1.0))
+    return after - before
+
+
+def apply_change(attr: str, before: float, change: float) -> float:
+    """The value after ``change`` (:func:`outcome_change`'s inverse)."""
+    if attr == "size":
+        return (before + 1.0) * math.exp(change) - 1.0
+    return before + change
 
 
 @dataclass(frozen=True, slots=True)
@@ -164,8 +242,8 @@ class ChangeStats:
         mean_before: Mean of the value before, over the ``n_delta`` observations.
         m2_before: Sum of squared deviations of the value before from its mean.
         co_moment: Sum of the products of the deviations of the value before and of the change.
-        moved: Where the percept was there before: for an attribute, its change (where it was
-            there after too), for ``exists``, whether it was still there (1.0 or 0.0), regressed
+        moved: Where the percept was there before: for an attribute, its change
+            (:func:`outcome_change`; where it was there after too), for ``exists``, whether it was still there (1.0 or 0.0), regressed
             on the percept's own values before (:class:`OwnFit`).
         appeared_n: Observations where the percept was not there before: for an attribute, those
             where it came into view; for ``exists``, all of them.
@@ -313,7 +391,8 @@ def fold_outcomes(effects: dict[Feature, ChangeStats], before: Scene, after: Sce
             if same_kind and old is not None:
                 previous = old.get(attr)
                 assert previous is not None
-                effects[feature] = stats.with_outcome(inputs, value - previous)
+                change = outcome_change(attr, previous, value)
+                effects[feature] = stats.with_outcome(inputs, change)
             elif old is None:
                 effects[feature] = stats.with_outcome(None, value)
 

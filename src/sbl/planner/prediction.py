@@ -19,6 +19,7 @@ as before: each rule weighted by its smoothed success rate times its evidence.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from typing import Any
 
@@ -47,21 +48,29 @@ def _reliability(rule: RuleLike) -> float:
 # One rule's estimate of one feature, ready to pool. Where the percept is in view:
 # (weight, mean, mean inputs, slopes, spreads) of the regression on its own values, or, for
 # statistics without outcomes, (weight, stats). Where it is not: (weight, mean value after).
-_Fit = tuple[float, float, tuple[float, ...], tuple[float, ...], tuple[float, ...]]
+_Fit = tuple[float, float, tuple[float, ...], tuple[float, ...], tuple[float, ...], float, float]
 _Legacy = tuple[float, ChangeLike]
 _Appear = tuple[float, float]
 _Effect = tuple[str, str, _Fit | None, _Legacy | None, _Appear | None]
 
 
 def _own_inputs(percept: Percept) -> tuple[float, ...]:
-    # The inputs ChangeStats' regressions were fitted on (sbl.learner.rules.own_inputs).
+    # The inputs ChangeStats' regressions were fitted on (sbl.learner.rules.own_inputs; a test
+    # checks that the two agree).
     if isinstance(percept, Blob):
-        return (percept.x, percept.size)
+        return (percept.x, percept.x * percept.x, percept.size)
     return (percept.value,)
 
 
+def _applied(attr: str, before: float, change: float) -> float:
+    # A change as ChangeStats' outcomes measure it (sbl.learner.rules.apply_change): sizes in logs.
+    if attr == "size":
+        return (before + 1.0) * math.exp(change) - 1.0
+    return before + change
+
+
 def _fitted(fit: _Fit, inputs: tuple[float, ...]) -> float:
-    _, mean, mean_in, slopes, spreads = fit
+    mean, mean_in, slopes, spreads = fit[1], fit[2], fit[3], fit[4]
     value = mean
     for v, m, b, s in zip(inputs, mean_in, slopes, spreads, strict=False):
         value += b * min(max(v - m, -s), s)
@@ -84,8 +93,14 @@ class CompiledModel:
     """
 
     def __init__(
-        self, model: PredictiveModel, *, evidence_cap: int = 10, keep_weight: float = 1.0
+        self,
+        model: PredictiveModel,
+        *,
+        evidence_cap: int = 10,
+        keep_weight: float = 1.0,
+        precision: float = 0.0,
     ) -> None:
+        self._precision = precision
         self._model = model
         self._evidence_cap = evidence_cap
         self._keep_weight = keep_weight
@@ -111,12 +126,15 @@ class CompiledModel:
         legacy: _Legacy | None = None
         appear: _Appear | None = None
         if moved is not None and moved.n > 0:
+            slopes = moved.slopes(SHRINK)
             fit = (
                 float(min(moved.n, cap)),
                 moved.mean_out,
                 moved.mean_in,
-                moved.slopes(SHRINK),
+                slopes,
                 moved.spreads(),
+                float(moved.n),
+                moved.residual(slopes),
             )
         if appeared_n > 0:
             appear = (float(min(appeared_n, cap)), getattr(stats, "appeared_mean", 0.0))
@@ -153,6 +171,7 @@ class CompiledModel:
         # Per percept and attribute: [total weight, weighted estimate].
         pooled: dict[str, dict[str, list[float]]] = {}
         inputs: dict[str, tuple[float, ...] | None] = {}
+        fits: dict[tuple[str, str], list[tuple[float, float, float, float]]] = {}
         for rule in rules:
             for percept, attr, fit, legacy, appear in self._weighed(rule):
                 if percept not in inputs:
@@ -160,6 +179,10 @@ class CompiledModel:
                     inputs[percept] = None if now is None else _own_inputs(now)
                 own = inputs[percept]
                 if own is not None:
+                    if fit is not None and self._precision > 0.0:
+                        spread = fits.setdefault((percept, attr), [])
+                        spread.append((fit[0], fit[5], fit[6], _fitted(fit, own)))
+                        continue
                     if fit is not None:
                         weight, estimate = fit[0], _fitted(fit, own)
                     elif legacy is not None:
@@ -172,6 +195,8 @@ class CompiledModel:
                             if value is None:
                                 continue
                             estimate = stats.expected_delta(value)
+                            if attr == "size":  # pooled in logs, as outcomes are
+                                estimate = math.log(max(value + estimate + 1.0, 1e-9) / (value + 1.0))
                     else:
                         continue
                 elif appear is not None:
@@ -179,6 +204,14 @@ class CompiledModel:
                 else:
                     continue
                 acc = pooled.setdefault(percept, {}).setdefault(attr, [0.0, 0.0])
+                acc[0] += weight
+                acc[1] += weight * estimate
+        kappa = self._precision
+        for (percept, attr), entries in fits.items():
+            prior = (sum(e[2] for e in entries) + 1e-9) / (sum(e[1] for e in entries) + 1e-9)
+            acc = pooled.setdefault(percept, {}).setdefault(attr, [0.0, 0.0])
+            for capped, n, residual, estimate in entries:
+                weight = capped / ((residual + kappa * prior) / (n + kappa) + 1e-12)
                 acc[0] += weight
                 acc[1] += weight * estimate
         if not pooled:
@@ -222,7 +255,7 @@ def predict_scene(
 def _shifted(current: Percept, attrs: dict[str, list[float]]) -> Percept:
     def moved(attr: str, value: float) -> float:
         acc = attrs.get(attr)
-        return value if acc is None or acc[0] <= 0.0 else value + acc[1] / acc[0]
+        return value if acc is None or acc[0] <= 0.0 else _applied(attr, value, acc[1] / acc[0])
 
     if isinstance(current, Sensor):
         return Sensor(moved("value", current.value))
