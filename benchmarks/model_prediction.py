@@ -42,7 +42,6 @@ import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 
@@ -232,7 +231,9 @@ def score(walk: Walk, train_n: int, test_n: int, ridge: bool) -> dict[str, float
     out["frame"] = statistics.fmean(scene_distance(b, a, scales) for b, _, a in test)
     if ridge:
         reg = Ridge(train)
-        out["ridge"] = statistics.fmean(scene_distance(reg.predict(b, x), a, scales) for b, x, a in test)
+        out["ridge"] = statistics.fmean(
+            scene_distance(reg.predict(b, x), a, scales) for b, x, a in test
+        )
     if walk.clean_next is not None:
         clean = walk.clean_next[train_n : train_n + test_n]
         out["floor"] = statistics.fmean(
@@ -282,7 +283,7 @@ def five_steps(
 ) -> dict[str, float]:
     model, frame, floor = [], [], []
     assert walk.clean_after is not None
-    for start in range(0, len(test) - HORIZON + 1):
+    for start in range(len(test) - HORIZON + 1):
         window = test[start : start + HORIZON]
         actions = [a for _, a, _ in window]
         scene = window[0][0]
@@ -343,7 +344,10 @@ def report(name: str, train_n: int, rows: list[dict[str, float]], arena: bool) -
     ]
     if arena:
         lines.append(
-            "five steps " + "; ".join(cell(rows, k) for k in ("five_sbl", "five_frame", "five_ratio", "five_floor"))
+            "five steps "
+            + "; ".join(
+                cell(rows, k) for k in ("five_sbl", "five_frame", "five_ratio", "five_floor")
+            )
         )
         lines.append(f"inverse    {cell(rows, 'inverse_back')} (share back within {BACK_WITHIN})")
     lines.append(
@@ -360,7 +364,9 @@ def report(name: str, train_n: int, rows: list[dict[str, float]], arena: bool) -
             )
         )
     )
-    lines.append(f"model      {cell(rows, 'rules', 0)}; {cell(rows, 'cpu_ms', 4)} (CPU per prediction)")
+    lines.append(
+        f"model      {cell(rows, 'rules', 0)}; {cell(rows, 'cpu_ms', 4)} (CPU per prediction)"
+    )
     print(head + "".join("\n  " + line for line in lines), flush=True)
 
 

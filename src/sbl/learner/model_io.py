@@ -22,6 +22,7 @@ from __future__ import annotations
 import json
 import os
 from collections.abc import Mapping
+from dataclasses import replace
 from typing import Any, Final
 
 from sbl.errors import ConfigError, ModelError, SceneError
@@ -41,7 +42,7 @@ from sbl.learner.expressions import (
 )
 from sbl.learner.operators import Op, Tolerance
 from sbl.learner.relevance import RelevanceRow, RelevanceTable
-from sbl.learner.rules import ChangeStats, Rule
+from sbl.learner.rules import ChangeStats, OwnFit, Rule
 from sbl.learner.state import LearnerState
 from sbl.percepts import ATTRIBUTES, Feature, Scene, name_problem
 
@@ -117,12 +118,21 @@ def rule_to_json(rule: Rule) -> dict[str, Any]:
                 stats.mean_before,
                 stats.m2_before,
                 stats.co_moment,
+                *_outcomes_json(stats),
             ]
             for feat, stats in sorted(rule.effects.items())
         ],
         "base_condition_scene": rule.base_condition_scene.to_json(),
         "base_consequence_scene": rule.base_consequence_scene.to_json(),
     }
+
+
+def _outcomes_json(stats: ChangeStats) -> list[dict[str, Any]]:
+    # The outcome fields (what the action did wherever the rule matched) as a tenth item, only
+    # where there are any: a model without them reads as before.
+    if not stats.moved.n and not stats.appeared_n:
+        return []
+    return [{"moved": stats.moved.to_list(), "appeared": [stats.appeared_n, stats.appeared_mean]}]
 
 
 def to_json(config: LearnerConfig, state: LearnerState) -> dict[str, Any]:
@@ -297,6 +307,26 @@ def _scene(raw: Any, what: str) -> Scene:
         raise _InvalidModelError(str(exc)) from exc
 
 
+def _with_outcomes(stats: ChangeStats, raw: Any, what: str) -> ChangeStats:
+    obj = _object(raw, f"{what} outcomes")
+    values = [
+        _float(v, f"{what} outcomes", limit=_MAX_MOMENT)
+        for v in _list(_get(obj, "moved", f"{what} outcomes"), f"{what} outcomes")
+    ]
+    moved = OwnFit.from_list(values) if values else None
+    if moved is None or moved.n != values[0] or moved.n < 0:
+        raise _InvalidModelError(f"{what} outcomes: moved is not [n, means, co-moments] of a fit")
+    appeared = _list(_get(obj, "appeared", f"{what} outcomes"), f"{what} outcomes")
+    if len(appeared) != 2:
+        raise _InvalidModelError(f"{what} outcomes: appeared must be [n, mean]")
+    return replace(
+        stats,
+        moved=moved,
+        appeared_n=_int(appeared[0], f"{what} outcomes"),
+        appeared_mean=_float(appeared[1], f"{what} outcomes"),
+    )
+
+
 def _rule(raw: Any, index: int, tolerance: Tolerance) -> Rule:
     obj = _object(raw, f"rule #{index + 1}")
     rule_id = _int(_get(obj, "id", f"rule #{index + 1}"), f"rule #{index + 1} id")
@@ -319,24 +349,31 @@ def _rule(raw: Any, index: int, tolerance: Tolerance) -> Rule:
         effects: dict[Feature, ChangeStats] = {}
         for item in _list(_get(obj, "effects", what), what):
             entry = _list(item, f"{what} effects")
-            if len(entry) not in (6, 9):
+            if len(entry) not in (6, 9, 10):
                 raise _InvalidModelError(
                     f"{what} effects: expected [percept, attr, n, mean_delta, mean_after, n_delta"
-                    ", mean_before, m2_before, co_moment] (the last three optional)"
+                    ", mean_before, m2_before, co_moment, outcomes] (the last four optional)"
                 )
             n, n_delta = _int(entry[2], f"{what} effects"), _int(entry[5], f"{what} effects")
             if n_delta > n:
                 raise _InvalidModelError(f"{what} effects: n_delta {n_delta} exceeds n {n}")
             here = f"{what} effects"
-            moments = [_float(value, here, limit=_MAX_MOMENT) for value in entry[7:]]
-            effects[_feature(entry[0], entry[1], here)] = ChangeStats(
+            moments = [_float(value, here, limit=_MAX_MOMENT) for value in entry[7:9]]
+            mean_before, m2_before, co_moment = (
+                (_float(entry[6], here), *moments) if len(entry) > 6 else (0.0, 0.0, 0.0)
+            )
+            stats = ChangeStats(
                 n,
                 _float(entry[3], here, limit=2 * MAX_MAGNITUDE),  # a change spans twice
                 _float(entry[4], here),
                 n_delta,
-                *[_float(value, here) for value in entry[6:7]],
-                *moments,
+                mean_before,
+                m2_before,
+                co_moment,
             )
+            if len(entry) == 10:
+                stats = _with_outcomes(stats, entry[9], here)
+            effects[_feature(entry[0], entry[1], here)] = stats
         return Rule(
             id=rule_id,
             action=_str(_get(obj, "action", what), f"{what} action"),

@@ -28,12 +28,12 @@ __all__ = [
     "AbstractRule",
     "ChangeStats",
     "OwnFit",
-    "apply_change",
-    "outcome_change",
     "Rule",
     "RuleKind",
+    "apply_change",
     "complementary",
     "format_rule",
+    "outcome_change",
     "rule_line",
 ]
 
@@ -139,8 +139,10 @@ class OwnFit:
 
     def to_list(self) -> list[float]:
         """The moments as numbers: ``[n, *mean_in, mean_out, *co_in, *co_out, m2_out]``."""
+        if self.n == 0:
+            return [0]
         return [
-            float(self.n),
+            self.n,
             *self.mean_in,
             self.mean_out,
             *self.co_in,
@@ -243,8 +245,9 @@ class ChangeStats:
         m2_before: Sum of squared deviations of the value before from its mean.
         co_moment: Sum of the products of the deviations of the value before and of the change.
         moved: Where the percept was there before: for an attribute, its change
-            (:func:`outcome_change`; where it was there after too), for ``exists``, whether it was still there (1.0 or 0.0), regressed
-            on the percept's own values before (:class:`OwnFit`).
+            (:func:`outcome_change`; where it was there after too), for ``exists``, whether it
+            was still there (1.0 or 0.0), regressed on the percept's own values before
+            (:class:`OwnFit`).
         appeared_n: Observations where the percept was not there before: for an attribute, those
             where it came into view; for ``exists``, all of them.
         appeared_mean: Over those, the attribute's mean value after (for ``exists``, how often it

@@ -143,8 +143,7 @@ class CompiledModel:
                 return None
             weight = _reliability(rule) * min(stats.n, cap)
             legacy = (weight, stats)
-            if attr == "exists" or getattr(stats, "n_delta", stats.n) < stats.n:
-                appear = (weight, stats.mean_after)
+            appear = (weight, stats.mean_after)
         return (percept, attr, fit, legacy, appear)
 
     def predict(self, scene: Scene, action: str) -> Scene | None:
@@ -165,9 +164,7 @@ class CompiledModel:
             return None
         return self._pooled(scene, rules)
 
-    def _pooled(
-        self, scene: Scene, rules: Sequence[RuleLike]
-    ) -> tuple[Scene, dict[str, float]]:
+    def _pooled(self, scene: Scene, rules: Sequence[RuleLike]) -> tuple[Scene, dict[str, float]]:
         # Per percept and attribute: [total weight, weighted estimate].
         pooled: dict[str, dict[str, list[float]]] = {}
         inputs: dict[str, tuple[float, ...] | None] = {}
@@ -196,7 +193,9 @@ class CompiledModel:
                                 continue
                             estimate = stats.expected_delta(value)
                             if attr == "size":  # pooled in logs, as outcomes are
-                                estimate = math.log(max(value + estimate + 1.0, 1e-9) / (value + 1.0))
+                                estimate = math.log(
+                                    max(value + estimate + 1.0, 1e-9) / (value + 1.0)
+                                )
                     else:
                         continue
                 elif appear is not None:
