@@ -21,7 +21,11 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
+from dataclasses import dataclass
 from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
 
 from sbl.contracts import ChangeLike, PredictiveModel, RuleLike, ScenePredictor
 from sbl.percepts import BLOB_ATTRIBUTES, Blob, Percept, Scene, Sensor
@@ -105,6 +109,7 @@ class CompiledModel:
         self._evidence_cap = evidence_cap
         self._keep_weight = keep_weight
         self._effects: dict[int, list[_Effect]] = {}
+        self._plans: dict[tuple[object, ...], _Plan | None] = {}
 
     def _weighed(self, rule: RuleLike) -> list[_Effect]:
         key = id(rule)
@@ -162,7 +167,107 @@ class CompiledModel:
         rules = self._model.matching(scene, action)
         if not rules:
             return None
-        return self._pooled(scene, rules)
+        key = (action, *map(id, rules))
+        if key in self._plans:
+            plan = self._plans[key]
+        else:
+            plan = self._plans[key] = self._plan(rules)
+        if plan is None:  # statistics saved without outcomes: pooled as they always were
+            return self._pooled(scene, rules)
+        return _apply_plan(plan, scene)
+
+    def _plan(self, rules: Sequence[RuleLike]) -> _Plan | None:
+        """These rules' estimates as arrays, pooled in a few numpy operations; None: old stats.
+
+        Each rule's fit is a row (its mean, slopes and input range); a prediction clips the
+        percept's inputs to each row's range, sums the rows per feature by weight and applies
+        the result: what :meth:`_pooled` does rule by rule, at a fraction of the cost.
+        """
+        fits: dict[tuple[str, str], list[_Fit]] = {}
+        appears: dict[tuple[str, str], list[_Appear]] = {}
+        for rule in rules:
+            for percept, attr, fit, legacy, appear in self._weighed(rule):
+                if legacy is not None:
+                    return None
+                if fit is not None:
+                    fits.setdefault((percept, attr), []).append(fit)
+                if appear is not None:
+                    appears.setdefault((percept, attr), []).append(appear)
+        keep = self._keep_weight
+        names = sorted({p for p, _ in fits} | {p for p, _ in appears})
+        slots = len(_ATTR_ORDER)
+        rows: list[tuple[int, int, float, _Fit]] = []
+        total = np.zeros(len(names) * slots)
+        prior = np.zeros(len(names) * slots)
+        spoken = np.zeros(len(names) * slots, dtype=bool)
+        arrival: list[tuple[float | None, Percept | None]] = []
+        for index, percept in enumerate(names):
+            for a, attr in enumerate(_ATTR_ORDER):
+                entries = fits.get((percept, attr))
+                if not entries:
+                    continue
+                slot = index * slots + a
+                spoken[slot] = True
+                for fit, weight in zip(entries, self._fit_weights(entries), strict=True):
+                    rows.append((index, slot, weight, fit))
+                    total[slot] += weight
+                if attr == "exists":  # "keep what is seen", counted as observations
+                    total[slot] += keep
+                    prior[slot] = keep
+            rates = appears.get((percept, "exists"))
+            if not rates:
+                arrival.append((None, None))
+                continue
+            weight = sum(w for w, _ in rates)
+            attrs = {
+                attr: [sum(w for w, _ in got), sum(w * v for w, v in got)]
+                for attr in _ATTR_ORDER[1:]
+                if (got := appears.get((percept, attr)))
+            }
+            arrival.append(
+                (
+                    sum(w * rate for w, rate in rates) / (weight + keep),
+                    _appearing(attrs) if attrs else None,
+                )
+            )
+        width = _INPUTS
+        count = len(rows)
+        mean = np.zeros(count)
+        mean_in = np.zeros((count, width))
+        slopes = np.zeros((count, width))
+        low = np.zeros((count, width))
+        high = np.zeros((count, width))
+        for r, (_, _, _, fit) in enumerate(rows):
+            k = len(fit[2])
+            mean[r] = fit[1]
+            mean_in[r, :k] = fit[2]
+            slopes[r, :k] = fit[3]
+            low[r, :k] = np.subtract(fit[2], fit[4])
+            high[r, :k] = np.add(fit[2], fit[4])
+        return _Plan(
+            names=tuple(names),
+            row_percept=np.array([row[0] for row in rows], dtype=np.intp),
+            row_slot=np.array([row[1] for row in rows], dtype=np.intp),
+            row_weight=np.array([row[2] for row in rows]),
+            mean=mean,
+            mean_in=mean_in,
+            slopes=slopes,
+            low=low,
+            high=high,
+            total=np.where(total > 0.0, total, 1.0),
+            prior=prior,
+            spoken=tuple(spoken.tolist()),
+            arrival=tuple(arrival),
+        )
+
+    def _fit_weights(self, entries: list[_Fit]) -> list[float]:
+        kappa = self._precision
+        if kappa <= 0.0:
+            return [fit[0] for fit in entries]
+        # Precision: a rule whose fit leaves little unexplained counts more, its residual
+        # variance shrunk toward the rules' common one while its evidence is thin.
+        prior = (sum(fit[6] for fit in entries) + 1e-9) / (sum(fit[5] for fit in entries) + 1e-9)
+        return [fit[0] / ((fit[6] + kappa * prior) / (fit[5] + kappa) + 1e-12) for fit in entries]
 
     def _pooled(self, scene: Scene, rules: Sequence[RuleLike]) -> tuple[Scene, dict[str, float]]:
         # Per percept and attribute: [total weight, weighted estimate].
@@ -272,3 +377,78 @@ def _appearing(attrs: dict[str, list[float]]) -> Percept | None:
         size, x, y = (attrs[a][1] / attrs[a][0] for a in BLOB_ATTRIBUTES)
         return Blob.trusted(max(0.0, size), x, y)
     return None
+
+
+_ATTR_ORDER = ("exists", "size", "x", "y", "value")
+_INPUTS = 3  # the most inputs a fit has (a blob's x, x², size)
+
+
+@dataclass(frozen=True, slots=True, eq=False)
+class _Plan:
+    """The matching rules' fits of one (action, rules) as rows, and their pooling per slot.
+
+    A slot is one feature of one percept: ``percept index * 5 + attribute index``.
+    """
+
+    names: tuple[str, ...]
+    row_percept: NDArray[np.intp]
+    row_slot: NDArray[np.intp]
+    row_weight: NDArray[np.float64]
+    mean: NDArray[np.float64]
+    mean_in: NDArray[np.float64]
+    slopes: NDArray[np.float64]
+    low: NDArray[np.float64]
+    high: NDArray[np.float64]
+    total: NDArray[np.float64]  # per slot: the weights, "keep what is seen" included
+    prior: NDArray[np.float64]  # per slot: the weight of "it stays" (exists slots)
+    spoken: tuple[bool, ...]  # per slot: whether any rule estimates it
+    arrival: tuple[tuple[float | None, Percept | None], ...]  # per percept, where not in view
+
+
+def _apply_plan(plan: _Plan, scene: Scene) -> tuple[Scene, dict[str, float]]:
+    names = plan.names
+    if not names:
+        return scene, {}
+    current = [scene.get(name) for name in names]
+    inputs = np.zeros((len(names), _INPUTS))
+    for index, percept in enumerate(current):
+        if percept is not None:
+            own = _own_inputs(percept)
+            inputs[index, : len(own)] = own
+    z = np.clip(inputs[plan.row_percept], plan.low, plan.high)
+    estimates = plan.mean + ((z - plan.mean_in) * plan.slopes).sum(axis=1)
+    sums = np.bincount(plan.row_slot, plan.row_weight * estimates, minlength=len(plan.total))
+    pooled = ((sums + plan.prior) / plan.total).tolist()
+    spoken = plan.spoken
+    slots = len(_ATTR_ORDER)
+    percepts: dict[str, Percept] = dict(scene.items())
+    presence: dict[str, float] = {}
+    for index, name in enumerate(names):
+        now = current[index]
+        base = index * slots
+        if now is None:
+            chance, appeared = plan.arrival[index]
+            if chance is None:
+                continue
+            presence[name] = chance
+            if chance >= 0.5 and appeared is not None:
+                percepts[name] = appeared
+            continue
+        if spoken[base]:
+            presence[name] = pooled[base]
+            if pooled[base] < 0.5:
+                del percepts[name]
+                continue
+        if isinstance(now, Sensor):
+            if spoken[base + 4]:
+                percepts[name] = Sensor(now.value + pooled[base + 4])
+            continue
+        size, x, y = now.size, now.x, now.y
+        if spoken[base + 1]:
+            size = (size + 1.0) * math.exp(pooled[base + 1]) - 1.0
+        if spoken[base + 2]:
+            x += pooled[base + 2]
+        if spoken[base + 3]:
+            y += pooled[base + 3]
+        percepts[name] = Blob.trusted(max(0.0, size), x, y)
+    return Scene(percepts), presence
