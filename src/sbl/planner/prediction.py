@@ -1,20 +1,23 @@
 """Numeric scene prediction from learned rules: what the model expects an action to do.
 
-Every rule records, for the percepts its predictions name, what the action did to each of their
-features wherever the rule matched (``Rule.effects``, see ``sbl.learner.ChangeStats``): a
-percept's change, and whether it stayed in view, regressed on the values it had before (its
-``x`` and ``size``, shrunk toward the mean change while evidence is thin); how often it came
-into view where it was not, and where. The expected next scene pools, per feature, the estimates
-of every rule that matches the scene for the action, each weighted by its evidence:
+Every rule records what the action did to each percept in view wherever the rule matched, held
+or not (``Rule.effects``, the outcome fields of ``sbl.learner.ChangeStats``): a percept's change
+(sizes as log ratios), and whether it stayed in view, regressed on the values it had before (its
+``x``, ``x²`` and ``size``; shrunk toward the mean change while evidence is thin, and applied only
+within the range of what the rule has seen); how often a percept came into view where it was not,
+and where. The expected next scene pools, per feature, the estimates of every rule that matches
+the scene for the action, each weighted by its evidence (capped):
 
-- a percept in view stays unless the pooled chance that it stays, with "keep what is seen"
-  counted as one more observation, is below one half; it moves by the pooled change;
-- a percept not in view comes into view where the pooled chance is at least one half, at the
-  pooled values it came in at;
+- a percept in view stays unless its pooled chance of staying, with "keep what is seen" counted
+  as ``keep_weight`` more observations, is below one half; it moves by the pooled change;
+- a percept not in view comes into view where its pooled chance (again with "keep what is
+  seen") is at least one half, at the pooled values it came in at;
 - percepts no matching rule speaks about are assumed unchanged (the frame assumption).
 
-Statistics saved before outcomes were kept (the running means over successes alone) are pooled
-as before: each rule weighted by its smoothed success rate times its evidence.
+The rules that match, not the scene, decide which estimates are pooled, so the pooling of each
+(action, matching rules) is laid out once as numpy rows and reused for every scene they match.
+Statistics saved before outcomes were kept (running means over successes alone) are pooled as
+they were: each rule weighted by its smoothed success rate times its evidence.
 """
 
 from __future__ import annotations
@@ -93,15 +96,21 @@ class CompiledModel:
         evidence_cap: Most observations one rule's estimate counts for, so that no single old
             rule outweighs every more specific one.
         keep_weight: How many observations "keep what is seen" counts for in a percept's chance
-            of being there: where the rules know little, what is seen stays seen.
+            of being there: where the rules know little, what is seen stays seen (and what is
+            not seen stays unseen).
+        precision: Above 0, each rule's estimate is weighted by its evidence over its residual
+            variance (shrunk toward the rules' common one by ``precision`` observations), so
+            that a rule whose condition captures the situation counts more; 0 (the default):
+            by evidence alone. Measured in ``benchmarks/model_prediction.py``'s terms, it helps
+            on MiniGrid and not on the arena.
     """
 
     def __init__(
         self,
         model: PredictiveModel,
         *,
-        evidence_cap: int = 10,
-        keep_weight: float = 1.0,
+        evidence_cap: int = 30,
+        keep_weight: float = 5.0,
         precision: float = 0.0,
     ) -> None:
         self._precision = precision
@@ -267,7 +276,10 @@ class CompiledModel:
         # Precision: a rule whose fit leaves little unexplained counts more, its residual
         # variance shrunk toward the rules' common one while its evidence is thin.
         prior = (sum(fit[6] for fit in entries) + 1e-9) / (sum(fit[5] for fit in entries) + 1e-9)
-        return [fit[0] / ((fit[6] + kappa * prior) / (fit[5] + kappa) + 1e-12) for fit in entries]
+        raw = [fit[0] / ((fit[6] + kappa * prior) / (fit[5] + kappa) + 1e-12) for fit in entries]
+        # In observations again, so that "keep what is seen" weighs the same as without.
+        scale = sum(fit[0] for fit in entries) / sum(raw)
+        return [w * scale for w in raw]
 
     def _pooled(self, scene: Scene, rules: Sequence[RuleLike]) -> tuple[Scene, dict[str, float]]:
         # Per percept and attribute: [total weight, weighted estimate].
@@ -322,7 +334,7 @@ class CompiledModel:
             return scene, {}
         percepts: dict[str, Percept] = dict(scene.items())
         presence: dict[str, float] = {}
-        keep = self._keep_weight
+        keep = 0.0  # statistics over successes alone were always pooled without it
         for name in sorted(pooled):
             attrs = pooled[name]
             current = percepts.get(name)
@@ -346,7 +358,7 @@ class CompiledModel:
 
 
 def predict_scene(
-    model: PredictiveModel, scene: Scene, action: str, *, evidence_cap: int = 10
+    model: PredictiveModel, scene: Scene, action: str, *, evidence_cap: int = 30
 ) -> Scene | None:
     """The scene the model expects after ``action`` in ``scene``; ``None`` if no rule applies.
 
