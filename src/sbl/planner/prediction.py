@@ -23,6 +23,7 @@ they were: each rule weighted by its smoothed success rate times its evidence.
 from __future__ import annotations
 
 import math
+import weakref
 from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
@@ -118,7 +119,8 @@ class CompiledModel:
         self._evidence_cap = evidence_cap
         self._keep_weight = keep_weight
         self._effects: dict[int, list[_Effect]] = {}
-        self._plans: dict[tuple[object, ...], _Plan | None] = {}
+        self._cache = _cache_of(model, (evidence_cap, keep_weight, precision))
+        self._shared = True
 
     def _weighed(self, rule: RuleLike) -> list[_Effect]:
         key = id(rule)
@@ -176,14 +178,64 @@ class CompiledModel:
         rules = self._model.matching(scene, action)
         if not rules:
             return None
-        key = (action, *map(id, rules))
-        if key in self._plans:
-            plan = self._plans[key]
-        else:
-            plan = self._plans[key] = self._plan(rules)
+        if self._shared and getattr(rules[0], "id", None) is None:
+            # Rules without ids (a stand-in model's) cannot be told apart from one plan to the
+            # next: this compiled model keeps its own cache.
+            self._cache, self._shared = _Cache(), False
+        cache = self._cache
+        key = (action, *(cache.version(rule) for rule in rules))
+        plan = cache.plans.get(key, _UNKNOWN)
+        if plan is _UNKNOWN:
+            plan = cache.remember(key, self._plan(rules))
         if plan is None:  # statistics saved without outcomes: pooled as they always were
             return self._pooled(scene, rules)
+        assert isinstance(plan, _Plan)
         return _apply_plan(plan, scene)
+
+    def _rows(self, rule: RuleLike) -> _RuleRows | None:
+        """One rule's fits and arrival rates as arrays (None: statistics without outcomes)."""
+        cache = self._cache
+        version = cache.version(rule)
+        known = cache.rows.get(version[0])
+        if known is not None and known[0] == version:
+            return known[1]
+        fits: list[list[float]] = []
+        arrivals: list[list[float]] = []
+        for percept, attr, fit, legacy, appear in self._weighed(rule):
+            if legacy is not None:
+                cache.rows[version[0]] = (version, None)
+                return None
+            code = float(cache.percept_id(percept))
+            slot = float(_ATTR_ORDER.index(attr))
+            if fit is not None:
+                weight, mean, mean_in, slopes, spreads, n, residual = fit
+                pad = (0.0,) * (_INPUTS - len(mean_in))
+                fits.append(
+                    [
+                        code,
+                        slot,
+                        weight,
+                        mean,
+                        n,
+                        residual,
+                        *mean_in,
+                        *pad,
+                        *slopes,
+                        *pad,
+                        *(m - s for m, s in zip(mean_in, spreads, strict=True)),
+                        *pad,
+                        *(m + s for m, s in zip(mean_in, spreads, strict=True)),
+                        *pad,
+                    ]
+                )
+            if appear is not None:
+                arrivals.append([code, slot, appear[0], appear[1]])
+        rows = _RuleRows(
+            np.array(fits, dtype=float).reshape(-1, 6 + 4 * _INPUTS),
+            np.array(arrivals, dtype=float).reshape(-1, 4),
+        )
+        cache.rows[version[0]] = (version, rows)
+        return rows
 
     def _plan(self, rules: Sequence[RuleLike]) -> _Plan | None:
         """These rules' estimates as arrays, pooled in a few numpy operations; None: old stats.
@@ -192,94 +244,71 @@ class CompiledModel:
         percept's inputs to each row's range, sums the rows per feature by weight and applies
         the result: what :meth:`_pooled` does rule by rule, at a fraction of the cost.
         """
-        fits: dict[tuple[str, str], list[_Fit]] = {}
-        appears: dict[tuple[str, str], list[_Appear]] = {}
-        for rule in rules:
-            for percept, attr, fit, legacy, appear in self._weighed(rule):
-                if legacy is not None:
-                    return None
-                if fit is not None:
-                    fits.setdefault((percept, attr), []).append(fit)
-                if appear is not None:
-                    appears.setdefault((percept, attr), []).append(appear)
-        keep = self._keep_weight
-        names = sorted({p for p, _ in fits} | {p for p, _ in appears})
+        parts = [self._rows(rule) for rule in rules]
+        if any(part is None for part in parts):
+            return None
+        present = [part for part in parts if part is not None]
+        fits = np.concatenate([part.fits for part in present])
+        arrivals = np.concatenate([part.arrivals for part in present])
+        codes = np.concatenate([fits[:, 0], arrivals[:, 0]]).astype(np.intp)
+        unique, local = np.unique(codes, return_inverse=True)
+        names = tuple(self._cache.names[code] for code in unique.tolist())
         slots = len(_ATTR_ORDER)
-        rows: list[tuple[int, int, float, _Fit]] = []
-        total = np.zeros(len(names) * slots)
-        prior = np.zeros(len(names) * slots)
-        spoken = np.zeros(len(names) * slots, dtype=bool)
+        size = len(names) * slots
+        fit_slot = local[: len(fits)] * slots + fits[:, 1].astype(np.intp)
+        arrival_slot = local[len(fits) :] * slots + arrivals[:, 1].astype(np.intp)
+        weights = self._fit_weights(fits, fit_slot, size)
+        keep = self._keep_weight
+        spoken = np.bincount(fit_slot, minlength=size) > 0
+        prior = np.where(spoken & (np.arange(size) % slots == 0), keep, 0.0)
+        total = np.bincount(fit_slot, weights, minlength=size) + prior
+        come = np.bincount(arrival_slot, arrivals[:, 2], minlength=size)
+        come_sum = np.bincount(arrival_slot, arrivals[:, 2] * arrivals[:, 3], minlength=size)
         arrival: list[tuple[float | None, Percept | None]] = []
-        for index, percept in enumerate(names):
-            for a, attr in enumerate(_ATTR_ORDER):
-                entries = fits.get((percept, attr))
-                if not entries:
-                    continue
-                slot = index * slots + a
-                spoken[slot] = True
-                for fit, weight in zip(entries, self._fit_weights(entries), strict=True):
-                    rows.append((index, slot, weight, fit))
-                    total[slot] += weight
-                if attr == "exists":  # "keep what is seen", counted as observations
-                    total[slot] += keep
-                    prior[slot] = keep
-            rates = appears.get((percept, "exists"))
-            if not rates:
+        for index in range(len(names)):
+            base = index * slots
+            if come[base] <= 0.0:
                 arrival.append((None, None))
                 continue
-            weight = sum(w for w, _ in rates)
             attrs = {
-                attr: [sum(w for w, _ in got), sum(w * v for w, v in got)]
-                for attr in _ATTR_ORDER[1:]
-                if (got := appears.get((percept, attr)))
+                attr: [float(come[base + a]), float(come_sum[base + a])]
+                for a, attr in enumerate(_ATTR_ORDER)
+                if a and come[base + a] > 0.0
             }
-            arrival.append(
-                (
-                    sum(w * rate for w, rate in rates) / (weight + keep),
-                    _appearing(attrs) if attrs else None,
-                )
-            )
-        width = _INPUTS
-        count = len(rows)
-        mean = np.zeros(count)
-        mean_in = np.zeros((count, width))
-        slopes = np.zeros((count, width))
-        low = np.zeros((count, width))
-        high = np.zeros((count, width))
-        for r, (_, _, _, fit) in enumerate(rows):
-            k = len(fit[2])
-            mean[r] = fit[1]
-            mean_in[r, :k] = fit[2]
-            slopes[r, :k] = fit[3]
-            low[r, :k] = np.subtract(fit[2], fit[4])
-            high[r, :k] = np.add(fit[2], fit[4])
+            chance = float(come_sum[base] / (come[base] + keep))
+            arrival.append((chance, _appearing(attrs) if attrs else None))
+        k = _INPUTS
         return _Plan(
-            names=tuple(names),
-            row_percept=np.array([row[0] for row in rows], dtype=np.intp),
-            row_slot=np.array([row[1] for row in rows], dtype=np.intp),
-            row_weight=np.array([row[2] for row in rows]),
-            mean=mean,
-            mean_in=mean_in,
-            slopes=slopes,
-            low=low,
-            high=high,
+            names=names,
+            row_percept=local[: len(fits)],
+            row_slot=fit_slot,
+            row_weight=weights,
+            mean=fits[:, 3],
+            mean_in=fits[:, 6 : 6 + k],
+            slopes=fits[:, 6 + k : 6 + 2 * k],
+            low=fits[:, 6 + 2 * k : 6 + 3 * k],
+            high=fits[:, 6 + 3 * k : 6 + 4 * k],
             total=np.where(total > 0.0, total, 1.0),
             prior=prior,
             spoken=tuple(spoken.tolist()),
             arrival=tuple(arrival),
         )
 
-    def _fit_weights(self, entries: list[_Fit]) -> list[float]:
+    def _fit_weights(
+        self, fits: NDArray[np.float64], slot: NDArray[np.intp], size: int
+    ) -> NDArray[np.float64]:
+        capped = fits[:, 2]
         kappa = self._precision
-        if kappa <= 0.0:
-            return [fit[0] for fit in entries]
+        if kappa <= 0.0 or not len(fits):
+            return capped
         # Precision: a rule whose fit leaves little unexplained counts more, its residual
-        # variance shrunk toward the rules' common one while its evidence is thin.
-        prior = (sum(fit[6] for fit in entries) + 1e-9) / (sum(fit[5] for fit in entries) + 1e-9)
-        raw = [fit[0] / ((fit[6] + kappa * prior) / (fit[5] + kappa) + 1e-12) for fit in entries]
-        # In observations again, so that "keep what is seen" weighs the same as without.
-        scale = sum(fit[0] for fit in entries) / sum(raw)
-        return [w * scale for w in raw]
+        # variance shrunk toward the rules' common one while its evidence is thin; then scaled
+        # back to observations, so that "keep what is seen" weighs the same as without.
+        n, residual = fits[:, 4], fits[:, 5]
+        common = (np.bincount(slot, residual, size) + 1e-9) / (np.bincount(slot, n, size) + 1e-9)
+        raw = capped / ((residual + kappa * common[slot]) / (n + kappa) + 1e-12)
+        scale = np.bincount(slot, capped, size) / np.maximum(np.bincount(slot, raw, size), 1e-300)
+        return np.asarray(raw * scale[slot], dtype=float)
 
     def _pooled(self, scene: Scene, rules: Sequence[RuleLike]) -> tuple[Scene, dict[str, float]]:
         # Per percept and attribute: [total weight, weighted estimate].
@@ -323,7 +352,7 @@ class CompiledModel:
                 acc[0] += weight
                 acc[1] += weight * estimate
         kappa = self._precision
-        for (percept, attr), entries in fits.items():
+        for (percept, attr), entries in fits.items():  # precision weighting, rule by rule
             prior = (sum(e[2] for e in entries) + 1e-9) / (sum(e[1] for e in entries) + 1e-9)
             acc = pooled.setdefault(percept, {}).setdefault(attr, [0.0, 0.0])
             for capped, n, residual, estimate in entries:
@@ -464,3 +493,72 @@ def _apply_plan(plan: _Plan, scene: Scene) -> tuple[Scene, dict[str, float]]:
             y += pooled[base + 3]
         percepts[name] = Blob.trusted(max(0.0, size), x, y)
     return Scene(percepts), presence
+
+
+@dataclass(frozen=True, slots=True, eq=False)
+class _RuleRows:
+    """One rule's fits and arrivals, a row each.
+
+    A fit row is ``[percept id, attribute, weight, mean, n, residual, mean inputs (3), slopes
+    (3), low (3), high (3)]``, an arrival row ``[percept id, attribute, weight, value]``.
+    """
+
+    fits: NDArray[np.float64]
+    arrivals: NDArray[np.float64]
+
+
+_UNKNOWN = object()
+_MOST_PLANS = 4096
+
+
+class _Cache:
+    """What a model's compiled predictions keep from one plan to the next.
+
+    A rule's statistics change only when it is used, and every use counts a success or a
+    failure, so ``(id, successes, failures)`` names one state of its statistics: its rows, and
+    the plans of the rule sets it is in, stay valid until it is used again.
+    """
+
+    def __init__(self) -> None:
+        self.rows: dict[object, tuple[tuple[object, ...], _RuleRows | None]] = {}
+        self.plans: dict[tuple[object, ...], object] = {}
+        self.ids: dict[str, int] = {}
+        self.names: list[str] = []
+
+    @staticmethod
+    def version(rule: RuleLike) -> tuple[object, ...]:
+        # Without an id (a stand-in model's rule, in a cache of its compiled model alone), the
+        # object's identity names it.
+        ident = getattr(rule, "id", None)
+        return (id(rule) if ident is None else ident, rule.successes, rule.failures)
+
+    def percept_id(self, name: str) -> int:
+        code = self.ids.get(name)
+        if code is None:
+            code = self.ids[name] = len(self.names)
+            self.names.append(name)
+        return code
+
+    def remember(self, key: tuple[object, ...], plan: _Plan | None) -> _Plan | None:
+        if len(self.plans) >= _MOST_PLANS:  # the oldest half goes (dicts keep insertion order)
+            for old in list(self.plans)[: _MOST_PLANS // 2]:
+                del self.plans[old]
+        self.plans[key] = plan
+        return plan
+
+
+_CACHES: weakref.WeakKeyDictionary[Any, dict[tuple[float, ...], _Cache]] = (
+    weakref.WeakKeyDictionary()
+)
+
+
+def _cache_of(model: PredictiveModel, settings: tuple[float, ...]) -> _Cache:
+    # Per model (kept only while the model lives) and per setting of the pooling.
+    try:
+        per_model = _CACHES.setdefault(model, {})
+    except TypeError:  # a model that cannot be weakly referenced: this plan's alone
+        return _Cache()
+    cache = per_model.get(settings)
+    if cache is None:
+        cache = per_model[settings] = _Cache()
+    return cache
