@@ -74,20 +74,57 @@ class OwnFit:
         if self.n == 0:
             return OwnFit(1, inputs, out, (0.0,) * (k * (k + 1) // 2), (0.0,) * k, 0.0)
         n = self.n + 1
-        d_in = [v - m for v, m in zip(inputs, self.mean_in, strict=True)]
-        mean_in = tuple(m + d / n for m, d in zip(self.mean_in, d_in, strict=True))
-        late = [v - m for v, m in zip(inputs, mean_in, strict=True)]
         d_out = out - self.mean_out
         mean_out = self.mean_out + d_out / n
         late_out = out - mean_out
+        m2_out = self.m2_out + d_out * late_out
+        # The learner folds one of these per matched rule, percept and feature every step:
+        # the two shapes used (three inputs, one) are written out.
+        if k == 3:
+            (a, b, c), (ma, mb, mc) = inputs, self.mean_in
+            da, db, dc = a - ma, b - mb, c - mc
+            ma, mb, mc = ma + da / n, mb + db / n, mc + dc / n
+            la, lb, lc = a - ma, b - mb, c - mc
+            aa, ab, ac, bb, bc, cc = self.co_in
+            oa, ob, oc = self.co_out
+            return OwnFit(
+                n,
+                (ma, mb, mc),
+                mean_out,
+                (
+                    aa + da * la,
+                    ab + da * lb,
+                    ac + da * lc,
+                    bb + db * lb,
+                    bc + db * lc,
+                    cc + dc * lc,
+                ),
+                (oa + da * late_out, ob + db * late_out, oc + dc * late_out),
+                m2_out,
+            )
+        if k == 1:
+            d = inputs[0] - self.mean_in[0]
+            m = self.mean_in[0] + d / n
+            late = inputs[0] - m
+            return OwnFit(
+                n,
+                (m,),
+                mean_out,
+                (self.co_in[0] + d * late,),
+                (self.co_out[0] + d * late_out,),
+                m2_out,
+            )
+        d_in = [v - m for v, m in zip(inputs, self.mean_in, strict=True)]
+        mean_in = tuple(m + d / n for m, d in zip(self.mean_in, d_in, strict=True))
+        late_in = [v - m for v, m in zip(inputs, mean_in, strict=True)]
         co_out = tuple(c + d * late_out for c, d in zip(self.co_out, d_in, strict=True))
         co_in = list(self.co_in)
         index = 0
         for i in range(k):
             for j in range(i, k):
-                co_in[index] += d_in[i] * late[j]
+                co_in[index] += d_in[i] * late_in[j]
                 index += 1
-        return OwnFit(n, mean_in, mean_out, tuple(co_in), co_out, self.m2_out + d_out * late_out)
+        return OwnFit(n, mean_in, mean_out, tuple(co_in), co_out, m2_out)
 
     def _matrix(self) -> list[list[float]]:
         k = len(self.mean_in)
@@ -318,13 +355,27 @@ class ChangeStats:
         not there; ``outcome`` is the change (or, for ``exists`` and for a percept that came into
         view, the value after).
         """
+        moved, appeared_n, appeared_mean = self.moved, self.appeared_n, self.appeared_mean
         if inputs is None:
-            n = self.appeared_n + 1
-            mean = self.appeared_mean + (outcome - self.appeared_mean) / n
-            return replace(self, appeared_n=n, appeared_mean=mean)
-        if self.moved.n and len(inputs) != len(self.moved.mean_in):
+            appeared_n += 1
+            appeared_mean += (outcome - appeared_mean) / appeared_n
+        elif moved.n and len(inputs) != len(moved.mean_in):
             return self  # the percept changed kind (blob / sensor): no common regression
-        return replace(self, moved=self.moved.updated(inputs, outcome))
+        else:
+            moved = moved.updated(inputs, outcome)
+        # The constructor, not dataclasses.replace: this runs for every matched rule and feature.
+        return ChangeStats(
+            self.n,
+            self.mean_delta,
+            self.mean_after,
+            self.n_delta,
+            self.mean_before,
+            self.m2_before,
+            self.co_moment,
+            moved,
+            appeared_n,
+            appeared_mean,
+        )
 
     def expected_delta(self, before: float) -> float:
         """The change expected from ``before``.
@@ -370,34 +421,51 @@ def fold_outcomes(effects: dict[Feature, ChangeStats], before: Scene, after: Sce
     """Fold one observation where the rule matched, held or not, into the outcome fields.
 
     Every percept in view before or after counts, not only those the rule's predictions name:
-    where its condition holds, the rule records what the action did to the whole scene (each
-    percept it has seen so far). A feature first seen here gets an entry with no observations
-    where the prediction held (``n`` 0).
+    where its condition holds, the rule records what the action did to the whole scene (and a
+    percept it has seen before that is in view neither before nor after did not come into
+    view). A feature first seen here gets an entry with no observations where the prediction
+    held (``n`` 0).
     """
-    # Percepts it saw before and not now count too: their coming into view is a rate.
-    names = {feature.percept for feature in effects} | set(before) | set(after)
-    for name in names:
+    outcomes, names = _outcomes(before, after)
+    for feature, inputs, outcome in outcomes:
+        effects[feature] = effects.get(feature, _EMPTY).with_outcome(inputs, outcome)
+    unseen = [f for f in effects if f.attr == "exists" and f.percept not in names]
+    for feature in unseen:
+        effects[feature] = effects[feature].with_outcome(None, 0.0)
+
+
+_Outcome = tuple[Feature, tuple[float, ...] | None, float]
+# The outcomes of the last observation folded, by the identity of its (immutable) scenes: every
+# rule that matched it folds the same ones, so they are worked out once per learning step.
+_last: list[tuple[Scene, Scene, tuple[tuple[_Outcome, ...], frozenset[str]]]] = []
+
+
+def _outcomes(before: Scene, after: Scene) -> tuple[tuple[_Outcome, ...], frozenset[str]]:
+    if _last and _last[0][0] is before and _last[0][1] is after:
+        return _last[0][2]
+    found: list[_Outcome] = []
+    names = frozenset(before) | frozenset(after)
+    for name in sorted(names):
         old, new = before.get(name), after.get(name)
         inputs = own_inputs(old) if old is not None else None
-        exists = shared_feature(name, "exists")
-        effects[exists] = effects.get(exists, _EMPTY).with_outcome(
-            inputs, 1.0 if new is not None else 0.0
-        )
+        found.append((shared_feature(name, "exists"), inputs, 1.0 if new is not None else 0.0))
         if new is None:
             continue
         same_kind = old is not None and type(old) is type(new)
         for attr in BLOB_ATTRIBUTES if isinstance(new, Blob) else SENSOR_ATTRIBUTES:
-            feature = shared_feature(name, attr)
             value = new.get(attr)
             assert value is not None
-            stats = effects.get(feature, _EMPTY)
             if same_kind and old is not None:
                 previous = old.get(attr)
                 assert previous is not None
-                change = outcome_change(attr, previous, value)
-                effects[feature] = stats.with_outcome(inputs, change)
+                found.append(
+                    (shared_feature(name, attr), inputs, outcome_change(attr, previous, value))
+                )
             elif old is None:
-                effects[feature] = stats.with_outcome(None, value)
+                found.append((shared_feature(name, attr), None, value))
+    result = (tuple(found), names)
+    _last[:] = [(before, after, result)]
+    return result
 
 
 @dataclass(eq=False, slots=True, kw_only=True)
