@@ -25,7 +25,9 @@ interval (each seed's figure is a mean over its held-out transitions). On the ar
 - ``existence``: which percepts are there after an action, per transition: the share of percept
   names (of those seen in training) predicted right, and the errors per transition, of the model
   and of "keep what is seen"; and over the transitions where something appeared or disappeared.
-- ``CPU``: process time of one prediction (the compiled model built once per seed, included).
+- ``CPU``: process time of one prediction: the first pass over the held-out scenes (the
+  compiled model built once per seed, and the pooling of each new set of matching rules,
+  included), a second pass over the same scenes, and of that the learner's rule matching.
 
 On MiniGrid (``--minigrid``, wrapped as ``benchmarks/minigrid_transfer.py`` does: actions
 ``left``, ``right``, ``forward``; an episode's end starts a new one and its last transition is
@@ -222,7 +224,23 @@ def score(walk: Walk, train_n: int, test_n: int, ridge: bool) -> dict[str, float
 
     predicted_next = [predict(before, action) for before, action, _ in test]
     cpu = (time.process_time() - started) / max(1, len(test))
-    out: dict[str, float] = {"rules": float(len(learner.rules)), "cpu_ms": 1000 * cpu}
+    # Again over the same scenes: the pooling of each set of matching rules is laid out once
+    # (and kept from plan to plan while those rules are not used), so a search, which meets the
+    # same sets again and again, pays about this.
+    started = time.process_time()
+    for before, action, _ in test:
+        model.predict(before, action)
+    warm = (time.process_time() - started) / max(1, len(test))
+    started = time.process_time()
+    for before, action, _ in test:
+        learner.matching(before, action)
+    matching = (time.process_time() - started) / max(1, len(test))
+    out: dict[str, float] = {
+        "rules": float(len(learner.rules)),
+        "cpu_ms": 1000 * cpu,
+        "cpu_warm_ms": 1000 * warm,
+        "cpu_matching_ms": 1000 * matching,
+    }
     sbl = [scene_distance(p, t[2], scales) for p, t in zip(predicted_next, test, strict=True)]
     parts = [split_distance(p, t[2], scales) for p, t in zip(predicted_next, test, strict=True)]
     out["sbl"] = statistics.fmean(sbl)
@@ -365,7 +383,9 @@ def report(name: str, train_n: int, rows: list[dict[str, float]], arena: bool) -
         )
     )
     lines.append(
-        f"model      {cell(rows, 'rules', 0)}; {cell(rows, 'cpu_ms', 4)} (CPU per prediction)"
+        f"model      {cell(rows, 'rules', 0)}; CPU per prediction: {cell(rows, 'cpu_ms', 4)} "
+        f"(first), {cell(rows, 'cpu_warm_ms', 4)} (again), of which "
+        f"{cell(rows, 'cpu_matching_ms', 4)} (the learner's matching)"
     )
     print(head + "".join("\n  " + line for line in lines), flush=True)
 
