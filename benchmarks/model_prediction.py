@@ -261,7 +261,9 @@ def score(walk: Walk, train_n: int, test_n: int, ridge: bool) -> dict[str, float
     if walk.clean_after is None:
         return out
     out.update(five_steps(predict, walk, train_n, test, scales))
-    out["inverse_back"] = inverse_share(predict, [b for b, _, _ in test[:INVERSE_SCENES]], scales)
+    out["inverse_back"] = inverse_share(
+        predict, [b for b, _, _ in test[:INVERSE_SCENES]], scales, {a for _, a, _ in train}
+    )
     return out
 
 
@@ -321,12 +323,15 @@ def five_steps(
 
 
 def inverse_share(
-    predict: Callable[[Scene, str], Scene], scenes: list[Scene], scales: FeatureScales
+    predict: Callable[[Scene, str], Scene],
+    scenes: list[Scene],
+    scales: FeatureScales,
+    actions: set[str],
 ) -> float:
     back = pairs = 0
     for scene in scenes:
         for action, undo in INVERSE.items():
-            if undo is None:
+            if action not in actions or undo not in actions:
                 continue
             there = predict(scene, action)
             again = predict(there, undo)
