@@ -11,7 +11,7 @@ scored, without learning, on the next ``--test`` transitions, in the mean scene 
 predicts to what came. Each figure is printed as the median over seeds with a 95% bootstrap
 interval (each seed's figure is a mean over its held-out transitions). On the arena:
 
-- ``one step``: the model (:class:`~sbl.planner.prediction.CompiledModel`) against "nothing
+- ``one step``: the model (:class:`~sbl.planner.prediction.OutcomeModel`) against "nothing
   changes" (the scene before), a per-action ridge regression over every feature (no rule model,
   only a yardstick), and the noise floor: the simulator's noise-free scene after the noise-free
   motion from the true pose (what a perfect model predicts) against the scene that came. The
@@ -54,7 +54,7 @@ from sbl.arena.world import Pose, action_motion, apply_motion
 from sbl.learner import Learner
 from sbl.percepts import Blob, Scene, Sensor
 from sbl.planner import FeatureScales, scene_distance
-from sbl.planner.prediction import CompiledModel
+from sbl.planner.prediction import OutcomeModel
 from worlds import WORLDS, world
 
 Transition = tuple[Scene, str, Scene]
@@ -216,7 +216,7 @@ def score(walk: Walk, train_n: int, test_n: int, ridge: bool) -> dict[str, float
     learner, scales = learn(train)
     known = set().union(*(set(b) | set(a) for b, _, a in train))
     started = time.process_time()
-    model = CompiledModel(learner)
+    model = OutcomeModel(learner)
 
     def predict(scene: Scene, action: str) -> Scene:
         predicted = model.predict(scene, action)

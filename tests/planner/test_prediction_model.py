@@ -13,7 +13,7 @@ from hypothesis import strategies as st
 from sbl.learner import Learner
 from sbl.learner.rules import OwnFit, apply_change, outcome_change, own_inputs
 from sbl.percepts import Blob, Feature, Scene, Sensor
-from sbl.planner.prediction import CompiledModel, _applied, _own_inputs
+from sbl.planner.prediction import OutcomeModel, _applied, _own_inputs
 
 
 def red(x: float, size: float = 300.0) -> Scene:
@@ -101,7 +101,7 @@ def test_failures_feed_the_outcomes_and_other_percepts_are_recorded() -> None:
 
 def test_an_action_and_its_inverse_cancel_in_prediction() -> None:
     learner = strip_walk(400)
-    model = CompiledModel(learner)
+    model = OutcomeModel(learner)
     for x in (16.0, 24.0, 32.0, 40.0, 48.0):
         there = model.predict(red(x), "left")
         assert there is not None
@@ -116,11 +116,11 @@ def test_what_is_seen_stays_seen_where_rules_know_little() -> None:
     here = Scene({"Red": Blob(300, 32, 20), "Green": Blob(200, 50, 20)})
     gone = Scene({"Red": Blob(300, 32, 20)})
     learner.observe(here, "left", gone)  # once: Green left the view
-    predicted = CompiledModel(learner).predict(here, "left")
+    predicted = OutcomeModel(learner).predict(here, "left")
     assert predicted is not None and "Green" in predicted
     for _ in range(20):
         learner.observe(here, "left", gone)
-    predicted = CompiledModel(learner).predict(here, "left")
+    predicted = OutcomeModel(learner).predict(here, "left")
     assert predicted is not None and "Green" not in predicted
 
 
@@ -128,15 +128,15 @@ def test_predictions_follow_learning_across_compiled_models() -> None:
     # The compiled rows are kept from one plan to the next; a rule used since must not be
     # predicted from its old statistics: a fresh copy of the model (no cache) agrees.
     learner = strip_walk(60)
-    before = CompiledModel(learner).predict(red(32.0), "left")
+    before = OutcomeModel(learner).predict(red(32.0), "left")
     rng = np.random.default_rng(5)
     x = 32.0
     for _ in range(60):
         nxt = min(56.0, x + 12.0) if rng.random() < 0.5 else x  # left now moves further
         learner.observe(red(x), "left", red(nxt))
         x = nxt
-    after = CompiledModel(learner).predict(red(32.0), "left")
-    fresh = CompiledModel(copy.deepcopy(learner)).predict(red(32.0), "left")
+    after = OutcomeModel(learner).predict(red(32.0), "left")
+    fresh = OutcomeModel(copy.deepcopy(learner)).predict(red(32.0), "left")
     assert after == fresh
     assert after != before
 
@@ -147,7 +147,7 @@ def test_the_outcomes_survive_saving() -> None:
     for rule, again in zip(learner.rules, loaded.rules, strict=True):
         assert rule.effects == again.effects
     scene = red(30.0)
-    assert CompiledModel(loaded).predict(scene, "left") == CompiledModel(learner).predict(
+    assert OutcomeModel(loaded).predict(scene, "left") == OutcomeModel(learner).predict(
         scene, "left"
     )
 
@@ -159,5 +159,5 @@ def test_a_model_saved_without_outcomes_still_predicts() -> None:
         rule["effects"] = [entry[:9] for entry in rule["effects"] if entry[2] > 0]
     old = Learner.from_json(obj)
     assert all(stats.moved.n == 0 for r in old.rules for stats in r.effects.values())
-    predicted = CompiledModel(old).predict(red(30.0), "left")
+    predicted = OutcomeModel(old).predict(red(30.0), "left")
     assert predicted is not None and predicted["Red"].x > 30.0  # type: ignore[union-attr]

@@ -14,8 +14,18 @@ the scene for the action, each weighted by its evidence (capped):
   seen") is at least one half, at the pooled values it came in at;
 - percepts no matching rule speaks about are assumed unchanged (the frame assumption).
 
-The rules that match, not the scene, decide which estimates are pooled, so the pooling of each
-(action, matching rules) is laid out once as numpy rows and reused for every scene they match.
+Two predictors read those records. :class:`CompiledModel`, the planner's default, pools each
+rule's running means over the observations where its prediction *held* (each rule weighted by its
+smoothed success rate times its evidence), as it always has. :class:`OutcomeModel` pools the
+outcomes as described above: on 40 seeds of ``benchmarks/model_prediction.py`` it predicts the
+arena at 0.68 after 1,000 actions where ``CompiledModel`` scores 1.07 ("nothing changes" 1.06),
+but the planner as it is, tuned on the old model, did worse with it (visible goal 7.40x the oracle
+against 4.42x, 69 of 80 later trials reached against 76), so it is not yet the default: the
+planner work of issue 20 is to follow it.
+
+In :class:`OutcomeModel` the rules that match, not the scene, decide which estimates are
+pooled, so the pooling of each (action, matching rules) is laid out once as numpy rows and reused
+for every scene they match.
 Statistics saved before outcomes were kept (running means over successes alone) are pooled as
 they were: each rule weighted by its smoothed success rate times its evidence.
 """
@@ -24,7 +34,7 @@ from __future__ import annotations
 
 import math
 import weakref
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -37,6 +47,7 @@ from sbl.percepts import BLOB_ATTRIBUTES, Blob, Percept, Scene, Sensor
 __all__ = [
     "ChangeLike",
     "CompiledModel",
+    "OutcomeModel",
     "PredictiveModel",
     "RuleLike",
     "ScenePredictor",
@@ -85,7 +96,7 @@ def _fitted(fit: _Fit, inputs: tuple[float, ...]) -> float:
     return value
 
 
-class CompiledModel:
+class OutcomeModel:
     """A snapshot of a model's rules with their effects weighed once, for many predictions.
 
     Planning predicts hundreds of scenes with a model that does not change meanwhile; weighing
@@ -393,17 +404,6 @@ class CompiledModel:
         return Scene(percepts), presence
 
 
-def predict_scene(
-    model: PredictiveModel, scene: Scene, action: str, *, evidence_cap: int = 30
-) -> Scene | None:
-    """The scene the model expects after ``action`` in ``scene``; ``None`` if no rule applies.
-
-    Estimates of several matching rules of one feature are pooled, each weighted by its evidence
-    (capped at ``evidence_cap``); see :class:`CompiledModel`.
-    """
-    return CompiledModel(model, evidence_cap=evidence_cap).predict(scene, action)
-
-
 def _shifted(current: Percept, attrs: dict[str, list[float]]) -> Percept:
     def moved(attr: str, value: float) -> float:
         acc = attrs.get(attr)
@@ -571,3 +571,136 @@ def _cache_of(model: PredictiveModel, settings: tuple[float, ...]) -> _Cache:
     if cache is None:
         cache = per_model[settings] = _Cache()
     return cache
+
+
+# -- the pooling of the means over successes (the planner's default) --------------------
+
+
+def _mean_reliability(rule: RuleLike) -> float:
+    # Laplace-smoothed success rate: a new rule counts, a rule that keeps failing counts little.
+    return (rule.successes + 1.0) / (rule.successes + rule.failures + 2.0)
+
+
+# One rule's effects, ready to pool: (percept, attribute, weight, statistics).
+_MeanEffect = tuple[str, str, float, ChangeLike]
+
+
+class CompiledModel:
+    """A snapshot of a model's rules with their effects weighed once, for many predictions.
+
+    Planning predicts hundreds of scenes with a model that does not change meanwhile; weighing
+    each rule's effects once per plan instead of once per prediction is what makes it cheap.
+    """
+
+    def __init__(self, model: PredictiveModel, *, evidence_cap: int = 10) -> None:
+        self._model = model
+        self._evidence_cap = evidence_cap
+        self._effects: dict[int, list[_MeanEffect]] = {}
+
+    def _weighed(self, rule: RuleLike) -> list[_MeanEffect]:
+        key = id(rule)
+        effects = self._effects.get(key)
+        if effects is None:
+            reliability = _mean_reliability(rule)
+            effects = [
+                (
+                    feature.percept,
+                    feature.attr,
+                    reliability * min(stats.n, self._evidence_cap),
+                    stats,
+                )
+                for feature, stats in sorted(rule.effects.items())
+                if stats.n > 0
+            ]
+            self._effects[key] = effects
+        return effects
+
+    def predict(self, scene: Scene, action: str) -> Scene | None:
+        """The expected scene after ``action`` (see :func:`predict_scene`)."""
+        predicted = self.predict_with_presence(scene, action)
+        return None if predicted is None else predicted[0]
+
+    def predict_with_presence(
+        self, scene: Scene, action: str
+    ) -> tuple[Scene, dict[str, float]] | None:
+        """The expected scene, and for each percept the rules speak of, how likely it is there.
+
+        The scene keeps a percept whose chance is at least one half; the chances let a planner
+        prefer actions that may bring a wanted percept into view although they rarely do.
+        """
+        rules = self._model.matching(scene, action)
+        if not rules:
+            return None
+        pooled: dict[str, dict[str, list[float]]] = {}
+        for rule in rules:
+            for percept, attr, weight, stats in self._weighed(rule):
+                acc = pooled.setdefault(percept, {}).setdefault(attr, [0.0, 0.0, 0.0])
+                now = scene.get(percept)
+                start = None if now is None else now.get(attr)
+                delta = stats.mean_delta if start is None else stats.expected_delta(start)
+                acc[0] += weight
+                acc[1] += weight * delta
+                acc[2] += weight * stats.mean_after
+        if not pooled:
+            return scene, {}
+        percepts: dict[str, Percept] = dict(scene.items())
+        presence: dict[str, float] = {}
+        for name in sorted(pooled):
+            exists = pooled[name].get("exists")
+            if exists is not None:
+                presence[name] = exists[2] / exists[0]
+            _mean_apply(percepts, name, pooled[name])
+        return Scene(percepts), presence
+
+
+def predict_scene(
+    model: PredictiveModel, scene: Scene, action: str, *, evidence_cap: int = 10
+) -> Scene | None:
+    """The scene the model expects after ``action`` in ``scene``; ``None`` if no rule applies.
+
+    Effects of several matching rules on one feature are pooled, each weighted by the rule's
+    smoothed success rate times its evidence (``n``, capped at ``evidence_cap``).
+    """
+    return CompiledModel(model, evidence_cap=evidence_cap).predict(scene, action)
+
+
+# Pooled statistics of one attribute: [total weight, weighted change, weighted after value].
+_MeanPool = list[float]
+
+
+def _mean_apply(percepts: dict[str, Percept], name: str, attrs: Mapping[str, _MeanPool]) -> None:
+    current = percepts.get(name)
+    exists = attrs.get("exists")
+    present = exists[2] / exists[0] >= 0.5 if exists is not None else current is not None
+    if not present:
+        percepts.pop(name, None)
+        return
+    if current is not None:
+        percepts[name] = _mean_shifted(current, attrs)
+        return
+    appeared = _mean_appearing(attrs)
+    if appeared is not None:
+        percepts[name] = appeared
+
+
+def _mean_shifted(current: Percept, attrs: Mapping[str, _MeanPool]) -> Percept:
+    def moved(attr: str, value: float) -> float:
+        acc = attrs.get(attr)
+        return value if acc is None else value + acc[1] / acc[0]
+
+    if isinstance(current, Sensor):
+        return Sensor(moved("value", current.value))
+    return Blob.trusted(
+        max(0.0, moved("size", current.size)), moved("x", current.x), moved("y", current.y)
+    )
+
+
+def _mean_appearing(attrs: Mapping[str, _MeanPool]) -> Percept | None:
+    # A percept that comes into view takes the mean values it had when it appeared before.
+    if "value" in attrs:
+        acc = attrs["value"]
+        return Sensor(acc[2] / acc[0])
+    if all(attr in attrs for attr in BLOB_ATTRIBUTES):
+        size, x, y = (attrs[a][2] / attrs[a][0] for a in BLOB_ATTRIBUTES)
+        return Blob.trusted(max(0.0, size), x, y)
+    return None
