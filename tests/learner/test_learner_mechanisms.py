@@ -299,9 +299,7 @@ def test_effects_are_running_means_over_successes() -> None:
     red_y, red_size = f2.effects[Feature("Red", "y")], f2.effects[RED_SIZE]
     assert (red_y.n, red_y.mean_delta, red_y.mean_after) == (2, 4.0, 16.0)
     assert (red_size.n, red_size.mean_delta, red_size.mean_after) == (2, 150.0, 1300.0)
-    # A percept the predictions do not name has outcomes only (what the action did to it).
-    white_y = f2.effects[Feature("White", "y")]
-    assert white_y.n == 0 and white_y.moved.n >= 1
+    assert Feature("White", "y") not in f2.effects
     exists = f2.effects[Feature("Red", "exists")]
     assert (exists.n, exists.mean_delta, exists.mean_after) == (2, 0.0, 1.0)
     b = learner.rule(8)
@@ -327,12 +325,8 @@ def test_effects_of_an_appearing_percept_keep_where_it_appeared() -> None:
         learner.observe(scene(range=0.5), "left", scene(Green=(30, x, 20), range=0.5))
     (rule,) = learner.rules
     assert rule.successes == 1
-    green_x, green = rule.effects[Feature("Green", "x")], rule.effects[Feature("Green", "exists")]
-    assert (green_x.n, green_x.mean_delta, green_x.mean_after, green_x.n_delta) == (2, 0.0, 61.0, 0)
-    assert (green.n, green.mean_delta, green.mean_after) == (2, 1.0, 1.0)
-    # Where it came into view, and how often: the outcomes prediction uses.
-    assert (green_x.appeared_n, green_x.appeared_mean) == (2, 61.0)
-    assert (green.appeared_n, green.appeared_mean) == (2, 1.0)
+    assert rule.effects[Feature("Green", "x")] == ChangeStats(2, 0.0, 61.0, n_delta=0)
+    assert rule.effects[Feature("Green", "exists")] == ChangeStats(2, 1.0, 1.0)
 
 
 def test_surprise_probability_threshold() -> None:

@@ -13,7 +13,7 @@ from hypothesis import strategies as st
 from sbl.learner import Learner
 from sbl.learner.rules import OwnFit, apply_change, outcome_change, own_inputs
 from sbl.percepts import Blob, Feature, Scene, Sensor
-from sbl.planner.prediction import OutcomeModel, _applied, _own_inputs
+from sbl.planner.prediction import CompiledModel, OutcomeModel, _applied, _own_inputs
 
 
 def red(x: float, size: float = 300.0) -> Scene:
@@ -86,17 +86,20 @@ def test_own_fit_finds_a_line_and_shrinks_it_while_evidence_is_thin() -> None:
     assert flat.slopes(3.0) == (0.0,)
 
 
-def test_failures_feed_the_outcomes_and_other_percepts_are_recorded() -> None:
+def test_every_match_feeds_the_outcomes() -> None:
     learner = Learner()
     grow, same = Scene({"Red": Blob(100, 32, 10)}), Scene({"Red": Blob(150, 32, 10)})
     learner.observe(grow, "forward", same)
     rule = next(r for r in learner.rules if r.p0.feature == Feature("Red", "size"))
     learner.observe(grow, "forward", grow)  # Red did not grow: the rule fails
     assert rule.failures == 1
-    size = rule.effects[Feature("Red", "size")]
-    assert size.n == 1  # successes only
-    assert size.moved.n == 2  # every match
-    assert size.moved.mean_out == pytest.approx(math.log(151 / 101) / 2)
+    assert rule.effects[Feature("Red", "size")].n == 1  # successes only, its creation included
+    size = rule.outcomes[Feature("Red", "size")]
+    assert size.moved.n == 1  # every match since it was made: here the failure
+    assert size.moved.mean_out == pytest.approx(0.0)
+    learner.observe(grow, "forward", same)
+    size = rule.outcomes[Feature("Red", "size")]
+    assert size.moved.n == 2 and size.moved.mean_out == pytest.approx(math.log(151 / 101) / 2)
 
 
 def test_an_action_and_its_inverse_cancel_in_prediction() -> None:
@@ -145,7 +148,7 @@ def test_the_outcomes_survive_saving() -> None:
     learner = strip_walk(80)
     loaded = Learner.from_json(learner.to_json())
     for rule, again in zip(learner.rules, loaded.rules, strict=True):
-        assert rule.effects == again.effects
+        assert rule.effects == again.effects and rule.outcomes == again.outcomes
     scene = red(30.0)
     assert OutcomeModel(loaded).predict(scene, "left") == OutcomeModel(learner).predict(
         scene, "left"
@@ -156,8 +159,10 @@ def test_a_model_saved_without_outcomes_still_predicts() -> None:
     learner = strip_walk(80)
     obj = learner.to_json()
     for rule in obj["rules"]:
-        rule["effects"] = [entry[:9] for entry in rule["effects"] if entry[2] > 0]
+        del rule["outcomes"]
     old = Learner.from_json(obj)
-    assert all(stats.moved.n == 0 for r in old.rules for stats in r.effects.values())
-    predicted = OutcomeModel(old).predict(red(30.0), "left")
+    assert all(not r.outcomes for r in old.rules)
+    # The planner's default predictor reads the means over successes, as it always did.
+    predicted = CompiledModel(old).predict(red(30.0), "left")
     assert predicted is not None and predicted["Red"].x > 30.0  # type: ignore[union-attr]
+    assert predicted == CompiledModel(learner).predict(red(30.0), "left")

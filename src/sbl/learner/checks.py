@@ -48,8 +48,6 @@ def _check_rule(relevance: RelevanceTable, rule: Rule) -> list[str]:
     if rule.consecutive_failures > rule.failures:
         problems.append("more consecutive failures than failures")
     for feature, stats in sorted(rule.effects.items()):
-        # n 0: a percept the predictions do not name, with outcomes only (rules.fold_outcomes).
-        observed = stats.n + stats.moved.n + stats.appeared_n
-        if observed < 1 or not 0 <= stats.n_delta <= stats.n:
+        if stats.n < 1 or not 0 <= stats.n_delta <= stats.n:
             problems.append(f"effects of {feature}: counts n={stats.n}, n_delta={stats.n_delta}")
     return problems

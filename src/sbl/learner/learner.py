@@ -188,13 +188,14 @@ class Learner:
                 rule.successes += 1
                 rule.consecutive_failures = 0
                 fold_effects(rule.effects, rule.predicted_percepts, before, after)
+                fold_outcomes(rule.outcomes, before, after)
                 succeeded.append(rule)
             else:
                 probability = rule.probability
                 rule.failures += 1
                 rule.consecutive_failures += 1
                 # What the action did where the rule matched, for prediction (rules.ChangeStats).
-                fold_outcomes(rule.effects, before, after)
+                fold_outcomes(rule.outcomes, before, after)
                 failed.append((rule, probability))
         for rule in succeeded:
             self._mark_tested(rule)

@@ -124,6 +124,13 @@ def rule_to_json(rule: Rule) -> dict[str, Any]:
         ],
         "base_condition_scene": rule.base_condition_scene.to_json(),
         "base_consequence_scene": rule.base_consequence_scene.to_json(),
+        # What the action did wherever the rule matched (Rule.outcomes): entries of the same
+        # shape as the effects', their tenth item the outcome fields.
+        "outcomes": [
+            [feat.percept, feat.attr, 0, 0.0, 0.0, 0, 0.0, 0.0, 0.0, *_outcomes_json(stats)]
+            for feat, stats in sorted(rule.outcomes.items())
+            if stats.moved.n or stats.appeared_n
+        ],
     }
 
 
@@ -374,6 +381,13 @@ def _rule(raw: Any, index: int, tolerance: Tolerance) -> Rule:
             if len(entry) == 10:
                 stats = _with_outcomes(stats, entry[9], here)
             effects[_feature(entry[0], entry[1], here)] = stats
+        outcomes: dict[Feature, ChangeStats] = {}
+        for item in _list(obj.get("outcomes", []), what):  # absent from older models
+            entry = _list(item, f"{what} outcomes")
+            if len(entry) != 10:
+                raise _InvalidModelError(f"{what} outcomes: expected 10 items an entry")
+            feat = _feature(entry[0], entry[1], f"{what} outcomes")
+            outcomes[feat] = _with_outcomes(ChangeStats(0, 0.0, 0.0, 0), entry[9], what)
         return Rule(
             id=rule_id,
             action=_str(_get(obj, "action", what), f"{what} action"),
@@ -394,6 +408,7 @@ def _rule(raw: Any, index: int, tolerance: Tolerance) -> Rule:
             untested=_bool(_get(obj, "untested", what), f"{what} untested"),
             refinements=_int(_get(obj, "refinements", what), f"{what} refinements"),
             effects=effects,
+            outcomes=outcomes,
         )
     except _InvalidModelError as exc:
         # Locate by the offending text if possible, else by the rule's own line.

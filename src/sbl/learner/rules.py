@@ -398,7 +398,7 @@ _EMPTY = ChangeStats(0, 0.0, 0.0, 0)
 def fold_effects(
     effects: dict[Feature, ChangeStats], percepts: tuple[str, ...], before: Scene, after: Scene
 ) -> None:
-    """Fold one observation where the prediction held into ``effects`` (and its outcome)."""
+    """Fold one observation where the prediction held into ``effects``."""
     for name in percepts:
         old, new = before.get(name), after.get(name)
         exists = shared_feature(name, "exists")
@@ -414,7 +414,6 @@ def fold_effects(
             feature = shared_feature(name, attr)
             previous = old.get(attr) if same_kind and old is not None else None
             effects[feature] = effects.get(feature, _EMPTY).updated(previous, value)
-    fold_outcomes(effects, before, after)
 
 
 def fold_outcomes(effects: dict[Feature, ChangeStats], before: Scene, after: Scene) -> None:
@@ -495,6 +494,9 @@ class Rule:
         effects: Per feature (existence and attributes) of each percept its predictions name,
             the running mean change and after-value over its successful observations, its
             creation included (see :class:`ChangeStats`).
+        outcomes: Per feature of every percept seen where it matched since it was made, held
+            or not, what the action did (the outcome fields of :class:`ChangeStats`;
+            :func:`fold_outcomes`): what :class:`sbl.planner.prediction.OutcomeModel` pools.
     """
 
     id: int
@@ -514,6 +516,7 @@ class Rule:
     untested: bool = False
     refinements: int = 0
     effects: dict[Feature, ChangeStats] = field(default_factory=dict)
+    outcomes: dict[Feature, ChangeStats] = field(default_factory=dict)
 
     @property
     def c0(self) -> Condition:
@@ -560,6 +563,7 @@ class Rule:
             self,
             tolerance=self.tolerance if tolerance is None else tolerance,
             effects=dict(self.effects),
+            outcomes=dict(self.outcomes),
         )
 
     def text(self, *, ascii: bool = False) -> str:

@@ -137,9 +137,13 @@ class OutcomeModel:
         key = id(rule)
         effects = self._effects.get(key)
         if effects is None:
+            # A learned rule's outcomes (empty until it matches after it is made, and in a model
+            # saved before they were kept); a stand-in rule without them, its effects.
+            recorded = getattr(rule, "outcomes", None)
+            source = rule.effects if recorded is None else recorded
             effects = [
                 effect
-                for feature, stats in sorted(rule.effects.items())
+                for feature, stats in sorted(source.items())
                 if (effect := self._effect(feature.percept, feature.attr, stats, rule)) is not None
             ]
             self._effects[key] = effects
