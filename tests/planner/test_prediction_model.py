@@ -95,11 +95,8 @@ def test_every_match_feeds_the_outcomes() -> None:
     assert rule.failures == 1
     assert rule.effects[Feature("Red", "size")].n == 1  # successes only, its creation included
     size = rule.outcomes[Feature("Red", "size")]
-    assert size.moved.n == 1  # every match since it was made: here the failure
-    assert size.moved.mean_out == pytest.approx(0.0)
-    learner.observe(grow, "forward", same)
-    size = rule.outcomes[Feature("Red", "size")]
-    assert size.moved.n == 2 and size.moved.mean_out == pytest.approx(math.log(151 / 101) / 2)
+    assert size.moved.n == 2  # every match: its creation and the failure
+    assert size.moved.mean_out == pytest.approx(math.log(151 / 101) / 2)
 
 
 def test_an_action_and_its_inverse_cancel_in_prediction() -> None:

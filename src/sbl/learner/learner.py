@@ -365,6 +365,7 @@ class Learner:
                 tolerance=self._tolerance,
                 untested=True,
                 effects=dict(rule.effects),
+                outcomes=dict(rule.outcomes),
             )
             # A keeps the old rule's statistics; a percept new to it is measured on its base.
             new_percepts = tuple(
@@ -386,6 +387,7 @@ class Learner:
                 untested=True,
             )
             fold_effects(b.effects, b.predicted_percepts, before, after)
+            fold_outcomes(b.outcomes, before, after)
             self._add(a)
             self._add(b)
             done.pairs.append((a_id, b_id))
@@ -446,6 +448,7 @@ class Learner:
                 tolerance=self._tolerance,
             )
             fold_effects(rule.effects, rule.predicted_percepts, before, after)
+            fold_outcomes(rule.outcomes, before, after)
             self._add(rule)
             done.created.append(rule.id)
 
