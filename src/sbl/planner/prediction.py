@@ -1,7 +1,7 @@
 """Numeric scene prediction from learned rules: what the model expects an action to do.
 
 Every rule records what the action did to each percept in view wherever the rule matched, held
-or not (``Rule.effects``, the outcome fields of ``sbl.learner.ChangeStats``): a percept's change
+or not (``Rule.outcomes``, the outcome fields of ``sbl.learner.ChangeStats``): a percept's change
 (sizes as log ratios), and whether it stayed in view, regressed on the values it had before (its
 ``x``, ``x²`` and ``size``; shrunk toward the mean change while evidence is thin, and applied only
 within the range of what the rule has seen); how often a percept came into view where it was not,
