@@ -11,9 +11,10 @@ scored, without learning, on the next ``--test`` transitions, in the mean scene 
 predicts to what came. Each figure is printed as the median over seeds with a 95% bootstrap
 interval (each seed's figure is a mean over its held-out transitions). On the arena:
 
-- ``one step``: the model (:class:`~sbl.planner.prediction.OutcomeModel`) against "nothing
-  changes" (the scene before), a per-action ridge regression over every feature (no rule model,
-  only a yardstick), and the noise floor: the simulator's noise-free scene after the noise-free
+- ``one step``: the model (``sbl``: :class:`~sbl.planner.prediction.OutcomeModel`) against
+  the planner's default (``sbl_means``: :class:`~sbl.planner.prediction.CompiledModel`, the
+  means over successes), "nothing changes" (the scene before), a per-action ridge regression
+  over every feature (no rule model, only a yardstick), and the noise floor: the simulator's noise-free scene after the noise-free
   motion from the true pose (what a perfect model predicts) against the scene that came. The
   model's distance is split into the part from percepts it put in or left out wrongly
   (existence) and the part from the attributes of percepts there in both.
@@ -54,7 +55,7 @@ from sbl.arena.world import Pose, action_motion, apply_motion
 from sbl.learner import Learner
 from sbl.percepts import Blob, Scene, Sensor
 from sbl.planner import FeatureScales, scene_distance
-from sbl.planner.prediction import OutcomeModel
+from sbl.planner.prediction import CompiledModel, OutcomeModel
 from worlds import WORLDS, world
 
 Transition = tuple[Scene, str, Scene]
@@ -247,6 +248,10 @@ def score(walk: Walk, train_n: int, test_n: int, ridge: bool) -> dict[str, float
     out["sbl_existence"] = statistics.fmean(e for e, _ in parts)
     out["sbl_attributes"] = statistics.fmean(a for _, a in parts)
     out["frame"] = statistics.fmean(scene_distance(b, a, scales) for b, _, a in test)
+    means = CompiledModel(learner)  # the planner's default: means over successes
+    out["sbl_means"] = statistics.fmean(
+        scene_distance(means.predict(b, x) or b, a, scales) for b, x, a in test
+    )
     if ridge:
         reg = Ridge(train)
         out["ridge"] = statistics.fmean(
@@ -362,7 +367,15 @@ def report(name: str, train_n: int, rows: list[dict[str, float]], arena: bool) -
         "one step  "
         + "; ".join(
             cell(rows, k)
-            for k in ("sbl", "frame", "ridge", "floor", "sbl_existence", "sbl_attributes")
+            for k in (
+                "sbl",
+                "sbl_means",
+                "frame",
+                "ridge",
+                "floor",
+                "sbl_existence",
+                "sbl_attributes",
+            )
         ),
     ]
     if arena:
