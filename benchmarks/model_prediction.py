@@ -14,10 +14,11 @@ interval (each seed's figure is a mean over its held-out transitions). On the ar
 - ``one step``: the model (``sbl``: :class:`~sbl.planner.prediction.OutcomeModel`) against
   the planner's default (``sbl_means``: :class:`~sbl.planner.prediction.CompiledModel`, the
   means over successes), "nothing changes" (the scene before), a per-action ridge regression
-  over every feature (no rule model, only a yardstick), and the noise floor: the simulator's noise-free scene after the noise-free
-  motion from the true pose (what a perfect model predicts) against the scene that came. The
-  model's distance is split into the part from percepts it put in or left out wrongly
-  (existence) and the part from the attributes of percepts there in both.
+  over every feature (no rule model, only a yardstick), and the noise floor: the simulator's
+  noise-free scene after the noise-free motion from the true pose (what a perfect model
+  predicts) against the scene that came. The model's distance is split into the part from
+  percepts it put in or left out wrongly (existence) and the part from the attributes of
+  percepts there in both.
 - ``five steps``: five actions of the walk predicted open-loop from its first scene, against the
   scene after the five; "nothing changes" is the first scene; the ratio is model / nothing.
 - ``inverse``: from each held-out scene, ``forward`` then ``backward`` (and the reverse, and
