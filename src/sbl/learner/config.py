@@ -13,7 +13,7 @@ from sbl.learner.operators import DeadBand, Tolerance
 __all__ = ["LATER_FIELDS", "LearnerConfig"]
 
 #: Fields added after the first saved models, with their defaults (written only when different).
-LATER_FIELDS: dict[str, object] = {"max_rules": 20000}
+LATER_FIELDS: dict[str, object] = {"max_rules": 20000, "record_outcomes": False}
 
 
 @dataclass(frozen=True, slots=True)
@@ -63,9 +63,22 @@ class LearnerConfig:
     a few hundred rules (at most 650 or so with 100 random sensors, ``benchmarks/
     irrelevant_sensors.py``), so the default never bites on ordinary runs."""
 
+    record_outcomes: bool = False
+    """Whether every rule also records what its action did to each percept in view where the
+    rule matched (``Rule.outcomes``, what :class:`sbl.planner.prediction.OutcomeModel` predicts
+    from). Off by default: the planner's default model does not use them, and recording them
+    triples the cost of a step (``benchmarks/model_prediction.py`` measures both models)."""
+
     def __post_init__(self) -> None:
+        if not isinstance(self.record_outcomes, bool):
+            raise ConfigError(
+                "learner config record_outcomes: expected true or false, "
+                f"got {self.record_outcomes!r}"
+            )
         for item in fields(self):
             value = getattr(self, item.name)
+            if item.name == "record_outcomes":
+                continue
             if (
                 isinstance(value, bool)
                 or not isinstance(value, int | float)
