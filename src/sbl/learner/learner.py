@@ -53,7 +53,7 @@ from sbl.learner.expressions import (
 from sbl.learner.operators import Op, Tolerance
 from sbl.learner.relevance import RelevanceTable
 from sbl.learner.reports import StepReport, Surprise
-from sbl.learner.rules import AbstractRule, Rule, fold_effects
+from sbl.learner.rules import AbstractRule, Rule, fold_effects, fold_outcomes
 from sbl.learner.state import LearnerState, copy_relevance
 from sbl.percepts import Attribute, Blob, Feature, Scene, Sensor, name_problem
 from sbl.runlog import LogEntry
@@ -197,11 +197,16 @@ class Learner:
                 rule.successes += 1
                 rule.consecutive_failures = 0
                 fold_effects(rule.effects, rule.predicted_percepts, before, after)
+                if self.config.record_outcomes:
+                    fold_outcomes(rule.outcomes, before, after)
                 succeeded.append(rule)
             else:
                 probability = rule.probability
                 rule.failures += 1
                 rule.consecutive_failures += 1
+                # What the action did where the rule matched, for prediction (rules.ChangeStats).
+                if self.config.record_outcomes:
+                    fold_outcomes(rule.outcomes, before, after)
                 failed.append((rule, probability))
         for rule in succeeded:
             self._mark_tested(rule)
@@ -413,6 +418,7 @@ class Learner:
                 tolerance=self._tolerance,
                 untested=True,
                 effects=dict(rule.effects),
+                outcomes=dict(rule.outcomes),
             )
             # A keeps the old rule's statistics; a percept new to it is measured on its base.
             new_percepts = tuple(
@@ -434,6 +440,8 @@ class Learner:
                 untested=True,
             )
             fold_effects(b.effects, b.predicted_percepts, before, after)
+            if self.config.record_outcomes:
+                fold_outcomes(b.outcomes, before, after)
             self._add(a)
             self._add(b)
             done.pairs.append((a_id, b_id))
@@ -502,6 +510,8 @@ class Learner:
                 tolerance=self._tolerance,
             )
             fold_effects(rule.effects, rule.predicted_percepts, before, after)
+            if self.config.record_outcomes:
+                fold_outcomes(rule.outcomes, before, after)
             self._add(rule)
             done.created.append(rule.id)
 

@@ -22,6 +22,7 @@ from __future__ import annotations
 import json
 import os
 from collections.abc import Mapping
+from dataclasses import replace
 from typing import Any, Final
 
 from sbl.errors import ConfigError, ModelError, SceneError
@@ -49,7 +50,7 @@ from sbl.learner.expressions import (
 )
 from sbl.learner.operators import Op, Tolerance
 from sbl.learner.relevance import RelevanceRow, RelevanceTable
-from sbl.learner.rules import ChangeStats, Rule
+from sbl.learner.rules import ChangeStats, OwnFit, Rule
 from sbl.learner.state import LearnerState
 from sbl.percepts import ATTRIBUTES, Feature, Scene, name_problem
 
@@ -102,8 +103,8 @@ def _prediction_json(expr: PredictionExpr) -> dict[str, Any]:
 
 
 def rule_to_json(rule: Rule) -> dict[str, Any]:
-    """One rule as a JSON object."""
-    return {
+    """One rule as a JSON object (``outcomes`` only where the learner records them)."""
+    raw = {
         "id": rule.id,
         "action": rule.action,
         "kind": rule.kind,
@@ -128,12 +129,31 @@ def rule_to_json(rule: Rule) -> dict[str, Any]:
                 stats.mean_before,
                 stats.m2_before,
                 stats.co_moment,
+                *_outcomes_json(stats),
             ]
             for feat, stats in sorted(rule.effects.items())
         ],
         "base_condition_scene": rule.base_condition_scene.to_json(),
         "base_consequence_scene": rule.base_consequence_scene.to_json(),
+        # What the action did wherever the rule matched (Rule.outcomes): entries of the same
+        # shape as the effects', their tenth item the outcome fields.
+        "outcomes": [
+            [feat.percept, feat.attr, 0, 0.0, 0.0, 0, 0.0, 0.0, 0.0, *_outcomes_json(stats)]
+            for feat, stats in sorted(rule.outcomes.items())
+            if stats.moved.n or stats.appeared_n
+        ],
     }
+    if not raw["outcomes"]:
+        del raw["outcomes"]  # a model without them reads the same bytes as before they existed
+    return raw
+
+
+def _outcomes_json(stats: ChangeStats) -> list[dict[str, Any]]:
+    # The outcome fields (what the action did wherever the rule matched) as a tenth item, only
+    # where there are any: a model without them reads as before.
+    if not stats.moved.n and not stats.appeared_n:
+        return []
+    return [{"moved": stats.moved.to_list(), "appeared": [stats.appeared_n, stats.appeared_mean]}]
 
 
 def to_json(config: LearnerConfig, state: LearnerState) -> dict[str, Any]:
@@ -310,6 +330,26 @@ def _scene(raw: Any, what: str) -> Scene:
         raise _InvalidModelError(str(exc)) from exc
 
 
+def _with_outcomes(stats: ChangeStats, raw: Any, what: str) -> ChangeStats:
+    obj = _object(raw, f"{what} outcomes")
+    values = [
+        _float(v, f"{what} outcomes", limit=_MAX_MOMENT)
+        for v in _list(_get(obj, "moved", f"{what} outcomes"), f"{what} outcomes")
+    ]
+    moved = OwnFit.from_list(values) if values else None
+    if moved is None or moved.n != values[0] or moved.n < 0:
+        raise _InvalidModelError(f"{what} outcomes: moved is not [n, means, co-moments] of a fit")
+    appeared = _list(_get(obj, "appeared", f"{what} outcomes"), f"{what} outcomes")
+    if len(appeared) != 2:
+        raise _InvalidModelError(f"{what} outcomes: appeared must be [n, mean]")
+    return replace(
+        stats,
+        moved=moved,
+        appeared_n=_int(appeared[0], f"{what} outcomes"),
+        appeared_mean=_float(appeared[1], f"{what} outcomes"),
+    )
+
+
 def _rule(raw: Any, index: int, tolerance: Tolerance) -> Rule:
     obj = _object(raw, f"rule #{index + 1}")
     rule_id = _int(_get(obj, "id", f"rule #{index + 1}"), f"rule #{index + 1} id")
@@ -332,24 +372,38 @@ def _rule(raw: Any, index: int, tolerance: Tolerance) -> Rule:
         effects: dict[Feature, ChangeStats] = {}
         for item in _list(_get(obj, "effects", what), what):
             entry = _list(item, f"{what} effects")
-            if len(entry) not in (6, 9):
+            if len(entry) not in (6, 9, 10):
                 raise _InvalidModelError(
                     f"{what} effects: expected [percept, attr, n, mean_delta, mean_after, n_delta"
-                    ", mean_before, m2_before, co_moment] (the last three optional)"
+                    ", mean_before, m2_before, co_moment, outcomes] (the last four optional)"
                 )
             n, n_delta = _int(entry[2], f"{what} effects"), _int(entry[5], f"{what} effects")
             if n_delta > n:
                 raise _InvalidModelError(f"{what} effects: n_delta {n_delta} exceeds n {n}")
             here = f"{what} effects"
-            moments = [_float(value, here, limit=_MAX_MOMENT) for value in entry[7:]]
-            effects[_feature(entry[0], entry[1], here)] = ChangeStats(
+            moments = [_float(value, here, limit=_MAX_MOMENT) for value in entry[7:9]]
+            mean_before, m2_before, co_moment = (
+                (_float(entry[6], here), *moments) if len(entry) > 6 else (0.0, 0.0, 0.0)
+            )
+            stats = ChangeStats(
                 n,
                 _float(entry[3], here, limit=2 * MAX_MAGNITUDE),  # a change spans twice
                 _float(entry[4], here),
                 n_delta,
-                *[_float(value, here) for value in entry[6:7]],
-                *moments,
+                mean_before,
+                m2_before,
+                co_moment,
             )
+            if len(entry) == 10:
+                stats = _with_outcomes(stats, entry[9], here)
+            effects[_feature(entry[0], entry[1], here)] = stats
+        outcomes: dict[Feature, ChangeStats] = {}
+        for item in _list(obj.get("outcomes", []), what):  # absent from older models
+            entry = _list(item, f"{what} outcomes")
+            if len(entry) != 10:
+                raise _InvalidModelError(f"{what} outcomes: expected 10 items an entry")
+            feat = _feature(entry[0], entry[1], f"{what} outcomes")
+            outcomes[feat] = _with_outcomes(ChangeStats(0, 0.0, 0.0, 0), entry[9], what)
         return Rule(
             id=rule_id,
             action=_str(_get(obj, "action", what), f"{what} action"),
@@ -370,6 +424,7 @@ def _rule(raw: Any, index: int, tolerance: Tolerance) -> Rule:
             untested=_bool(_get(obj, "untested", what), f"{what} untested"),
             refinements=_int(_get(obj, "refinements", what), f"{what} refinements"),
             effects=effects,
+            outcomes=outcomes,
         )
     except _InvalidModelError as exc:
         # Locate by the offending text if possible, else by the rule's own line.
