@@ -24,6 +24,7 @@ from sbl.bags.decode import CommandThresholds
 from sbl.errors import ConfigError
 from sbl.io import named_os_error
 from sbl.learner import Learner, replay, rule_line
+from sbl.learner.listing import learned_json, learned_line
 from sbl.runfiles import check_output_file
 from sbl.runlog import LogEntry, LogWriter
 
@@ -226,28 +227,10 @@ def learn_bag(
         learner.save(model_out)
     # The output of `sbl learn LOG.jsonl` (sbl.cli.learn_cmd), and what the bag held.
     if as_json:
-        obj = {
-            "rules": [
-                {
-                    "id": rule.id,
-                    "action": rule.action,
-                    "text": rule.text(ascii=as_ascii),
-                    "successes": rule.successes,
-                    "failures": rule.failures,
-                    "sibling": rule.sibling,
-                }
-                for rule in learner.rules
-            ],
-            "rejected": learner.rejected_count,
-            "surprises": learner.surprise_count,
-            "bag": report.to_json(),
-        }
+        obj = {**learned_json(learner, ascii=as_ascii), "bag": report.to_json()}
         click.echo(json.dumps(obj, ensure_ascii=False))
         return
     for rule in learner.rules:
         click.echo(rule_line(rule, ascii=as_ascii))
-    click.echo(
-        f"{len(learner.rules)} rules, {learner.rejected_count} rejected, "
-        f"{learner.surprise_count} surprises, {learner.steps} steps"
-    )
+    click.echo(learned_line(learner))
     click.echo(report.line())

@@ -14,6 +14,7 @@ from sbl.bags.command import bag_options, bag_options_given, learn_bag
 from sbl.bags.topics import is_bag_path
 from sbl.errors import ConfigError
 from sbl.learner import Learner, rule_line
+from sbl.learner.listing import learned_json, learned_line
 from sbl.runfiles import check_output_file
 from sbl.runlog import iter_log
 
@@ -62,19 +63,7 @@ def learn(
         learner.save(model_out)
     if as_json:
         obj = {
-            "rules": [
-                {
-                    "id": rule.id,
-                    "action": rule.action,
-                    "text": rule.text(ascii=as_ascii),
-                    "successes": rule.successes,
-                    "failures": rule.failures,
-                    "sibling": rule.sibling,
-                }
-                for rule in learner.rules
-            ],
-            "rejected": learner.rejected_count,
-            "surprises": learner.surprise_count,
+            **learned_json(learner, ascii=as_ascii),
             # Only once LearnerConfig.max_rules has bitten, as in the saved model.
             **({"capped": learner.capped_count} if learner.capped_count else {}),
         }
@@ -83,8 +72,7 @@ def learn(
     for rule in learner.rules:
         click.echo(rule_line(rule, ascii=as_ascii))
     click.echo(
-        f"{len(learner.rules)} rules, {learner.rejected_count} rejected, "
-        f"{learner.surprise_count} surprises, {learner.steps} steps"
+        learned_line(learner)
         + (f", {learner.capped_count} refused by the rule cap" if learner.capped_count else "")
     )
 

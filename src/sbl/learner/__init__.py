@@ -52,6 +52,7 @@ from sbl.learner.rules import (
     Rule,
     format_rule,
     rule_line,
+    rules_json,
     rules_text,
 )
 from sbl.learner.state import LearnerState
@@ -73,5 +74,6 @@ __all__ = [
     "format_rule",
     "replay",
     "rule_line",
+    "rules_json",
     "rules_text",
 ]

@@ -11,7 +11,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field, replace
-from typing import Final, Literal
+from typing import Any, Final, Literal
 
 from sbl.learner.analysis import feature as shared_feature
 from sbl.learner.expressions import (
@@ -37,6 +37,7 @@ __all__ = [
     "format_rule",
     "outcome_change",
     "rule_line",
+    "rules_json",
     "rules_text",
 ]
 
@@ -644,6 +645,25 @@ def rules_text(rules: Sequence[Rule], *, ascii: bool = False) -> str:
     (True, True)
     """
     return RULES_KEY + "".join(rule_line(rule, ascii=ascii) + "\n" for rule in rules)
+
+
+def rules_json(rules: Sequence[Rule], *, ascii: bool = False) -> list[dict[str, Any]]:
+    """The rules as ``sbl learn --json`` lists them: id, action, text and record of each.
+
+    >>> rules_json([])
+    []
+    """
+    return [
+        {
+            "id": rule.id,
+            "action": rule.action,
+            "text": rule.text(ascii=ascii),
+            "successes": rule.successes,
+            "failures": rule.failures,
+            "sibling": rule.sibling,
+        }
+        for rule in rules
+    ]
 
 
 def complementary(rule: Rule, sibling: Rule) -> bool:
