@@ -298,6 +298,22 @@ def shared_walk() -> tuple[Step, ...]:
     return tuple(walk(seed=3, steps=STEPS))
 
 
+#: The colour options of ``sbl learn BAG`` that read these recordings as the arena drew them.
+COLOURS: Final = ["--palette", palette_option(), "--background", background_option()]
+
+
+@pytest.fixture(name="walk")
+def walk_fixture() -> list[Step]:
+    """The shared walk's steps, a fresh list for each test (a test module imports the fixture)."""
+    return list(shared_walk())
+
+
+@pytest.fixture(name="walk_log")
+def walk_log_fixture(tmp_path: Path) -> Path:
+    """The shared walk written as the project's JSON lines (a test module imports the fixture)."""
+    return write_walk_log(shared_walk(), tmp_path / "log.jsonl")
+
+
 def run(argv: list[str]) -> int:
     """``sbl ARGV``'s exit status."""
     with pytest.raises(SystemExit) as stop:

@@ -10,37 +10,23 @@ import pytest
 
 pytest.importorskip("rosbags", reason="the bag tests need rosbags: pip install -e '.[ros]'")
 
-from bag_recordings import (
+from bag_recordings import (  # walk_fixture, walk_log_fixture: fixtures pytest finds here
+    COLOURS,
     COMMAND_EVERY_NS,
     COMMANDS_PER_ACTION,
     STEPS,
     Step,
-    background_option,
     command_start,
     frame_times,
     learned,
-    palette_option,
     record,
-    shared_walk,
-    write_walk_log,
+    walk_fixture,  # noqa: F401
+    walk_log_fixture,  # noqa: F401
 )
 
 from sbl.bags import CommandThresholds, command_runs
 from sbl.bags.align import Aligner, AlignmentCounts
 from sbl.runlog import LogEntry, read_log, write_log
-
-COLOURS = ["--palette", palette_option(), "--background", background_option()]
-
-
-@pytest.fixture
-def walk() -> list[Step]:
-    return list(shared_walk())
-
-
-@pytest.fixture
-def walk_log(tmp_path: Path) -> Path:
-    return write_walk_log(shared_walk(), tmp_path / "log.jsonl")
-
 
 MS = 1_000_000
 

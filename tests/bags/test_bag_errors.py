@@ -8,32 +8,19 @@ import pytest
 
 pytest.importorskip("rosbags", reason="the bag tests need rosbags: pip install -e '.[ros]'")
 
-from bag_recordings import (
+from bag_recordings import (  # walk_fixture, walk_log_fixture: fixtures pytest finds here
+    COLOURS,
     STEPS,
     Kind,
     Step,
-    background_option,
     frame_times,
-    palette_option,
     record,
     run,
-    shared_walk,
-    write_walk_log,
+    walk_fixture,  # noqa: F401
+    walk_log_fixture,  # noqa: F401
 )
 from rosbags.rosbag2 import StoragePlugin, Writer
 from rosbags.typesys import Stores, get_typestore
-
-COLOURS = ["--palette", palette_option(), "--background", background_option()]
-
-
-@pytest.fixture
-def walk() -> list[Step]:
-    return list(shared_walk())
-
-
-@pytest.fixture
-def walk_log(tmp_path: Path) -> Path:
-    return write_walk_log(shared_walk(), tmp_path / "log.jsonl")
 
 
 def refused(bag: Path, argv: list[str], tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> str:

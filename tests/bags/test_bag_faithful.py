@@ -14,7 +14,8 @@ import pytest
 
 pytest.importorskip("rosbags", reason="the bag tests need rosbags: pip install -e '.[ros]'")
 
-from bag_recordings import (
+from bag_recordings import (  # walk_fixture, walk_log_fixture: fixtures pytest finds here
+    COLOURS,
     KINDS,
     STEPS,
     Kind,
@@ -24,25 +25,13 @@ from bag_recordings import (
     palette_option,
     record,
     run,
-    shared_walk,
-    write_walk_log,
+    walk_fixture,  # noqa: F401
+    walk_log_fixture,  # noqa: F401
 )
 
 from sbl.arena.config import NAMED_COLOURS
 from sbl.learner import Learner
 from sbl.runlog import read_log
-
-COLOURS = ["--palette", palette_option(), "--background", background_option()]
-
-
-@pytest.fixture
-def walk() -> list[Step]:
-    return list(shared_walk())
-
-
-@pytest.fixture
-def walk_log(tmp_path: Path) -> Path:
-    return write_walk_log(shared_walk(), tmp_path / "log.jsonl")
 
 
 def bag_path(tmp_path: Path, kind: Kind) -> Path:
