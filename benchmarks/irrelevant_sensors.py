@@ -46,25 +46,12 @@ from sbl.learner import Learner
 from sbl.percepts import Scene, Sensor
 from sbl.planner.prediction import CompiledModel
 from sbl.runner import StepRecord, run_trial
-from worlds import world
-
-Walk = list[tuple[Scene, str | None]]
+from worlds import Walk, random_walk, world
 
 
 def arena_walk(config: ArenaConfig, steps: int, seed: int) -> Walk:
     """A seeded random walk of ``steps`` actions; the last scene has no action."""
-    env = ArenaEnv(config)
-    _, info = env.reset(seed=seed)
-    rng = np.random.default_rng([seed, 24])
-    walk: Walk = []
-    scene = info["scene"]
-    for _ in range(steps):
-        index = int(rng.integers(len(env.action_names)))
-        walk.append((scene, env.action_names[index]))
-        _, _, _, _, info = env.step(index)
-        scene = info["scene"]
-    walk.append((scene, None))
-    return walk
+    return random_walk(ArenaEnv(config), steps, seed, np.random.default_rng([seed, 24]))
 
 
 def with_sensors(walk: Walk, count: int, kind: str, seed: int) -> Walk:

@@ -30,20 +30,10 @@ def arena_walk(steps: int, seed: int) -> tuple[Walk, str]:
     """A random walk: from the arena if it is there, else synthesised."""
     try:
         from sbl.arena import ArenaEnv
+        from worlds import random_walk  # it needs the arena too
     except ImportError:
         return synthetic_walk(steps, seed), "synthetic"
-    env = ArenaEnv()
-    _, info = env.reset(seed=seed)
-    rng = np.random.default_rng(seed + 1)
-    walk: Walk = []
-    scene = info["scene"]
-    for _ in range(steps):
-        index = int(rng.integers(len(env.action_names)))
-        walk.append((scene, env.action_names[index]))
-        _, _, _, _, info = env.step(index)
-        scene = info["scene"]
-    walk.append((scene, None))
-    return walk, "arena"
+    return random_walk(ArenaEnv(), steps, seed, np.random.default_rng(seed + 1)), "arena"
 
 
 def synthetic_walk(steps: int, seed: int) -> Walk:

@@ -11,11 +11,16 @@ from __future__ import annotations
 from collections.abc import Callable, Mapping
 from typing import Any
 
+import numpy as np
+
 from sbl.arena import ArenaConfig, ArenaEnv
 from sbl.arena.motion import Pose, action_motion, apply_motion
 from sbl.percepts import Scene
 
-__all__ = ["WORLDS", "PerfectPredictor", "perfect_factory", "world"]
+__all__ = ["WORLDS", "PerfectPredictor", "Walk", "perfect_factory", "random_walk", "world"]
+
+#: Scenes, each with the action taken from it; the last scene has none.
+Walk = list[tuple[Scene, str | None]]
 
 WORLDS: dict[str, dict[str, Any]] = {
     "default": {},
@@ -87,3 +92,17 @@ def perfect_factory(config: ArenaConfig) -> Callable[[Mapping[str, Any]], Perfec
         return PerfectPredictor(env, Pose(*info["pose"]), info["scene"], renders)
 
     return factory
+
+
+def random_walk(env: ArenaEnv, steps: int, seed: int, rng: np.random.Generator) -> Walk:
+    """``steps`` actions drawn by ``rng`` in ``env`` reset with ``seed``; the last has none."""
+    _, info = env.reset(seed=seed)
+    walk: Walk = []
+    scene = info["scene"]
+    for _ in range(steps):
+        index = int(rng.integers(len(env.action_names)))
+        walk.append((scene, env.action_names[index]))
+        _, _, _, _, info = env.step(index)
+        scene = info["scene"]
+    walk.append((scene, None))
+    return walk
