@@ -160,16 +160,23 @@ def atomic_write_bytes(path: str | os.PathLike[str], data: bytes) -> Path:
     """
     target = Path(path)
     tmp = _write_temporary(target, data)
-    try:
+    with _removed_on_error(tmp, target):
         os.replace(tmp, target)
+    return target
+
+
+@contextlib.contextmanager
+def _removed_on_error(tmp: Path, target: Path) -> Iterator[None]:
+    # Whatever stops the block removes the temporary file ``tmp`` and goes on; an OSError names
+    # ``target``, the file the caller asked for (a full disk says nothing of where).
+    try:
+        yield
     except OSError as exc:
         tmp.unlink(missing_ok=True)
-        # Name the file the caller asked for (a full disk says nothing of where).
         raise named_os_error(exc, os.fspath(target)) from None
     except BaseException:
         tmp.unlink(missing_ok=True)
         raise
-    return target
 
 
 def _write_temporary(target: Path, data: bytes) -> Path:
@@ -179,18 +186,12 @@ def _write_temporary(target: Path, data: bytes) -> Path:
         fd, tmp = create_temporary(target.parent, target.name)
     except OSError as exc:
         raise named_os_error(exc, os.fspath(target)) from None
-    try:
+    with _removed_on_error(tmp, target):
         _keep_mode(fd, target)
         with os.fdopen(fd, "wb") as handle:
             handle.write(data)
             handle.flush()
             os.fsync(handle.fileno())
-    except OSError as exc:
-        tmp.unlink(missing_ok=True)
-        raise named_os_error(exc, os.fspath(target)) from None
-    except BaseException:
-        tmp.unlink(missing_ok=True)
-        raise
     return tmp
 
 
