@@ -97,7 +97,22 @@ def _fitted(fit: _Fit, inputs: tuple[float, ...]) -> float:
     return value
 
 
-class OutcomeModel:
+class _PresencePredictor:
+    # What the models below share: a scene predicted is the first half of predict_with_presence.
+
+    def predict(self, scene: Scene, action: str) -> Scene | None:
+        """The expected scene after ``action`` (see :func:`predict_scene`)."""
+        predicted = self.predict_with_presence(scene, action)
+        return None if predicted is None else predicted[0]
+
+    def predict_with_presence(
+        self, scene: Scene, action: str
+    ) -> tuple[Scene, dict[str, float]] | None:
+        """The expected scene, and for each percept the rules speak of, how likely it is there."""
+        raise NotImplementedError
+
+
+class OutcomeModel(_PresencePredictor):
     """A snapshot of a model's rules with their effects weighed once, for many predictions.
 
     Planning predicts hundreds of scenes with a model that does not change meanwhile; weighing
@@ -177,11 +192,6 @@ class OutcomeModel:
             legacy = (weight, stats)
             appear = (weight, stats.mean_after)
         return (percept, attr, fit, legacy, appear)
-
-    def predict(self, scene: Scene, action: str) -> Scene | None:
-        """The expected scene after ``action`` (see :func:`predict_scene`)."""
-        predicted = self.predict_with_presence(scene, action)
-        return None if predicted is None else predicted[0]
 
     def predict_with_presence(
         self, scene: Scene, action: str
@@ -590,7 +600,7 @@ def _mean_reliability(rule: RuleLike) -> float:
 _MeanEffect = tuple[str, str, float, ChangeLike]
 
 
-class CompiledModel:
+class CompiledModel(_PresencePredictor):
     """A snapshot of a model's rules with their effects weighed once, for many predictions.
 
     Planning predicts hundreds of scenes with a model that does not change meanwhile; weighing
@@ -619,11 +629,6 @@ class CompiledModel:
             ]
             self._effects[key] = effects
         return effects
-
-    def predict(self, scene: Scene, action: str) -> Scene | None:
-        """The expected scene after ``action`` (see :func:`predict_scene`)."""
-        predicted = self.predict_with_presence(scene, action)
-        return None if predicted is None else predicted[0]
 
     def predict_with_presence(
         self, scene: Scene, action: str
