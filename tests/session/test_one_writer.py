@@ -18,6 +18,7 @@ from collections.abc import Iterator
 from pathlib import Path
 
 import pytest
+from session_runs import SHORT, sbl_run
 
 from sbl.cli import main
 from sbl.learner import Learner
@@ -27,17 +28,8 @@ from sbl.runfiles import INCOMPLETE
 # on code without the lock).
 LOCK_NAME = ".sbl-lock"
 
-SHORT = ["--trials", "1", "--max-actions", "3"]
 # A run long enough to be caught in the middle (it streams its log until killed).
 LONG = ["--trials", "200", "--max-actions", "100000"]
-
-
-def _run(args: list[str], capsys: pytest.CaptureFixture[str]) -> tuple[int, list[str]]:
-    with pytest.raises(SystemExit) as info:
-        main(["run", *args])
-        raise SystemExit(0)
-    code = info.value.code
-    return int(code) if isinstance(code, int) else 1, capsys.readouterr().err.strip().splitlines()
 
 
 def _contents(folder: Path) -> dict[str, bytes]:
@@ -70,7 +62,7 @@ def test_a_second_run_into_a_busy_folder_ends_at_once_naming_the_holder(
     assert (out / LOCK_NAME).read_text().strip() == str(process.pid)
     before = {p.name for p in out.iterdir()}
     started = time.monotonic()
-    code, err = _run(["--out", str(out), *SHORT], capsys)
+    code, err = sbl_run(["--out", str(out), *SHORT], capsys)
     assert code == 2 and len(err) == 1, err
     assert f"sbl process {process.pid} is writing this folder" in err[0]
     assert time.monotonic() - started < 30
@@ -121,7 +113,7 @@ def test_the_lock_of_a_dead_process_is_taken_over(
     )
     out.mkdir()
     (out / LOCK_NAME).write_text(done.stdout)
-    code, err = _run(["--out", str(out), *SHORT], capsys)
+    code, err = sbl_run(["--out", str(out), *SHORT], capsys)
     assert code == 0, err
     assert (out / "summary.json").exists() and not (out / LOCK_NAME).exists()
 
@@ -158,12 +150,12 @@ def test_planted_symlinks_are_never_written_through(
     names = [".log.jsonl.partial", ".trace.csv.partial", LOCK_NAME, ".rules.txt.partial"]
     for name in names:
         (out / name).symlink_to(victim)
-    code, err = _run(["--out", str(out), *SHORT], capsys)
+    code, err = sbl_run(["--out", str(out), *SHORT], capsys)
     # The lock file is itself a planted link: refused (O_NOFOLLOW), never followed.
     assert code == 2 and len(err) == 1 and LOCK_NAME in err[0], err
     assert victim.read_text() == "precious\n"
     (out / LOCK_NAME).unlink()
-    code, err = _run(["--out", str(out), *SHORT], capsys)
+    code, err = sbl_run(["--out", str(out), *SHORT], capsys)
     assert code == 0, err
     assert victim.read_text() == "precious\n"
     assert (out / "log.jsonl").is_file() and not (out / "log.jsonl").is_symlink()
@@ -174,16 +166,16 @@ def test_model_out_onto_one_of_the_runs_outputs_is_refused_before_the_work(
 ) -> None:
     out = tmp_path / "out"
     for name in ("log.jsonl", "model.json", "summary.json", "rules.txt"):
-        code, err = _run(["--out", str(out), "--model-out", str(out / name), *SHORT], capsys)
+        code, err = sbl_run(["--out", str(out), "--model-out", str(out / name), *SHORT], capsys)
         assert code == 2 and len(err) == 1, err
         assert f"is the run's own {name}" in err[0]
         assert not out.exists()  # refused before any work
     # Through another spelling of the same path, and through a hard link.
-    code, err = _run(["--out", str(out), *SHORT], capsys)
+    code, err = sbl_run(["--out", str(out), *SHORT], capsys)
     assert code == 0
     (tmp_path / "alias.json").hardlink_to(out / "model.json")
     for model_out in (str(out / ".." / "out" / "model.json"), str(tmp_path / "alias.json")):
-        code, err = _run(["--out", str(out), "--model-out", model_out, *SHORT], capsys)
+        code, err = sbl_run(["--out", str(out), "--model-out", model_out, *SHORT], capsys)
         assert code == 2 and "is the run's own model.json" in err[0], err
 
 
@@ -191,7 +183,7 @@ def test_model_json_has_one_rule_a_line_and_loads_as_a_model(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
     out = tmp_path / "out"
-    code, _ = _run(["--out", str(out), "--trials", "1", "--max-actions", "40"], capsys)
+    code, _ = sbl_run(["--out", str(out), "--trials", "1", "--max-actions", "40"], capsys)
     assert code == 0
     text = (out / "model.json").read_text(encoding="utf-8")
     learner = Learner.load(out / "model.json")
@@ -266,7 +258,7 @@ def test_every_output_name_is_listed(tmp_path: Path, capsys: pytest.CaptureFixtu
     from sbl.runfiles import RUN_OUTPUTS
 
     out = tmp_path / "out"
-    code, _ = _run(["--out", str(out), "--json", *SHORT], capsys)
+    code, _ = sbl_run(["--out", str(out), "--json", *SHORT], capsys)
     assert code == 0
     assert {p.name for p in out.iterdir()} <= set(RUN_OUTPUTS)
     assert json.loads((out / "summary.json").read_text())["seed"] == 0

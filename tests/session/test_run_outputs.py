@@ -12,20 +12,10 @@ from pathlib import Path
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from session_runs import SHORT, sbl_run
 
-from sbl.cli import main
 from sbl.io import atomic_write_text
 from sbl.runfiles import INCOMPLETE
-
-SHORT = ["--trials", "1", "--max-actions", "3"]
-
-
-def _run(args: list[str], capsys: pytest.CaptureFixture[str]) -> tuple[int, list[str]]:
-    with pytest.raises(SystemExit) as info:
-        main(["run", *args])
-        raise SystemExit(0)
-    code = info.value.code
-    return int(code) if isinstance(code, int) else 1, capsys.readouterr().err.strip().splitlines()
 
 
 def _bad_outputs(tmp_path: Path) -> list[tuple[list[str], str]]:
@@ -61,7 +51,7 @@ def test_an_unwritable_folder_is_refused_before_work(
     locked = tmp_path / "locked"
     locked.mkdir()
     locked.chmod(0o500)
-    code, err = _run(["--out", str(locked / "out"), *SHORT], capsys)
+    code, err = sbl_run(["--out", str(locked / "out"), *SHORT], capsys)
     assert code == 2 and len(err) == 1 and "cannot write into" in err[0]
 
 
@@ -72,7 +62,7 @@ def test_bad_output_paths_and_counts_are_one_line_and_nothing_is_written(
         if "locked" in " ".join(args) and os.geteuid() == 0:
             continue  # root writes anywhere; the test above covers it for other users
         out = [] if "--out" in args else ["--out", str(tmp_path / "never")]
-        code, err = _run([*SHORT, *out, *args], capsys)
+        code, err = sbl_run([*SHORT, *out, *args], capsys)
         assert code == 2, args
         assert len(err) == 1 and message in err[0], (args, err)
         assert not (tmp_path / "never").exists(), args
@@ -83,7 +73,7 @@ def test_a_finished_run_is_whole_and_a_failed_one_is_marked_and_keeps_the_old_fi
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
     out = tmp_path / "out"
-    code, _ = _run(["--out", str(out), *SHORT], capsys)
+    code, _ = sbl_run(["--out", str(out), *SHORT], capsys)
     assert code == 0
     names = {p.name for p in out.iterdir()}
     assert {"rules.txt", "model.json", "log.jsonl", "trace.csv", "summary.json"} <= names
@@ -94,11 +84,11 @@ def test_a_finished_run_is_whole_and_a_failed_one_is_marked_and_keeps_the_old_fi
     # A model that cannot be read fails after the folder is checked but before the run.
     bad_model = tmp_path / "bad.json"
     bad_model.write_text("{")
-    code, err = _run(["--out", str(out), "--model-in", str(bad_model), *SHORT], capsys)
+    code, err = sbl_run(["--out", str(out), "--model-in", str(bad_model), *SHORT], capsys)
     assert code == 2 and len(err) == 1
     assert (out / "log.jsonl").read_bytes() == old_log
     assert stale.exists()  # nothing was started, so nothing was swept either
-    code, _ = _run(["--out", str(out), *SHORT], capsys)
+    code, _ = sbl_run(["--out", str(out), *SHORT], capsys)
     assert code == 0 and not stale.exists()
 
 
