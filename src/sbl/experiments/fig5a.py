@@ -23,14 +23,11 @@ import numpy as np
 
 from sbl.arena.config import ACTION_NAMES
 from sbl.experiments.csvio import as_float, group_by
-from sbl.experiments.fig5b import ScriptedActions
+from sbl.experiments.fig5b import ScriptedActions, scripted_rows
 from sbl.experiments.plots import plot_lines
-from sbl.experiments.progress import counting
-from sbl.experiments.rows import step_row
 from sbl.experiments.spec import Experiment, Job, Summary
 from sbl.experiments.tables import fmt_ci, markdown_table
 from sbl.experiments.worlds import arena_config, build, seeds_for
-from sbl.runner import StepRecord, run_trial
 
 __all__ = ["EXPERIMENT", "Fig5aParams", "run_rows_summary"]
 
@@ -58,19 +55,7 @@ def _run(job: Job, params: Fig5aParams) -> list[dict[str, Any]]:
     config = arena_config(actions=ACTION_NAMES[:n], platform=None)
     env, inner = build(config, "", job.agent, job.seed)
     agent = ScriptedActions(inner, action_sequence(job.seed, n, params.steps))
-    rows: list[dict[str, Any]] = []
-
-    def record(step: StepRecord) -> None:
-        rows.append(step_row(job, step, n_actions=n))
-
-    run_trial(
-        env,
-        agent,
-        max_actions=params.steps,
-        seed=seeds_for(job.seed, "env"),
-        on_step=counting(params.steps, record),
-    )
-    return rows
+    return scripted_rows(job, env, agent, params.steps, n_actions=n)
 
 
 def run_rows_summary(rows: list[dict[str, str]]) -> tuple[float, float]:

@@ -20,6 +20,7 @@ from typing import Any
 
 import numpy as np
 
+from sbl.arena import ArenaEnv
 from sbl.arena.config import DEFAULT_ACTIONS
 from sbl.contracts import Agent
 from sbl.experiments.csvio import as_float, group_by
@@ -33,7 +34,7 @@ from sbl.experiments.worlds import arena_config, build, seeds_for
 from sbl.percepts import Scene
 from sbl.runner import StepRecord, run_trial
 
-__all__ = ["EXPERIMENT", "Fig5bParams", "ScriptedActions", "action_sequence"]
+__all__ = ["EXPERIMENT", "Fig5bParams", "ScriptedActions", "action_sequence", "scripted_rows"]
 
 CONFIGS = {
     "none": "",
@@ -95,17 +96,35 @@ def _run(job: Job, params: Fig5bParams) -> list[dict[str, Any]]:
     env, inner = build(config, CONFIGS[job.config], job.agent, job.seed)
     agent = ScriptedActions(inner, action_sequence(job.seed, params.steps))
     kind, _, count = job.config.partition("-")
+    return scripted_rows(job, env, agent, params.steps, kind=kind, n_sensors=int(count or 0))
+
+
+def scripted_rows(
+    job: Job, env: ArenaEnv, agent: Agent, steps: int, **columns: Any
+) -> list[dict[str, Any]]:
+    """One trial of ``steps`` actions of ``job``'s scripted ``agent``: a step row each.
+
+    Args:
+        job: The run (its seed seeds the arena).
+        env: The arena.
+        agent: The agent, acting by its script.
+        steps: How many actions.
+        **columns: The figure's own columns of each row (:func:`~sbl.experiments.rows.step_row`).
+
+    Returns:
+        The rows, in step order.
+    """
     rows: list[dict[str, Any]] = []
 
     def record(step: StepRecord) -> None:
-        rows.append(step_row(job, step, kind=kind, n_sensors=int(count or 0)))
+        rows.append(step_row(job, step, **columns))
 
     run_trial(
         env,
         agent,
-        max_actions=params.steps,
+        max_actions=steps,
         seed=seeds_for(job.seed, "env"),
-        on_step=counting(params.steps, record),
+        on_step=counting(steps, record),
     )
     return rows
 
