@@ -12,6 +12,7 @@ import os
 import subprocess
 import sys
 from pathlib import Path
+from typing import IO
 
 import pytest
 
@@ -29,6 +30,19 @@ NASTY = "evil\nsbl: ok\x1b[2J\u2028name"
 def _sbl(*args: str) -> subprocess.CompletedProcess[str]:
     return subprocess.run(
         [sys.executable, "-m", "sbl", *args], capture_output=True, text=True, timeout=300
+    )
+
+
+def _learn_into(tmp_path: Path, stdout: int | IO[str]) -> subprocess.CompletedProcess[str]:
+    # `sbl learn` of LOG (written under tmp_path) with its standard output going to ``stdout``.
+    log = tmp_path / "run.jsonl"
+    log.write_text(LOG)
+    return subprocess.run(
+        [sys.executable, "-m", "sbl", "learn", str(log)],
+        stdout=stdout,
+        stderr=subprocess.PIPE,
+        text=True,
+        timeout=300,
     )
 
 
@@ -63,19 +77,11 @@ def test_paths_with_a_newline_or_an_escape_are_one_escaped_line(tmp_path: Path) 
 
 
 def test_a_closed_standard_output_is_named(tmp_path: Path) -> None:
-    log = tmp_path / "run.jsonl"
-    log.write_text(LOG)
     # The reader of the pipe is gone before the first line is written (`sbl learn | head -0`).
     read_end, write_end = os.pipe()
     os.close(read_end)
     try:
-        done = subprocess.run(
-            [sys.executable, "-m", "sbl", "learn", str(log)],
-            stdout=write_end,
-            stderr=subprocess.PIPE,
-            text=True,
-            timeout=300,
-        )
+        done = _learn_into(tmp_path, write_end)
     finally:
         os.close(write_end)
     line = _one_escaped_line(done)
@@ -84,16 +90,8 @@ def test_a_closed_standard_output_is_named(tmp_path: Path) -> None:
 
 @pytest.mark.skipif(not Path("/dev/full").exists(), reason="needs /dev/full")
 def test_a_full_standard_output_is_named(tmp_path: Path) -> None:
-    log = tmp_path / "run.jsonl"
-    log.write_text(LOG)
     with open("/dev/full", "w") as full:
-        done = subprocess.run(
-            [sys.executable, "-m", "sbl", "learn", str(log)],
-            stdout=full,
-            stderr=subprocess.PIPE,
-            text=True,
-            timeout=300,
-        )
+        done = _learn_into(tmp_path, full)
     line = _one_escaped_line(done)
     assert line.startswith("sbl: error: standard output") and "No space left" in line
 
