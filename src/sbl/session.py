@@ -220,10 +220,13 @@ def _recording(folder: RunFolder | str | os.PathLike[str] | None) -> Iterator[Ru
 
 
 def summary(result: SessionResult) -> dict[str, Any]:
-    """The ``--json`` object of ``sbl run`` (a contract: extend, never reshape)."""
+    """The ``--json`` object of ``sbl run`` (a contract: extend, never reshape).
+
+    ``capped`` (rules refused at the learner's ``max_rules``) is there only when the cap bit.
+    """
     rules = result.rules_over_time
     learner = result.agent.learner
-    return {
+    obj: dict[str, Any] = {
         "seed": result.seed,
         "trials": [
             {
@@ -240,6 +243,9 @@ def summary(result: SessionResult) -> dict[str, Any]:
         "surprises": learner.surprise_count,
         "rejected": learner.rejected_count,
     }
+    if learner.capped_count:
+        obj["capped"] = learner.capped_count
+    return obj
 
 
 def write_outputs(

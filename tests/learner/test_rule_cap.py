@@ -95,3 +95,18 @@ def test_sbl_learn_shows_what_the_cap_refused(
     out = json.loads(capsys.readouterr().out)
     assert len(out["rules"]) <= 12
     assert out["capped"] > 0
+
+
+def test_sbl_runs_summary_counts_the_cap_only_when_it_bites() -> None:
+    from sbl.agent import build_agent
+    from sbl.arena import ArenaEnv
+    from sbl.learner import LearnerConfig
+    from sbl.session import run_session, summary
+
+    env = ArenaEnv()
+    plain = run_session(seed=0, trials=1, max_actions=20)
+    assert "capped" not in summary(plain)
+    tight = build_agent(env.action_names, seed=0, preset="arena")
+    tight.learner = type(tight.learner)(LearnerConfig(max_rules=3))
+    capped = summary(run_session(seed=0, trials=1, max_actions=20, agent=tight))
+    assert capped["capped"] > 0 and capped["rules"] <= 3
