@@ -102,7 +102,11 @@ def ratios(run: dict[str, Any], cap: int) -> list[float]:
 def bootstrap_median(
     runs: list[dict[str, Any]], cap: int, draws: int = 2000
 ) -> tuple[float, float, float]:
-    per_seed = [ratios(r, cap) for r in runs]
+    return seed_bootstrap([ratios(r, cap) for r in runs], draws)
+
+
+def seed_bootstrap(per_seed: list[list[float]], draws: int = 2000) -> tuple[float, float, float]:
+    """The median of all values, and a 95% interval from resampling whole seeds."""
     pooled = [x for xs in per_seed for x in xs]
     rng = np.random.default_rng(12345)
     medians = []

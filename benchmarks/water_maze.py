@@ -15,15 +15,15 @@ prints what it measured.
 from __future__ import annotations
 
 import argparse
-import statistics
 import sys
 import time
 from pathlib import Path
 from typing import Any
 
-import numpy as np
 from joblib import Parallel, delayed
 
+sys.path.insert(0, str(Path(__file__).parent))
+from agent_quality import seed_bootstrap
 from sbl.experiments.common import Job
 from sbl.experiments.watermaze import WaterMazeParams, run_maze
 from sbl.io import atomic_write_json
@@ -56,18 +56,6 @@ def later_ratios(run: dict[str, Any], block: int, cap: int) -> list[float]:
     ]
 
 
-def bootstrap_median(per_seed: list[list[float]], draws: int = 2000) -> tuple[float, float, float]:
-    pooled = [x for xs in per_seed for x in xs]
-    rng = np.random.default_rng(12345)
-    medians = []
-    for _ in range(draws):
-        sample = [x for i in rng.integers(len(per_seed), size=len(per_seed)) for x in per_seed[i]]
-        if sample:
-            medians.append(statistics.median(sample))
-    lo, hi = np.percentile(medians, [2.5, 97.5])
-    return statistics.median(pooled), float(lo), float(hi)
-
-
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--seeds", type=int, default=20)
@@ -86,7 +74,7 @@ def main() -> int:
         )
         sbl = [r for r in runs if r["agent"] == "sbl"]
         qlearning = [r for r in runs if r["agent"] == "qlearning"]
-        median, lo, hi = bootstrap_median(
+        median, lo, hi = seed_bootstrap(
             [later_ratios(r, params.block, params.max_actions) for r in sbl]
         )
         mine = sum(sum(r["actions"]) for r in sbl)
