@@ -5,14 +5,17 @@ Usage::
     python benchmarks/agent_quality.py [--goal visible|hidden] [--world default] [--seeds 40]
         [--first-seed 0] [--trials 3] [--model learned|perfect]
         [--set planner.search.expansions=200]
-        [--jobs 2] [--out FILE]
+        [--agent-seed-offset 0] [--jobs 2] [--out FILE]
 
 Runs ``sbl run``'s session (``--trials`` trials, cap ``--cap`` actions) for each seed and prints,
 over trials 2..T of every seed, the median of actions / oracle actions (an unreached trial counts
-the cap) with a 95% bootstrap interval over seeds, how many trials were reached, and the agent's
-decision time per action. ``--model perfect`` plugs the true next scene into the same agent, so
-that the planner is measured apart from the learned model. ``--world`` names an arena of
-``benchmarks/worlds.py``; ``all`` runs each of them. A benchmark: it prints what it measured.
+the cap) and the SPL (success weighted by path length, Anderson et al. 2018: the mean over trials
+of S·oracle/max(actions, oracle)), each with a 95% bootstrap interval over seeds, how many trials
+were reached, and the agent's decision time per action. ``--agent-seed-offset 1000`` gives the
+agent a second random stream on the same worlds and starts. ``--model perfect`` plugs the true
+next scene into the same agent, so that the planner is measured apart from the learned model.
+``--world`` names an arena of ``benchmarks/worlds.py``; ``all`` runs each of them. A benchmark:
+it prints what it measured.
 """
 
 from __future__ import annotations
@@ -66,13 +69,23 @@ class TimedAgent(SblAgent):
 
 
 def job(
-    world_name: str, seed: int, goal: str, trials: int, cap: int, model: str, settings: list[str]
+    world_name: str,
+    seed: int,
+    goal: str,
+    trials: int,
+    cap: int,
+    model: str,
+    settings: list[str],
+    agent_seed_offset: int = 0,
 ) -> dict[str, Any]:
     config = world(world_name)
     env = ArenaEnv(config)
     factory = perfect_factory(config) if model == "perfect" else None
     agent = TimedAgent(
-        env.action_names, seed=seed, config=agent_config(settings), predictor=factory
+        env.action_names,
+        seed=seed + agent_seed_offset,
+        config=agent_config(settings),
+        predictor=factory,
     )
     started = time.process_time()
     result = run_session(
@@ -82,7 +95,12 @@ def job(
     return {
         "seed": seed,
         "trials": [
-            {"reached": t.reached, "actions": t.actions, "oracle": t.oracle_actions}
+            {
+                "reached": t.reached,
+                "actions": t.actions,
+                "oracle": t.oracle_actions,
+                "dwelt": t.dwelt,
+            }
             for t in result.trials
         ],
         "seconds": seconds,
@@ -97,6 +115,29 @@ def ratios(run: dict[str, Any], cap: int) -> list[float]:
         if t["oracle"]:
             out.append((t["actions"] if t["reached"] else cap) / t["oracle"])
     return out
+
+
+def spls(run: dict[str, Any]) -> list[float]:
+    """SPL of each later trial with a path to measure (oracle > 0)."""
+    return [
+        (t["oracle"] / max(t["actions"], t["oracle"]) if t["reached"] else 0.0)
+        for t in run["trials"][1:]
+        if t["oracle"]
+    ]
+
+
+def bootstrap_mean(per_seed: list[list[float]], draws: int = 2000) -> tuple[float, float, float]:
+    """The mean of all values, and a 95% interval from resampling whole seeds."""
+    pooled = [x for xs in per_seed for x in xs]
+    rng = np.random.default_rng(12345)
+    means = []
+    for _ in range(draws):
+        pick = rng.integers(len(per_seed), size=len(per_seed))
+        sample = [x for i in pick for x in per_seed[i]]
+        if sample:
+            means.append(statistics.fmean(sample))
+    lo, hi = np.percentile(means, [2.5, 97.5])
+    return statistics.fmean(pooled), float(lo), float(hi)
 
 
 def bootstrap_median(
@@ -129,6 +170,7 @@ def main() -> int:
     parser.add_argument("--cap", type=int, default=300)
     parser.add_argument("--model", choices=["learned", "perfect"], default="learned")
     parser.add_argument("--set", action="append", default=[], help="agent config override")
+    parser.add_argument("--agent-seed-offset", type=int, default=0)
     parser.add_argument("--jobs", type=int, default=2)
     parser.add_argument("--out", type=Path, default=None)
     args = parser.parse_args()
@@ -138,10 +180,21 @@ def main() -> int:
     for name in names:
         started = time.perf_counter()
         runs = Parallel(n_jobs=args.jobs)(
-            delayed(job)(name, s, args.goal, args.trials, args.cap, args.model, args.set)
+            delayed(job)(
+                name,
+                s,
+                args.goal,
+                args.trials,
+                args.cap,
+                args.model,
+                args.set,
+                args.agent_seed_offset,
+            )
             for s in seeds
         )
         median, lo, hi = bootstrap_median(runs, args.cap)
+        spl, spl_lo, spl_hi = bootstrap_mean([spls(r) for r in runs])
+        on_goal = sum(1 for r in runs for t in r["trials"][1:] if not t["oracle"])
         later = [t for r in runs for t in r["trials"][1:]]
         first = [r["trials"][0] for r in runs]
         actions = sum(t["actions"] for r in runs for t in r["trials"])
@@ -150,6 +203,9 @@ def main() -> int:
         figures["worlds"][name] = {
             "median_ratio": median,
             "interval": [lo, hi],
+            "spl": spl,
+            "spl_interval": [spl_lo, spl_hi],
+            "later_starts_on_goal": on_goal,
             "later_reached": sum(t["reached"] for t in later),
             "later_trials": len(later),
             "trial1_reached": sum(t["reached"] for t in first),
@@ -160,7 +216,8 @@ def main() -> int:
         print(
             f"{args.goal:7} {name:9} {args.model:7} seeds {seeds.start}-{seeds.stop - 1}: "
             f"trials 2-{args.trials} median actions/oracle {median:.2f} [{lo:.2f}, {hi:.2f}], "
-            f"reached {sum(t['reached'] for t in later)}/{len(later)}; trial 1 reached "
+            f"reached {sum(t['reached'] for t in later)}/{len(later)}, SPL {spl:.3f} "
+            f"[{spl_lo:.3f}, {spl_hi:.3f}], {on_goal} started on the goal; trial 1 reached "
             f"{sum(t['reached'] for t in first)}/{len(first)}; per action {decide:.1f} ms deciding "
             f"(plan + learn), {ms - decide:.1f} ms in the arena and runner (CPU); "
             f"{time.perf_counter() - started:.0f} s",

@@ -125,7 +125,8 @@ class DwellingAgent(Agent, Protocol):
 
     After the goal signal of a hidden-goal trial, the runner asks it for up to ``dwell`` more
     actions (:func:`sbl.runner.run_trial`) while the environment lets the episode go on; each is
-    observed as usual. Agents without ``dwell`` end their trial at the signal.
+    observed as usual. Agents without ``dwell`` end their trial at the signal. On a shown
+    (visible) goal the runner dwells only for an agent whose ``dwells_on_shown_goal`` is true.
     """
 
     def dwell(self, scene: Scene, info: Mapping[str, Any]) -> str:

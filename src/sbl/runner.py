@@ -131,7 +131,7 @@ class TrialResult:
         poses: the trace, the start pose first (``actions + 1`` poses); empty where the
             environment reports no pose, or where a ``recorder`` was given to :func:`run_trial`
             (it has them), as for ``log``, ``rules``, ``rejected`` and ``surprises``.
-        dwelt: actions spent on the platform after reaching a hidden goal (not counted in
+        dwelt: actions spent on the platform after reaching the goal (not counted in
             ``actions``; see ``dwell`` of :func:`run_trial`).
         log: one :class:`~sbl.runlog.LogEntry` per scene (``actions + dwelt + 1`` entries): what
             ``sbl learn`` replays (write it with :func:`sbl.runlog.write_log`).
@@ -151,6 +151,19 @@ class TrialResult:
     rejected: tuple[int, ...] = field(default=(), repr=False)
     surprises: tuple[int, ...] = field(default=(), repr=False)
     start_pose: Pose | None = None
+
+    @property
+    def spl(self) -> float | None:
+        """Success weighted by path length (Anderson et al. 2018): S·oracle/max(actions, oracle).
+
+        1 for a trial reached by a shortest path, 0 for one not reached; None where there is no
+        oracle path (no oracle, or a start on the goal).
+        """
+        if not self.oracle_actions:
+            return None
+        if not self.reached:
+            return 0.0
+        return self.oracle_actions / max(self.actions, self.oracle_actions)
 
     @property
     def start(self) -> Pose:
@@ -185,7 +198,8 @@ class TrialSpec:
         options: passed to ``env.reset`` (e.g. ``{"start": (x, y, h), "platform": (x, y)}``).
         seed: passed to ``env.reset``; give it on an environment's first trial only.
         dwell: after reaching a hidden goal, up to this many more actions on the platform, for
-            a :class:`~sbl.contracts.DwellingAgent` in an environment that lets the episode go
+            a :class:`~sbl.contracts.DwellingAgent` (on a shown goal: one whose
+            ``dwells_on_shown_goal`` is true) in an environment that lets the episode go
             on (``supports_dwell``: the arena's ``reset(options={"dwell": N})``); the dwell ends
             when the episode does (N steps after arrival, or the robot steps off). Dwell actions
             are not counted in :attr:`TrialResult.actions` nor traced; they are in the log.
@@ -384,8 +398,8 @@ def run_trial(
     disk = _extra(env, "platform")
     dwells = (
         spec.dwell > 0
-        and not spec.visible
         and isinstance(agent, DwellingAgent)
+        and (not spec.visible or getattr(agent, "dwells_on_shown_goal", False) is True)
         and _extra(env, "supports_dwell") is True
     )
     options = None if spec.options is None else dict(spec.options)

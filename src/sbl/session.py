@@ -26,7 +26,7 @@ from sbl.agent.build import preset
 from sbl.arena import ArenaConfig, ArenaEnv, parse_faults
 from sbl.arena.goal_view import goal_heading
 from sbl.arena.oracle import arena_oracle
-from sbl.arena.starts import random_pose, start_pose
+from sbl.arena.starts import start_pose
 from sbl.errors import ConfigError
 from sbl.io import Staging
 from sbl.learner import rules_text
@@ -35,6 +35,7 @@ from sbl.runner import StepRecord, TrialRecorder, TrialResult, run_trials
 
 __all__ = [
     "DWELL",
+    "DWELL_SHOWN",
     "GoalKind",
     "SessionResult",
     "check_counts",
@@ -48,6 +49,11 @@ __all__ = [
 GoalKind = Literal["visible", "hidden"]
 
 DWELL = 12
+"""Actions on a found hidden platform (a panorama of a 12-turn full turn and the arrival view)."""
+
+DWELL_SHOWN = 15
+"""Actions on a reached shown goal, for an agent that asks to dwell there: a full turn of 12
+and 3 more, since finding the period needs two pairs of views a full turn apart."""
 """Actions the robot stays on a hidden platform once found, looking around (not counted)."""
 
 
@@ -118,8 +124,15 @@ def _start_schedule(
         hidden_rng = np.random.default_rng(seeds.sequence(seed, "hidden starts"))
         return [{"start": start_pose(config, hidden_rng, platform)} for _ in range(trials)]
     rng = np.random.default_rng(seeds.sequence(seed, "visible starts"))
+    # Anywhere off the platform: a start on it is a free win with no path to measure.
+    goal_at = [(config.platform.x, config.platform.y)] if config.platform is not None else []
     later: list[dict[str, Any] | None] = [
-        {"start": random_pose(config, rng)} for _ in range(trials - 1)
+        {
+            "start": start_pose(
+                config, rng, goal_at, min_angle_deg=0.0, min_distance=2 * config.platform_radius
+            )
+        }
+        for _ in range(trials - 1)
     ]
     return [None, *later]
 
@@ -137,7 +150,7 @@ def run_session(
     model_in: Path | None = None,
     on_step: Callable[[StepRecord], None] | None = None,
     agent: SblAgent | None = None,
-    dwell: int = DWELL,
+    dwell: int | None = None,
     folder: RunFolder | str | os.PathLike[str] | None = None,
 ) -> SessionResult:
     """Learn (from scratch, or from ``model_in``) and reach the goal ``trials`` times.
@@ -146,7 +159,9 @@ def run_session(
     (default: the ``arena`` preset) with ``agent_overrides`` (:func:`sbl.agent.with_overrides`:
     ``{"planner.kind": "regression"}``); ``agent``, where given, is used as it is instead
     (benchmarks plug in one with a perfect model). After a hidden goal is found the robot dwells
-    there for ``dwell`` actions, not counted in the trial (see :class:`sbl.runner.TrialSpec`).
+    there for ``dwell`` actions (default :data:`DWELL`; on a shown goal :data:`DWELL_SHOWN`, for
+    an agent that asks to dwell there), not counted in the trial (see
+    :class:`sbl.runner.TrialSpec`).
     ``folder``, where given, receives the log, trace and counts as they are made (a path is
     opened as a :class:`~sbl.runfiles.RunFolder` once every input has been checked).
 
@@ -175,7 +190,7 @@ def run_session(
             schedule=schedule,
             visible=goal == "visible",
             oracle=arena_oracle(config),
-            dwell=dwell,
+            dwell=(DWELL if goal == "hidden" else DWELL_SHOWN) if dwell is None else dwell,
             on_step=on_step,
             recorder=recorder,
         )
@@ -233,12 +248,14 @@ def summary(result: SessionResult) -> dict[str, Any]:
                 "reached": t.reached,
                 "actions": t.actions,
                 "oracle_actions": t.oracle_actions,
+                "spl": None if t.spl is None else round(t.spl, 4),
                 "dwelt": t.dwelt,
             }
             for t in result.trials
         ],
         "rules": len(learner.rules),
-        "rules_max": max(rules, default=len(learner.rules)),
+        # The dwell after the last arrival learns too (it is not in the counts a step).
+        "rules_max": max([*rules, len(learner.rules)]),
         "rules_avg": round(float(np.mean(rules)), 2) if rules else float(len(learner.rules)),
         "surprises": learner.surprise_count,
         "rejected": learner.rejected_count,

@@ -136,6 +136,7 @@ def test_a_planner_registered_by_a_test_runs_a_trial(forward_planner: str) -> No
         preset="arena",
         planner={"kind": forward_planner},
         explorer={"rate": 0.0},
+        goal={"visible": "shown"},  # the planner alone heads for the shown goal
     )
     result = run_trial(env, agent, max_actions=8, visible=True, seed=0)
     assert result.actions >= 1
@@ -259,10 +260,14 @@ def test_the_goal_moved_when_every_place_has_failed() -> None:
 
 @pytest.mark.parametrize("kind", sorted(GOAL_SOURCES))
 def test_every_goal_source_steers_only_with_something_to_home_on(kind: str) -> None:
-    # The agent asks steer first at every step; with nothing remembered, no source steers.
+    # The agent asks steer first at every step; with nothing remembered, no source steers but
+    # to learn what its actions do (a few runs of each, where the source homes on a shown goal).
     source: Any = GOAL_SOURCES[kind](AgentConfig(), np.random.default_rng(0))
-    source.begin_trial(None)
-    assert source.steer(Context(), cell(0)) is None
+    source.begin_trial(None if kind != "shown-panorama" else cell(4))
+    context = Context()
+    probes = [source.steer(context, cell(0)) for _ in range(3 * 2 * len(context.actions))]
+    assert source.steer(context, cell(0)) is None
+    assert all(p in context.actions for p in probes if p is not None)
 
 
 def test_dwelling_prefers_the_action_that_kept_the_signal() -> None:
@@ -338,7 +343,7 @@ def _trial(env: ArenaEnv, agent: SblAgent, spec: TrialSpec) -> tuple[Any, ...]:
     return (result.reached, result.actions, [e.action for e in result.log], result.poses)
 
 
-@pytest.mark.parametrize(("config", "cap"), [(ArenaConfig(), 30), (WORLD2, 51)])
+@pytest.mark.parametrize(("config", "cap"), [(ArenaConfig(), 30), (WORLD2, 55)])
 def test_a_saved_agent_continues_exactly_as_the_original(config: ArenaConfig, cap: int) -> None:
     # Hidden goal, trial 1 ends unreached in the middle of exploring; the original and its
     # reloaded copy then run the next trials in identical worlds and must do the same.

@@ -98,10 +98,17 @@ def test_an_env_that_ends_at_the_goal_is_not_stepped_again() -> None:
     assert result.reached and result.dwelt == 0 and agent.dwelt == 0
 
 
-def test_a_visible_goal_has_no_dwell() -> None:
+def test_a_visible_goal_has_no_dwell_unless_the_agent_asks_for_one() -> None:
     env, agent = DwellingCorridor(), Dweller(["forward"] * 10, ["forward"] * 10)
     result = run_trial(env, agent, TrialSpec(max_actions=20, visible=True, dwell=5))
-    assert result.reached and result.dwelt == 0
+    assert result.reached and result.dwelt == 0 and agent.dwelt == 0
+
+    class ShownDweller(Dweller):
+        dwells_on_shown_goal = True
+
+    env, asking = DwellingCorridor(n=6, platform=5), ShownDweller(["forward"] * 10, ["forward"] * 9)
+    result = run_trial(env, asking, TrialSpec(max_actions=20, visible=True, dwell=5))
+    assert result.reached and result.actions == 5 and result.dwelt == 5 and asking.dwelt == 5
 
 
 def test_an_unknown_action_while_dwelling_is_a_config_error() -> None:

@@ -55,7 +55,11 @@ def test_learning_csv_holds_the_data_behind_learning_png(run_folder: Path) -> No
     assert [int(r["trial"]) for r in rows] == [
         k + 1 for k, n in enumerate(actions) for _ in range(n)
     ]
-    assert int(rows[-1]["rules"]) == summary["rules"]
-    assert int(rows[-1]["surprises"]) == summary["surprises"]
-    assert int(rows[-1]["rejected"]) == summary["rejected"]
+    # The dwell on a reached goal learns too, but is not an action of the trial's.
+    last = (summary["rules"], summary["surprises"], summary["rejected"])
+    shown = (int(rows[-1]["rules"]), int(rows[-1]["surprises"]), int(rows[-1]["rejected"]))
+    if summary["trials"][-1]["dwelt"] == 0:
+        assert shown == last
+    else:
+        assert shown[1:] <= last[1:]
     assert sum(int(r["goal"]) for r in rows) == sum(t["reached"] for t in summary["trials"])

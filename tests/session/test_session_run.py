@@ -17,7 +17,7 @@ from sbl.runlog import read_log
 from sbl.session import goal_heading, run_session, summary, write_outputs
 
 SUMMARY_KEYS = {"seed", "trials", "rules", "rules_max", "rules_avg", "surprises", "rejected"}
-TRIAL_KEYS = {"reached", "actions", "oracle_actions", "dwelt"}
+TRIAL_KEYS = {"reached", "actions", "oracle_actions", "spl", "dwelt"}
 FILES = ("rules.txt", "model.json", "log.jsonl", "summary.json", "trace.png", "learning.png")
 SMALL = ["--max-actions", "40", "--trials", "2"]
 
@@ -82,11 +82,12 @@ def test_run_session_summary_and_outputs(tmp_path: Path) -> None:
             "reached": t.reached,
             "actions": t.actions,
             "oracle_actions": t.oracle_actions,
+            "spl": None if t.spl is None else round(t.spl, 4),
             "dwelt": t.dwelt,
         }
         for t in result.trials
     ]
-    assert obj["rules_max"] == max(result.rules_over_time)
+    assert obj["rules_max"] == max([*result.rules_over_time, obj["rules"]])
     files = write_outputs(result, tmp_path / "out", config, tmp_path / "agent.json")
     assert set(files) == {
         "rules",

@@ -108,6 +108,8 @@ class SblAgent:
         self._idle: set[str] = set()
         self._roles = ActionRoles()
         self._dwelling = False
+        self.decision = ""
+        """How the last action was chosen: homing, plan, explore, random (or dwell)."""
         self._controllable_cache: tuple[tuple[int, int], set[str]] = ((0, -1), set())
 
     # -- what the parts see of the agent (sbl.agent.parts.AgentContext) ------------------------
@@ -178,24 +180,35 @@ class SblAgent:
         if steered is not None:
             self.counters.planned += 1
             self._planner.drop()
+            self.decision = "homing"
             return steered
         targets = self._source.targets(self)
         if targets is None:
+            self.decision = "explore"
             return self._random(self._explorer.explore(self))
         interjected = self._explorer.interject(self)
         if interjected is not None:
+            self.decision = "random"
             return self._random(interjected)
         chosen = self._planner.choose(self, scene, targets, info)
         if chosen is None:
+            self.decision = "random"
             return self._random(self._explorer.fallback(self))
         self.counters.planned += 1
+        self.decision = "plan"
         return chosen
+
+    @property
+    def dwells_on_shown_goal(self) -> bool:
+        """Whether the visible goal's source asks to dwell on a reached shown goal."""
+        return bool(getattr(self._visible, "dwells_on_shown_goal", False))
 
     def dwell(self, scene: Scene, info: Mapping[str, Any]) -> str:
         """An action while staying on a found hidden goal (``DwellingAgent``)."""
         self.counters.actions += 1
         chosen = self._source.dwell_action(self)
         self._dwelling = True
+        self.decision = "dwell"
         return chosen if chosen is not None else self._random(self._explorer.fallback(self))
 
     def _random(self, action: str) -> str:

@@ -28,6 +28,7 @@ __all__ = [
     "AgentConfig",
     "ExplorerSettings",
     "GoalSettings",
+    "HomingSettings",
     "PlannerSettings",
     "check_fields",
     "with_overrides",
@@ -84,7 +85,9 @@ def check_fields(settings: Any, where: str) -> None:
         if check == "part" and value not in meta["registry"]:
             known = ", ".join(sorted(meta["registry"]))
             raise ConfigError(f"{name}: unknown {meta['what']} {value!r} (known: {known})")
-        kind: Any = item.default_factory
+        kind: Any = (
+            item.default_factory if item.default is dataclasses.MISSING else type(item.default)
+        )
         if check == "section" and type(value) is not kind:
             raise ConfigError(f"{name}: expected a {kind.__name__}, got {value!r}")
 
@@ -116,6 +119,50 @@ class PlannerSettings:
 
 
 @dataclass(frozen=True, slots=True)
+class HomingSettings:
+    """How a panorama goal source homes on the panorama it took on the goal.
+
+    Attributes:
+        legs: Before the line searches of a try, drive legs by a scalar sensor (the range):
+            face a panorama view that holds a wall within the sensor's reach and drive until
+            the sensor reads as it did there; two such views a quarter turn apart, in turn.
+        lines: Line searches in one homing try.
+        patience: Steps of a line that come no closer to the view before it ends.
+        line_share: Lines are a full turn over this many turns apart (6: a sixth of a turn).
+        shift_lattice: Every second line turns one turn more, so the lattice of steps shifts.
+        goal_axes: Lines only along the headings of the shown goal's view (and ``line_share``
+            apart from it); a hidden goal has none.
+        first_guess: Where what the robot faces looks larger than from the goal, a line starts
+            with the step back.
+        tries: Homing tries a trial (2 random actions between two).
+        hits: Views as close to the panorama as past arrivals were, without the goal signal,
+            before a try ends (the goal has moved, or the line missed it); 0: never.
+        give_up: A place whose last try failed is debited (failed once): a moved goal.
+    """
+
+    legs: bool = True
+    lines: int = _count(6, 1)
+    patience: int = _count(1, 1)
+    line_share: int = _count(6, 2)
+    shift_lattice: bool = False
+    goal_axes: bool = False
+    first_guess: bool = True
+    tries: int = _count(1, 1)
+    hits: int = _count(2, 0)
+    give_up: bool = True
+
+    def __post_init__(self) -> None:
+        check_fields(self, "goal.homing")
+        for name in ("legs", "shift_lattice", "goal_axes", "first_guess", "give_up"):
+            if not isinstance(getattr(self, name), bool):
+                raise ConfigError(f"goal.homing.{name}: expected true or false")
+
+
+SHOWN_HOMING = HomingSettings(goal_axes=True, tries=20, hits=0, give_up=False)
+"""A shown goal does not move: lines on its axes, tries until the trial's cap, never given up."""
+
+
+@dataclass(frozen=True, slots=True)
 class GoalSettings:
     """Where the goal is looked for: the goal sources, and the hidden goal's memory.
 
@@ -131,11 +178,10 @@ class GoalSettings:
             there, before the place is given up.
         give_up_after: Actions spent heading for one hidden-goal place before it counts as failed.
         search_burst: Random actions taken around a place reached without the goal signal.
-        homing_lines: Line searches in one homing try on a panorama (``panorama`` source).
-        homing_patience: Steps of a line that come no closer to the view before it ends.
-        homing_tries: Homing tries on a place before it is given up.
-        homing_hits: Views as close to the panorama as past arrivals were, without the goal
-            signal, before a homing try ends (the goal has moved, or the line missed it).
+        homing: How the ``panorama`` source homes on a hidden goal's panorama.
+        shown_homing: How the ``shown-panorama`` source homes on the shown goal's panorama.
+        shown_patience: Actions of a trial the ``shown-panorama`` source heads for the shown
+            goal while it has no panorama; then it gives no target and the explorer searches.
     """
 
     visible: str = _part("shown", GOAL_SOURCES, "goal source")
@@ -146,10 +192,9 @@ class GoalSettings:
     place_patience: int = _count(2, 1)
     give_up_after: int = _count(60, 1)
     search_burst: int = _count(4, 0)
-    homing_lines: int = _count(6, 1)
-    homing_patience: int = _count(2, 1)
-    homing_tries: int = _count(2, 1)
-    homing_hits: int = _count(2, 1)
+    homing: HomingSettings = field(default_factory=HomingSettings, metadata=_SECTION)
+    shown_homing: HomingSettings = field(default=SHOWN_HOMING, metadata=_SECTION)
+    shown_patience: int = _count(60, 1)
 
     def __post_init__(self) -> None:
         check_fields(self, "goal")
@@ -209,7 +254,7 @@ wants a coin flip per step and a 150-expansion search."""
 
 ARENA_AGENT = AgentConfig(
     explorer=ExplorerSettings(kind="sweep", run=8),
-    goal=GoalSettings(hidden="panorama", search_burst=0),
+    goal=GoalSettings(visible="shown-panorama", hidden="panorama", search_burst=0),
     planner=PlannerSettings(
         search=PlannerConfig(expansions=60, step_cost=0.03, gain_counts_steps=True)
     ),

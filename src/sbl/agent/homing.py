@@ -1,47 +1,54 @@
-"""The ``panorama`` goal source: remember the hidden goal by a panorama, home on it by lines.
+"""Panorama goal sources: remember the goal by a panorama, home on it by legs and lines.
 
-The Morris water maze of §IV.F, done by snapshot homing on the real views:
+The Morris water maze of §IV.F (``panorama``, a hidden goal) and the shown goal
+(``shown-panorama``), both done by snapshot homing on the real views:
 
-1. **Dwell as a panorama.** On the platform the robot turns the same way at every dwell action
-   (the finest turning action it has learned, :mod:`sbl.agent.motion`); the arrival view and the
-   views after it, in order, are the place's panorama. Its period (how many turns make a full
-   turn) is the panorama's first clear return to its first view; a panorama without one is not
-   used. The views are also the place's goal views, as for ``places``.
-2. **Homing by line searches.** Facing panorama view k (the most alike of k-1, k, k+1), step
-   while the uncapped view distance to view k shrinks; after ``homing_patience`` steps that come
-   no closer, walk back to the best point; if the very first step is worse, go back and search
-   the other way (a step back, or, with no such action, a turn-around). Then turn a quarter of
-   the period (every second line one turn more, so the lattice of steps shifts), k follows the
-   turn, next line. ``homing_lines`` lines are a try, ``homing_tries`` tries at most, two random
-   actions between tries. The goal signal ends the trial wherever it comes.
-3. **A moved platform noticed fast.** A try also ends when the view has matched the panorama as
-   well as at past arrivals ``homing_hits`` times without the signal. After the last try the
-   place has failed once, and the planner heads for its goal views for the rest of the trial;
-   a place failed ``place_patience`` times is given up: when it was the only one, the goal has
-   moved and the explorer searches.
+1. **Dwell as a panorama.** On the goal the robot turns the same way at every dwell action (the
+   finest turning action it has learned, :mod:`sbl.agent.motion`); the arrival view and the views
+   after it, cut to one full turn, are the place's panorama (the newest replaces the older).
+2. **Homing**, each try:
 
-Places without a panorama are left to the planner over their goal views (``places``' way).
+   a. *Compass*: the panorama view the robot faces is the nearest by blob x-positions alone.
+   b. *Axis legs* (where a scalar sensor reads a wall within its reach from the goal): face the
+      panorama view with the least reading (the wall faced most squarely), align once or twice on
+      its largest blob (at most one turn at a time), and drive until the sensor reads as it did on
+      the goal, by the learned change of a step; then the view a quarter turn from it; in turn.
+   c. *Line searches*: step while the uncapped view distance to the panorama view faced (the
+      nearest of its neighbours) shrinks; at the first step that does not (``patience``), or a
+      blocked one, walk back to the best point; if the very first step was worse, search the other
+      way. Then turn a ``line_share`` of a full turn, next line. For a shown goal the lines run
+      only along the goal view's heading and those ``line_share`` apart from it.
+
+   The goal signal ends the trial wherever it comes.
+3. **A moved goal noticed fast** (``panorama``): a try ends when the view has matched as well as
+   at past arrivals ``hits`` times without the signal; a place whose last try failed has failed
+   once (``give_up``), and a place failed ``place_patience`` times is given up: the goal has moved
+   and the explorer searches.
+
+Nothing here reads an action's name, the turn angle, the step length or the arena's size: the
+roles, the full turn and each step's sensor change are learned (:class:`ActionRoles`).
 """
 
 from __future__ import annotations
 
+import math
 import statistics
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, field
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from sbl.agent.goal_sources import PlaceMiss, RememberedPlaces
-from sbl.agent.motion import full_turn, view_distance
+from sbl.agent.motion import clear_reading, full_turn, view_distance
 from sbl.agent.parts import AgentContext
-from sbl.agent.state_io import scene_from_json, state_object
+from sbl.agent.state_io import count, scene_from_json, state_object
 from sbl.errors import ModelError
-from sbl.percepts import Scene
+from sbl.percepts import Blob, Scene, Sensor
 
 if TYPE_CHECKING:
-    from sbl.agent.config import AgentConfig
+    from sbl.agent.config import AgentConfig, HomingSettings
 
-__all__ = ["PanoramaHoming"]
+__all__ = ["PanoramaHoming", "ShownPanorama", "compass_distance"]
 
 #: A line step must come this much closer to the view to count as better.
 BETTER = 1e-6
@@ -49,6 +56,33 @@ BETTER = 1e-6
 ARRIVALS_KEPT = 20
 #: Random actions between two homing tries (a fresh lattice of lines).
 SHAKE = 2
+#: Legs driven, as a multiple of the axis views (a1, a2, a1, a2, ...).
+LEG_ROUNDS = 3
+#: Alignments on the leg view's largest blob before driving.
+ALIGNMENTS = 2
+#: Most steps of one leg's drive, in full turns' worth of steps (a bound, not a tuning).
+MOST_DRIVE = 2
+#: Uses of an action before its role is trusted for homing; a probe is a run of as many.
+PROBE_USES = 3
+#: Probe runs of each action at most, a trial.
+PROBE_RUNS = 2
+#: A sensor guides legs when its step change is this many times its spread (not noise).
+CONSISTENT = 2.0
+
+
+def compass_distance(scene: Scene, view: Scene, x_span: float) -> float:
+    """How unlike two views' headings are: blob x-positions only (1 per blob seen in one only).
+
+    Sizes change with where the robot stands; which way it faces shows in where the blobs are.
+    """
+    total = 0.0
+    for name in set(scene) | set(view):
+        have, want = scene.get(name), view.get(name)
+        if isinstance(have, Blob) and isinstance(want, Blob):
+            total += abs(have.x - want.x) / x_span
+        elif isinstance(have, Blob) or isinstance(want, Blob):
+            total += 1.0
+    return total
 
 
 @dataclass
@@ -71,14 +105,24 @@ class _Homing:
     hits: int = 0
     ahead: str = ""
     back: str | None = None
+    plus: str | None = None  # the finest turn the panorama's way, frozen for the trial
+    minus: str | None = None  # and the other way
+    axis: int | None = None  # the shown goal's panorama index: lines along its headings
+    sensor: str | None = None  # the scalar sensor the legs drive by
+    legs: list[int] = field(default_factory=list)  # panorama indices of the legs still to go
+    leg_stage: str = "turn"  # turn → align → approach → drive
+    aligns: int = 0
+    approach: int = 0
+    still: int = 0  # legs in a row that drove no step: the legs have converged
     line: _Line | None = None
 
 
 class PanoramaHoming(RememberedPlaces):
-    """Hidden-goal memory by place, with a panorama per place and homing by line searches."""
+    """Hidden-goal memory by place, with a panorama per place and homing by legs and lines."""
 
     def __init__(self, config: AgentConfig, rng: np.random.Generator) -> None:
         super().__init__(config, rng)
+        self._homing: HomingSettings = self._homing_settings(config)
         self._panoramas: dict[int, list[Scene]] = {}
         self._ways: dict[int, int] = {}
         self._recording: list[Scene] = []
@@ -89,12 +133,18 @@ class PanoramaHoming(RememberedPlaces):
         self._queue: list[str] = []
         self._given_up = False
         self._pending: PlaceMiss | None = None
+        self._probes = 0
+
+    @staticmethod
+    def _homing_settings(config: AgentConfig) -> HomingSettings:
+        return config.goal.homing
 
     def begin_trial(self, goal: Scene | None) -> None:
         """No homing under way; the last dwell's recording is over."""
         super().begin_trial(goal)
         self._recording, self._recording_turn, self._dwell_step = [], None, None
         self._home, self._queue, self._given_up, self._pending = None, [], False, None
+        self._probes = 0
 
     # -- the panorama ----------------------------------------------------------------------
 
@@ -149,7 +199,6 @@ class PanoramaHoming(RememberedPlaces):
         if period is not None and len(self._recording) < period:
             return
         place = self._last_place
-        turn = self._recording_turn
         if period is None or place is None or turn is None:
             return
         way = context.roles.turns().get(turn)
@@ -167,70 +216,304 @@ class PanoramaHoming(RememberedPlaces):
             return self._queue.pop(0)
         home = self._home
         if home is None:
-            home = self._start(context, scene)
+            probe = self._probe(context)
+            if probe is not None:
+                return probe
+            home = self._start(context)
             if home is None:
                 return None
         views = self._panoramas.get(home.place)
         if views is None:
             self._home = None
             return None
-        if self._matched_without_signal(context, scene, views):
+        hits = self._homing.hits
+        if hits and self._matched_without_signal(context, scene, views):
             home.hits += 1
-            if home.hits >= self._settings.homing_hits:
-                return self._end_try(context, scene)
+            if home.hits >= hits:
+                return self._end_try(context)
+        if home.legs:
+            action = self._leg(context, scene, home, views)
+            if action is not None:
+                return action
+        return self._line_step(context, scene, home, views)
+
+    def _probe(self, context: AgentContext) -> str | None:
+        # Homing needs a step, its inverse and the turns both ways, judged from enough uses: a
+        # turn made facing a wall shifts nothing, so an action is tried in runs of a few (trial 1
+        # often never takes the step back). At most a few runs of each action a trial.
+        if self._given_up or not self._may_probe(context):
+            return None
+        roles = context.roles
+        samples = {
+            a: (roles.effects[a].samples if a in roles.effects else 0) for a in context.actions
+        }
+        unsure = [a for a in context.actions if samples[a] < PROBE_USES]
+        if not unsure and len(roles.translations()) >= 2:
+            return None
+        if self._probes >= PROBE_RUNS * len(context.actions):
+            return None
+        if not unsure:  # one translation only: the least used action may be the other
+            unsure = [min(context.actions, key=lambda a: (samples[a], context.actions.index(a)))]
+        fewest = min(samples[a] for a in unsure)
+        choices = [a for a in unsure if samples[a] == fewest]
+        self._probes += 1
+        action = choices[int(self._rng.integers(len(choices)))]
+        self._queue = [action] * (PROBE_USES - 1)
+        return action
+
+    def _may_probe(self, context: AgentContext) -> bool:
+        return self._homable(context)
+
+    def _homable(self, context: AgentContext) -> bool:
+        return any(place in self._panoramas for place in self.memory.live_places())
+
+    def _start(self, context: AgentContext) -> _Homing | None:
+        if self._given_up:
+            return None
+        live = [place for place in self.memory.live_places() if place in self._panoramas]
+        roles = context.roles
+        translations = roles.translations()
+        if not live or not translations or not roles.turns():
+            return None
+        place = live[0]
+        way = self._ways[place]
+        back = translations[-1] if len(translations) > 1 else None
+        home = _Homing(place=place, k=-1, ahead=translations[0], back=back)
+        # The roles are frozen for the trial: medians of later uses drift near walls.
+        home.plus, home.minus = roles.finest_turn(way), roles.finest_turn(-way)
+        home.axis = self._axis(context, self._panoramas[place])
+        self._home = home
+        self._begin_try(context, home)
+        return home
+
+    def _axis(self, context: AgentContext, views: list[Scene]) -> int | None:
+        return None
+
+    def _begin_try(self, context: AgentContext, home: _Homing) -> None:
+        home.lines, home.hits, home.line, home.k = 0, 0, None, -1
+        home.legs, home.leg_stage, home.aligns, home.approach, home.still = [], "turn", 0, 0, 0
+        if not self._homing.legs:
+            return
+        views = self._panoramas[home.place]
+        home.sensor = self._leg_sensor(context, home, views)
+        if home.sensor is None:
+            return
+        axes = self._axis_views(context, views, home.sensor)
+        home.legs = axes * LEG_ROUNDS
+
+    def _leg_sensor(self, context: AgentContext, home: _Homing, views: list[Scene]) -> str | None:
+        """The scalar sensor whose reading a step changes consistently (the range), or None."""
+        roles = context.roles
+        best: tuple[float, str] | None = None
+        for name in sorted({n for view in views for n, p in view.items() if isinstance(p, Sensor)}):
+            changes = roles.sensor_changes.get(home.ahead, {}).get(name, [])
+            if len(changes) < 3:
+                continue
+            median = statistics.median(changes)
+            spread = statistics.median(abs(c - median) for c in changes)
+            span = context.scales.value_span(name)
+            if median == 0 or abs(median) < CONSISTENT * spread or abs(median) < 0.02 * span:
+                continue
+            score = abs(median) / span
+            if best is None or score > best[0]:
+                best = (score, name)
+        return None if best is None else best[1]
+
+    def _axis_views(self, context: AgentContext, views: list[Scene], sensor: str) -> list[int]:
+        """a1, the view with the least clear reading, and a2, the least a quarter turn from it."""
+        readings = {}
+        for i, view in enumerate(views):
+            reading = view.get(sensor)
+            if isinstance(reading, Sensor) and clear_reading(sensor, reading.value, context.scales):
+                readings[i] = reading.value
+        if not readings:
+            return []
+        a1 = min(readings, key=lambda i: (readings[i], i))
+        period = len(views)
+        quarter = max(1, round(period / 4))
+        near = {
+            (a1 + sign * quarter + offset) % period for sign in (1, -1) for offset in (-1, 0, 1)
+        }
+        across = [i for i in sorted(near) if i in readings and i != a1]
+        if not across:
+            return [a1]
+        return [a1, min(across, key=lambda i: (readings[i], i))]
+
+    # -- legs --------------------------------------------------------------------------------
+
+    def _leg(
+        self, context: AgentContext, scene: Scene, home: _Homing, views: list[Scene]
+    ) -> str | None:
+        while home.legs:
+            target = home.legs[0]
+            if home.leg_stage == "turn":
+                if home.k < 0:
+                    home.k = self._compass(context, scene, views)
+                home.leg_stage, home.aligns, home.approach = "align", 0, 0
+                self._queue = self._turn_to(home, target)
+                if self._queue:
+                    return self._queue.pop(0)
+                continue
+            if home.leg_stage == "align":
+                if home.aligns < ALIGNMENTS:
+                    home.aligns += 1
+                    turn = self._alignment(context, scene, views, target, home)
+                    if turn is not None:
+                        return turn
+                home.leg_stage = "approach"
+                continue
+            assert home.sensor is not None
+            want = views[target].get(home.sensor)
+            have = scene.get(home.sensor)
+            if not isinstance(want, Sensor) or not isinstance(have, Sensor):
+                self._leg_done(home, moved=False)
+                continue
+            step = context.roles.sensor_step(home.ahead, home.sensor, home.back)
+            if step is None or step == 0:
+                self._leg_done(home, moved=False)
+                continue
+            if home.leg_stage == "approach" and not clear_reading(
+                home.sensor, have.value, context.scales
+            ):
+                # Clipped here, clear in the view: one step at a time toward it.
+                if home.approach < MOST_DRIVE * len(views):
+                    home.approach += 1
+                    toward = 1 if (want.value - have.value) * step > 0 else -1
+                    action = self._step(home, toward)
+                    if action is not None:
+                        return action
+                self._leg_done(home, moved=home.approach > 0)
+                continue
+            steps = round((want.value - have.value) / step)
+            steps = max(-MOST_DRIVE * len(views), min(MOST_DRIVE * len(views), steps))
+            direction = 1 if steps > 0 else -1
+            action = self._step(home, direction)
+            self._leg_done(home, moved=steps != 0 or home.approach > 0)
+            if steps == 0 or action is None:
+                continue
+            self._queue = [action] * (abs(steps) - 1)
+            return action
+        return None
+
+    def _leg_done(self, home: _Homing, *, moved: bool) -> None:
+        home.legs.pop(0)
+        home.leg_stage, home.aligns, home.approach = "turn", 0, 0
+        home.still = 0 if moved else home.still + 1
+        if home.still >= 2:
+            home.legs = []  # two legs in a row found the robot where the sensor wants it
+
+    def _alignment(
+        self, context: AgentContext, scene: Scene, views: list[Scene], target: int, home: _Homing
+    ) -> str | None:
+        """One turn that brings the leg view's largest blob toward its place, or None."""
+        view = views[target]
+        floor = set.intersection(*(set(v) for v in views))
+        blobs = [(p.size, n) for n, p in view.items() if isinstance(p, Blob) and n not in floor]
+        if not blobs:
+            return None
+        name = max(blobs)[1]
+        want = view[name]
+        have = scene.get(name)
+        assert isinstance(want, Blob)
+        x_span = context.scales.x_span
+        if isinstance(have, Blob):
+            offset = (want.x - have.x) / x_span  # the shift wanted, in image widths
+            turn = self._turn_shift(context, home, 1 if offset > 0 else -1)
+            if turn is None:
+                return None
+            action, shift = turn
+            if abs(offset) / shift < 0.5:
+                return None
+            return action
+        # Out of sight: one turn toward the side it was on (blobs must shift that way).
+        turn = self._turn_shift(context, home, 1 if want.x < 0.5 * x_span else -1)
+        return None if turn is None else turn[0]
+
+    def _turn_shift(
+        self, context: AgentContext, home: _Homing, shift_way: int
+    ) -> tuple[str, float] | None:
+        """The frozen turn that shifts blobs ``shift_way`` and how far (image widths) a use."""
+        way = self._ways[home.place]
+        action = home.plus if shift_way == way else home.minus
+        if action is None:
+            return None
+        effect = context.roles.effects.get(action)
+        shift = 0.0 if effect is None else abs(effect.shift)
+        return (action, shift) if shift > 0 else None
+
+    # -- lines -------------------------------------------------------------------------------
+
+    def _line_step(
+        self, context: AgentContext, scene: Scene, home: _Homing, views: list[Scene]
+    ) -> str | None:
         line = home.line
         if line is None:
-            home.k = self._facing(context, scene, views, home.k)
+            if home.k < 0:
+                home.k = self._compass(context, scene, views)
+            if home.axis is not None and home.lines == 0:
+                # Turn the short way onto the nearest of the goal's headings.
+                share = max(1, round(len(views) / self._homing.line_share))
+                offsets = [(home.axis - home.k + j * share) for j in range(-len(views), len(views))]
+                nearest = min(offsets, key=lambda d: (abs(_signed(d, len(views))), d))
+                self._queue = self._turn_to(home, (home.k + nearest) % len(views))
+                if self._queue:
+                    return self._queue.pop(0)
+            else:
+                home.k = self._facing(context, scene, views, home.k)
             line = home.line = _Line(best=self._distance(context, scene, views, home.k))
+            if (
+                self._homing.first_guess
+                and home.back is not None
+                and _looks_larger(scene, views[home.k])
+                and self._ahead_grows(context, home)
+            ):
+                line.direction = -1
         if line.waiting:
             line.waiting = False
             return self._step(home, line.direction)
         distance = self._distance(context, scene, views, home.k)
-        moved = not any(a in context.idle for a in (home.ahead, home.back) if a is not None)
-        if moved and distance < line.best - BETTER:
+        last = self._step(home, line.direction)
+        blocked = last in context.idle
+        if not blocked and distance < line.best - BETTER:
             line.best, line.moved_since_best, line.fails, line.improved = distance, 0, 0, True
-            return self._step(home, line.direction)
+            return last
         line.fails += 1
-        line.moved_since_best += int(moved)
-        if not line.improved and not line.reversed:
+        line.moved_since_best += int(not blocked)
+        if not line.improved and not line.reversed and not blocked:
             # The very first step is worse: go back and search the other way.
-            self._queue = self._walk_back(context, home, line.moved_since_best)
-            self._reverse(context, home, line)
+            self._queue = self._walk_back(home, line.moved_since_best)
+            self._reverse(home, line)
             line.moved_since_best, line.fails, line.reversed, line.waiting = 0, 0, True, True
             return self._next(context, scene)
-        if line.fails < self._settings.homing_patience:
-            return self._step(home, line.direction)
-        self._queue = self._walk_back(context, home, line.moved_since_best)
+        if not blocked and line.fails < self._homing.patience:
+            return last
+        self._queue = self._walk_back(home, line.moved_since_best)
         home.line = None
         home.lines += 1
-        if home.lines >= self._settings.homing_lines:
+        if home.lines >= self._homing.lines:
             self._queue = []
-            return self._end_try(context, scene)
-        self._queue += self._quarter_turn(context, home, extra=home.lines % 2 == 1)
+            return self._end_try(context)
+        share = max(1, round(len(views) / self._homing.line_share))
+        extra = self._homing.shift_lattice and home.axis is None and home.lines % 2 == 1
+        self._queue += self._turns(home, share + int(extra))
         return self._next(context, scene)
+
+    def _ahead_grows(self, context: AgentContext, home: _Homing) -> bool:
+        effect = context.roles.effects.get(home.ahead)
+        return effect is not None and effect.growth > 0
 
     def _next(self, context: AgentContext, scene: Scene) -> str | None:
         return self._queue.pop(0) if self._queue else self.steer(context, scene)
 
-    def _start(self, context: AgentContext, scene: Scene) -> _Homing | None:
-        if self._given_up:
-            return None
-        live = [place for place in self.memory.live_places() if place in self._panoramas]
-        translations = context.roles.translations()
-        if not live or not translations or not context.roles.turns():
-            return None
-        views = self._panoramas[live[0]]
-        k = min(range(len(views)), key=lambda i: view_distance(scene, views[i], context.scales))
-        back = translations[-1] if len(translations) > 1 else None
-        self._home = _Homing(place=live[0], k=k, ahead=translations[0], back=back)
-        return self._home
+    def _compass(self, context: AgentContext, scene: Scene, views: list[Scene]) -> int:
+        x_span = context.scales.x_span
+        return min(range(len(views)), key=lambda i: (compass_distance(scene, views[i], x_span), i))
 
     def _facing(self, context: AgentContext, scene: Scene, views: list[Scene], k: int) -> int:
-        # After a turn the heading is known within one view; after random actions (k < 0), not.
-        around = (
-            range(len(views)) if k < 0 else [(k + offset) % len(views) for offset in (0, -1, 1)]
-        )
-        return min(around, key=lambda i: view_distance(scene, views[i], context.scales))
+        # After a turn the heading is known within one view.
+        x_span = context.scales.x_span
+        around = [(k + offset) % len(views) for offset in (0, -1, 1)]
+        return min(around, key=lambda i: compass_distance(scene, views[i], x_span))
 
     def _distance(self, context: AgentContext, scene: Scene, views: list[Scene], k: int) -> float:
         # Slip turns the robot a little off the panorama's headings: the nearest of k's
@@ -253,28 +536,31 @@ class PanoramaHoming(RememberedPlaces):
             return home.back
         return home.ahead
 
-    def _turns(self, context: AgentContext, home: _Homing, turns: int) -> list[str]:
-        """``turns`` turns the panorama's way (k follows), or the other way's equivalent."""
+    def _turn_to(self, home: _Homing, target: int) -> list[str]:
+        """The turns from the view faced to ``target``, the short way (k follows)."""
         period = len(self._panoramas[home.place])
-        way = self._ways[home.place]
-        turn = context.roles.finest_turn(way)
-        if turn is not None:
+        return self._turns(home, _signed(target - home.k, period))
+
+    def _turns(self, home: _Homing, turns: int) -> list[str]:
+        """``turns`` turns the panorama's way (negative: the other way); k follows.
+
+        With a turn of one way only, the other way is the rest of a full turn.
+        """
+        period = len(self._panoramas[home.place])
+        turns = _signed(turns, period) if abs(turns) >= period else turns
+        if turns == 0:
+            return []
+        want, other = (home.plus, home.minus) if turns > 0 else (home.minus, home.plus)
+        if want is not None:
             home.k = (home.k + turns) % period
-            return [turn] * turns
-        other = context.roles.finest_turn(-way)
+            return [want] * abs(turns)
         if other is None:
             return []
-        home.k = (home.k - turns) % period
-        return [other] * turns
+        rest = period - abs(turns)
+        home.k = (home.k + turns) % period
+        return [other] * rest
 
-    def _half_turn(self, context: AgentContext, home: _Homing) -> list[str]:
-        return self._turns(context, home, max(1, round(len(self._panoramas[home.place]) / 2)))
-
-    def _quarter_turn(self, context: AgentContext, home: _Homing, *, extra: bool) -> list[str]:
-        quarter = max(1, round(len(self._panoramas[home.place]) / 4))
-        return self._turns(context, home, quarter + int(extra))
-
-    def _walk_back(self, context: AgentContext, home: _Homing, steps: int) -> list[str]:
+    def _walk_back(self, home: _Homing, steps: int) -> list[str]:
         """Actions that undo ``steps`` steps of the line and keep the heading."""
         if steps <= 0 or home.line is None:
             return []
@@ -282,30 +568,30 @@ class PanoramaHoming(RememberedPlaces):
         if home.back is not None:
             return [self._step(home, -direction)] * steps
         # No step back (MiniGrid): turn around, walk, turn around again.
-        return (
-            self._half_turn(context, home) + [home.ahead] * steps + self._half_turn(context, home)
-        )
+        half = max(1, round(len(self._panoramas[home.place]) / 2))
+        return self._turns(home, half) + [home.ahead] * steps + self._turns(home, half)
 
-    def _reverse(self, context: AgentContext, home: _Homing, line: _Line) -> None:
+    def _reverse(self, home: _Homing, line: _Line) -> None:
         if home.back is not None:
             line.direction = -line.direction
         else:
             # Turned around, the line is measured against the opposite view, from scratch.
-            self._queue += self._half_turn(context, home)
+            self._queue += self._turns(home, max(1, round(len(self._panoramas[home.place]) / 2)))
             line.best = float("inf")
 
-    def _end_try(self, context: AgentContext, scene: Scene) -> str | None:
+    def _end_try(self, context: AgentContext) -> str | None:
         home = self._home
         assert home is not None
         home.tries += 1
-        home.lines, home.hits, home.line, home.k = 0, 0, None, -1
-        if home.tries >= self._settings.homing_tries:
-            # A failure of the place; the planner heads for its views for the rest of the trial,
-            # and a place failed ``place_patience`` times is given up (the goal has moved).
-            self.memory.debit(home.place)
-            self._pending = PlaceMiss(moved=self.memory.goal_moved)
+        if home.tries >= self._homing.tries:
+            if self._homing.give_up:
+                # A failure of the place; a place failed ``place_patience`` times is given up
+                # (the goal has moved). The planner heads for its views for the rest of the trial.
+                self.memory.debit(home.place)
+                self._pending = PlaceMiss(moved=self.memory.goal_moved)
             self._home, self._queue, self._given_up = None, [], True
             return None
+        self._begin_try(context, home)
         actions = context.actions
         self._queue = [actions[int(self._rng.integers(len(actions)))] for _ in range(SHAKE)]
         return self._queue.pop(0)
@@ -339,6 +625,7 @@ class PanoramaHoming(RememberedPlaces):
             "queue": list(self._queue),
             "given_up": self._given_up,
             "pending": None if self._pending is None else self._pending.moved,
+            "probes": self._probes,
         }
 
     @classmethod
@@ -351,9 +638,11 @@ class PanoramaHoming(RememberedPlaces):
         source = super().from_state(raw, config, rng, where=where)
         assert isinstance(source, PanoramaHoming)
         try:
-            for place, entry in state_object(raw.get("panoramas", {}), where).items():
+            for place, entry in state_object(raw["panoramas"], where).items():
                 at = f"{where}.panoramas.{place}"
                 views = entry["views"]
+                if not isinstance(views, list) or not views:
+                    raise ModelError(f"{at}.views: expected a non-empty list of scenes")
                 source._panoramas[int(place)] = [
                     scene_from_json(v, f"{at}.views[{i}]") for i, v in enumerate(views)
                 ]
@@ -363,27 +652,133 @@ class PanoramaHoming(RememberedPlaces):
                 source._ways[int(place)] = way
             source._recording = [
                 scene_from_json(v, f"{where}.recording[{i}]")
-                for i, v in enumerate(raw.get("recording", []))
+                for i, v in enumerate(raw["recording"])
             ]
-            source._recording_turn = _name(raw.get("recording_turn"), f"{where}.recording_turn")
-            source._dwell_step = _name(raw.get("dwell_step"), f"{where}.dwell_step")
-            source._arrivals = [float(d) for d in raw.get("arrivals", [])]
-            home = raw.get("home")
+            source._recording_turn = _name(raw["recording_turn"], f"{where}.recording_turn")
+            source._dwell_step = _name(raw["dwell_step"], f"{where}.dwell_step")
+            arrivals = raw["arrivals"]
+            if not isinstance(arrivals, list) or not all(
+                isinstance(d, int | float) and not isinstance(d, bool) and math.isfinite(d)
+                for d in arrivals
+            ):
+                raise ModelError(f"{where}.arrivals: expected a list of finite numbers")
+            source._arrivals = [float(d) for d in arrivals]
+            home = raw["home"]
             if home is not None:
                 line = home.get("line")
                 if line is not None:
                     line = _Line(**(line | {"best": _finite(line["best"])}))
                 source._home = _Homing(**(home | {"line": line}))
-            queue = raw.get("queue", [])
+                if source._home.place not in source._panoramas:
+                    raise ModelError(f"{where}.home.place: no panorama of that place")
+            queue = raw["queue"]
             if not isinstance(queue, list) or not all(isinstance(a, str) for a in queue):
                 raise ModelError(f"{where}.queue: expected a list of action names")
             source._queue = list(queue)
-            source._given_up = bool(raw.get("given_up", False))
-            pending = raw.get("pending")
+            source._given_up = bool(raw["given_up"])
+            pending = raw["pending"]
             source._pending = None if pending is None else PlaceMiss(moved=bool(pending))
-        except (KeyError, TypeError, ValueError, AttributeError) as exc:
+            source._probes = count(raw["probes"], f"{where}.probes")
+        except KeyError as exc:
+            raise ModelError(f"{where}: {exc.args[0]}: missing") from None
+        except (TypeError, ValueError, AttributeError) as exc:
             raise ModelError(f"{where}: malformed panorama state ({exc!r})") from None
         return source
+
+
+class ShownPanorama(PanoramaHoming):
+    """The shown goal by homing on the panorama taken where it was last reached.
+
+    Until a panorama is known it heads for the shown goal scene (the planner), for
+    ``shown_patience`` actions of a trial, then gives no target and the explorer searches. With a
+    panorama it homes from the first action, its lines along the shown goal's headings; the goal
+    does not move, so it is never given up.
+    """
+
+    dwells_on_shown_goal = True
+    """The runner lets the robot dwell on a reached shown goal (to take the panorama)."""
+
+    def __init__(self, config: AgentConfig, rng: np.random.Generator) -> None:
+        super().__init__(config, rng)
+        self._goal: Scene | None = None
+        self._patience = config.goal.shown_patience
+        self._trial_actions = 0
+
+    @staticmethod
+    def _homing_settings(config: AgentConfig) -> HomingSettings:
+        return config.goal.shown_homing
+
+    def begin_trial(self, goal: Scene | None) -> None:
+        """Keep the shown goal; no homing under way."""
+        super().begin_trial(goal)
+        self._goal = goal
+        self._trial_actions = 0
+
+    def targets(self, context: AgentContext) -> list[Scene] | None:
+        """The shown goal, until ``shown_patience`` actions of a trial without a panorama."""
+        if self._goal is None:
+            return None
+        if not self._panoramas and self._trial_actions > self._patience:
+            return None
+        return [self._goal]
+
+    def steer(self, context: AgentContext, scene: Scene) -> str | None:
+        """Homing on the panorama, where there is one."""
+        self._trial_actions += 1
+        return super().steer(context, scene)
+
+    def check(self, context: AgentContext, after: Scene) -> PlaceMiss | None:
+        """Never a miss: the world judges arrival, and a shown goal does not move."""
+        return None
+
+    def _may_probe(self, context: AgentContext) -> bool:
+        # The roles are learned first, in trial 1, so that later trials home from their start.
+        return True
+
+    def _axis(self, context: AgentContext, views: list[Scene]) -> int | None:
+        if self._goal is None or not self._homing.goal_axes:
+            return None
+        goal, x_span = self._goal, context.scales.x_span
+        return min(range(len(views)), key=lambda i: (compass_distance(goal, views[i], x_span), i))
+
+    def state(self) -> dict[str, Any]:
+        """The panorama source's state, the shown goal and the trial's actions so far."""
+        return super().state() | {
+            "goal": None if self._goal is None else self._goal.to_json(),
+            "trial_actions": self._trial_actions,
+        }
+
+    @classmethod
+    def from_state(
+        cls, state: Any, config: AgentConfig, rng: np.random.Generator, *, where: str
+    ) -> ShownPanorama:
+        """Rebuild a source saved with :meth:`state`."""
+        raw = state_object(state, where)
+        source = super().from_state(raw, config, rng, where=where)
+        assert isinstance(source, ShownPanorama)
+        try:
+            goal = raw["goal"]
+            source._trial_actions = count(raw["trial_actions"], f"{where}.trial_actions")
+        except KeyError as exc:
+            raise ModelError(f"{where}: {exc.args[0]}: missing") from None
+        source._goal = None if goal is None else scene_from_json(goal, f"{where}.goal")
+        return source
+
+
+def _signed(turns: int, period: int) -> int:
+    """``turns`` as the short way round a full turn of ``period``: in (-period/2, period/2]."""
+    turns %= period
+    return turns - period if turns > period / 2 else turns
+
+
+def _looks_larger(scene: Scene, view: Scene) -> bool:
+    """Whether the blobs seen in both look larger now than in ``view`` (mean log size ratio)."""
+    ratios = [
+        math.log((have.size + 1.0) / (want.size + 1.0))
+        for name, have in scene.items()
+        if isinstance(have, Blob) and isinstance(want := view.get(name), Blob)
+    ]
+    return bool(ratios) and statistics.fmean(ratios) > 0
 
 
 def _line_json(line: _Line) -> dict[str, Any]:

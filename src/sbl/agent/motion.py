@@ -26,10 +26,20 @@ from sbl.errors import ModelError
 from sbl.percepts import Blob, Scene, Sensor
 from sbl.planner import FeatureScales
 
-__all__ = ["ActionEffect", "ActionRoles", "full_turn", "view_distance"]
+__all__ = ["ActionEffect", "ActionRoles", "clear_reading", "full_turn", "view_distance"]
 
 #: Latest uses of an action its effect is the median of (a swap of turns is learned in 5).
 RECENT = 9
+#: Latest uses of an action its turning magnitude is summed over (robust to odd uses).
+LONG = 31
+#: Uses a magnitude is shrunk by: a mean over few uses is pulled toward nothing.
+SHRINK = 3
+#: A turn's magnitude is at least this much of the image width a use...
+TURN_MAGNITUDE = 0.03
+#: ...and at least this share of the largest magnitude of any action.
+MAGNITUDE_SHARE = 0.5
+#: A reading this share of the sensor's seen span from either end is clear (not clipped).
+CLEAR = 0.02
 #: Transitions of an action (that changed the scene) before its role is judged.
 LEAST_SAMPLES = 2
 #: A turn shifts blobs sideways by at least this much of the image width on average.
@@ -74,6 +84,15 @@ def view_distance(scene: Scene, goal: Scene, scales: FeatureScales) -> float:
     return total
 
 
+def clear_reading(name: str, value: float, scales: FeatureScales) -> bool:
+    """Whether a reading of sensor ``name`` is clear of both ends of what it has shown."""
+    lo, hi = scales.value_lo.get(name), scales.value_hi.get(name)
+    if lo is None or hi is None or hi - lo <= 1e-9:
+        return False
+    margin = CLEAR * (hi - lo)
+    return lo + margin < value < hi - margin
+
+
 def full_turn(views: Sequence[Scene], scales: FeatureScales) -> int | None:
     """How many turns of a run of one turning action bring its views back, or None.
 
@@ -112,17 +131,34 @@ class ActionEffect:
 
     @property
     def shift(self) -> float:
-        """The median sideways move of the latest uses."""
-        return statistics.median(self.shifts) if self.shifts else 0.0
+        """The median sideways move of the latest :data:`RECENT` uses."""
+        return statistics.median(self.shifts[-RECENT:]) if self.shifts else 0.0
 
     @property
     def growth(self) -> float:
         """The median growth of the latest uses."""
         return statistics.median(self.growths) if self.growths else 0.0
 
+    @property
+    def magnitude(self) -> float:
+        """How far a use turns the view: the sum of |shift| over the latest uses, plus a few.
+
+        A turn made facing a wall that fills the view shifts nothing; a median of nine uses is
+        pulled under any threshold by three of them, a shrunk mean of 31 is not.
+        """
+        return sum(abs(s) for s in self.shifts) / (len(self.shifts) + SHRINK)
+
+    @property
+    def way(self) -> int:
+        """Which way it turns the view: the sign of the recent median (else of the sum)."""
+        median = self.shift
+        if median == 0:
+            median = sum(self.shifts)
+        return 1 if median > 0 else -1
+
     def update(self, shift: float, growth: float) -> None:
-        """Fold in one transition; the oldest beyond :data:`RECENT` is forgotten."""
-        self.shifts = [*self.shifts, shift][-RECENT:]
+        """Fold in one transition; shifts beyond :data:`LONG`, growths beyond :data:`RECENT` go."""
+        self.shifts = [*self.shifts, shift][-LONG:]
         self.growths = [*self.growths, growth][-RECENT:]
         self.samples += 1
 
@@ -137,6 +173,8 @@ class ActionRoles:
     """How many pairs of views a full turn was learned from: a longer run's period wins."""
     run_action: str | None = None
     run_views: list[Scene] = field(default_factory=list)
+    sensor_changes: dict[str, dict[str, list[float]]] = field(default_factory=dict)
+    """Per action and scalar sensor, the latest changes of the reading (both readings clear)."""
 
     def observe(
         self, before: Scene, action: str, after: Scene, scales: FeatureScales, changed: bool
@@ -145,6 +183,7 @@ class ActionRoles:
         self._follow_run(before, action, after, scales)
         if not changed:
             return
+        self._follow_sensors(before, action, after, scales)
         shifts, growths = [], []
         for name, have in after.items():
             was = before.get(name)
@@ -160,6 +199,33 @@ class ActionRoles:
         if shifts:
             effect = self.effects.setdefault(action, ActionEffect())
             effect.update(statistics.fmean(shifts), statistics.fmean(growths) if growths else 0.0)
+
+    def _follow_sensors(
+        self, before: Scene, action: str, after: Scene, scales: FeatureScales
+    ) -> None:
+        # A clipped reading (the range sensor at its reach) says nothing of how far a step goes.
+        for name, have in after.items():
+            was = before.get(name)
+            if (
+                isinstance(have, Sensor)
+                and isinstance(was, Sensor)
+                and clear_reading(name, was.value, scales)
+                and clear_reading(name, have.value, scales)
+            ):
+                changes = self.sensor_changes.setdefault(action, {})
+                changes[name] = [*changes.get(name, []), have.value - was.value][-RECENT:]
+
+    def sensor_step(self, action: str, sensor: str, inverse: str | None = None) -> float | None:
+        """How much ``action`` changes ``sensor``'s reading (the recent median), or None.
+
+        Where the action's own is unknown, minus that of its ``inverse`` (a step back undoes a
+        step ahead).
+        """
+        own = self.sensor_changes.get(action, {}).get(sensor)
+        if own:
+            return statistics.median(own)
+        other = None if inverse is None else self.sensor_changes.get(inverse, {}).get(sensor)
+        return -statistics.median(other) if other else None
 
     def _follow_run(self, before: Scene, action: str, after: Scene, scales: FeatureScales) -> None:
         if action != self.run_action or not self.run_views:
@@ -179,15 +245,21 @@ class ActionRoles:
                 self.evidence[action] = pairs
 
     def turns(self) -> dict[str, int]:
-        """The turning actions and which way each turns (+1 or -1: the sign of the blobs' shift)."""
+        """The turning actions and which way each turns (+1 or -1: the sign of the blobs' shift).
+
+        A turn by its shrunk mean magnitude (:attr:`ActionEffect.magnitude`) or by the median
+        of its latest uses; its way by the recent median, so that a swap is learned in a few uses.
+        """
         known = {a: e for a, e in self.effects.items() if e.samples >= LEAST_SAMPLES}
         if not known:
             return {}
         largest = max(abs(e.shift) for e in known.values())
+        strongest = max(e.magnitude for e in known.values())
         return {
-            action: 1 if effect.shift > 0 else -1
+            action: effect.way
             for action, effect in known.items()
-            if abs(effect.shift) >= max(TURN_SHIFT, TURN_SHARE * largest)
+            if effect.magnitude >= max(TURN_MAGNITUDE, MAGNITUDE_SHARE * strongest)
+            or abs(effect.shift) >= max(TURN_SHIFT, TURN_SHARE * largest)
         }
 
     def translations(self) -> list[str]:
@@ -216,7 +288,7 @@ class ActionRoles:
         """The turning action that turns least (of direction ``way``, if given), or None."""
         turns = self.turns()
         choices = [
-            (abs(self.effects[a].shift), a) for a, w in turns.items() if way is None or w == way
+            (self.effects[a].magnitude, a) for a, w in turns.items() if way is None or w == way
         ]
         return min(choices)[1] if choices else None
 
@@ -229,10 +301,10 @@ class ActionRoles:
         own = self.period(turn)
         if own is not None or turn not in self.effects:
             return own
-        size = abs(self.effects[turn].shift)
+        size = self.effects[turn].magnitude
         way = self.turns().get(turn)
         for other, other_way in self.turns().items():
-            other_size = abs(self.effects[other].shift)
+            other_size = self.effects[other].magnitude
             if other_way != way and abs(other_size - size) <= 0.25 * max(size, other_size):
                 period = self.period(other)
                 if period is not None:
@@ -260,6 +332,10 @@ class ActionRoles:
             "periods": {a: [p, self.evidence.get(a, 0)] for a, p in sorted(self.periods.items())},
             "run_action": self.run_action,
             "run_views": [view.to_json() for view in self.run_views],
+            "sensor_changes": {
+                a: dict(sorted(by_sensor.items()))
+                for a, by_sensor in sorted(self.sensor_changes.items())
+            },
         }
 
     @classmethod
@@ -274,11 +350,11 @@ class ActionRoles:
             lists = [entry.get("shifts"), entry.get("growths")]
             if not all(
                 isinstance(xs, list)
-                and len(xs) <= RECENT
+                and len(xs) <= LONG
                 and all(isinstance(v, int | float) and not isinstance(v, bool) for v in xs)
                 for xs in lists
             ):
-                raise ModelError(f"{at}: expected lists of at most {RECENT} numbers")
+                raise ModelError(f"{at}: expected lists of at most {LONG} numbers")
             roles.effects[action] = ActionEffect(
                 [float(v) for v in entry["shifts"]],
                 [float(v) for v in entry["growths"]],
@@ -300,4 +376,18 @@ class ActionRoles:
         roles.run_views = [
             scene_from_json(v, f"{where}.run_views[{i}]") for i, v in enumerate(views)
         ]
+        changes = state_object(data.get("sensor_changes", {}), f"{where}.sensor_changes")
+        for action, by_sensor in changes.items():
+            at = f"{where}.sensor_changes.{action}"
+            for sensor, values in state_object(by_sensor, at).items():
+                if not (
+                    isinstance(values, list)
+                    and len(values) <= RECENT
+                    and all(
+                        isinstance(v, int | float) and not isinstance(v, bool) and math.isfinite(v)
+                        for v in values
+                    )
+                ):
+                    raise ModelError(f"{at}.{sensor}: expected at most {RECENT} finite numbers")
+                roles.sensor_changes.setdefault(action, {})[sensor] = [float(v) for v in values]
         return roles

@@ -290,6 +290,7 @@ GOAL_SOURCES: Registry[GoalSource] = Registry(
         "shown": "sbl.agent.goal_sources:ShownGoal",
         "places": "sbl.agent.goal_sources:RememberedPlaces",
         "panorama": "sbl.agent.homing:PanoramaHoming",
+        "shown-panorama": "sbl.agent.homing:ShownPanorama",
     },
 )
 """The goal sources, by name (``AgentConfig.goal.visible``, ``AgentConfig.goal.hidden``)."""

@@ -216,7 +216,7 @@ def run(
                 model_in=model_in,
                 on_step=on_step,
                 agent_overrides=overrides,
-                dwell=DWELL if dwell is None else dwell,
+                dwell=dwell,
                 folder=out_text,
             )
     # The folder streamed the log and the trace; it is marked INCOMPLETE until this ends.
