@@ -559,23 +559,39 @@ def make_env(env_id: str, *, wrappers: Sequence[str] = (), **kwargs: Any) -> gym
     """``gymnasium.make(env_id)``, importing the package that registers the id if need be.
 
     An id that is not registered yet is tried again after importing the module its first part
-    names in lower case (``MiniGrid-Empty-6x6-v0``: ``minigrid``); ``module:Id`` names the module
-    outright, as in ``gymnasium.make``. ``wrappers`` are entry points (``module:Class``) of
-    wrappers applied in order, such as ``minigrid.wrappers:RGBImgPartialObsWrapper``.
+    names in lower case (``MiniGrid-Empty-6x6-v0``: ``minigrid``; ``ALE/Pong-v5``: ``ale_py``);
+    ``module:Id`` names the module outright, as in ``gymnasium.make``. ``wrappers`` are entry
+    points (``module:Class``) of wrappers applied in order, such as
+    ``minigrid.wrappers:RGBImgPartialObsWrapper``.
 
     Raises:
-        ConfigError: the id is not found, or a wrapper cannot be loaded.
+        ConfigError: the id is not found, a module it needs (its package, ``module:Id``'s
+            module, the entry point it is registered with, or what they import) is missing, or
+            a wrapper cannot be loaded; one line, with the install command where one is known
+            (:data:`INSTALL`).
     """
+    module, colon, name = env_id.partition(":")
+    if colon and (not module or not name or ":" in name):
+        raise ConfigError(f"--env {env_id}: expected ID or PACKAGE:ID")
     try:
+        if colon:
+            _import(module)
         env = _make(env_id, **kwargs)
     except gym.error.Error as exc:
         raise ConfigError(f"--env {env_id}: {exc}") from None
+    except _MissingModuleError as exc:
+        raise ConfigError(f"--env {env_id}: {exc}") from None
+    except ImportError as exc:
+        # A module a registered id's entry point names, or one that module imports.
+        raise ConfigError(f"--env {env_id}: {_import_failed(None, exc)}") from None
     for entry_point in wrappers:
         module, colon, name = entry_point.partition(":")
         if not colon or not module or not name:
             raise ConfigError(f"--wrapper {entry_point}: expected module:Class")
         try:
-            wrapper = getattr(importlib.import_module(module), name)
+            wrapper = getattr(_import(module), name)
+        except _MissingModuleError as exc:
+            raise ConfigError(f"--wrapper {entry_point}: {exc}") from None
         except (ImportError, AttributeError, ValueError, TypeError) as exc:
             # TypeError: import_module refuses a relative name such as ".x" (no package).
             raise ConfigError(f"--wrapper {entry_point}: cannot load it ({exc})") from None
@@ -589,20 +605,54 @@ INSTALL: Final[dict[str, str]] = {
     "ale_py": "pip install ale-py",
 }
 
+#: The module that registers the ids of a first part other than the module's own name.
+_REGISTERED_BY: Final[dict[str, str]] = {"ale": "ale_py"}
+
+
+class _MissingModuleError(ImportError):
+    """A module could not be imported; the message says which, and how to install it."""
+
+
+def _import_failed(wanted: str | None, exc: ImportError) -> str:
+    # One line: the module missing (the one wanted, or one it imports) and how to install it.
+    missing = exc.name or ""
+    top = missing.split(".")[0]
+    wanted_top = (wanted or top).split(".")[0]
+    hint = INSTALL.get(wanted_top) or INSTALL.get(top)
+    how = f"install it ({hint})" if hint else "install the package that provides it"
+    if not missing:
+        return f"cannot import {wanted!r} ({exc}): {how}"
+    if wanted is None or top == wanted_top:
+        return f"there is no module {missing!r}: {how}"
+    return f"importing {wanted!r} failed, it needs the module {missing!r}: {how}"
+
+
+def _import(module: str) -> Any:
+    # importlib.import_module, a missing module (or one it needs) a _MissingModuleError.
+    try:
+        return importlib.import_module(module)
+    except ImportError as exc:
+        raise _MissingModuleError(_import_failed(module, exc)) from None
+
 
 def _make(env_id: str, **kwargs: Any) -> gym.Env[Any, Any]:
     try:
         return gym.make(env_id, **kwargs)
     except (gym.error.NameNotFound, gym.error.NamespaceNotFound):
-        module = re.split(r"[-/:]", env_id, maxsplit=1)[0].lower()
+        first = re.split(r"[-/:]", env_id, maxsplit=1)[0].lower()
+        module = _REGISTERED_BY.get(first, first)
         if ":" in env_id or not module.isidentifier():
             raise
         try:
             importlib.import_module(module)
-        except ImportError:
+        except ImportError as exc:
+            if (exc.name or module).split(".")[0] != module:
+                # The package is there but cannot be imported: what it lacks is the news.
+                raise _MissingModuleError(_import_failed(module, exc)) from None
+            hint = INSTALL.get(module)
+            install = f"install it ({hint}), or name" if hint else "name"
             raise gym.error.NameNotFound(
                 f"{env_id!r} is not registered, and there is no package {module!r} to register "
-                f"it: install it ({INSTALL.get(module, f'pip install {module}')}), or name the "
-                "package that registers it as PACKAGE:ID"
+                f"it: {install} the package that registers it as PACKAGE:ID"
             ) from None
         return gym.make(env_id, **kwargs)

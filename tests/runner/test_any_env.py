@@ -235,7 +235,7 @@ def test_sbl_run_env_on_minigrid(tmp_path: Path, capsys: pytest.CaptureFixture[s
     ("argv", "message"),
     [
         (["--env", "CartPole-v1"], "must be an H×W×3 uint8 image"),
-        (["--env", "Nowhere-v0"], "no package 'nowhere' to register it: install it (pip"),
+        (["--env", "Nowhere-v0"], "no package 'nowhere' to register it: name the package"),
         (["--env", "MiniGrid-Empty-6x6-v0", "--goal", "visible"], "the goal is the environment"),
         (["--env", "MiniGrid-Empty-6x6-v0", "--actions", "jump"], "unknown action 'jump'"),
         (["--palette", "A=#000000"], "--palette is for --env"),

@@ -137,7 +137,12 @@ def _check_size(height: int, width: int, where: str) -> None:
 @contextmanager
 def _opened(message: Any, where: str) -> Iterator[Any]:
     # The compressed image opened by Pillow, which reads only its header until asked for pixels.
-    from PIL import Image, UnidentifiedImageError
+    try:
+        from PIL import Image, UnidentifiedImageError
+    except ImportError:
+        raise BagError(
+            f"{where}: decoding compressed images needs Pillow: pip install 'sbl[ros]'"
+        ) from None
 
     data = np.asarray(message.data, dtype=np.uint8).tobytes()
     try:

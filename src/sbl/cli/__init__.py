@@ -2,12 +2,13 @@
 
 Every :class:`~sbl.errors.SblError`, every usage error (an unknown option, a value of the wrong
 type), every operating-system error on a file (a full disk, a folder that cannot be written), a
-closed or full standard output and running out of memory become one line on standard error and
-exit status 2, never a traceback; what cannot be printed in a message (a newline or an escape
-sequence in a path) is written as an escape, so the line stays one line. A warning
-(:class:`~sbl.errors.SblWarning`) is one line too, ``sbl: warning: ...``. SIGTERM ends a command
-as Ctrl-C does, through its clean-up: no temporary file stays behind, and an output folder it did
-not finish stays marked ``INCOMPLETE``; the exit status is 143.
+closed or full standard output, a missing optional module (with the extra that installs it) and
+running out of memory become one line on standard error and exit status 2, never a traceback; what
+cannot be printed in a message (a newline or an escape sequence in a path) is written as an
+escape, so the line stays one line. A warning (:class:`~sbl.errors.SblWarning`) is one line too,
+``sbl: warning: ...``. SIGTERM ends a command as Ctrl-C does, through its clean-up: no temporary
+file stays behind, and an output folder it did not finish stays marked ``INCOMPLETE``; the exit
+status is 143.
 """
 
 from __future__ import annotations
@@ -65,6 +66,24 @@ class _LazyGroup(click.Group):
 @click.version_option(package_name="sbl")
 def cli() -> None:
     """Surprise-Based Learning: learn a world model from surprises, then use it."""
+
+
+#: The extra that installs each optional module an option may import (pyproject.toml).
+_EXTRAS: dict[str, str] = {
+    "minigrid": "minigrid",
+    "pygame": "minigrid",
+    "ray": "ray",
+    "rosbags": "ros",
+    "PIL": "ros",
+    "stable_baselines3": "rl",
+    "torch": "rl",
+}
+
+
+def _import_line(exc: ImportError) -> str:
+    # A module that an option needs and no check of the command's named: still one line.
+    extra = _EXTRAS.get((exc.name or "").split(".")[0])
+    return f"{exc}" + ("" if extra is None else f': pip install "sbl[{extra}]"')
 
 
 def _os_error_line(exc: OSError) -> str:
@@ -167,6 +186,8 @@ def main(argv: list[str] | None = None) -> Any:
         _error(_stdout_line(exc))
     except OSError as exc:
         _error(_os_error_line(exc))
+    except ImportError as exc:
+        _error(_import_line(exc))
     except MemoryError:
         _error("out of memory (an input too large for this machine, or a run too long)")
     except Terminated:
