@@ -686,8 +686,8 @@ def closed_stdout():
         timeout=300,
     )
     os.close(write_end)
-    err = done.stderr.strip().split("\n")
-    return done.returncode == 2 and len(err) == 1 and "standard output is closed" in err[0], err[-1]
+    # A closed pipe ends quietly, as it ends a Unix tool: status 141 (128 + SIGPIPE), no line.
+    return done.returncode == 141 and not done.stderr, f"exit {done.returncode} {done.stderr!r}"
 
 
 def full_stdout():
@@ -725,7 +725,7 @@ promises = [
     ("all or nothing", "full tmpfs: previous run byte for byte", full_tmpfs),
     ("modes", "rewrite keeps 0600", mode_kept),
     ("one line", "UTF-8 BOM log accepted", bom_accepted),
-    ("one line", "sbl learn | (reader gone)", closed_stdout),
+    ("quiet", "sbl learn | (reader gone): exit 141, nothing said", closed_stdout),
     ("one line", "sbl learn > /dev/full", full_stdout),
     ("nothing silent", "model of actions the agent lacks: one warning", foreign_actions_warned),
     ("library", "reset(seed=np.int64(3))", numpy_seed),

@@ -1,8 +1,9 @@
 """Issue 22: one line, always, on the real command line.
 
 Paths with a newline or an escape sequence are escaped in ``sbl run``, ``sbl learn`` and ``sbl
-arena``; a closed or full standard output is named as such; MemoryError is one line; a model of
-actions the agent lacks is one warning line; ``sbl arena --steps`` has a limit.
+arena``; a full standard output is named as such (a closed pipe ends quietly, issue 30);
+MemoryError is one line; a model of actions the agent lacks is one warning line; ``sbl arena
+--steps`` has a limit.
 """
 
 from __future__ import annotations
@@ -16,7 +17,7 @@ from typing import IO
 
 import pytest
 
-from sbl.cli import main
+from sbl.cli import CLOSED_PIPE_STATUS, main
 from sbl.learner import Learner
 from sbl.percepts import Scene
 
@@ -76,16 +77,17 @@ def test_paths_with_a_newline_or_an_escape_are_one_escaped_line(tmp_path: Path) 
     _one_escaped_line(_sbl("learn", str(log), "--model-in", str(model)))
 
 
-def test_a_closed_standard_output_is_named(tmp_path: Path) -> None:
-    # The reader of the pipe is gone before the first line is written (`sbl learn | head -0`).
+def test_a_closed_pipe_ends_quietly_with_status_141(tmp_path: Path) -> None:
+    # The reader of the pipe is gone before the first line is written (`sbl learn | head -0`):
+    # as a Unix tool, no word of it, and the status a shell gives a tool SIGPIPE ended (issue 30).
     read_end, write_end = os.pipe()
     os.close(read_end)
     try:
         done = _learn_into(tmp_path, write_end)
     finally:
         os.close(write_end)
-    line = _one_escaped_line(done)
-    assert line.startswith("sbl: error: standard output is closed")
+    assert done.returncode == CLOSED_PIPE_STATUS == 141
+    assert done.stderr == ""
 
 
 @pytest.mark.skipif(not Path("/dev/full").exists(), reason="needs /dev/full")

@@ -218,11 +218,12 @@ def test_sbl_run_env_on_minigrid(tmp_path: Path, capsys: pytest.CaptureFixture[s
             "--json",
         ]
     )
-    printed = capsys.readouterr().out.splitlines()
-    summary = json.loads(printed[-1])
+    printed = capsys.readouterr()
+    (line,) = printed.out.splitlines()  # --json: the summary alone on stdout, the rest on stderr
+    summary = json.loads(line)
     assert [t["oracle_actions"] for t in summary["trials"]] == [None, None]
     assert summary["rules"] > 0
-    assert "shortest possible" not in printed[0]
+    assert printed.err.startswith("trial 1: ") and "shortest possible" not in printed.err
     assert json.loads((tmp_path / "summary.json").read_text(encoding="utf-8")) == summary
     assert not (tmp_path / "trace.png").exists()
     assert (tmp_path / "learning.png").exists()

@@ -25,10 +25,11 @@ SMALL = ["--max-actions", "40", "--trials", "2"]
 def sbl_run(
     capsys: pytest.CaptureFixture[str], out: Path, *args: str
 ) -> tuple[dict[str, Any], str]:
-    """``sbl run ... --out OUT --json``: the parsed last line and everything printed."""
+    """``sbl run ... --out OUT --json``: the parsed JSON line and the lines for a person."""
     main(["run", *SMALL, *args, "--out", str(out), "--json"])
-    printed = capsys.readouterr().out
-    return json.loads(printed.splitlines()[-1]), printed
+    printed = capsys.readouterr()
+    (line,) = printed.out.splitlines()  # standard output holds the JSON line alone
+    return json.loads(line), printed.err
 
 
 def check_summary(obj: dict[str, Any], seed: int, trials: int, max_actions: int) -> None:

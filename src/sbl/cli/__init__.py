@@ -2,13 +2,18 @@
 
 Every :class:`~sbl.errors.SblError`, every usage error (an unknown option, a value of the wrong
 type), every operating-system error on a file (a full disk, a folder that cannot be written), a
-closed or full standard output, a missing optional module (with the extra that installs it) and
-running out of memory become one line on standard error and exit status 2, never a traceback; what
+full standard output, a missing optional module (with the extra that installs it) and running
+out of memory become one line on standard error and exit status 2, never a traceback; what
 cannot be printed in a message (a newline or an escape sequence in a path) is written as an
 escape, so the line stays one line. A warning (:class:`~sbl.errors.SblWarning`) is one line too,
-``sbl: warning: ...``. SIGTERM ends a command as Ctrl-C does, through its clean-up: no temporary
-file stays behind, and an output folder it did not finish stays marked ``INCOMPLETE``; the exit
-status is 143.
+``sbl: warning: ...``. A closed pipe (``sbl learn LOG | head -1``: the reader is gone) ends the
+command quietly, as it ends a Unix tool, with exit status 141 (:data:`CLOSED_PIPE_STATUS`, 128 +
+SIGPIPE, what a shell reports for a tool that SIGPIPE ended); its clean-up runs and nothing more
+is written to standard output. With ``--json`` (``run``, ``learn``, ``arena``, ``experiment``)
+standard output holds exactly one JSON document, the last line as before, and every line for a
+person goes to standard error. SIGTERM ends a command as Ctrl-C does, through its clean-up: no
+temporary file stays behind, and an output folder it did not finish stays marked
+``INCOMPLETE``; the exit status is 143.
 """
 
 from __future__ import annotations
@@ -28,7 +33,7 @@ from sbl.cli.signals import Terminated, sigterm_unwinds
 from sbl.errors import SblError, SblWarning
 from sbl.io import shown
 
-__all__ = ["main"]
+__all__ = ["CLOSED_PIPE_STATUS", "main"]
 
 # name -> (module, attribute, one-line help); the module owns the command's options.
 _COMMANDS: dict[str, tuple[str, str, str]] = {
@@ -121,9 +126,11 @@ class _NamedStdout:
             raise _StdoutError(exc) from None
 
 
+#: The exit status when the reader of standard output has gone: 128 + SIGPIPE (13).
+CLOSED_PIPE_STATUS = 141
+
+
 def _stdout_line(exc: _StdoutError) -> str:
-    if exc.cause.errno == errno.EPIPE:
-        return "standard output is closed (broken pipe): the rest of the output is lost"
     return f"standard output: cannot write ({exc})"
 
 
@@ -183,6 +190,10 @@ def main(argv: list[str] | None = None) -> Any:
     except _StdoutError as exc:
         sys.stdout = stdout
         _silence_stdout()
+        if exc.cause.errno == errno.EPIPE:
+            # The reader is gone (`sbl learn LOG | head -1`): the end it asked for, said nothing
+            # of, with the status a shell gives a Unix tool that SIGPIPE ended.
+            sys.exit(CLOSED_PIPE_STATUS)
         _error(_stdout_line(exc))
     except OSError as exc:
         _error(_os_error_line(exc))

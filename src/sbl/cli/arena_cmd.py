@@ -4,6 +4,8 @@ Writes into ``--out``: ``frames.jsonl`` (one ``{"scene": ..., "action": ...}`` o
 last line without ``"action"``, ``"goal": true`` where the platform signal was on),
 ``camera.png`` (the first and the last camera frames side by side, titled, axes in pixels) and
 ``topdown.png`` (the arena from above with the robot's trace, axes in metres, a legend below).
+With ``--json`` standard output holds one JSON line, ``{"seed", "steps", "goal_frames",
+"files": {"frames", "camera", "topdown"}}``, and the lines for a person go to standard error.
 ``--print-config`` prints a config file of every key with its meaning and default
 (:func:`sbl.arena.config_toml.config_toml`). The walk ignores termination: it is one unbroken
 run, so every line's scene is the one its action was taken in.
@@ -126,7 +128,14 @@ def _print_config(context: click.Context, _param: click.Parameter, value: bool) 
     show_default=True,
     help="Folder to write frames.jsonl, camera.png and topdown.png into.",
 )
-def arena(config_path: Path | None, seed: int, steps: int, out: Path) -> None:
+@click.option(
+    "--json",
+    "as_json",
+    is_flag=True,
+    help='Standard output holds one JSON line {"seed", "steps", "goal_frames", "files"}, the '
+    "other lines go to standard error.",
+)
+def arena(config_path: Path | None, seed: int, steps: int, out: Path, as_json: bool) -> None:
     """Random walk in the arena; write the blobs seen and pictures of the run."""
     from sbl.arena.config import ArenaConfig
     from sbl.arena.env import ArenaEnv
@@ -155,9 +164,13 @@ def arena(config_path: Path | None, seed: int, steps: int, out: Path) -> None:
         camera = stage.write_bytes(out / "camera.png", camera_png)
         topdown = stage.write_bytes(out / "topdown.png", topdown_png)
         stage.commit()
-    click.echo(f"{steps} steps, {goals} frames on the platform")
-    for path in (out / "frames.jsonl", camera, topdown):
-        click.echo(f"wrote {shown(str(path))}")
+    click.echo(f"{steps} steps, {goals} frames on the platform", err=as_json)
+    files = {"frames": out / "frames.jsonl", "camera": camera, "topdown": topdown}
+    for path in files.values():
+        click.echo(f"wrote {shown(str(path))}", err=as_json)
+    if as_json:
+        obj = {"seed": seed, "steps": steps, "goal_frames": goals}
+        click.echo(json.dumps({**obj, "files": {k: str(v) for k, v in files.items()}}))
 
 
 def _walk(

@@ -5,12 +5,16 @@ Every failure is one line on standard error and exit status 2: bad options (``--
 written (checked before any work starts) or fills up on the way, a stored run that is not valid.
 SIGTERM ends the command as Ctrl-C does, through its clean-up: workers stopped, temporary files
 removed, the output folder left marked ``INCOMPLETE`` (:mod:`sbl.experiments.outputs`); its exit
-status is 143, and running the command again resumes from the stored runs.
+status is 143, and running the command again resumes from the stored runs. With ``--json``
+standard output holds one JSON line (where the outputs went and the checks' verdicts), and the
+lines for a person go to standard error.
 """
 
 from __future__ import annotations
 
+import json
 import sys
+from typing import Any
 
 import click
 
@@ -103,6 +107,13 @@ __all__ = ["experiment"]
     help="Recompute every run, even stored ones (stored runs know the parameters, not the "
     "agents' code: use after changing an agent).",
 )
+@click.option(
+    "--json",
+    "as_json",
+    is_flag=True,
+    help='Standard output holds one JSON line {"name", "ran", "reused", "csv", "plots", '
+    '"checks"} (for all: {"name", "report"}), the other lines go to standard error.',
+)
 def experiment(
     name: str,
     seeds: int,
@@ -115,12 +126,15 @@ def experiment(
     dpi: int,
     progress: bool,
     fresh: bool,
+    as_json: bool,
 ) -> None:
     """Run NAME and print where its outputs went."""
     look = FigureFormat(parse_formats(formats), dpi)
     try:
         with sigterm_unwinds(), holding(out):  # one writer per --out folder
-            _experiment(name, seeds, jobs, backend, address, out, agents, look, progress, fresh)
+            obj = _experiment(
+                name, seeds, jobs, backend, address, out, agents, look, progress, fresh, as_json
+            )
     except Terminated:
         click.echo(
             "sbl: terminated (SIGTERM): the runs stored so far are kept; run the command again "
@@ -131,6 +145,8 @@ def experiment(
     except OSError as exc:  # the experiments name their files; this is the last resort
         where = f"{shown(exc.filename)}: " if exc.filename is not None else ""
         raise ConfigError(f"{where}{reason(exc)}") from None
+    if as_json:  # the last line, once the folder is whole and released
+        click.echo(json.dumps(obj, ensure_ascii=False))
 
 
 def _experiment(
@@ -144,7 +160,9 @@ def _experiment(
     look: FigureFormat,
     progress: bool,
     fresh: bool,
-) -> None:
+    as_json: bool,
+) -> dict[str, Any]:
+    # The lines for a person (on standard error with --json) and the JSON document's contents.
     chosen = parse_agents(agents) if agents is not None else None
     if name == "all":
         from sbl.experiments.report import run_all
@@ -161,8 +179,8 @@ def _experiment(
             formats=look.formats,
             dpi=look.dpi,
         )
-        click.echo(f"report: {shown(report)}")
-        return
+        click.echo(f"report: {shown(report)}", err=as_json)
+        return {"name": name, "report": str(report)}
     result = run_experiment(
         get_experiment(name),
         seeds=seeds,
@@ -176,10 +194,21 @@ def _experiment(
         formats=look.formats,
         dpi=look.dpi,
     )
-    click.echo(f"{result.name}: {result.ran} runs computed, {result.reused} reused")
-    click.echo(f"data: {shown(result.csv)}")
-    for plot in result.plots:
-        for suffix in look.formats:
-            click.echo(f"plot: {shown(plot.with_suffix('.' + suffix))}")
+    click.echo(f"{result.name}: {result.ran} runs computed, {result.reused} reused", err=as_json)
+    click.echo(f"data: {shown(result.csv)}", err=as_json)
+    plots = [plot.with_suffix("." + suffix) for plot in result.plots for suffix in look.formats]
+    for plot in plots:
+        click.echo(f"plot: {shown(plot)}", err=as_json)
     for check in result.summary.checks:
-        click.echo(f"{check.verdict} {check.claim}: {check.detail}")
+        click.echo(f"{check.verdict} {check.claim}: {check.detail}", err=as_json)
+    return {
+        "name": result.name,
+        "ran": result.ran,
+        "reused": result.reused,
+        "csv": str(result.csv),
+        "plots": [str(plot) for plot in plots],
+        "checks": [
+            {"verdict": c.verdict, "claim": c.claim, "detail": c.detail}
+            for c in result.summary.checks
+        ],
+    }

@@ -106,7 +106,12 @@ from sbl.session import (
     help=f"With --goal hidden: actions spent on a found platform looking around, not counted "
     f"[default: {DWELL}].",
 )
-@click.option("--json", "as_json", is_flag=True, help="End with one JSON summary line.")
+@click.option(
+    "--json",
+    "as_json",
+    is_flag=True,
+    help="Standard output holds one JSON summary line, the other lines go to standard error.",
+)
 @click.option(
     "--env",
     "env_id",
@@ -228,14 +233,16 @@ def run(
         shortest = trial["oracle_actions"]
         click.echo(
             f"trial {k}: goal {status} in {trial['actions']} actions"
-            + ("" if shortest is None else f" (shortest possible: {shortest})")
+            + ("" if shortest is None else f" (shortest possible: {shortest})"),
+            err=as_json,  # with --json, standard output holds the JSON line only
         )
     click.echo(
         f"model: {obj['rules']} rules (max {obj['rules_max']}, avg {obj['rules_avg']}), "
-        f"{obj['surprises']} surprises, {obj['rejected']} rejected"
+        f"{obj['surprises']} surprises, {obj['rejected']} rejected",
+        err=as_json,
     )
     for name, path in files.items():
-        click.echo(f"{name:>9}: {shown(str(path))}")
+        click.echo(f"{name:>9}: {shown(str(path))}", err=as_json)
     if as_json:
         click.echo(json.dumps(obj))
 
