@@ -114,7 +114,7 @@ def _row(command: str) -> str:
     return rows[0]
 
 
-@pytest.mark.parametrize("name", ["run", "learn", "arena", "experiment"])
+@pytest.mark.parametrize("name", ["run", "learn", "rules", "arena", "experiment"])
 def test_the_command_table_lists_every_option(name: str) -> None:
     command = cli.get_command(click.Context(cli), name)
     assert command is not None

@@ -41,7 +41,12 @@ def test_the_key_is_the_learners_own_listing() -> None:
     small, big = (Scene.from_json({"Red": {"size": s, "x": 32, "y": 10}}) for s in (100, 150))
     learner.observe(small, "forward", big)
     text = rules_text(learner.rules, ascii=True)
-    assert text == RULES_KEY + "    1  (Red,%,0) -> FORWARD -> (Red,up)  [0 ok, 0 failed]\n"
+    assert text == (
+        RULES_KEY
+        + "# 1 rule: 0 tested (listed first), 1 never tested (listed last).\n"
+        + "# Never tested (1): no step since they were made tested them.\n"
+        + "    1  (Red,%,0) -> FORWARD -> (Red,up)  [0 ok, 0 failed]\n"
+    )
 
 
 def test_learning_csv_holds_the_data_behind_learning_png(run_folder: Path) -> None:

@@ -39,6 +39,7 @@ __all__ = ["CLOSED_PIPE_STATUS", "main"]
 _COMMANDS: dict[str, tuple[str, str, str]] = {
     "arena": ("sbl.cli.arena_cmd", "arena", "Random walk in the arena; write blobs and pictures."),
     "learn": ("sbl.cli.learn_cmd", "learn", "Replay a recorded run and print the learned rules."),
+    "rules": ("sbl.cli.rules_cmd", "rules", "List a model's rules, filtered and sorted."),
     "run": ("sbl.cli.run_cmd", "run", "Learn from scratch and reach a goal (the main job)."),
     "experiment": (
         "sbl.cli.experiment_cmd",

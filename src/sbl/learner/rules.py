@@ -34,6 +34,7 @@ __all__ = [
     "RuleKind",
     "apply_change",
     "complementary",
+    "evidence",
     "format_rule",
     "outcome_change",
     "rule_line",
@@ -637,14 +638,36 @@ RULES_KEY: Final[str] = """\
 """
 
 
+def evidence(rule: Rule) -> int:
+    """How many times the rule's prediction was tested since it was made: its evidence."""
+    return rule.successes + rule.failures
+
+
 def rules_text(rules: Sequence[Rule], *, ascii: bool = False) -> str:
     """A rule listing as ``rules.txt`` holds it: :data:`RULES_KEY`, then one :func:`rule_line` each.
+
+    The rules that were tested come first, then those never tested (each group in id order),
+    after a line saying how many there are of each; every line that is not a rule starts with
+    ``#``.
 
     >>> lines = rules_text([]).splitlines()
     >>> lines[0].startswith("# Prediction rules"), all(line.startswith("#") for line in lines)
     (True, True)
+    >>> lines[-1]
+    '# 0 rules: 0 tested (listed first), 0 never tested (listed last).'
     """
-    return RULES_KEY + "".join(rule_line(rule, ascii=ascii) + "\n" for rule in rules)
+    done = [rule for rule in rules if evidence(rule)]
+    never = [rule for rule in rules if not evidence(rule)]
+    counts = (
+        f"# {len(rules)} rule{'' if len(rules) == 1 else 's'}: {len(done)} tested (listed first), "
+        f"{len(never)} never tested "
+        "(listed last).\n"
+    )
+    lines = [rule_line(rule, ascii=ascii) + "\n" for rule in done]
+    if never:
+        lines.append(f"# Never tested ({len(never)}): no step since they were made tested them.\n")
+    lines += [rule_line(rule, ascii=ascii) + "\n" for rule in never]
+    return RULES_KEY + counts + "".join(lines)
 
 
 def rules_json(rules: Sequence[Rule], *, ascii: bool = False) -> list[dict[str, Any]]:
