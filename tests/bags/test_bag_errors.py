@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import sys
 from pathlib import Path
 
 import pytest
@@ -134,6 +135,22 @@ def test_a_compressed_image_that_is_not_jpeg_or_png(
     assert line == (
         f"sbl: error: {bag}: /camera/image_raw: message 1: cannot decode the compressed image "
         "(format 'jpeg'; read: JPEG, PNG)"
+    )
+
+
+def test_compressed_images_without_pillow_say_how_to_install_it(
+    walk: list[Step],
+    tmp_path: Path,
+    capsys: pytest.CaptureFixture[str],
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    # Issue 30: every import an option triggers is one line with its install command.
+    bag = record(tmp_path / "png", "mcap", walk, image_type="png")
+    monkeypatch.setitem(sys.modules, "PIL", None)  # `from PIL import ...` fails, as if absent
+    line = refused(bag, [], tmp_path, capsys)
+    assert line == (
+        f"sbl: error: {bag}: /camera/image_raw: message 1: decoding compressed images needs "
+        "Pillow: pip install 'sbl[ros]'"
     )
 
 
