@@ -131,7 +131,7 @@ class RandomExplorer:
 class SweepExplorer(RandomExplorer):
     """A boustrophedon sweep: lanes wall to wall, one step apart, found by learned actions.
 
-    It first learns what its actions do (each taken twice, in random order, until a turn and a
+    It first learns what its actions do (each taken three times in a row, in random order, until a turn and a
     step are known: :class:`sbl.agent.motion.ActionRoles`), then scans a full turn to learn its
     period; a quarter turn is a quarter of it. Then it drives a lane until the step changes
     nothing (a wall) or ``lane`` steps, backs off one step (where there is a step back), turns a
@@ -143,6 +143,8 @@ class SweepExplorer(RandomExplorer):
 
     #: Rounds of trying every action before the sweep gives up learning them.
     ROUNDS = 3
+    #: Each action is tried this many times in a row in a round.
+    RUN_OF_EACH = 3
     #: Most turns spent scanning for the period.
     SCAN = 40
     #: Lanes in a row of at most one step before the sweep shakes itself loose.
@@ -176,7 +178,8 @@ class SweepExplorer(RandomExplorer):
                 return super().explore(context)
             self._rounds += 1
             order = self._rng.permutation(len(context.actions))
-            self._queue = [context.actions[int(i)] for i in order for _ in range(2)]
+            # Runs of a few: a turn made facing a wall shifts nothing, the next ones do.
+            self._queue = [context.actions[int(i)] for i in order for _ in range(self.RUN_OF_EACH)]
             return self._queue.pop(0)
         period = self._period(context)
         if period is None:

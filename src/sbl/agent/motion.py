@@ -149,12 +149,22 @@ class ActionEffect:
         return sum(abs(s) for s in self.shifts) / (len(self.shifts) + SHRINK)
 
     @property
+    def mean_shift(self) -> float:
+        """The mean |shift| of the latest uses (not shrunk)."""
+        return sum(abs(s) for s in self.shifts) / len(self.shifts) if self.shifts else 0.0
+
+    @property
     def way(self) -> int:
-        """Which way it turns the view: the sign of the recent median (else of the sum)."""
-        median = self.shift
-        if median == 0:
-            median = sum(self.shifts)
-        return 1 if median > 0 else -1
+        """Which way it turns the view: the sign of the sum of the recent shifts (else of all).
+
+        A sum, not a median: the uses that turned the view shift it far, the ones made facing a
+        wall hardly at all (and either way), so a few of those cannot flip it; a swap of the
+        turning actions still shows within a few uses.
+        """
+        recent = sum(self.shifts[-RECENT:])
+        if recent == 0:
+            recent = sum(self.shifts)
+        return 1 if recent > 0 else -1
 
     def update(self, shift: float, growth: float) -> None:
         """Fold in one transition; shifts beyond :data:`LONG`, growths beyond :data:`RECENT` go."""
@@ -255,11 +265,14 @@ class ActionRoles:
             return {}
         largest = max(abs(e.shift) for e in known.values())
         strongest = max(e.magnitude for e in known.values())
+        widest = max(e.mean_shift for e in known.values())
         return {
             action: effect.way
             for action, effect in known.items()
             if effect.magnitude >= max(TURN_MAGNITUDE, MAGNITUDE_SHARE * strongest)
             or abs(effect.shift) >= max(TURN_SHIFT, TURN_SHARE * largest)
+            # A turn seldom used: its few uses, unshrunk, against the others' as they are.
+            or effect.mean_shift >= max(TURN_SHIFT, TURN_SHARE * widest)
         }
 
     def translations(self) -> list[str]:
