@@ -19,7 +19,7 @@ import csv
 import math
 import os
 from array import array
-from collections.abc import Iterator
+from collections.abc import Iterator, Sequence
 from pathlib import Path
 from typing import IO
 
@@ -42,7 +42,9 @@ __all__ = [
     "RunFolder",
     "check_output_file",
     "check_output_folder",
+    "check_outputs_apart",
     "run_outputs",
+    "same_file",
 ]
 
 RUN_OUTPUTS = (
@@ -134,6 +136,51 @@ def check_output_file(path: str | os.PathLike[str], *, option: str) -> Path:
     if problem is not None:
         raise ConfigError(f"{option} {shown(text)}: cannot write the file there: {shown(problem)}")
     return target
+
+
+def same_file(a: str | os.PathLike[str], b: str | os.PathLike[str]) -> bool:
+    """Whether ``a`` and ``b`` name one file.
+
+    They do when they are one path once ``..`` and symbolic links are resolved (whether or not
+    the file exists yet), or when both exist and are one file (a hard link: the same device and
+    inode).
+    """
+    if os.path.realpath(a) == os.path.realpath(b):
+        return True
+    try:
+        return os.path.samefile(a, b)
+    except (OSError, ValueError):  # one of them does not exist (or cannot be looked at)
+        return False
+
+
+def check_outputs_apart(
+    outputs: Sequence[tuple[str, str | os.PathLike[str]]],
+    inputs: Sequence[tuple[str, str | os.PathLike[str]]] = (),
+) -> None:
+    """Refuse an output that is one of the command's inputs, or another of its outputs.
+
+    Args:
+        outputs: ``(option, path)`` of each output, ``("--model-out", "m.json")``.
+        inputs: ``(what, path)`` of each input file, ``("the input log", "run.jsonl")``.
+
+    Raises:
+        ConfigError: one line naming the output's option and path and the file it would replace.
+    """
+    for k, (option, path) in enumerate(outputs):
+        for what, source in inputs:
+            if same_file(path, source):
+                spelled = os.fspath(source)
+                also = "" if os.fspath(path) == spelled else f" ({shown(spelled)})"
+                raise ConfigError(
+                    f"{option} {shown(os.fspath(path))}: is {what}{also}; an output never "
+                    "replaces an input, give another file"
+                )
+        for other, other_path in outputs[k + 1 :]:
+            if same_file(path, other_path):
+                raise ConfigError(
+                    f"{option} {shown(os.fspath(path))}: is also {other} "
+                    f"{shown(os.fspath(other_path))}; give each output its own file"
+                )
 
 
 class RunFolder:

@@ -110,3 +110,29 @@ def test_unwritable_model_out_is_an_error(
     assert (
         "--model-out" in (err := capsys.readouterr().err) and "cannot write the file there" in err
     )
+
+
+def test_model_out_onto_the_log_or_the_model_in_is_refused_before_the_work(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    # Issue 32: the input is often the only copy; no spelling of it is an output.
+    log = write_lines(tmp_path / "log.jsonl", log_lines(FIG3))
+    original = log.read_bytes()
+    (tmp_path / "linked.jsonl").symlink_to(log)
+    (tmp_path / "hard.jsonl").hardlink_to(log)
+    (tmp_path / "sub").mkdir()
+    for spelled in (log, tmp_path / "sub" / ".." / "log.jsonl", tmp_path / "linked.jsonl"):
+        assert run(["learn", str(log), "--model-out", str(spelled)]) == 2
+        captured = capsys.readouterr()
+        assert captured.out == "" and captured.err.count("\n") == 1, captured
+        assert f"--model-out {spelled}: is the input log" in captured.err
+    assert run(["learn", str(tmp_path / "hard.jsonl"), "--model-out", str(log)]) == 2
+    assert f"is the input log ({tmp_path / 'hard.jsonl'})" in capsys.readouterr().err
+    assert log.read_bytes() == original
+    model = tmp_path / "model.json"
+    assert run(["learn", str(log), "--model-out", str(model)]) == 0
+    capsys.readouterr()
+    saved = model.read_bytes()
+    assert run(["learn", str(log), "--model-in", str(model), "--model-out", str(model)]) == 2
+    assert f"--model-out {model}: is the --model-in model" in capsys.readouterr().err
+    assert model.read_bytes() == saved and log.read_bytes() == original

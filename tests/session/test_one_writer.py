@@ -179,6 +179,46 @@ def test_model_out_onto_one_of_the_runs_outputs_is_refused_before_the_work(
         assert code == 2 and "is the run's own model.json" in err[0], err
 
 
+def test_no_input_of_a_run_is_one_of_its_outputs(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    # Issue 32: the config and the saved state read are never replaced by the run.
+    out = tmp_path / "out"
+    code, _ = sbl_run(
+        ["--out", str(out), "--model-out", str(tmp_path / "state.json"), *SHORT], capsys
+    )
+    assert code == 0
+    state = tmp_path / "state.json"
+    config = tmp_path / "arena.toml"
+    config.write_text("# the arena as it is\n")
+    (tmp_path / "hard.toml").hardlink_to(config)
+    before = {p: p.read_bytes() for p in (state, config, out / "model.json")}
+    cases = [
+        (["--config", str(config), "--model-out", str(config)], "--model-out", "is the --config"),
+        (
+            ["--config", str(config), "--model-out", str(tmp_path / "hard.toml")],
+            "--model-out",
+            "is the --config",
+        ),
+        (["--model-in", str(state), "--model-out", str(state)], "--model-out", "is the --model-in"),
+        (
+            ["--model-in", str(out / "model.json")],
+            f"--out {out}: {out / 'model.json'}",
+            "is the --model-in",
+        ),
+        (
+            ["--model-in", str(tmp_path / "out" / ".." / "out" / "log.jsonl")],
+            "--out",
+            "is the --model-in",
+        ),
+    ]
+    for argv, option, what in cases:
+        code, err = sbl_run(["--out", str(out), *argv, *SHORT], capsys)
+        assert code == 2 and len(err) == 1, err
+        assert err[0].startswith(f"sbl: error: {option}") and what in err[0], err
+    assert {p: p.read_bytes() for p in before} == before
+
+
 def test_model_json_has_one_rule_a_line_and_loads_as_a_model(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:

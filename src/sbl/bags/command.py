@@ -10,9 +10,8 @@ from __future__ import annotations
 import json
 import os
 import re
-import secrets
 from collections.abc import Callable, Iterable, Iterator, Mapping
-from contextlib import contextmanager
+from contextlib import contextmanager, suppress
 from pathlib import Path
 from typing import Any, Final, TypeVar
 
@@ -21,14 +20,21 @@ import click
 from sbl.adapters import parse_palette
 from sbl.bags.convert import BagConversion, BagSettings
 from sbl.bags.decode import CommandThresholds
+from sbl.bags.topics import bag_files, is_bag_path
 from sbl.errors import ConfigError
-from sbl.io import named_os_error
+from sbl.io import Staging, create_temporary, named_os_error, shown
 from sbl.learner import Learner, replay, rule_line
 from sbl.learner.listing import learned_json, learned_line
-from sbl.runfiles import check_output_file
+from sbl.runfiles import check_output_file, check_outputs_apart
 from sbl.runlog import LogEntry, LogWriter
 
-__all__ = ["BAG_OPTION_NAMES", "bag_options", "bag_options_given", "learn_bag"]
+__all__ = [
+    "BAG_OPTION_NAMES",
+    "bag_options",
+    "bag_options_given",
+    "check_learn_paths",
+    "learn_bag",
+]
 
 F = TypeVar("F", bound=Callable[..., Any])
 
@@ -155,17 +161,18 @@ def _settings(options: Mapping[str, Any]) -> BagSettings:
 
 
 @contextmanager
-def _streamed_log(path: Path | None) -> Iterator[Callable[[LogEntry], None] | None]:
-    # Lines go to a temporary file beside `path`, renamed into place only if all went well;
-    # a failure to write names `path`, the file the user asked for.
+def _staged_log(path: Path | None, stage: Staging) -> Iterator[Callable[[LogEntry], None] | None]:
+    # Lines go to a temporary file beside `path` (made exclusively, never through a symbolic
+    # link), staged for `path` once the block ends well; a failure to write names `path`.
     if path is None:
         yield None
         return
-    temporary = path.parent / f".{path.name}.{secrets.token_hex(6)}.tmp"
     try:
-        writer = LogWriter(temporary)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        fd, temporary = create_temporary(path.parent, path.name)
     except OSError as exc:
         raise named_os_error(exc, str(path)) from None
+    writer = LogWriter(temporary, handle=os.fdopen(fd, "w", encoding="utf-8", newline=""))
 
     def write(entry: LogEntry) -> None:
         try:
@@ -175,14 +182,51 @@ def _streamed_log(path: Path | None) -> Iterator[Callable[[LogEntry], None] | No
 
     try:
         yield write
-        writer.close()
         try:
-            os.replace(temporary, path)
+            writer.close()
         except OSError as exc:
             raise named_os_error(exc, str(path)) from None
-    finally:
-        writer.close()
+        stage.adopt(temporary, path)
+    except BaseException:
+        with suppress(OSError):
+            writer.close()
         temporary.unlink(missing_ok=True)
+        raise
+
+
+def check_learn_paths(
+    source: Path, *, model_in: Path | None, model_out: Path | None, log_out: Path | None
+) -> None:
+    """Check ``sbl learn``'s outputs before any work: each writable, none an input or another.
+
+    ``source`` is the log or the bag read (every file of a bag folder counts as an input, each
+    checked to be a regular file, :func:`~sbl.bags.topics.bag_files`).
+
+    Raises:
+        ConfigError: an output cannot be written, is (through ``..``, symbolic or hard links) the
+            log, a file of the bag, the ``--model-in`` model, or the other output.
+        BagError: a file of the bag is not a regular file.
+    """
+    given = (("--log-out", log_out), ("--model-out", model_out))
+    outputs = [(option, path) for option, path in given if path is not None]
+    for option, path in outputs:
+        check_output_file(path, option=option)
+    inputs: list[tuple[str, Path]] = []
+    if is_bag_path(source):
+        inputs = [
+            (
+                "the input bag"
+                if file == source
+                else f"the file {shown(file.name)} of the input bag {shown(str(source))}",
+                file,
+            )
+            for file in bag_files(source)
+        ]
+    else:
+        inputs = [("the input log", source)]
+    if model_in is not None:
+        inputs.append(("the --model-in model", model_in))
+    check_outputs_apart(outputs, inputs)
 
 
 def _tee(
@@ -205,26 +249,30 @@ def learn_bag(
 ) -> None:
     """Learn from ``bag`` read with the bag ``options``; print as ``sbl learn LOG`` does.
 
-    Nothing is written unless everything succeeded: ``--log-out`` streams to a temporary file,
-    renamed into place at the end, and ``--model-out`` is written last.
+    Nothing is written unless everything succeeded, and then both outputs together: ``--log-out``
+    streams to a temporary file and ``--model-out`` is staged beside it (:class:`sbl.io.Staging`);
+    both are renamed into place only once both are whole, so a failure (a full disk) leaves the
+    previous files exactly as they were. Every output is checked first
+    (:func:`check_learn_paths`).
 
     Raises:
         BagError: the bag cannot be learned from.
         ConfigError: an option's value is wrong.
     """
     log_out: Path | None = options.get("log_out")
-    for path, option in ((model_out, "--model-out"), (log_out, "--log-out")):
-        if path is not None:
-            check_output_file(path, option=option)  # before the work, not after it
+    # Before the work, not after it.
+    check_learn_paths(bag, model_in=model_in, model_out=model_out, log_out=log_out)
     settings = _settings(options)
     learner = Learner.load(model_in) if model_in is not None else Learner()
     conversion = BagConversion(bag, settings)
-    with _streamed_log(log_out) as write:
-        replay(learner, _tee(conversion.entries(), write))
-    report = conversion.report
-    assert report is not None  # entries() ran to its end
-    if model_out is not None:
-        learner.save(model_out)
+    with Staging() as stage:
+        with _staged_log(log_out, stage) as write:
+            replay(learner, _tee(conversion.entries(), write))
+        report = conversion.report
+        assert report is not None  # entries() ran to its end
+        if model_out is not None:
+            stage.write_text(model_out, learner.dumps())
+        stage.commit()  # both outputs in place together, once both are whole
     # The output of `sbl learn LOG.jsonl` (sbl.cli.learn_cmd), and what the bag held.
     if as_json:
         obj = {**learned_json(learner, ascii=as_ascii), "bag": report.to_json()}

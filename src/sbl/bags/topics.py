@@ -14,14 +14,16 @@ True
 from __future__ import annotations
 
 import os
+import stat
 import struct
 from collections.abc import Iterator, Mapping
 from contextlib import contextmanager
 from dataclasses import dataclass
-from pathlib import Path
+from pathlib import Path, PurePath
 from typing import Any, Final
 
 from sbl.bags.errors import BagError
+from sbl.io import read_bytes, shown
 
 __all__ = [
     "BAG_SUFFIXES",
@@ -29,6 +31,7 @@ __all__ = [
     "IMAGE",
     "RANGE",
     "TopicKind",
+    "bag_files",
     "bag_source",
     "choose_topic",
     "is_bag_path",
@@ -89,6 +92,71 @@ def is_bag_path(path: str | os.PathLike[str]) -> bool:
     return found.is_dir() or found.suffix in BAG_SUFFIXES
 
 
+_STORAGE: Final = frozenset({".mcap", ".db3"})
+
+
+def _regular(path: Path, what: str) -> bool:
+    # Whether ``path`` (a symbolic link followed) is a regular file: False if nothing is there;
+    # BagError if something else is (a FIFO would hang the reader, a device never end).
+    try:
+        mode = os.stat(path).st_mode
+    except FileNotFoundError:
+        return False
+    except OSError as exc:
+        raise BagError(f"{shown(str(path))}: cannot read the {what} ({exc.strerror})") from None
+    if not stat.S_ISREG(mode):
+        kind = "a folder" if stat.S_ISDIR(mode) else "not a regular file"
+        raise BagError(f"{shown(str(path))}: the {what} is {kind}; give a regular file")
+    return True
+
+
+def _named_storage(metadata: Path) -> list[Path]:
+    # The storage files a metadata.yaml names, where rosbags looks for them (by name, in the
+    # folder); none if it cannot be read (opening the bag then says why).
+    try:
+        from ruamel.yaml import YAML
+
+        text = read_bytes(metadata, what="bag metadata", error=BagError).decode("utf-8")
+        info = YAML(typ="safe").load(text)["rosbag2_bagfile_information"]
+        names = [PurePath(str(name)).name for name in info["relative_file_paths"]]
+    except BagError:
+        raise
+    except Exception:  # not ours to judge here: opening the bag reports a bad metadata
+        return []
+    return [metadata.parent / name for name in names if name not in ("", ".", "..")]
+
+
+def bag_files(path: Path) -> list[Path]:
+    """Every file of the bag at ``path``, each checked to be a regular file before it is read.
+
+    A bag file is itself; a bag folder is its ``metadata.yaml``, the storage files that names (as
+    rosbags finds them: by name, in the folder), and every other file in the folder. A FIFO, a
+    device or a folder where one of them belongs is refused before anything opens it (a FIFO
+    would wait for a writer forever).
+
+    Raises:
+        BagError: the bag, its ``metadata.yaml`` or one of its storage files is not a regular
+            file (naming it).
+    """
+    if not path.is_dir():
+        _regular(path, "bag")
+        return [path]
+    metadata = path / "metadata.yaml"
+    files = [metadata] if _regular(metadata, "bag metadata") else []
+    named = _named_storage(metadata) if files else []
+    for storage in named:
+        _regular(storage, "bag storage file")
+    try:
+        inside = sorted(path.iterdir())
+    except OSError as exc:
+        raise BagError(f"{shown(str(path))}: cannot read the bag folder ({exc.strerror})") from None
+    for entry in inside:
+        if entry.suffix in _STORAGE and entry != metadata:
+            _regular(entry, "bag storage file")
+    listed = {*files, *named}
+    return [*files, *named, *(p for p in inside if p not in listed and not p.is_dir())]
+
+
 def bag_source(path: Path) -> Path:
     """The path rosbags opens for ``path``: the folder with ``metadata.yaml``, or the one file.
 
@@ -96,11 +164,13 @@ def bag_source(path: Path) -> Path:
     ``.mcap`` or ``.db3`` file.
 
     Raises:
-        BagError: a folder that is no bag.
+        BagError: a folder that is no bag, or a file of it that is not a regular file
+            (:func:`bag_files`).
     """
+    bag_files(path)  # each a regular file, before rosbags opens one
     if not path.is_dir() or (path / "metadata.yaml").is_file():
         return path
-    storage = sorted(p for p in path.iterdir() if p.suffix in {".mcap", ".db3"} and p.is_file())
+    storage = sorted(p for p in path.iterdir() if p.suffix in _STORAGE and p.is_file())
     if len(storage) == 1:
         return storage[0]
     if not storage:

@@ -10,12 +10,11 @@ from typing import Any
 
 import click
 
-from sbl.bags.command import bag_options, bag_options_given, learn_bag
+from sbl.bags.command import bag_options, bag_options_given, check_learn_paths, learn_bag
 from sbl.bags.topics import is_bag_path
 from sbl.errors import ConfigError
 from sbl.learner import Learner, rule_line
 from sbl.learner.listing import learned_json, learned_line
-from sbl.runfiles import check_output_file
 from sbl.runlog import iter_log
 
 __all__ = ["learn"]
@@ -55,8 +54,8 @@ def learn(
         return
     if bag_options_given(bag):
         raise ConfigError(f"{bag_options_given(bag)[0]}: only for a ROS bag, and {log} is none")
-    if model_out is not None:
-        check_output_file(model_out, option="--model-out")  # before the work, not after it
+    # Before the work, not after it: writable, and neither the log nor the model read.
+    check_learn_paths(log, model_in=model_in, model_out=model_out, log_out=None)
     learner = Learner.load(model_in) if model_in is not None else Learner()
     _replay_streamed(learner, log)
     if model_out is not None:

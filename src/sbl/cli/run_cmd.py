@@ -19,7 +19,13 @@ from sbl.arena import ArenaConfig
 from sbl.errors import ConfigError
 from sbl.folderlock import LOCK_NAME
 from sbl.io import shown
-from sbl.runfiles import check_output_file, check_output_folder, run_outputs
+from sbl.runfiles import (
+    check_output_file,
+    check_output_folder,
+    check_outputs_apart,
+    run_outputs,
+    same_file,
+)
 from sbl.runner import StepRecord
 from sbl.session import (
     DWELL,
@@ -157,6 +163,18 @@ def run(
     )
     if model_out is not None:
         _check_not_an_output(model_out, out_text)
+    # No input is an output: neither the agent's state nor a file of the run replaces them.
+    inputs = [
+        (what, path)
+        for what, path in (
+            ("the --config arena config", config_path),
+            ("the --model-in state", model_in),
+        )
+        if path is not None
+    ]
+    outputs = [(f"--out {shown(out_text)}:", path) for path in run_outputs(out_text)]
+    for output in [*([("--model-out", model_out)] if model_out is not None else []), *outputs]:
+        check_outputs_apart([output], inputs)  # (the run's own files: _check_not_an_output)
     overrides: dict[str, Any] = {} if planner is None else {"planner.kind": planner}
     if dwell is not None and (env_id is not None or goal != "hidden"):
         raise ConfigError(
@@ -242,12 +260,8 @@ def run(
 
 def _check_not_an_output(model_out: Path, out: str) -> None:
     # The agent's state and the run's own files cannot share a name: one would silently lose.
-    target = model_out.resolve()
     for output in [*run_outputs(out), Path(out) / LOCK_NAME]:
-        same = output.resolve() == target
-        if not same and output.exists() and model_out.exists():
-            same = output.samefile(model_out)
-        if same:
+        if same_file(output, model_out):
             raise ConfigError(
                 f"--model-out {shown(str(model_out))}: is the run's own {output.name} in --out; "
                 "save the agent elsewhere"
