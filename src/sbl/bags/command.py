@@ -8,6 +8,7 @@ more key, ``"bag"``, with ``--json``): what the bag held and what was dropped.
 from __future__ import annotations
 
 import json
+import math
 import os
 import re
 from collections.abc import Callable, Iterable, Iterator, Mapping
@@ -55,6 +56,19 @@ BAG_OPTION_NAMES: Final[dict[str, Any]] = {
 }
 
 
+class _FiniteFloat(click.FloatRange):
+    # A float option's range, NaN and infinities refused: a NaN passes every comparison a range
+    # makes (a --linear-threshold nan made 48 commands one action), and no threshold, sector or
+    # settle time is infinite.
+    name = "float range"
+
+    def convert(self, value: Any, param: click.Parameter | None, ctx: click.Context | None) -> Any:
+        number = click.FLOAT.convert(value, param, ctx)
+        if not math.isfinite(number):
+            self.fail(f"{value} is not a finite number.", param, ctx)
+        return super().convert(number, param, ctx)
+
+
 def bag_options(command: F) -> F:
     """Add the options of ``sbl learn BAG`` to a click command (as keyword arguments)."""
     defaults = BAG_OPTION_NAMES
@@ -66,7 +80,7 @@ def bag_options(command: F) -> F:
         ),
         click.option(
             "--range-sector",
-            type=click.FloatRange(0.0, 360.0, min_open=True),
+            type=_FiniteFloat(0.0, 360.0, min_open=True),
             default=defaults["range_sector"],
             show_default=True,
             help="Degrees about straight ahead whose nearest laser return is the range.",
@@ -89,14 +103,14 @@ def bag_options(command: F) -> F:
         ),
         click.option(
             "--linear-threshold",
-            type=click.FloatRange(0.0, min_open=True),
+            type=_FiniteFloat(0.0, min_open=True),
             default=defaults["linear_threshold"],
             show_default=True,
             help="m/s of linear.x from which a command is forward or backward.",
         ),
         click.option(
             "--angular-threshold",
-            type=click.FloatRange(0.0, min_open=True),
+            type=_FiniteFloat(0.0, min_open=True),
             default=defaults["angular_threshold"],
             show_default=True,
             help="rad/s of angular.z from which a command is left or right.",
@@ -110,7 +124,7 @@ def bag_options(command: F) -> F:
         ),
         click.option(
             "--settle",
-            type=click.FloatRange(0.0),
+            type=_FiniteFloat(0.0),
             help="Take the scene after at most this many seconds after a command ends.",
         ),
         click.option(

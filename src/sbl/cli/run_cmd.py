@@ -109,8 +109,8 @@ from sbl.session import (
     "--dwell",
     type=click.IntRange(min=0),
     default=None,
-    help=f"With --goal hidden: actions spent on a found platform looking around, not counted "
-    f"[default: {DWELL}].",
+    help=f"With --goal hidden: actions spent on a found platform looking around, not counted; "
+    f"at most --max-actions [default: {DWELL}].",
 )
 @click.option("--json", "as_json", is_flag=True, help="End with one JSON summary line.")
 @click.option(
@@ -181,6 +181,9 @@ def run(
             "--dwell is the stay on a found hidden platform: it goes with --goal hidden in the "
             "arena (an --env episode ends at its reward)"
         )
+    if dwell is not None and dwell > max_actions:
+        # Dwell actions are outside the cap: bounded by it, a trial's log stays bounded too.
+        raise ConfigError(f"--dwell must be at most --max-actions ({max_actions:,}), got {dwell:,}")
     config: ArenaConfig | None = None
     if env_id is None:
         for given, name in ((palette, "--palette"), (actions_text, "--actions")):
