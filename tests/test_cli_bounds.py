@@ -2,11 +2,17 @@
 
 ``--dwell`` is at most ``--max-actions`` (dwell actions are outside the cap, so an unbounded
 dwell grew a trial's log without end); every float option refuses NaN and infinities in one
-line naming it (a NaN passes every comparison a range makes).
+line naming it (a NaN passes every comparison a range makes). ``sbl learn`` and ``sbl run``
+print on an 8-bit standard output without the rules' symbols (cp1252, a Windows pipe's): rules
+in the ASCII notation, other characters as escapes, ``--json`` still the same JSON.
 """
 
 from __future__ import annotations
 
+import json
+import os
+import subprocess
+import sys
 from pathlib import Path
 
 import pytest
@@ -70,3 +76,39 @@ def test_dwell_is_at_most_the_action_cap(
     code, _, err = _sbl([*args, "--dwell", "10"], capsys)
     assert code == 0, err
     assert (out / "log.jsonl").is_file() and not (out / INCOMPLETE).exists()
+
+
+SRC = str(Path(__file__).resolve().parents[1] / "src")
+
+
+def _sbl_in(encoding: str, *args: str) -> subprocess.CompletedProcess[bytes]:
+    env = {**os.environ, "PYTHONIOENCODING": encoding, "PYTHONPATH": SRC}
+    return subprocess.run(
+        [sys.executable, "-m", "sbl", *args], capture_output=True, env=env, timeout=300
+    )
+
+
+@pytest.mark.parametrize("encoding", ["cp1252", "latin-1"])
+def test_sbl_learn_prints_on_an_8_bit_standard_output(encoding: str, tmp_path: Path) -> None:
+    log = tmp_path / "run.jsonl"
+    log.write_text(LOG)
+    ascii_listing = _sbl_in("utf-8", "learn", str(log), "--ascii")
+    assert ascii_listing.returncode == 0 and b" -> FORWARD -> " in ascii_listing.stdout
+    done = _sbl_in(encoding, "learn", str(log))
+    assert done.returncode == 0 and done.stderr == b"", done.stderr
+    assert done.stdout == ascii_listing.stdout  # the ASCII notation, chosen by itself
+    as_json = _sbl_in(encoding, "learn", str(log), "--json")
+    assert as_json.returncode == 0 and as_json.stderr == b"", as_json.stderr
+    unicode_json = _sbl_in("utf-8", "learn", str(log), "--json")
+    assert b"\\u2192" in as_json.stdout  # escaped in the JSON string, and the same value
+    assert json.loads(as_json.stdout.decode(encoding)) == json.loads(unicode_json.stdout)
+    assert "\u2192" in json.loads(unicode_json.stdout)["rules"][0]["text"]
+
+
+def test_sbl_run_prints_paths_on_an_8_bit_standard_output(tmp_path: Path) -> None:
+    out = tmp_path / "run \u2184\U0001f600"
+    done = _sbl_in("cp1252", "run", "--trials", "1", "--max-actions", "20", "--out", str(out))
+    assert done.returncode == 0 and b"Traceback" not in done.stderr, done.stderr
+    assert (out / "rules.txt").is_file()
+    spelled = str(tmp_path).encode("cp1252") + b"/run \\u2184\\ud83d\\ude00/rules.txt"
+    assert b"    rules: " + spelled + b"\n" in done.stdout

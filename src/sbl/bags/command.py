@@ -11,6 +11,7 @@ import json
 import math
 import os
 import re
+import sys
 from collections.abc import Callable, Iterable, Iterator, Mapping
 from contextlib import contextmanager, suppress
 from pathlib import Path
@@ -24,8 +25,8 @@ from sbl.bags.decode import CommandThresholds
 from sbl.bags.topics import bag_files, is_bag_path
 from sbl.errors import ConfigError
 from sbl.io import Staging, create_temporary, named_os_error, shown
-from sbl.learner import Learner, replay, rule_line
-from sbl.learner.listing import learned_json, learned_line
+from sbl.learner import Learner, replay
+from sbl.learner.listing import learned_json, learned_line, rule_lines
 from sbl.runfiles import check_output_file, check_outputs_apart
 from sbl.runlog import LogEntry, LogWriter
 
@@ -292,7 +293,7 @@ def learn_bag(
         obj = {**learned_json(learner, ascii=as_ascii), "bag": report.to_json()}
         click.echo(json.dumps(obj, ensure_ascii=False))
         return
-    for rule in learner.rules:
-        click.echo(rule_line(rule, ascii=as_ascii))
+    for line in rule_lines(learner, ascii=as_ascii, encoding=getattr(sys.stdout, "encoding", None)):
+        click.echo(line)
     click.echo(learned_line(learner))
     click.echo(report.line())

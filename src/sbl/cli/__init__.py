@@ -12,8 +12,10 @@ not finish stays marked ``INCOMPLETE``; the exit status is 143.
 
 from __future__ import annotations
 
+import codecs
 import errno
 import importlib
+import io
 import os
 import sys
 import warnings
@@ -137,12 +139,51 @@ def _error(line: str, status: int = 2) -> None:
     sys.exit(status)
 
 
+def _escapes(exc: UnicodeError) -> tuple[str, int]:
+    # What standard output's encoding cannot write, as \uXXXX escapes (a character beyond the
+    # BMP as its UTF-16 pair): a path stays readable, and a --json line stays the same JSON.
+    if not isinstance(exc, UnicodeEncodeError):
+        raise exc
+    parts = []
+    for char in exc.object[exc.start : exc.end]:
+        code = ord(char)
+        if code > 0xFFFF:
+            code -= 0x10000
+            parts.append(f"\\u{0xD800 + (code >> 10):04x}\\u{0xDC00 + (code & 0x3FF):04x}")
+        else:
+            parts.append(f"\\u{code:04x}")
+    return "".join(parts), exc.end
+
+
+@contextmanager
+def _any_encoding(stream: Any) -> Iterator[None]:
+    # Standard output in an encoding without the arrow or an accent (cp1252, ASCII) writes what
+    # it cannot as escapes instead of failing; as it was, after the command.
+    errors = getattr(stream, "errors", None)
+    if errors != "strict" or not isinstance(stream, io.TextIOWrapper):
+        yield
+        return
+    try:
+        "\u2192\U0001f600".encode(stream.encoding)
+        yield  # a Unicode encoding: nothing to escape
+        return
+    except (UnicodeEncodeError, LookupError):
+        pass
+    codecs.register_error("sbl-escape", _escapes)  # (again: the same handler)
+    stream.reconfigure(errors="sbl-escape")
+    try:
+        yield
+    finally:
+        with suppress(ValueError, OSError):  # closed, or its last flush failed
+            stream.reconfigure(errors=errors)
+
+
 def main(argv: list[str] | None = None) -> Any:
     """Entry point of the ``sbl`` console script."""
     stdout = sys.stdout
     sys.stdout = _NamedStdout(stdout)
     try:
-        with sigterm_unwinds(), _one_line_warnings():
+        with sigterm_unwinds(), _one_line_warnings(), _any_encoding(stdout):
             result = cli.main(args=argv, prog_name="sbl", standalone_mode=False)
             sys.stdout.flush()
             return result

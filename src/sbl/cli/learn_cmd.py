@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import sys
 from collections import deque
 from itertools import pairwise
 from pathlib import Path
@@ -13,8 +14,8 @@ import click
 from sbl.bags.command import bag_options, bag_options_given, check_learn_paths, learn_bag
 from sbl.bags.topics import is_bag_path
 from sbl.errors import ConfigError
-from sbl.learner import Learner, rule_line
-from sbl.learner.listing import learned_json, learned_line
+from sbl.learner import Learner
+from sbl.learner.listing import learned_json, learned_line, rule_lines
 from sbl.runlog import iter_log
 
 __all__ = ["learn"]
@@ -68,8 +69,8 @@ def learn(
         }
         click.echo(json.dumps(obj, ensure_ascii=False))
         return
-    for rule in learner.rules:
-        click.echo(rule_line(rule, ascii=as_ascii))
+    for line in rule_lines(learner, ascii=as_ascii, encoding=getattr(sys.stdout, "encoding", None)):
+        click.echo(line)
     click.echo(
         learned_line(learner)
         + (f", {learner.capped_count} refused by the rule cap" if learner.capped_count else "")
