@@ -24,13 +24,37 @@ import numpy as np
 
 from sbl.errors import ConfigError
 
-__all__ = ["LEGACY_KEYS", "derive", "sequence"]
+__all__ = ["LEGACY_KEYS", "MAX_SEED", "checked_seed", "derive", "sequence"]
+
+MAX_SEED = 2**63 - 1
+"""The largest seed ``sbl`` takes (``sbl run --seed``, an agent's, an arena's ``reset``)."""
 
 LEGACY_KEYS: dict[str, int] = {
     "visible starts": 7,
     "hidden starts": 11,
 }
 """Purposes whose key is a fixed small number (``sbl run``'s start poses), not a CRC-32."""
+
+
+def checked_seed(seed: object, *, where: str) -> int:
+    """``seed`` as an ``int`` if it is an integer from 0 to :data:`MAX_SEED`.
+
+    >>> checked_seed(np.int64(3), where="SblAgent")
+    3
+    >>> checked_seed(-1, where="SblAgent")
+    Traceback (most recent call last):
+    sbl.errors.ConfigError: SblAgent: seed must be between 0 and 2**63 - 1, got -1
+
+    Raises:
+        TypeError: ``seed`` is not an integer (a bool, a float, a string), naming ``where``.
+        ConfigError: ``seed`` is negative or beyond :data:`MAX_SEED`.
+    """
+    if isinstance(seed, bool) or not isinstance(seed, int | np.integer):
+        raise TypeError(f"{where}: seed must be an integer, got {type(seed).__name__}")
+    value = int(seed)
+    if not 0 <= value <= MAX_SEED:
+        raise ConfigError(f"{where}: seed must be between 0 and 2**63 - 1, got {value}")
+    return value
 
 
 def _key(purpose: str) -> int:

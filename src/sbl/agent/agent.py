@@ -39,6 +39,7 @@ from sbl.learner import Learner
 from sbl.learner.model_io import MAX_MODEL_BYTES
 from sbl.percepts import Scene
 from sbl.planner import FeatureScales, goal_distance, scene_distance
+from sbl.seeds import checked_seed
 
 #: Builds, from a step's ``info``, the predictor the planner uses instead of the learned model
 #: (benchmarks plug in the true next scene to measure the planner apart from the model).
@@ -83,9 +84,20 @@ class SblAgent:
         config: AgentConfig | None = None,
         predictor: PredictorFactory | None = None,
     ) -> None:
+        # What the state reader (from_json) refuses is refused here too: what is saved loads.
+        checked_seed(seed, where="SblAgent")
+        if isinstance(action_names, str | bytes) or not isinstance(action_names, Collection):
+            kind = type(action_names).__name__
+            raise TypeError(f"SblAgent: action_names must be a sequence of names, got {kind}")
         if not action_names:
             raise ConfigError("SblAgent needs at least one action")
         self.actions: tuple[str, ...] = tuple(action_names)
+        for k, name in enumerate(self.actions):
+            if not isinstance(name, str):
+                raise TypeError(f"SblAgent: action_names[{k}] must be a string, got {name!r}")
+            if not name or name in self.actions[:k]:
+                why = "is empty" if not name else "is given twice"
+                raise ConfigError(f"SblAgent: action_names[{k}] {name!r} {why}")
         self.config = config or GENERAL_AGENT
         self.learner = Learner(self.config.learner)
         self.scales = FeatureScales()
