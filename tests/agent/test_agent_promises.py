@@ -34,9 +34,9 @@ ACTIONS = ["forward", "backward", "left", "right"]
 def test_action_names_the_reader_would_refuse_are_refused(
     names: Any, error: type[Exception], message: str
 ) -> None:
-    for build in (lambda: build_agent(names, seed=0), lambda: SblAgent(names, seed=0)):
+    for build in (build_agent, SblAgent):
         with pytest.raises(error) as raised:
-            build()
+            build(names, seed=0)
         assert message in str(raised.value) and "\n" not in str(raised.value)
     if isinstance(names, list) and names:
         # The reader refuses the same names in a saved state: nothing built could not reload.
@@ -67,12 +67,11 @@ def test_a_seed_out_of_range_or_not_an_integer_is_refused(
 
 def test_what_is_built_saves_and_loads_exactly() -> None:
     names = ["avancer", "reculer", "gauche \u2190", "droite"]
-    for seed in (0, np.int64(7), 2**63 - 1):
+    numpy_seed: Any = np.int64(7)  # what a seed drawn with numpy is
+    for seed in (0, numpy_seed, 2**63 - 1):
         agent = build_agent(names, seed=seed, preset="arena")
         state = agent.to_json()
         again = SblAgent.from_json(state)
         assert again.actions == tuple(names) and again.to_json() == state
     # A numpy integer seed is the same seed as the int.
-    assert (
-        build_agent(ACTIONS, seed=np.int64(7)).to_json() == build_agent(ACTIONS, seed=7).to_json()
-    )
+    assert build_agent(ACTIONS, seed=numpy_seed).to_json() == build_agent(ACTIONS, seed=7).to_json()
