@@ -1,5 +1,5 @@
 # ruff: noqa: E501  (the cases are long literal inputs, clearer on one line each)
-"""Every family of bad input of issues 12 and 22, tried on the real command line: exit 2, one line?
+"""Every family of bad input of issues 12, 22 and 32, tried on the real command line: exit 2, one line?
 
 Run: ``python benchmarks/bad_inputs.py``. Prints a Markdown table, one row a case: the family,
 the case, the exit status, whether it ended as promised (status 2, one line on standard error,
@@ -8,7 +8,11 @@ this process and must raise an ``SblError`` or a ``TypeError`` of one line. Issu
 that are not an exit 2 (a second writer refused while the first goes on, a planted symbolic link
 not followed, a failed run leaving the previous one byte for byte, a mode kept, a byte order
 mark accepted, a warning line) are checked by the functions of the second table. The closing
-lines count the cases tried and handled by family. The regression tests of each family are in
+lines count the cases tried and handled by family. Issue 32 adds the families "input is output"
+(``sbl learn`` and ``sbl run`` refusing an output that is an input, through ``..``, symbolic and
+hard links), "bounds" (``--dwell`` at most ``--max-actions``, NaN and infinities in the float
+options), a FIFO where a bag or one of its files belongs, the library's agent builders, and two
+promises: a cp1252 standard output, and a failed ``sbl learn`` keeping an earlier model. The regression tests of each family are in
 ``tests/`` (``test_run_outputs.py``, ``test_one_writer.py``, ``test_bounded_reading.py``,
 ``test_cli_one_line.py``, ``test_learner_inputs.py``, ``test_fuzz.py``, ...).
 """
@@ -28,6 +32,7 @@ from pathlib import Path
 
 import numpy as np
 
+from sbl.agent import SblAgent, build_agent
 from sbl.arena import ArenaEnv
 from sbl.errors import SblError
 from sbl.io import atomic_write_text, shown
@@ -453,6 +458,130 @@ cases += [
 ]
 
 
+# -- issue 32 ---------------------------------------------------------------------------------
+# No input is an output (refused before the bag is opened, so a stand-in bag serves), bounds,
+# a FIFO where a bag or one of its files belongs.
+w("fake.bag", "a stand-in: the refusal comes before the bag is read\n")
+(D / "bagdir").mkdir()
+w("bagdir/metadata.yaml", "rosbag2_bagfile_information:\n  relative_file_paths: [walk_0.mcap]\n")
+w("bagdir/walk_0.mcap", "a stand-in\n")
+(D / "hard.jsonl").hardlink_to(D / "ok.jsonl")
+(D / "linked.jsonl").symlink_to(D / "ok.jsonl")
+(D / "hard.mcap").hardlink_to(D / "bagdir" / "walk_0.mcap")
+Learner().save(D / "m32.json")
+w("c32.toml", "# the built-in arena\n")
+os.mkfifo(D / "fifo.bag")
+(D / "fifobag").mkdir()
+os.mkfifo(D / "fifobag" / "metadata.yaml")
+(D / "fifomcap").mkdir()
+w("fifomcap/metadata.yaml", "rosbag2_bagfile_information:\n  relative_file_paths: [a.mcap]\n")
+os.mkfifo(D / "fifomcap" / "a.mcap")
+ok_log = str(D / "ok.jsonl")
+HIDDEN = ["run", "--goal", "hidden", "--trials", "1", "--max-actions", "300"]
+cases += [
+    ("input is output", "learn LOG --model-out LOG", ["learn", ok_log, "--model-out", ok_log]),
+    (
+        "input is output",
+        "learn LOG --model-out LOG via ..",
+        ["learn", ok_log, "--model-out", str(D / "adir.json" / ".." / "ok.jsonl")],
+    ),
+    (
+        "input is output",
+        "learn LOG --model-out a symlink to LOG",
+        ["learn", ok_log, "--model-out", str(D / "linked.jsonl")],
+    ),
+    (
+        "input is output",
+        "learn LOG --model-out a hard link to LOG",
+        ["learn", ok_log, "--model-out", str(D / "hard.jsonl")],
+    ),
+    (
+        "input is output",
+        "learn --model-in M --model-out M",
+        ["learn", ok_log, "--model-in", str(D / "m32.json"), "--model-out", str(D / "m32.json")],
+    ),
+    (
+        "input is output",
+        "learn BAG --model-out BAG",
+        ["learn", str(D / "fake.bag"), "--model-out", str(D / "fake.bag")],
+    ),
+    (
+        "input is output",
+        "learn BAG --log-out BAG",
+        ["learn", str(D / "fake.bag"), "--log-out", str(D / "fake.bag")],
+    ),
+    (
+        "input is output",
+        "learn FOLDER --log-out FOLDER/metadata.yaml",
+        ["learn", str(D / "bagdir"), "--log-out", str(D / "bagdir" / "metadata.yaml")],
+    ),
+    (
+        "input is output",
+        "learn FOLDER --model-out a hard link to its storage file",
+        ["learn", str(D / "bagdir"), "--model-out", str(D / "hard.mcap")],
+    ),
+    (
+        "input is output",
+        "learn BAG --log-out X --model-out X",
+        ["learn", str(D / "fake.bag"), "--log-out", str(D / "x32"), "--model-out", str(D / "x32")],
+    ),
+    (
+        "input is output",
+        "run --config C --model-out C",
+        [
+            "run",
+            "--config",
+            str(D / "c32.toml"),
+            "--model-out",
+            str(D / "c32.toml"),
+            "--out",
+            str(D / "o32"),
+        ],
+    ),
+    (
+        "input is output",
+        "run --model-in S --model-out S",
+        [
+            "run",
+            "--model-in",
+            str(D / "state.json"),
+            "--model-out",
+            str(D / "state.json"),
+            "--out",
+            str(D / "o32"),
+        ],
+    ),
+    (
+        "input is output",
+        "run --model-in OUT/model.json --out OUT",
+        ["run", "--model-in", str(D / "base" / "model.json"), "--out", str(D / "base")],
+    ),
+    (
+        "bounds",
+        "--dwell 301 > --max-actions 300",
+        [*HIDDEN, "--dwell", "301", "--out", str(D / "o33")],
+    ),
+    ("bounds", "--dwell 10^12", [*HIDDEN, "--dwell", "1000000000000", "--out", str(D / "o33")]),
+    (
+        "bounds",
+        "--linear-threshold nan",
+        ["learn", str(D / "fake.bag"), "--linear-threshold", "nan"],
+    ),
+    (
+        "bounds",
+        "--angular-threshold inf",
+        ["learn", str(D / "fake.bag"), "--angular-threshold", "inf"],
+    ),
+    ("bounds", "--range-sector nan", ["learn", str(D / "fake.bag"), "--range-sector", "nan"]),
+    ("bounds", "--range-sector -inf", ["learn", str(D / "fake.bag"), "--range-sector", "-inf"]),
+    ("bounds", "--settle nan", ["learn", str(D / "fake.bag"), "--settle", "nan"]),
+    ("bounds", "--settle 1e400", ["learn", str(D / "fake.bag"), "--settle", "1e400"]),
+    ("special files", "bag a FIFO", ["learn", str(D / "fifo.bag")]),
+    ("special files", "bag folder's metadata.yaml a FIFO", ["learn", str(D / "fifobag")]),
+    ("special files", "bag folder's storage file a FIFO", ["learn", str(D / "fifomcap")]),
+]
+
+
 def _full_disk() -> None:
     resource.setrlimit(resource.RLIMIT_FSIZE, (20000, 20000))
 
@@ -505,6 +634,13 @@ lib = [
     ("reset(seed=2**70)", lambda: ArenaEnv().reset(seed=2**70)),
     ("step before reset", lambda: ArenaEnv().step(0)),
     ("step after close", lambda: (lambda e: (e.reset(seed=0), e.close(), e.step(0)))(ArenaEnv())),
+    ('build_agent(["f", "f"])', lambda: build_agent(["f", "f"], seed=0)),
+    ('build_agent(["f", ""])', lambda: build_agent(["f", ""], seed=0)),
+    ('build_agent(["f", 3])', lambda: build_agent(["f", 3], seed=0)),
+    ('build_agent("forward")', lambda: build_agent("forward", seed=0)),
+    ("build_agent(seed=-1)", lambda: build_agent(["f", "l"], seed=-1)),
+    ("build_agent(seed=1.5)", lambda: build_agent(["f", "l"], seed=1.5)),
+    ('SblAgent(seed="3")', lambda: SblAgent(["f", "l"], seed="3")),
 ]
 tally: Counter[tuple[str, bool]] = Counter((family, ok) for family, _, _, _, ok, _ in rows)
 for what, call in lib:
@@ -708,6 +844,64 @@ def numpy_seed():
     return True, "reset(seed=np.int64(3)) accepted"
 
 
+def cp1252_stdout():
+    env = {**os.environ, "PYTHONIOENCODING": "cp1252"}
+    text = subprocess.run(
+        [sys.executable, "-m", "sbl", "learn", str(D / "ok.jsonl")],
+        capture_output=True,
+        env=env,
+        timeout=300,
+    )
+    as_json = subprocess.run(
+        [sys.executable, "-m", "sbl", "learn", str(D / "ok.jsonl"), "--json"],
+        capture_output=True,
+        env=env,
+        timeout=300,
+    )
+    run = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "sbl",
+            "run",
+            "--trials",
+            "1",
+            "--max-actions",
+            "5",
+            "--out",
+            str(D / "o\u2184\U0001f600"),
+        ],
+        capture_output=True,
+        env=env,
+        timeout=300,
+    )
+    ok = all(
+        done.returncode == 0 and b"Traceback" not in done.stderr for done in (text, as_json, run)
+    )
+    ok = ok and b"->" in text.stdout and bool(json.loads(as_json.stdout.decode("cp1252"))["rules"])
+    return (
+        ok,
+        f"exits {text.returncode}, {as_json.returncode}, {run.returncode}; the rules in the ASCII notation",
+    )
+
+
+def learn_staged():
+    # A failed sbl learn (here: an output folder that cannot be written, after the checks pass)
+    # leaves an earlier --model-out as it was; a good one writes it.
+    model = D / "kept.json"
+    model.write_text("the previous model\n")
+    done = sbl(
+        "learn",
+        w("bad32.jsonl", '{"scene": {}, "action": "f"}\n{"scene": 1}\n'),
+        "--model-out",
+        str(model),
+    )
+    return (
+        done.returncode == 2 and model.read_text() == "the previous model\n",
+        done.stderr.strip()[:100],
+    )
+
+
 promises = [
     (
         "one writer",
@@ -729,6 +923,8 @@ promises = [
     ("one line", "sbl learn > /dev/full", full_stdout),
     ("nothing silent", "model of actions the agent lacks: one warning", foreign_actions_warned),
     ("library", "reset(seed=np.int64(3))", numpy_seed),
+    ("encodings", "sbl learn and sbl run on a cp1252 standard output", cp1252_stdout),
+    ("all or nothing", "a failed sbl learn keeps the previous --model-out", learn_staged),
 ]
 print()
 print("| family | promise | as promised | detail |")
