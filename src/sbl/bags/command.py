@@ -8,11 +8,12 @@ more key, ``"bag"``, with ``--json``): what the bag held and what was dropped.
 from __future__ import annotations
 
 import json
+import math
 import os
 import re
-import secrets
+import sys
 from collections.abc import Callable, Iterable, Iterator, Mapping
-from contextlib import contextmanager
+from contextlib import contextmanager, suppress
 from pathlib import Path
 from typing import Any, Final, TypeVar
 
@@ -21,14 +22,21 @@ import click
 from sbl.adapters import parse_palette
 from sbl.bags.convert import BagConversion, BagSettings
 from sbl.bags.decode import CommandThresholds
+from sbl.bags.topics import bag_files, is_bag_path
 from sbl.errors import ConfigError
-from sbl.io import named_os_error
-from sbl.learner import Learner, replay, rule_line
-from sbl.learner.listing import learned_json, learned_line
-from sbl.runfiles import check_output_file
+from sbl.io import Staging, create_temporary, named_os_error, shown
+from sbl.learner import Learner, replay
+from sbl.learner.listing import learned_json, learned_line, rule_lines
+from sbl.runfiles import check_output_file, check_outputs_apart
 from sbl.runlog import LogEntry, LogWriter
 
-__all__ = ["BAG_OPTION_NAMES", "bag_options", "bag_options_given", "learn_bag"]
+__all__ = [
+    "BAG_OPTION_NAMES",
+    "bag_options",
+    "bag_options_given",
+    "check_learn_paths",
+    "learn_bag",
+]
 
 F = TypeVar("F", bound=Callable[..., Any])
 
@@ -49,6 +57,19 @@ BAG_OPTION_NAMES: Final[dict[str, Any]] = {
 }
 
 
+class _FiniteFloat(click.FloatRange):
+    # A float option's range, NaN and infinities refused: a NaN passes every comparison a range
+    # makes (a --linear-threshold nan made 48 commands one action), and no threshold, sector or
+    # settle time is infinite.
+    name = "float range"
+
+    def convert(self, value: Any, param: click.Parameter | None, ctx: click.Context | None) -> Any:
+        number = click.FLOAT.convert(value, param, ctx)
+        if not math.isfinite(number):
+            self.fail(f"{value} is not a finite number.", param, ctx)
+        return super().convert(number, param, ctx)
+
+
 def bag_options(command: F) -> F:
     """Add the options of ``sbl learn BAG`` to a click command (as keyword arguments)."""
     defaults = BAG_OPTION_NAMES
@@ -60,7 +81,7 @@ def bag_options(command: F) -> F:
         ),
         click.option(
             "--range-sector",
-            type=click.FloatRange(0.0, 360.0, min_open=True),
+            type=_FiniteFloat(0.0, 360.0, min_open=True),
             default=defaults["range_sector"],
             show_default=True,
             help="Degrees about straight ahead whose nearest laser return is the range.",
@@ -83,14 +104,14 @@ def bag_options(command: F) -> F:
         ),
         click.option(
             "--linear-threshold",
-            type=click.FloatRange(0.0, min_open=True),
+            type=_FiniteFloat(0.0, min_open=True),
             default=defaults["linear_threshold"],
             show_default=True,
             help="m/s of linear.x from which a command is forward or backward.",
         ),
         click.option(
             "--angular-threshold",
-            type=click.FloatRange(0.0, min_open=True),
+            type=_FiniteFloat(0.0, min_open=True),
             default=defaults["angular_threshold"],
             show_default=True,
             help="rad/s of angular.z from which a command is left or right.",
@@ -104,7 +125,7 @@ def bag_options(command: F) -> F:
         ),
         click.option(
             "--settle",
-            type=click.FloatRange(0.0),
+            type=_FiniteFloat(0.0),
             help="Take the scene after at most this many seconds after a command ends.",
         ),
         click.option(
@@ -155,17 +176,18 @@ def _settings(options: Mapping[str, Any]) -> BagSettings:
 
 
 @contextmanager
-def _streamed_log(path: Path | None) -> Iterator[Callable[[LogEntry], None] | None]:
-    # Lines go to a temporary file beside `path`, renamed into place only if all went well;
-    # a failure to write names `path`, the file the user asked for.
+def _staged_log(path: Path | None, stage: Staging) -> Iterator[Callable[[LogEntry], None] | None]:
+    # Lines go to a temporary file beside `path` (made exclusively, never through a symbolic
+    # link), staged for `path` once the block ends well; a failure to write names `path`.
     if path is None:
         yield None
         return
-    temporary = path.parent / f".{path.name}.{secrets.token_hex(6)}.tmp"
     try:
-        writer = LogWriter(temporary)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        fd, temporary = create_temporary(path.parent, path.name)
     except OSError as exc:
         raise named_os_error(exc, str(path)) from None
+    writer = LogWriter(temporary, handle=os.fdopen(fd, "w", encoding="utf-8", newline=""))
 
     def write(entry: LogEntry) -> None:
         try:
@@ -175,14 +197,51 @@ def _streamed_log(path: Path | None) -> Iterator[Callable[[LogEntry], None] | No
 
     try:
         yield write
-        writer.close()
         try:
-            os.replace(temporary, path)
+            writer.close()
         except OSError as exc:
             raise named_os_error(exc, str(path)) from None
-    finally:
-        writer.close()
+        stage.adopt(temporary, path)
+    except BaseException:
+        with suppress(OSError):
+            writer.close()
         temporary.unlink(missing_ok=True)
+        raise
+
+
+def check_learn_paths(
+    source: Path, *, model_in: Path | None, model_out: Path | None, log_out: Path | None
+) -> None:
+    """Check ``sbl learn``'s outputs before any work: each writable, none an input or another.
+
+    ``source`` is the log or the bag read (every file of a bag folder counts as an input, each
+    checked to be a regular file, :func:`~sbl.bags.topics.bag_files`).
+
+    Raises:
+        ConfigError: an output cannot be written, is (through ``..``, symbolic or hard links) the
+            log, a file of the bag, the ``--model-in`` model, or the other output.
+        BagError: a file of the bag is not a regular file.
+    """
+    given = (("--log-out", log_out), ("--model-out", model_out))
+    outputs = [(option, path) for option, path in given if path is not None]
+    for option, path in outputs:
+        check_output_file(path, option=option)
+    inputs: list[tuple[str, Path]] = []
+    if is_bag_path(source):
+        inputs = [
+            (
+                "the input bag"
+                if file == source
+                else f"the file {shown(file.name)} of the input bag {shown(str(source))}",
+                file,
+            )
+            for file in bag_files(source)
+        ]
+    else:
+        inputs = [("the input log", source)]
+    if model_in is not None:
+        inputs.append(("the --model-in model", model_in))
+    check_outputs_apart(outputs, inputs)
 
 
 def _tee(
@@ -205,32 +264,36 @@ def learn_bag(
 ) -> None:
     """Learn from ``bag`` read with the bag ``options``; print as ``sbl learn LOG`` does.
 
-    Nothing is written unless everything succeeded: ``--log-out`` streams to a temporary file,
-    renamed into place at the end, and ``--model-out`` is written last.
+    Nothing is written unless everything succeeded, and then both outputs together: ``--log-out``
+    streams to a temporary file and ``--model-out`` is staged beside it (:class:`sbl.io.Staging`);
+    both are renamed into place only once both are whole, so a failure (a full disk) leaves the
+    previous files exactly as they were. Every output is checked first
+    (:func:`check_learn_paths`).
 
     Raises:
         BagError: the bag cannot be learned from.
         ConfigError: an option's value is wrong.
     """
     log_out: Path | None = options.get("log_out")
-    for path, option in ((model_out, "--model-out"), (log_out, "--log-out")):
-        if path is not None:
-            check_output_file(path, option=option)  # before the work, not after it
+    # Before the work, not after it.
+    check_learn_paths(bag, model_in=model_in, model_out=model_out, log_out=log_out)
     settings = _settings(options)
     learner = Learner.load(model_in) if model_in is not None else Learner()
     conversion = BagConversion(bag, settings)
-    with _streamed_log(log_out) as write:
-        replay(learner, _tee(conversion.entries(), write))
-    report = conversion.report
-    assert report is not None  # entries() ran to its end
-    if model_out is not None:
-        learner.save(model_out)
+    with Staging() as stage:
+        with _staged_log(log_out, stage) as write:
+            replay(learner, _tee(conversion.entries(), write))
+        report = conversion.report
+        assert report is not None  # entries() ran to its end
+        if model_out is not None:
+            stage.write_text(model_out, learner.dumps())
+        stage.commit()  # both outputs in place together, once both are whole
     # The output of `sbl learn LOG.jsonl` (sbl.cli.learn_cmd), and what the bag held.
     if as_json:
         obj = {**learned_json(learner, ascii=as_ascii), "bag": report.to_json()}
         click.echo(json.dumps(obj, ensure_ascii=False))
         return
-    for rule in learner.rules:
-        click.echo(rule_line(rule, ascii=as_ascii))
+    for line in rule_lines(learner, ascii=as_ascii, encoding=getattr(sys.stdout, "encoding", None)):
+        click.echo(line)
     click.echo(learned_line(learner))
     click.echo(report.line())
