@@ -9,13 +9,17 @@ stuck: no step closer to the goal for a while.
 
 from __future__ import annotations
 
+import statistics
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from sbl.agent.motion import clear_reading
 from sbl.agent.parts import AgentContext
 from sbl.agent.state_io import count, state_object
 from sbl.errors import ModelError
+from sbl.percepts import Scene, Sensor
+from sbl.planner import FeatureScales
 
 if TYPE_CHECKING:
     from sbl.agent.config import AgentConfig
@@ -131,14 +135,17 @@ class RandomExplorer:
 class SweepExplorer(RandomExplorer):
     """A boustrophedon sweep: lanes wall to wall, one step apart, found by learned actions.
 
-    It first learns what its actions do (each taken three times in a row, in random order, until a turn and a
-    step are known: :class:`sbl.agent.motion.ActionRoles`), then scans a full turn to learn its
-    period; a quarter turn is a quarter of it. Then it drives a lane until the step changes
-    nothing (a wall) or ``lane`` steps, backs off one step (where there is a step back), turns a
-    quarter, steps aside, turns a quarter the same way, and drives back; the side alternates. A
-    blocked step aside (a corner) reverses the sweep. The sweep goes on where it was after the goal
-    moved, so lanes already covered are not swept first again. With something to head for it is
-    :class:`RandomExplorer`; where its actions cannot be learned it explores as that does.
+    It first learns what its actions do (each taken three times in a row, in random order, until
+    a turn and a step are known: :class:`sbl.agent.motion.ActionRoles`), then scans a full turn to
+    learn its period; a quarter turn is a quarter of it. It squares its lanes to the walls: after
+    the scan it faces the view of the scan with the least clear reading of the sensor a step
+    changes (the range: the nearest wall, faced squarely). Then it drives a lane until the step
+    changes nothing (a wall) or ``lane`` steps, backs off one step (where there is a step back),
+    turns a quarter, steps aside, turns a quarter the same way, and drives back; the side
+    alternates. A blocked step aside (a corner) reverses the sweep. The sweep goes on where it was
+    after the goal moved, so lanes already covered are not swept first again. With something to
+    head for it is :class:`RandomExplorer`; where its actions cannot be learned it explores as
+    that does.
     """
 
     #: Rounds of trying every action before the sweep gives up learning them.
@@ -164,6 +171,7 @@ class SweepExplorer(RandomExplorer):
         self._back: str | None = None
         self._scan_turn: str | None = None
         self._short_lanes = 0
+        self._squared = False
 
     def explore(self, context: AgentContext) -> str:
         """The sweep's next action."""
@@ -190,6 +198,11 @@ class SweepExplorer(RandomExplorer):
                 self._scan_turn = roles.finest_turn()
             assert self._scan_turn is not None
             return self._scan_turn
+        if not self._squared:
+            self._squared = True
+            self._queue = self._squaring(context, period)
+            if self._queue:
+                return self._queue.pop(0)
         # The step and its inverse are chosen once: their running averages wobble.
         if (
             self._ahead not in translations
@@ -235,6 +248,33 @@ class SweepExplorer(RandomExplorer):
         self._lane_steps += 1
         return ahead
 
+    def _squaring(self, context: AgentContext, period: int) -> list[str]:
+        """The turns from where the scan ended to its view nearest a wall, or none."""
+        roles = context.roles
+        views = roles.run_views
+        turn = self._scan_turn
+        if roles.run_action != turn or turn is None or len(views) <= period:
+            return []
+        now = len(views) - 1
+        sensor = _repeating_sensor(views, period, context.scales)
+        if sensor is None:
+            return []
+        readings = {}
+        for i in range(now - period + 1, now + 1):
+            reading = views[i].get(sensor)
+            if isinstance(reading, Sensor) and clear_reading(sensor, reading.value, context.scales):
+                readings[i] = reading.value
+        if not readings:
+            return []
+        nearest = min(readings, key=lambda i: (readings[i], i))
+        turns = (nearest - now) % period  # the scan's way
+        way = roles.turns().get(turn)
+        if way is None:
+            return []
+        if turns > period / 2:
+            return self._turn(context, -way, period - turns, period)
+        return self._turn(context, way, turns, period)
+
     def _period(self, context: AgentContext) -> int | None:
         # Learned from at least three pairs of views a full turn apart (a scan of period + 3).
         for way in (1, -1):
@@ -263,6 +303,7 @@ class SweepExplorer(RandomExplorer):
             "back": self._back,
             "scan_turn": self._scan_turn,
             "short_lanes": self._short_lanes,
+            "squared": self._squared,
         }
 
     @classmethod
@@ -294,9 +335,43 @@ class SweepExplorer(RandomExplorer):
             raise ModelError(f"{where}: side and aside: expected 1 or -1 (aside: or null)")
         explorer._side, explorer._aside = side, aside
         explorer._short_lanes = count(raw.get("short_lanes", 0), f"{where}.short_lanes")
+        squared = raw.get("squared")
+        if not isinstance(squared, bool):
+            raise ModelError(f"{where}.squared: expected true or false")
+        explorer._squared = squared
         for name in ("ahead", "back", "scan_turn"):
             value = raw.get(name)
             if value is not None and not isinstance(value, str):
                 raise ModelError(f"{where}.{name}: expected an action name or null")
             setattr(explorer, f"_{name}", value)
         return explorer
+
+
+#: A sensor reads the same a full turn on within this share of its span (a range, not noise).
+REPEATS = 0.1
+
+
+def _repeating_sensor(views: list[Scene], period: int, scales: FeatureScales) -> str | None:
+    """The scalar sensor of a scan whose readings come back a full turn on and vary, or None.
+
+    A range sensor reads the same facing the same way; a random sensor does not, and a constant
+    one does not vary: only the range tells where the walls are.
+    """
+    best: tuple[float, str] | None = None
+    names = sorted({n for view in views for n, p in view.items() if isinstance(p, Sensor)})
+    for name in names:
+        values = [p.value if isinstance(p := view.get(name), Sensor) else None for view in views]
+        pairs = [
+            abs(a - b)
+            for a, b in zip(values, values[period:], strict=False)
+            if a is not None and b is not None
+        ]
+        seen = [v for v in values if v is not None]
+        if not pairs or len(seen) < 2:
+            continue
+        span = scales.value_span(name)
+        repeat = statistics.fmean(pairs) / span
+        varies = (max(seen) - min(seen)) / span > 3 * repeat + 1e-9
+        if repeat < REPEATS and varies and (best is None or repeat < best[0]):
+            best = (repeat, name)
+    return None if best is None else best[1]

@@ -66,8 +66,6 @@ MOST_DRIVE = 2
 PROBE_USES = 3
 #: Probe runs of each action at most, a trial.
 PROBE_RUNS = 2
-#: A sensor guides legs when its step change is this many times its spread (not noise).
-CONSISTENT = 2.0
 
 
 def compass_distance(scene: Scene, view: Scene, x_span: float) -> float:
@@ -110,9 +108,11 @@ class _Homing:
     axis: int | None = None  # the shown goal's panorama index: lines along its headings
     sensor: str | None = None  # the scalar sensor the legs drive by
     legs: list[int] = field(default_factory=list)  # panorama indices of the legs still to go
-    leg_stage: str = "turn"  # turn → align → approach → drive
+    leg_stage: str = "turn"  # turn → align → approach (while clipped) → drive
     aligns: int = 0
     approach: int = 0
+    drive: int = 0  # steps of the leg's drive (negative: back)
+    driven: int = 0
     still: int = 0  # legs in a row that drove no step: the legs have converged
     line: _Line | None = None
 
@@ -303,21 +303,8 @@ class PanoramaHoming(RememberedPlaces):
 
     def _leg_sensor(self, context: AgentContext, home: _Homing, views: list[Scene]) -> str | None:
         """The scalar sensor whose reading a step changes consistently (the range), or None."""
-        roles = context.roles
-        best: tuple[float, str] | None = None
-        for name in sorted({n for view in views for n, p in view.items() if isinstance(p, Sensor)}):
-            changes = roles.sensor_changes.get(home.ahead, {}).get(name, [])
-            if len(changes) < 3:
-                continue
-            median = statistics.median(changes)
-            spread = statistics.median(abs(c - median) for c in changes)
-            span = context.scales.value_span(name)
-            if median == 0 or abs(median) < CONSISTENT * spread or abs(median) < 0.02 * span:
-                continue
-            score = abs(median) / span
-            if best is None or score > best[0]:
-                best = (score, name)
-        return None if best is None else best[1]
+        name = context.roles.stepping_sensor(home.ahead, home.back, context.scales)
+        return name if name is not None and any(name in view for view in views) else None
 
     def _axis_views(self, context: AgentContext, views: list[Scene], sensor: str) -> list[int]:
         """a1, the view with the least clear reading, and a2, the least a quarter turn from it."""
@@ -360,44 +347,45 @@ class PanoramaHoming(RememberedPlaces):
                     turn = self._alignment(context, scene, views, target, home)
                     if turn is not None:
                         return turn
-                home.leg_stage = "approach"
+                home.leg_stage = "sense"
                 continue
             assert home.sensor is not None
+            if home.leg_stage == "drive":
+                # Step by step, so that a wall met on the way ends the drive.
+                last = self._step(home, home.drive)
+                if home.driven < abs(home.drive) and last not in context.idle:
+                    home.driven += 1
+                    return last
+                self._leg_done(home, moved=home.driven > 0 or home.approach > 0)
+                continue
             want = views[target].get(home.sensor)
             have = scene.get(home.sensor)
-            if not isinstance(want, Sensor) or not isinstance(have, Sensor):
-                self._leg_done(home, moved=False)
-                continue
             step = context.roles.sensor_step(home.ahead, home.sensor, home.back)
-            if step is None or step == 0:
+            if not isinstance(want, Sensor) or not isinstance(have, Sensor) or not step:
                 self._leg_done(home, moved=False)
                 continue
-            if home.leg_stage == "approach" and not clear_reading(
-                home.sensor, have.value, context.scales
-            ):
+            if not clear_reading(home.sensor, have.value, context.scales):
                 # Clipped here, clear in the view: one step at a time toward it.
-                if home.approach < MOST_DRIVE * len(views):
+                toward = 1 if (want.value - have.value) * step > 0 else -1
+                action = self._step(home, toward)
+                blocked = home.approach > 0 and action in context.idle
+                if home.approach < MOST_DRIVE * len(views) and not blocked:
                     home.approach += 1
-                    toward = 1 if (want.value - have.value) * step > 0 else -1
-                    action = self._step(home, toward)
-                    if action is not None:
-                        return action
+                    return action
                 self._leg_done(home, moved=home.approach > 0)
                 continue
-            steps = round((want.value - have.value) / step)
-            steps = max(-MOST_DRIVE * len(views), min(MOST_DRIVE * len(views), steps))
-            direction = 1 if steps > 0 else -1
-            action = self._step(home, direction)
-            self._leg_done(home, moved=steps != 0 or home.approach > 0)
-            if steps == 0 or action is None:
+            most = MOST_DRIVE * len(views)
+            steps = max(-most, min(most, round((want.value - have.value) / step)))
+            if steps == 0:
+                self._leg_done(home, moved=home.approach > 0)
                 continue
-            self._queue = [action] * (abs(steps) - 1)
-            return action
+            home.leg_stage, home.drive, home.driven = "drive", steps, 1
+            return self._step(home, steps)
         return None
 
     def _leg_done(self, home: _Homing, *, moved: bool) -> None:
         home.legs.pop(0)
-        home.leg_stage, home.aligns, home.approach = "turn", 0, 0
+        home.leg_stage, home.aligns, home.approach, home.drive, home.driven = "turn", 0, 0, 0, 0
         home.still = 0 if moved else home.still + 1
         if home.still >= 2:
             home.legs = []  # two legs in a row found the robot where the sensor wants it
@@ -479,8 +467,8 @@ class PanoramaHoming(RememberedPlaces):
             return last
         line.fails += 1
         line.moved_since_best += int(not blocked)
-        if not line.improved and not line.reversed and not blocked:
-            # The very first step is worse: go back and search the other way.
+        if not line.improved and not line.reversed:
+            # The very first step is worse (or blocked): go back and search the other way.
             self._queue = self._walk_back(home, line.moved_since_best)
             self._reverse(home, line)
             line.moved_since_best, line.fails, line.reversed, line.waiting = 0, 0, True, True

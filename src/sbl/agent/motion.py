@@ -40,6 +40,8 @@ TURN_MAGNITUDE = 0.03
 MAGNITUDE_SHARE = 0.5
 #: A reading this share of the sensor's seen span from either end is clear (not clipped).
 CLEAR = 0.02
+#: A step changes a sensor consistently when the median change is this many times its spread.
+CONSISTENT = 2.0
 #: Transitions of an action (that changed the scene) before its role is judged.
 LEAST_SAMPLES = 2
 #: A turn shifts blobs sideways by at least this much of the image width on average.
@@ -149,11 +151,6 @@ class ActionEffect:
         return sum(abs(s) for s in self.shifts) / (len(self.shifts) + SHRINK)
 
     @property
-    def mean_shift(self) -> float:
-        """The mean |shift| of the latest uses (not shrunk)."""
-        return sum(abs(s) for s in self.shifts) / len(self.shifts) if self.shifts else 0.0
-
-    @property
     def way(self) -> int:
         """Which way it turns the view: the sign of the sum of the recent shifts (else of all).
 
@@ -237,6 +234,34 @@ class ActionRoles:
         other = None if inverse is None else self.sensor_changes.get(inverse, {}).get(sensor)
         return -statistics.median(other) if other else None
 
+    def stepping_sensor(
+        self, ahead: str, back: str | None, scales: FeatureScales, *, least: int = 3
+    ) -> str | None:
+        """The scalar sensor a step changes consistently (a range sensor), or None.
+
+        Its recent changes by the step ahead (and minus those by the step back) have a median
+        at least twice their spread and 2 % of the sensor's span: a random sensor's do not.
+        """
+        best: tuple[float, str] | None = None
+        names = set(self.sensor_changes.get(ahead, {}))
+        if back is not None:
+            names |= set(self.sensor_changes.get(back, {}))
+        for name in sorted(names):
+            changes = list(self.sensor_changes.get(ahead, {}).get(name, []))
+            if back is not None:
+                changes += [-c for c in self.sensor_changes.get(back, {}).get(name, [])]
+            if len(changes) < least:
+                continue
+            median = statistics.median(changes)
+            spread = statistics.median(abs(c - median) for c in changes)
+            span = scales.value_span(name)
+            if median == 0 or abs(median) < CONSISTENT * spread or abs(median) < 0.02 * span:
+                continue
+            score = abs(median) / span
+            if best is None or score > best[0]:
+                best = (score, name)
+        return None if best is None else best[1]
+
     def _follow_run(self, before: Scene, action: str, after: Scene, scales: FeatureScales) -> None:
         if action != self.run_action or not self.run_views:
             self.run_action, self.run_views = action, [before]
@@ -265,14 +290,11 @@ class ActionRoles:
             return {}
         largest = max(abs(e.shift) for e in known.values())
         strongest = max(e.magnitude for e in known.values())
-        widest = max(e.mean_shift for e in known.values())
         return {
             action: effect.way
             for action, effect in known.items()
             if effect.magnitude >= max(TURN_MAGNITUDE, MAGNITUDE_SHARE * strongest)
             or abs(effect.shift) >= max(TURN_SHIFT, TURN_SHARE * largest)
-            # A turn seldom used: its few uses, unshrunk, against the others' as they are.
-            or effect.mean_shift >= max(TURN_SHIFT, TURN_SHARE * widest)
         }
 
     def translations(self) -> list[str]:
