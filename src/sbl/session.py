@@ -35,7 +35,6 @@ from sbl.runner import StepRecord, TrialRecorder, TrialResult, run_trials
 
 __all__ = [
     "DWELL",
-    "DWELL_SHOWN",
     "GoalKind",
     "SessionResult",
     "check_counts",
@@ -48,12 +47,10 @@ __all__ = [
 
 GoalKind = Literal["visible", "hidden"]
 
-DWELL = 12
-"""Actions on a found hidden platform (a panorama of a 12-turn full turn and the arrival view)."""
-
-DWELL_SHOWN = 15
-"""Actions on a reached shown goal, for an agent that asks to dwell there: a full turn of 12
-and 3 more, since finding the period needs two pairs of views a full turn apart."""
+DWELL = 15
+"""Actions on a found goal (hidden, or shown for an agent that asks to dwell there), not counted:
+a full turn of 12 turns and 3 more, since finding the period needs pairs of views a full turn
+apart, which 13 views cannot show more than once."""
 """Actions the robot stays on a hidden platform once found, looking around (not counted)."""
 
 
@@ -150,7 +147,7 @@ def run_session(
     model_in: Path | None = None,
     on_step: Callable[[StepRecord], None] | None = None,
     agent: SblAgent | None = None,
-    dwell: int | None = None,
+    dwell: int = DWELL,
     folder: RunFolder | str | os.PathLike[str] | None = None,
 ) -> SessionResult:
     """Learn (from scratch, or from ``model_in``) and reach the goal ``trials`` times.
@@ -159,9 +156,8 @@ def run_session(
     (default: the ``arena`` preset) with ``agent_overrides`` (:func:`sbl.agent.with_overrides`:
     ``{"planner.kind": "regression"}``); ``agent``, where given, is used as it is instead
     (benchmarks plug in one with a perfect model). After a hidden goal is found the robot dwells
-    there for ``dwell`` actions (default :data:`DWELL`; on a shown goal :data:`DWELL_SHOWN`, for
-    an agent that asks to dwell there), not counted in the trial (see
-    :class:`sbl.runner.TrialSpec`).
+    there for ``dwell`` actions (default :data:`DWELL`; on a shown goal, for an agent that asks to
+    dwell there), not counted in the trial (see :class:`sbl.runner.TrialSpec`).
     ``folder``, where given, receives the log, trace and counts as they are made (a path is
     opened as a :class:`~sbl.runfiles.RunFolder` once every input has been checked).
 
@@ -190,7 +186,7 @@ def run_session(
             schedule=schedule,
             visible=goal == "visible",
             oracle=arena_oracle(config),
-            dwell=(DWELL if goal == "hidden" else DWELL_SHOWN) if dwell is None else dwell,
+            dwell=DWELL if dwell is None else dwell,
             on_step=on_step,
             recorder=recorder,
         )

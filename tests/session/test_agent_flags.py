@@ -20,11 +20,8 @@ def _refused(args: list[str], capsys: pytest.CaptureFixture[str]) -> str:
     return err[0]
 
 
-def test_dwell_goes_only_with_a_hidden_goal_in_the_arena(
-    tmp_path: Path, capsys: pytest.CaptureFixture[str]
-) -> None:
+def test_dwell_goes_only_with_the_arena(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     out = str(tmp_path / "out")
-    assert "--dwell" in _refused(["run", "--dwell", "3", "--out", out], capsys)
     line = _refused(["run", "--env", "MiniGrid-Empty-5x5-v0", "--dwell", "3", "--out", out], capsys)
     assert "--dwell" in line and "--env" in line
     assert not Path(out).exists()

@@ -109,8 +109,8 @@ from sbl.session import (
     "--dwell",
     type=click.IntRange(min=0),
     default=None,
-    help=f"With --goal hidden: actions spent on a found platform looking around, not counted; "
-    f"at most --max-actions [default: {DWELL}].",
+    help=f"Actions spent on a found platform looking around (a shown goal: where the agent's goal "
+    f"source asks for it), not counted; at most --max-actions [default: {DWELL}].",
 )
 @click.option(
     "--json",
@@ -181,10 +181,10 @@ def run(
     for output in [*([("--model-out", model_out)] if model_out is not None else []), *outputs]:
         check_outputs_apart([output], inputs)  # (the run's own files: _check_not_an_output)
     overrides: dict[str, Any] = {} if planner is None else {"planner.kind": planner}
-    if dwell is not None and (env_id is not None or goal != "hidden"):
+    if dwell is not None and env_id is not None:
         raise ConfigError(
-            "--dwell is the stay on a found hidden platform: it goes with --goal hidden in the "
-            "arena (an --env episode ends at its reward)"
+            "--dwell is the stay on a found platform in the arena; it does not go with --env "
+            "(an --env episode ends at its reward)"
         )
     if dwell is not None and dwell > max_actions:
         # Dwell actions are outside the cap: bounded by it, a trial's log stays bounded too.
@@ -242,7 +242,7 @@ def run(
                 model_in=model_in,
                 on_step=on_step,
                 agent_overrides=overrides,
-                dwell=dwell,
+                dwell=DWELL if dwell is None else dwell,
                 folder=out_text,
             )
     # The folder streamed the log and the trace; it is marked INCOMPLETE until this ends.

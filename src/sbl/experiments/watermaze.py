@@ -58,7 +58,7 @@ class WaterMazeParams:
     """Start poses ``(x, y, heading_deg)``: block k of fig6a uses start k; fig6b the first."""
     platforms: tuple[tuple[float, float], ...] = ((1.5, 1.5), (0.5, 1.5), (1.5, 0.5))
     """Platform centres: block k of fig6b uses platform k; fig6a the first."""
-    dwell: int = 12
+    dwell: int = 15
     """Actions the SBL agent stays on the platform once found, looking around (not counted).
     The baselines end a trial on arrival, as before: a Q-learner's update there is terminal."""
     random_layout: bool = True
