@@ -30,7 +30,7 @@ from sbl.io import (
     shown,
 )
 
-__all__ = ["config_from_file", "config_from_mapping"]
+__all__ = ["config_from_file", "config_from_mapping", "loads_toml"]
 
 #: The config class being read (:class:`~sbl.arena.config.ArenaConfig`, passed in by it, so that
 #: this module does not import the one that uses it).
@@ -69,13 +69,18 @@ def config_from_file(
     if suffix == ".json":
         raw = loads_json(text, where=where, error=ConfigError)
     else:
-        raw = _loads_toml(text, where)
+        raw = loads_toml(text, where)
     if not isinstance(raw, Mapping):
         raise ConfigError(f"{where}: expected a table of settings at the top level")
     return config_from_mapping(raw, where, build=build, sections=sections)
 
 
-def _loads_toml(text: str, where: str) -> dict[str, Any]:
+def loads_toml(text: str, where: str) -> dict[str, Any]:
+    """``text`` read as TOML, held to what :func:`sbl.io.loads_json` refuses in JSON.
+
+    Raises:
+        ConfigError: one line starting with ``where``: not TOML, too deep, a number too large.
+    """
     try:
         raw = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:

@@ -23,7 +23,7 @@ from typing import Any
 
 from sbl.arena.config import ACTION_NAMES, NAMED_COLOURS, SECTIONS, ArenaConfig
 
-__all__ = ["config_toml", "field_docs"]
+__all__ = ["config_toml", "field_docs", "toml_comment", "toml_value"]
 
 #: What the keys of ``[arena]`` that name colours may be.
 _COLOUR_KEYS = ("walls", "floor")
@@ -52,18 +52,23 @@ def field_docs(cls: type) -> dict[str, str]:
     return docs
 
 
-def _value(value: Any) -> str:
-    # TOML's form of a config value: numbers, strings and lists of strings.
+def toml_value(value: Any) -> str:
+    """TOML's form of a config value: a boolean, a number, a string or a list of them.
+
+    >>> toml_value(True), toml_value(0.5), toml_value("sweep"), toml_value(("a", "b"))
+    ('true', '0.5', '"sweep"', '["a", "b"]')
+    """
     if isinstance(value, bool):
         return "true" if value else "false"
     if isinstance(value, int | float):
         return repr(value)
     if isinstance(value, str):
         return json.dumps(value)
-    return "[" + ", ".join(_value(v) for v in value) + "]"
+    return "[" + ", ".join(toml_value(v) for v in value) + "]"
 
 
-def _comment(text: str) -> list[str]:
+def toml_comment(text: str) -> list[str]:
+    """``text`` as TOML comment lines (``# ...``), wrapped at 96 characters."""
     return ["# " + line for line in textwrap.wrap(text.replace("``", "`"), width=96)]
 
 
@@ -79,16 +84,16 @@ def config_toml(config: ArenaConfig | None = None) -> str:
         "# Lengths in metres, angles in degrees; x grows east, y north, (0, 0) the south-west",
         "# corner.",
         "",
-        *_comment("The robot's actions, a subset in order, of: " + ", ".join(ACTION_NAMES) + "."),
-        f"actions = {_value(config.actions)}",
+        *toml_comment(f"The robot's actions, a subset in order, of: {', '.join(ACTION_NAMES)}."),
+        f"actions = {toml_value(config.actions)}",
     ]
     for name, cls in SECTIONS.items():
         section = getattr(config, name)
         lines.append("")
         doc = inspect.getdoc(cls) or ""
-        lines += _comment(doc.split("\n\n")[0].replace("\n", " "))
+        lines += toml_comment(doc.split("\n\n")[0].replace("\n", " "))
         if name == "platform":
-            lines += _comment(
+            lines += toml_comment(
                 "`platform = false` (a top-level key, in place of this table) means no platform: "
                 "no reward, and no episode ever ends."
             )
@@ -99,6 +104,6 @@ def config_toml(config: ArenaConfig | None = None) -> str:
             text = docs.get(item.name, "")
             if name == "arena" and item.name in _COLOUR_KEYS:
                 text += " Colours: " + ", ".join(NAMED_COLOURS) + "."
-            lines += _comment(text)
-            lines.append(f"{item.name} = {_value(getattr(section, item.name))}")
+            lines += toml_comment(text)
+            lines.append(f"{item.name} = {toml_value(getattr(section, item.name))}")
     return "\n".join(lines) + "\n"

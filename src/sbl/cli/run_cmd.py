@@ -106,6 +106,28 @@ from sbl.session import (
     "over abstracted rules.",
 )
 @click.option(
+    "--set",
+    "set_texts",
+    multiple=True,
+    metavar="KEY=VALUE",
+    help="An agent setting by its dotted key, the value in TOML (a bare word is a string), e.g. "
+    "goal.shown_homing.patience=2 or planner.kind=regression; may be repeated, applied after "
+    "--agent-config and --planner. For a new agent or an adopted model.",
+)
+@click.option(
+    "--agent-config",
+    "agent_config_path",
+    type=click.Path(exists=True, dir_okay=False, path_type=Path),
+    help="Agent settings (TOML or JSON, a table per section: [goal.homing] lines = 4) over the "
+    "preset (arena, or general with --env).",
+)
+@click.option(
+    "--print-agent-config",
+    is_flag=True,
+    help="Print the agent's settings, every key with its meaning and value (TOML, commented: "
+    "the preset with --agent-config, --planner and --set applied), and exit.",
+)
+@click.option(
     "--dwell",
     type=click.IntRange(min=0),
     default=None,
@@ -152,6 +174,9 @@ def run(
     model_out_text: str | None,
     out_text: str,
     planner: str | None,
+    set_texts: tuple[str, ...],
+    agent_config_path: Path | None,
+    print_agent_config: bool,
     dwell: int | None,
     as_json: bool,
     env_id: str | None,
@@ -160,6 +185,18 @@ def run(
     wrapper_names: tuple[str, ...],
 ) -> None:
     """Learn a world model from surprises and use it to reach the goal, TRIALS times."""
+    from sbl.agent import with_overrides
+    from sbl.agent.build import preset
+    from sbl.cli.agent_settings import agent_config_toml, agent_overrides
+
+    preset_name = "arena" if env_id is None else "general"
+    overrides = agent_overrides(
+        preset(preset_name), file=agent_config_path, planner=planner, sets=set_texts
+    )
+    if print_agent_config:
+        config_text = agent_config_toml(with_overrides(preset(preset_name), overrides), preset_name)
+        click.echo(config_text, nl=False)
+        return
     check_counts(seed, trials, max_actions)  # one line each, before any work
     # Every output is checked before any work starts: a bad path fails now, not after the run.
     check_output_folder(out_text, option="--out")
@@ -174,13 +211,13 @@ def run(
         for what, path in (
             ("the --config arena config", config_path),
             ("the --model-in state", model_in),
+            ("the --agent-config agent config", agent_config_path),
         )
         if path is not None
     ]
     outputs = [(f"--out {shown(out_text)}:", path) for path in run_outputs(out_text)]
     for output in [*([("--model-out", model_out)] if model_out is not None else []), *outputs]:
         check_outputs_apart([output], inputs)  # (the run's own files: _check_not_an_output)
-    overrides: dict[str, Any] = {} if planner is None else {"planner.kind": planner}
     if dwell is not None and (env_id is not None or goal != "hidden"):
         raise ConfigError(
             "--dwell is the stay on a found hidden platform: it goes with --goal hidden in the "
