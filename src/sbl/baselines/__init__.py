@@ -33,13 +33,19 @@ __all__ = ["AGENTS", "make_agent", "parse_agents"]
 Factory = Callable[[Sequence[str], int, Any], Agent]
 
 
-def _sbl(action_names: Sequence[str], seed: int, env_config: Any) -> Agent:
+def _sbl(
+    action_names: Sequence[str],
+    seed: int,
+    env_config: Any,
+    settings: Mapping[str, Any] | None = None,
+) -> Agent:
     # Imported when asked for: the SBL agent (learner, planner) is not needed by the baselines.
-    from sbl.agent import build_agent
+    from sbl.agent import build_agent, with_overrides
+    from sbl.agent.build import preset
     from sbl.arena import ArenaConfig
 
-    preset = "arena" if isinstance(env_config, ArenaConfig) else "general"
-    return build_agent(action_names, seed=seed, preset=preset)
+    name = "arena" if isinstance(env_config, ArenaConfig) else "general"
+    return build_agent(action_names, seed=seed, preset=with_overrides(preset(name), settings or {}))
 
 
 def _random(action_names: Sequence[str], seed: int, env_config: Any) -> Agent:
@@ -130,8 +136,18 @@ AGENTS: Final[Mapping[str, str]] = {
 }
 
 
-def make_agent(name: str, action_names: Sequence[str], *, seed: int, env_config: Any) -> Agent:
+def make_agent(
+    name: str,
+    action_names: Sequence[str],
+    *,
+    seed: int,
+    env_config: Any,
+    settings: Mapping[str, Any] | None = None,
+) -> Agent:
     """A fresh agent called ``name`` for an arena with ``action_names``.
+
+    ``settings`` (dotted key to value, :func:`sbl.agent.with_overrides`) change the ``sbl``
+    agent's preset; the other agents have none.
 
     >>> make_agent("random", ["forward", "left"], seed=1, env_config=None).name
     'random'
@@ -141,11 +157,16 @@ def make_agent(name: str, action_names: Sequence[str], *, seed: int, env_config:
     sbl.errors.ConfigError: unknown agent 'greedy' (known: dynaq, dynaq-pose, ...)
 
     Raises:
-        ConfigError: ``name`` is not in :data:`AGENTS`.
+        ConfigError: ``name`` is not in :data:`AGENTS`; settings for an agent other than
+            ``sbl``, or settings the SBL agent refuses.
     """
     factory = _FACTORIES.get(name)
     if factory is None:
         raise ConfigError(f"unknown agent {name!r} (known: {', '.join(sorted(AGENTS))})")
+    if settings:
+        if name != "sbl":
+            raise ConfigError(f"agent {name!r} has no settings to change (only sbl has)")
+        return _sbl(tuple(action_names), seed, env_config, settings)
     return factory(tuple(action_names), seed, env_config)
 
 

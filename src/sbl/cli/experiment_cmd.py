@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import json
 import sys
+from pathlib import Path
 from typing import Any
 
 import click
@@ -108,6 +109,21 @@ __all__ = ["experiment"]
     "agents' code: use after changing an agent).",
 )
 @click.option(
+    "--set",
+    "set_texts",
+    multiple=True,
+    metavar="KEY=VALUE",
+    help="A setting of the SBL agent by its dotted key, as sbl run --set (e.g. "
+    "explorer.rate=0.1); may be repeated, applied after --agent-config. Part of each sbl run's "
+    "stored key: use one --out per value swept.",
+)
+@click.option(
+    "--agent-config",
+    "agent_config_path",
+    type=click.Path(exists=True, dir_okay=False, path_type=Path),
+    help="Settings of the SBL agent (TOML or JSON), as sbl run --agent-config.",
+)
+@click.option(
     "--json",
     "as_json",
     is_flag=True,
@@ -126,14 +142,28 @@ def experiment(
     dpi: int,
     progress: bool,
     fresh: bool,
+    set_texts: tuple[str, ...],
+    agent_config_path: Path | None,
     as_json: bool,
 ) -> None:
     """Run NAME and print where its outputs went."""
     look = FigureFormat(parse_formats(formats), dpi)
+    settings = _agent_settings(agent_config_path, set_texts)
     try:
         with sigterm_unwinds(), holding(out):  # one writer per --out folder
             obj = _experiment(
-                name, seeds, jobs, backend, address, out, agents, look, progress, fresh, as_json
+                name,
+                seeds,
+                jobs,
+                backend,
+                address,
+                out,
+                agents,
+                look,
+                progress,
+                fresh,
+                as_json,
+                settings,
             )
     except Terminated:
         click.echo(
@@ -149,6 +179,16 @@ def experiment(
         click.echo(json.dumps(obj, ensure_ascii=False))
 
 
+def _agent_settings(file: Path | None, sets: tuple[str, ...]) -> dict[str, Any]:
+    # The SBL agent's settings, checked over the arena preset (every experiment is in the arena).
+    if file is None and not sets:
+        return {}
+    from sbl.agent.build import preset
+    from sbl.cli.agent_settings import agent_overrides
+
+    return agent_overrides(preset("arena"), file=file, sets=sets)
+
+
 def _experiment(
     name: str,
     seeds: int,
@@ -161,6 +201,7 @@ def _experiment(
     progress: bool,
     fresh: bool,
     as_json: bool,
+    settings: dict[str, Any],
 ) -> dict[str, Any]:
     # The lines for a person (on standard error with --json) and the JSON document's contents.
     chosen = parse_agents(agents) if agents is not None else None
@@ -178,6 +219,7 @@ def _experiment(
             address=address,
             formats=look.formats,
             dpi=look.dpi,
+            agent_settings=settings,
         )
         click.echo(f"report: {shown(report)}", err=as_json)
         return {"name": name, "report": str(report)}
@@ -193,6 +235,7 @@ def _experiment(
         address=address,
         formats=look.formats,
         dpi=look.dpi,
+        agent_settings=settings,
     )
     click.echo(f"{result.name}: {result.ran} runs computed, {result.reused} reused", err=as_json)
     click.echo(f"data: {shown(result.csv)}", err=as_json)

@@ -1,14 +1,14 @@
 """Stored runs: each job's rows in ``DIR/NAME/runs/CONFIG/AGENT/seed-N.json``, with the job's key.
 
-A part file is one JSON object, ``{"key": {...}, "rows": [...]}``, written atomically by the
-worker that computed it. The key (experiment, version, configuration, agent, seed, parameters)
-says which run it holds: a file of another key (other parameters, an older version) is
-recomputed and replaced. A file of this key that is not a valid run -- not UTF-8 JSON, empty, no
-rows, a row without exactly the experiment's columns, a cell that is not a number, text, boolean
-or null, a row of another configuration, agent or seed -- is refused with a
-:class:`~sbl.errors.ConfigError` naming the file and the row, never dropped from the results:
-delete it (or run with ``--fresh``) to recompute it. What a cell means is not checked here: a
-stored number written as text fails when the summary reads it, naming the runs' folder
+A part file is one JSON object, ``{"key": {...}, "rows": [...]}``, written atomically by the worker
+that computed it. The key (experiment, version, configuration, agent, seed, parameters, and the SBL
+agent's settings where some were given) says which run it holds: a file of another key (other
+parameters or settings, an older version) is recomputed and replaced. A file of this key that is not
+a valid run -- not UTF-8 JSON, empty, no rows, a row without exactly the experiment's columns, a
+cell that is not a number, text, boolean or null, a row of another configuration, agent or seed --
+is refused with a :class:`~sbl.errors.ConfigError` naming the file and the row, never dropped from
+the results: delete it (or run with ``--fresh``) to recompute it. What a cell means is not checked
+here: a stored number written as text fails when the summary reads it, naming the runs' folder
 (:func:`~sbl.experiments.sweep.run_experiment`).
 """
 
@@ -33,7 +33,7 @@ _SCALARS = (str, int, float, bool, type(None))
 
 def key(experiment: Experiment, job: Job) -> dict[str, Any]:
     """What a stored run of ``job`` must have been computed with to be reused."""
-    return {
+    found = {
         "experiment": experiment.name,
         "version": experiment.version,
         "config": job.config,
@@ -41,6 +41,9 @@ def key(experiment: Experiment, job: Job) -> dict[str, Any]:
         "seed": job.seed,
         "params": asdict(experiment.params),
     }
+    if job.agent_settings:  # runs without settings keep the key they were stored with
+        found["agent_settings"] = dict(job.agent_settings)
+    return found
 
 
 def part_path(out_dir: Path, job: Job) -> Path:

@@ -53,7 +53,7 @@ def action_sequence(seed: int, n: int, steps: int) -> list[str]:
 def _run(job: Job, params: Fig5aParams) -> list[dict[str, Any]]:
     n = _n(job.config)
     config = arena_config(actions=ACTION_NAMES[:n], platform=None)
-    env, inner = build(config, "", job.agent, job.seed)
+    env, inner = build(config, "", job.agent, job.seed, job.agent_settings)
     agent = ScriptedActions(inner, action_sequence(job.seed, n, params.steps))
     return scripted_rows(job, env, agent, params.steps, n_actions=n)
 

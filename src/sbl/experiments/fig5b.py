@@ -93,7 +93,7 @@ class ScriptedActions:
 
 def _run(job: Job, params: Fig5bParams) -> list[dict[str, Any]]:
     config = arena_config(platform=None)
-    env, inner = build(config, CONFIGS[job.config], job.agent, job.seed)
+    env, inner = build(config, CONFIGS[job.config], job.agent, job.seed, job.agent_settings)
     agent = ScriptedActions(inner, action_sequence(job.seed, params.steps))
     kind, _, count = job.config.partition("-")
     return scripted_rows(job, env, agent, params.steps, kind=kind, n_sensors=int(count or 0))

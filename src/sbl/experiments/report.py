@@ -51,6 +51,7 @@ def run_all(
     address: str | None = None,
     formats: Sequence[str] = ("png",),
     dpi: int = 110,
+    agent_settings: Mapping[str, Any] | None = None,
 ) -> Path:
     """Run every experiment (resuming stored results) and write ``out/REPORT.md``.
 
@@ -58,7 +59,8 @@ def run_all(
     skipped and the report says so. ``params`` maps experiment names to parameters replacing
     their own (tests use tiny ones); ``fresh`` recomputes everything; ``backend`` and ``address``
     say where the runs go and ``formats`` and ``dpi`` how the figures are written
-    (:func:`~sbl.experiments.sweep.run_experiment`). ``out`` holds an
+    (:func:`~sbl.experiments.sweep.run_experiment`); ``agent_settings`` go to the SBL agent of
+    every experiment that runs it. ``out`` holds an
     ``INCOMPLETE`` marker (:mod:`sbl.experiments.outputs`) until ``REPORT.md`` is written.
 
     Returns:
@@ -103,6 +105,9 @@ def run_all(
                 address=address,
                 formats=formats,
                 dpi=dpi,
+                agent_settings=agent_settings
+                if "sbl" in experiment.select_agents(agents)
+                else None,
             )
         )
     elapsed = time.perf_counter() - started

@@ -28,6 +28,8 @@ class Job:
     config: str
     agent: str
     seed: int
+    agent_settings: tuple[tuple[str, Any], ...] = ()
+    """Settings of the SBL agent by dotted key (``sbl experiment --set``); () for the others."""
 
 
 @dataclass(frozen=True, slots=True)

@@ -20,7 +20,7 @@ import os
 import shutil
 import threading
 import time
-from collections.abc import Iterator, Sequence
+from collections.abc import Iterator, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -87,6 +87,7 @@ def run_experiment(
     address: str | None = None,
     formats: Sequence[str] = ("png",),
     dpi: int = 110,
+    agent_settings: Mapping[str, Any] | None = None,
 ) -> ExperimentResult:
     """Run (or resume) ``experiment`` over ``seeds`` seeds and write its CSV and plots.
 
@@ -110,6 +111,9 @@ def run_experiment(
         formats: the figures' file formats (``png``, ``pdf``, ``svg``), the first one's paths
             returned; see :mod:`sbl.experiments.plots`.
         dpi: the figures' resolution (raster formats, and images inside vector ones).
+        agent_settings: settings of the SBL agent by dotted key (``{"explorer.rate": 0.1}``,
+            :func:`sbl.agent.with_overrides` over its preset), given to every ``sbl`` job and
+            part of its stored run's key (the other agents' runs are reused as they are).
 
     Returns:
         The :class:`~sbl.experiments.spec.ExperimentResult`.
@@ -117,7 +121,8 @@ def run_experiment(
     Raises:
         ConfigError: ``seeds`` or ``jobs`` is out of range, none of ``agents`` fits the
             experiment, the backend is unknown, ``address`` is given without Ray, a format or
-            the dpi is not one figures can be written in, Ray is not
+            the dpi is not one figures can be written in, ``agent_settings`` without ``sbl``
+            among the agents, Ray is not
             installed, ``out`` cannot be written (before any work, or on the way: a full disk),
             or a stored run of this experiment is not a valid one.
     """
@@ -136,6 +141,12 @@ def run_experiment(
     if not chosen:
         allowed = ", ".join(experiment.allowed_agents or ())
         raise ConfigError(f"experiment {experiment.name}: measures only agents {allowed}")
+    settings = tuple((agent_settings or {}).items())
+    if settings and "sbl" not in chosen:
+        raise ConfigError(
+            f"experiment {experiment.name}: the agent settings (--set, --agent-config) are the "
+            f"SBL agent's, and it runs only {', '.join(chosen)}"
+        )
     out_dir = prepare(out, experiment.name, files=(f"{experiment.name}.csv", "summary.md"))
     mark_incomplete(
         out_dir,
@@ -151,7 +162,7 @@ def run_experiment(
             "longer match its CSV. `sbl experiment all` with the same --out brings it up to date.",
         )
     all_jobs = [
-        Job(experiment.name, config, agent, seed)
+        Job(experiment.name, config, agent, seed, settings if agent == "sbl" else ())
         for config in experiment.configs
         for agent in chosen
         for seed in experiment.seeds_used(seeds)

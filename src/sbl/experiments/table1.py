@@ -98,7 +98,7 @@ class Table1Params:
 def _run(job: Job, params: Table1Params) -> list[dict[str, Any]]:
     _features, _text, base, later = CONFIGS[job.config]
     config = arena_config()
-    env, agent = build(config, base, job.agent, job.seed)
+    env, agent = build(config, base, job.agent, job.seed, job.agent_settings)
     env_seed: int | None = seeds_for(job.seed, "env")
     rows: list[dict[str, Any]] = []
     count = counting(params.max_actions)

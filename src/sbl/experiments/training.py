@@ -121,7 +121,7 @@ def starts(seed: int, params: TrainingParams, size: float) -> list[tuple[float, 
 
 def _run(job: Job, params: TrainingParams) -> list[dict[str, Any]]:
     config = arena_config()
-    env, agent = build(config, "", job.agent, job.seed)
+    env, agent = build(config, "", job.agent, job.seed, job.agent_settings)
     platform = (float(params.platform[0]), float(params.platform[1]))
     poses = starts(job.seed, params, float(config.arena.size))
     results = run_trials(

@@ -104,7 +104,7 @@ def schedule(params: WaterMazeParams, moving: str, seed: int = 0) -> list[dict[s
 def run_maze(job: Job, params: WaterMazeParams, moving: str) -> list[TrialResult]:
     """Run one water-maze run of ``job``'s agent and seed."""
     config = arena_config()
-    env, agent = build(config, "", job.agent, job.seed)
+    env, agent = build(config, "", job.agent, job.seed, job.agent_settings)
     return run_trials(
         env,
         agent,

@@ -26,9 +26,22 @@ def pose_rad(pose_deg: Sequence[float]) -> tuple[float, float, float]:
     return (float(x), float(y), math.radians(float(heading)))
 
 
-def build(config: ArenaConfig, faults: str, agent: str, seed: int) -> tuple[ArenaEnv, Agent]:
-    """A fresh environment with ``faults`` and a fresh ``agent`` for run ``seed``."""
+def build(
+    config: ArenaConfig,
+    faults: str,
+    agent: str,
+    seed: int,
+    settings: Sequence[tuple[str, Any]] = (),
+) -> tuple[ArenaEnv, Agent]:
+    """A fresh environment with ``faults`` and a fresh ``agent`` for run ``seed``.
+
+    ``settings`` are the SBL agent's (a job's ``agent_settings``: dotted key, value).
+    """
     env = ArenaEnv(config, faults=parse_faults(faults))
     return env, make_agent(
-        agent, env.action_names, seed=seeds_for(seed, "agent"), env_config=config
+        agent,
+        env.action_names,
+        seed=seeds_for(seed, "agent"),
+        env_config=config,
+        settings=dict(settings),
     )
