@@ -220,3 +220,46 @@ def test_the_readme_shows_the_printed_config(capsys: pytest.CaptureFixture[str])
         found = printed.find(piece, at)
         assert found >= 0, f"the README's block is not as printed from: {piece[:60]!r}"
         at = found + len(piece)
+
+
+_OWN_PLANNER = '''
+from sbl.agent.planners import SearchPlanner
+
+
+class CountingPlanner(SearchPlanner):
+    """The search planner, counting the agents built with it."""
+
+    built = 0
+
+    def __init__(self, config, rng):
+        type(self).built += 1
+        super().__init__(config, rng)
+'''
+
+
+def test_a_users_own_part_by_module_and_class(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    from sbl.agent import PLANNERS
+
+    (tmp_path / "own_parts.py").write_text(_OWN_PLANNER, encoding="utf-8")
+    monkeypatch.syspath_prepend(str(tmp_path))
+    entry = "own_parts:CountingPlanner"
+    try:
+        config = _saved_config(tmp_path, "--planner", entry)
+        import own_parts  # type: ignore[import-not-found]
+
+        assert own_parts.CountingPlanner.built == 1  # the run's agent was built with it
+        assert config["planner"]["kind"] == entry
+        # A saved agent of it goes on with the same option (no change to its settings).
+        state, out = tmp_path / "agent.json", str(tmp_path / "again")
+        main(["run", "--model-in", str(state), "--planner", entry, "--trials", "1", "--out", out])
+        assert own_parts.CountingPlanner.built > 1  # built again (loading builds, then restores)
+    finally:
+        PLANNERS.unregister(entry)
+    for args, expected in [
+        (["--planner", "own_parts:Missing"], "--planner: planner.kind: module 'own_parts' has no"),
+        (["--planner", "no_such_module:X"], "cannot import 'no_such_module'"),
+        (["--set", "explorer.kind=json:JSONDecoder"], "expected a class with from_state"),
+    ]:
+        assert expected in _refused(["run", *args, "--out", str(tmp_path / "o")], capsys)

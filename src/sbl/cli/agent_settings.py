@@ -27,6 +27,7 @@ from __future__ import annotations
 import dataclasses
 import difflib
 import functools
+import importlib
 import inspect
 import re
 import tomllib
@@ -35,6 +36,7 @@ from pathlib import Path
 from typing import Any
 
 from sbl.agent.config import AgentConfig, with_overrides
+from sbl.agent.parts import Registry
 from sbl.arena.config_files import loads_toml
 from sbl.arena.config_toml import field_docs, toml_comment, toml_value
 from sbl.errors import ConfigError
@@ -45,6 +47,7 @@ __all__ = [
     "agent_overrides",
     "parse_set",
     "read_agent_config",
+    "register_part",
     "setting_keys",
 ]
 
@@ -135,7 +138,7 @@ def parse_set(text: str) -> tuple[str, Any]:
         raise ConfigError(f"--set {text}: expected KEY=VALUE, e.g. --set explorer.rate=0.1")
     try:
         return key, tomllib.loads(f"v = {raw}")["v"]
-    except tomllib.TOMLDecodeError:
+    except (ValueError, RecursionError):  # TOMLDecodeError, thousands of digits, of brackets
         if _WORD.fullmatch(raw):
             return key, raw
         raise ConfigError(
@@ -184,6 +187,9 @@ def _checked(config: AgentConfig, key: str, value: Any, where: str) -> AgentConf
     # ``config`` with one setting replaced; a bad value is one line starting with ``where``.
     meta = setting_keys(config)[key].metadata
     if meta.get("check") == "part" and isinstance(value, str) and value not in meta["registry"]:
+        if ":" in value:  # a user's own part: imported and registered under that name
+            register_part(meta["registry"], value, f"{where}{key}: ")
+            return with_overrides(config, {key: value})
         names = sorted(meta["registry"])
         raise ConfigError(
             f"{where}unknown {meta['what']} {value!r} for {key}"
@@ -191,6 +197,39 @@ def _checked(config: AgentConfig, key: str, value: Any, where: str) -> AgentConf
         )
     try:
         return with_overrides(config, {key: value})
+    except ConfigError as exc:
+        raise ConfigError(f"{where}{exc}") from None
+
+
+def register_part(registry: Registry[Any], entry: str, where: str = "") -> None:
+    """Import the part ``module:Class`` and register it in ``registry`` under that name.
+
+    This is how ``sbl run --planner mypkg.parts:MyPlanner`` (or ``--set explorer.kind=...``,
+    ``goal.visible``, ``goal.hidden``) uses a part of the user's own, as
+    :func:`sbl.agent.register_planner` and the like would from Python. The module is found on
+    ``sys.path`` (an installed package, or ``PYTHONPATH``).
+
+    Raises:
+        ConfigError: one line starting with ``where``: not ``module:Class``, the module cannot
+            be imported, it has no such class, or that is not a part (no ``from_state``).
+    """
+    module, _, name = entry.partition(":")
+    if not module or not name or ":" in name:
+        raise ConfigError(f"{where}expected a name or module:Class, got {entry!r}")
+    try:
+        part: Any = importlib.import_module(module)
+        for attr in name.split("."):
+            part = getattr(part, attr)
+    except ImportError as exc:
+        raise ConfigError(f"{where}cannot import {module!r} ({exc})") from None
+    except AttributeError:
+        raise ConfigError(f"{where}module {module!r} has no {name!r}") from None
+    except Exception as exc:  # the user's module failed as it ran: say how, in one line
+        raise ConfigError(
+            f"{where}importing {module!r} failed: {type(exc).__name__}: {exc}"
+        ) from None
+    try:
+        registry.register(entry, part)
     except ConfigError as exc:
         raise ConfigError(f"{where}{exc}") from None
 

@@ -99,11 +99,12 @@ from sbl.session import (
 )
 @click.option(
     "--planner",
-    type=click.Choice(sorted(PLANNERS)),
+    metavar="[" + "|".join(sorted(PLANNERS)) + "|module:Class]",
     default=None,
     help="The agent's planner (sbl.agent.PLANNERS) [default: the preset's, search]: search, "
     "best-first over the scenes the rules predict; regression, the paper's goal regression "
-    "over abstracted rules.",
+    "over abstracted rules; or module:Class, a planner of your own (imported and registered "
+    "under that name; also for --set explorer.kind, goal.visible, goal.hidden).",
 )
 @click.option(
     "--set",
