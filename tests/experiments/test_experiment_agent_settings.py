@@ -122,3 +122,11 @@ def test_the_command_reads_an_agent_config(tmp_path: Path, monkeypatch: pytest.M
             ]
         )
     assert handed == {"explorer.rate": 0.1, "planner.search.expansions": 30}
+
+
+def test_all_refuses_settings_no_experiment_uses(tmp_path: Path) -> None:
+    from sbl.experiments.report import run_all
+
+    with pytest.raises(ConfigError, match="no experiment runs it with these --agents"):
+        run_all(seeds=1, out=tmp_path, agents=("random",), agent_settings={"explorer.rate": 0.5})
+    assert not any(tmp_path.iterdir())

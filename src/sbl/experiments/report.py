@@ -15,6 +15,7 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
+from sbl.errors import ConfigError
 from sbl.experiments import EXPERIMENT_NAMES, get_experiment
 from sbl.experiments.outputs import mark_complete, mark_incomplete, prepare, writing
 from sbl.experiments.plots import FigureFormat
@@ -67,11 +68,19 @@ def run_all(
         The report's path.
 
     Raises:
-        ConfigError: as :func:`~sbl.experiments.sweep.run_experiment` does, before any work for
+        ConfigError: as :func:`~sbl.experiments.sweep.run_experiment` does (and agent settings
+            with no experiment running the SBL agent), before any work for
             bad options and an output folder that cannot be written.
     """
     check_counts(seeds, jobs)
     FigureFormat(tuple(formats), dpi)  # a bad format or dpi is refused before any work
+    if agent_settings and not any(
+        "sbl" in get_experiment(n).select_agents(agents) for n in EXPERIMENT_NAMES
+    ):
+        raise ConfigError(
+            "the agent settings (--set, --agent-config) are the SBL agent's, and no experiment "
+            "runs it with these --agents"
+        )
     folder = prepare(out, "", files=("REPORT.md",))
     mark_incomplete(
         folder,
