@@ -15,6 +15,7 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
+from sbl.errors import ConfigError
 from sbl.experiments import EXPERIMENT_NAMES, get_experiment
 from sbl.experiments.outputs import mark_complete, mark_incomplete, prepare, writing
 from sbl.experiments.plots import FigureFormat
@@ -51,6 +52,7 @@ def run_all(
     address: str | None = None,
     formats: Sequence[str] = ("png",),
     dpi: int = 110,
+    agent_settings: Mapping[str, Any] | None = None,
 ) -> Path:
     """Run every experiment (resuming stored results) and write ``out/REPORT.md``.
 
@@ -58,18 +60,27 @@ def run_all(
     skipped and the report says so. ``params`` maps experiment names to parameters replacing
     their own (tests use tiny ones); ``fresh`` recomputes everything; ``backend`` and ``address``
     say where the runs go and ``formats`` and ``dpi`` how the figures are written
-    (:func:`~sbl.experiments.sweep.run_experiment`). ``out`` holds an
+    (:func:`~sbl.experiments.sweep.run_experiment`); ``agent_settings`` go to the SBL agent of
+    every experiment that runs it. ``out`` holds an
     ``INCOMPLETE`` marker (:mod:`sbl.experiments.outputs`) until ``REPORT.md`` is written.
 
     Returns:
         The report's path.
 
     Raises:
-        ConfigError: as :func:`~sbl.experiments.sweep.run_experiment` does, before any work for
+        ConfigError: as :func:`~sbl.experiments.sweep.run_experiment` does (and agent settings
+            with no experiment running the SBL agent), before any work for
             bad options and an output folder that cannot be written.
     """
     check_counts(seeds, jobs)
     FigureFormat(tuple(formats), dpi)  # a bad format or dpi is refused before any work
+    if agent_settings and not any(
+        "sbl" in get_experiment(n).select_agents(agents) for n in EXPERIMENT_NAMES
+    ):
+        raise ConfigError(
+            "the agent settings (--set, --agent-config) are the SBL agent's, and no experiment "
+            "runs it with these --agents"
+        )
     folder = prepare(out, "", files=("REPORT.md",))
     mark_incomplete(
         folder,
@@ -103,6 +114,9 @@ def run_all(
                 address=address,
                 formats=formats,
                 dpi=dpi,
+                agent_settings=agent_settings
+                if "sbl" in experiment.select_agents(agents)
+                else None,
             )
         )
     elapsed = time.perf_counter() - started
