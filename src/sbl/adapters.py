@@ -40,6 +40,7 @@ Blob(size=8.0, x=0.5, y=1.5)
 from __future__ import annotations
 
 import copy
+import functools
 import importlib
 import math
 import re
@@ -51,6 +52,8 @@ import numpy as np
 from gymnasium import spaces
 from numpy.typing import NDArray
 
+from sbl.arena.config import NAMED_COLOURS as ARENA_COLOURS
+from sbl.arena.config import percept_name
 from sbl.arena.observation import scene_to_observation
 from sbl.arena.perception import Perceiver
 from sbl.arena.world import action_index
@@ -62,42 +65,78 @@ __all__ = [
     "RGB",
     "SceneAdapter",
     "action_names_of",
+    "camel_case",
     "colour_name",
     "count_colours",
     "discover_palette",
     "legend_of",
     "make_env",
     "minigrid_legend",
+    "named_colours",
     "palette_from_counts",
     "parse_palette",
 ]
 
 RGB = tuple[int, int, int]
 
-#: Names given to the colours of a palette found in an environment's images: the nearest of these.
-NAMED_COLOURS: Final[dict[str, RGB]] = {
-    "Black": (0, 0, 0),
-    "DarkGrey": (64, 64, 64),
-    "Grey": (128, 128, 128),
-    "LightGrey": (192, 192, 192),
-    "White": (255, 255, 255),
-    "Red": (255, 0, 0),
-    "DarkRed": (128, 0, 0),
-    "Green": (0, 255, 0),
-    "DarkGreen": (0, 128, 0),
-    "Blue": (0, 0, 255),
-    "DarkBlue": (0, 0, 128),
-    "Yellow": (255, 255, 0),
-    "Olive": (128, 128, 0),
-    "Cyan": (0, 255, 255),
-    "Teal": (0, 128, 128),
-    "Magenta": (255, 0, 255),
-    "Purple": (128, 0, 128),
-    "Orange": (255, 165, 0),
-    "Brown": (139, 69, 19),
-    "Pink": (255, 192, 203),
-}
-_NAME_DISTANCE: Final = 48.0
+#: The words of matplotlib's CSS4 colour names (``"darkslategrey"``), to write them as the arena
+#: writes its percepts (``DarkSlateGrey``).
+_WORDS: Final = (
+    "alice almond antique aqua aquamarine azure beige bisque black blanched blue blush brick "
+    "brown burly cadet chartreuse chiffon chocolate coral cornflower cornsilk cream crimson cyan "
+    "dark deep dim dodger drab fire floral forest fuchsia gainsboro ghost gold goldenrod green "
+    "grey honeydew hot indian indigo ivory khaki lace lavender lawn lemon light lime linen "
+    "magenta maroon medium midnight mint misty moccasin navajo navy old olive orange orchid pale "
+    "papaya peach peru pink plum powder puff purple rebecca red rose rosy royal saddle salmon "
+    "sandy sea shell sienna silver sky slate smoke snow spring steel tan teal thistle tomato "
+    "turquoise violet wheat whip white wood yellow"
+)
+_COLOUR_WORDS: Final = frozenset(_WORDS.split())
+
+
+def camel_case(name: str) -> str:
+    """A CSS4 colour name as a percept name: its words capitalised (``"darkslategrey"``).
+
+    The split into words of :data:`_COLOUR_WORDS` with the fewest words; a name that does not
+    split is capitalised whole.
+
+    >>> camel_case("darkslategrey"), camel_case("lightgoldenrodyellow"), camel_case("tan")
+    ('DarkSlateGrey', 'LightGoldenrodYellow', 'Tan')
+    """
+    best: list[list[str] | None] = [[]] + [None] * len(name)
+    for end in range(1, len(name) + 1):
+        for start in range(end):
+            head = best[start]
+            word = name[start:end]
+            if head is not None and word in _COLOUR_WORDS:
+                split = [*head, word]
+                current = best[end]
+                if current is None or len(split) < len(current):
+                    best[end] = split
+    words = best[len(name)]
+    return "".join(w.capitalize() for w in words) if words else name.capitalize()
+
+
+@functools.cache
+def named_colours() -> tuple[tuple[str, RGB], ...]:
+    """The colours a colour found in images may be named after, each with its percept name.
+
+    The arena's own wall and floor colours first, as the arena names them (``Red`` is
+    ``(220, 40, 40)``), then matplotlib's 148 CSS4 colours (``Red`` is ``(255, 0, 0)`` too),
+    their ``gray`` spellings left out for the ``grey`` ones. A name may stand for two colours;
+    among colours equally near, the first is taken (the arena's ``White``, not ``WhiteSmoke``,
+    which is the same colour).
+    """
+    from matplotlib.colors import CSS4_COLORS
+
+    own = [(percept_name(name), rgb) for name, rgb in ARENA_COLOURS.items()]
+    css: list[tuple[str, RGB]] = []
+    for name, text in sorted(CSS4_COLORS.items()):
+        if "gray" not in name:
+            css.append((camel_case(name), _rgb(text, "CSS4_COLORS")))
+    arena_names = {name for name, _ in own}
+    css.sort(key=lambda item: item[0] not in arena_names)  # Cyan before Aqua, the same colour
+    return (*own, *css)
 
 
 def _rgb(raw: object, where: str) -> RGB:
@@ -133,15 +172,21 @@ def parse_palette(text: str) -> dict[str, RGB]:
 
 
 def colour_name(rgb: RGB, taken: Sequence[str] = ()) -> str:
-    """A percept name for a colour: the nearest named colour if it is close and free, else hex.
+    """A percept name for a colour: the name of the nearest of :func:`named_colours`.
 
-    >>> colour_name((250, 5, 0)), colour_name((250, 5, 0), taken=["Red"]), colour_name((2, 5, 0))
-    ('Red', '#fa0500', 'Black')
+    A name in ``taken`` (another class's) gets the first free suffix, ``-2``, ``-3``...
+
+    >>> colour_name((220, 40, 40)), colour_name((250, 5, 0)), colour_name((2, 5, 0))
+    ('Red', 'Red', 'Black')
+    >>> colour_name((250, 5, 0), taken=["Red"]), colour_name((100, 100, 100))
+    ('Red-2', 'DimGrey')
     """
-    best = min(NAMED_COLOURS, key=lambda name: math.dist(NAMED_COLOURS[name], rgb))
-    if math.dist(NAMED_COLOURS[best], rgb) <= _NAME_DISTANCE and best not in taken:
-        return best
-    return "#{:02x}{:02x}{:02x}".format(*rgb)
+    name = min(named_colours(), key=lambda item: math.dist(item[1], rgb))[0]
+    free, number = name, 1
+    while free in taken:
+        number += 1
+        free = f"{name}-{number}"
+    return free
 
 
 #: A name for a colour of an environment's images, or None to fall back on :func:`colour_name`.

@@ -27,9 +27,11 @@ from bag_recordings import (  # walk_fixture, walk_log_fixture: fixtures pytest 
     run,
     walk_fixture,  # noqa: F401
     walk_log_fixture,  # noqa: F401
+    write_walk_log,
 )
+from bag_recordings import walk as arena_walk
 
-from sbl.arena.config import NAMED_COLOURS
+from sbl.arena.config import NAMED_COLOURS, ArenaConfig
 from sbl.learner import Learner
 from sbl.runlog import read_log
 
@@ -172,10 +174,55 @@ def test_colour_classes_are_found_in_the_bags_own_images(
     arena = {
         name: value.lower() for name, value in (p.split("=") for p in palette_option().split(","))
     }
-    # The five colours of the arena, named as `sbl run --env` names colours it finds.
-    assert sorted(got["bag"]["palette"].values()) == sorted(arena.values())
-    assert got["bag"]["palette"]["White"] == arena["White"]
-    assert len(got["rules"]) == len(learned([str(walk_log)], capsys)["rules"])
+    # The five colours of the arena, found by looking and named as the arena names them (its
+    # red, (220, 40, 40), is Red, not #dc2828): the percepts are the log's own, so the bag
+    # teaches exactly the rules the run's log teaches, with no --palette given.
+    assert got["bag"]["palette"] == arena
+    assert set(arena) == {"Red", "Green", "Blue", "Yellow", "White"}
+    assert rules_of(got) == learned([str(walk_log)], capsys)
+
+
+def test_another_arenas_colours_are_named_as_it_names_them(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    config = ArenaConfig.from_mapping(
+        {"arena": {"walls": ["orange", "purple", "cyan", "magenta"], "floor": "grey"}}
+    )
+    steps = arena_walk(5, 30, config)
+    bag = record(bag_path(tmp_path, "sqlite3"), "sqlite3", steps)
+    got = learned([str(bag), "--background", background_option()], capsys)
+    arena = {
+        name: value.lower()
+        for name, value in (p.split("=") for p in palette_option(config).split(","))
+    }
+    assert got["bag"]["palette"] == arena
+    assert set(arena) == {"Orange", "Purple", "Cyan", "Magenta", "Grey"}
+    log = write_walk_log(steps, tmp_path / "log.jsonl")
+    assert rules_of(got) == learned([str(log)], capsys)
+
+
+def test_jpeg_frames_keep_the_arenas_names(
+    walk: list[Step], tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    # JPEG moves a flat colour by a level or two ((220, 40, 41) for the red) and blurs edges:
+    # the classes found are still nearest the arena's own colours, and named as it names them.
+    # (The blue wall, seldom seen in this walk, spreads over many values, none frequent enough
+    # to be a class.)
+    bag = record(bag_path(tmp_path, "mcap"), "mcap", walk, image_type="jpeg")
+    got = learned([str(bag), "--background", background_option()], capsys)
+    assert {"Red", "Green", "Yellow", "White"} <= set(got["bag"]["palette"])
+    assert set(got["bag"]["palette"]) <= {"Red", "Green", "Blue", "Yellow", "White"}
+
+
+def test_the_palette_option_still_names_the_classes(
+    walk: list[Step], tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    bag = record(bag_path(tmp_path, "mcap"), "mcap", walk)
+    given = "North=#dc2828,East=#28b446,South=#2846dc,West=#ebd728,Floor=#f5f5f5"
+    got = learned([str(bag), "--palette", given, "--background", background_option()], capsys)
+    assert got["bag"]["palette"] == dict(item.split("=") for item in given.split(","))
+    rules = json.dumps(got["rules"])
+    assert "North" in rules and "Floor" in rules and "Red" not in rules
 
 
 def test_a_model_learned_from_a_bag_runs_in_the_arena(
