@@ -39,6 +39,7 @@ __all__ = [
     "GoalKind",
     "SessionResult",
     "check_counts",
+    "draw_learning",
     "goal_heading",
     "run_env_session",
     "run_session",
@@ -373,29 +374,49 @@ def _plot_traces(
     return _png(figure, path)
 
 
-def _thinned(values: Sequence[int], most: int = 20_000) -> tuple[np.ndarray, np.ndarray]:
+def _thinned(values: Sequence[int], steps: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     # A curve of a million actions looks the same drawn from 20,000 of them.
-    every = max(1, math.ceil(len(values) / most))
-    steps = np.arange(1, len(values) + 1)[::every]
-    return steps, np.asarray(values)[::every]
+    every = max(1, math.ceil(len(values) / 20_000))
+    return steps[::every], np.asarray(values)[::every]
 
 
 def _plot_learning(result: SessionResult, path: Path) -> Path:
+    """Write ``learning.csv`` and draw ``learning.png`` from its data (:func:`draw_learning`)."""
     from matplotlib.figure import Figure
 
+    table = _learning_table(result)
+    _write_learning_csv(table, path.with_name(LEARNING_CSV))
     figure = Figure(figsize=(7, 3.5))
-    ax = figure.subplots()
-    ax.plot(*_thinned(result.rules_over_time), label="active rules")
-    ax.plot(*_thinned(result.surprises_over_time), label="surprises (total)")
-    ends = np.cumsum([t.actions for t in result.trials])[:-1]
-    for end in ends:
+    draw_learning(figure.subplots(), table)
+    return _png(figure, path)
+
+
+def draw_learning(ax: Any, table: Mapping[str, Sequence[int]]) -> None:
+    """Draw the learning plot on ``ax`` from ``learning.csv``'s columns (name -> values).
+
+    The active rules and the surprises so far after each action; a dotted line where a trial
+    ends (the next row is another trial's), and a green line, "goal signal", at each step
+    whose ``goal`` is 1: the action with which the goal signal came.
+    """
+    steps, trials, goals = (np.asarray(table[k], dtype=np.int64) for k in ("step", "trial", "goal"))
+    ax.plot(*_thinned(table["rules"], steps), label="active rules")
+    ax.plot(*_thinned(table["surprises"], steps), label="surprises (total)")
+    for end in steps[:-1][np.diff(trials) != 0]:
         ax.axvline(end, color="grey", linewidth=0.8, linestyle=":")
+    if goals.any():
+        ax.vlines(
+            steps[goals != 0],
+            0.0,
+            1.0,
+            transform=ax.get_xaxis_transform(),
+            colors="tab:green",
+            linewidth=1.2,
+            label="goal signal",
+        )
     ax.set_xlabel("action")
     ax.set_ylabel("count")
     ax.legend(loc="upper left")
     ax.set_title("rules and surprises over time (dotted: trial boundaries)")
-    _write_learning_csv(result, path.with_name(LEARNING_CSV))
-    return _png(figure, path)
 
 
 #: The data behind ``learning.png``, one row per counted action.
@@ -403,8 +424,8 @@ LEARNING_CSV = "learning.csv"
 LEARNING_COLUMNS = ("step", "trial", "rules", "surprises", "rejected", "goal")
 
 
-def _write_learning_csv(result: SessionResult, path: Path) -> Path:
-    """Write ``learning.csv``, the data of ``learning.png``: one row per counted action.
+def _learning_table(result: SessionResult) -> dict[str, list[int]]:
+    """The columns of ``learning.csv`` (:data:`LEARNING_COLUMNS`): one value per counted action.
 
     Columns: step (from 1, over all trials), trial (from 1), the learner's counts after that
     action, and ``goal``: 1 where the goal signal came on with it (a trial's last action, when
@@ -417,17 +438,25 @@ def _write_learning_csv(result: SessionResult, path: Path) -> Path:
         if result.folder is not None
         else tuple(n for trial in result.trials for n in trial.rejected)
     )
-    lines = [",".join(LEARNING_COLUMNS)]
+    table: dict[str, list[int]] = {name: [] for name in LEARNING_COLUMNS}
     step = 0
     for number, trial in enumerate(result.trials, start=1):
         for k in range(trial.actions):
             if step >= len(rules):
                 break
+            row = (step + 1, number, rules[step], surprises[step], rejected[step])
             goal = int(trial.reached and k == trial.actions - 1)
-            lines.append(
-                f"{step + 1},{number},{rules[step]},{surprises[step]},{rejected[step]},{goal}"
-            )
+            for name, value in zip(LEARNING_COLUMNS, (*row, goal), strict=True):
+                table[name].append(int(value))
             step += 1
+    return table
+
+
+def _write_learning_csv(table: Mapping[str, Sequence[int]], path: Path) -> Path:
+    """Write ``learning.csv``, the data of ``learning.png`` (:func:`_learning_table`)."""
+    lines = [",".join(LEARNING_COLUMNS)]
+    columns = [table[name] for name in LEARNING_COLUMNS]
+    lines.extend(",".join(str(v) for v in row) for row in zip(*columns, strict=True))
     return _STAGE.get().write_text(path, "\n".join(lines) + "\n")  # staged with the rest
 
 

@@ -5,10 +5,14 @@ from __future__ import annotations
 import csv
 import json
 import re
+from collections.abc import Mapping, Sequence
 from pathlib import Path
+from typing import Any
 
+import numpy as np
 import pytest
 
+from sbl import session
 from sbl.cli import main
 from sbl.learner import RULES_KEY, Learner, rules_text
 from sbl.percepts import Scene
@@ -68,3 +72,67 @@ def test_learning_csv_holds_the_data_behind_learning_png(run_folder: Path) -> No
     else:
         assert shown[1:] <= last[1:]
     assert sum(int(r["goal"]) for r in rows) == sum(t["reached"] for t in summary["trials"])
+
+
+def csv_columns(path: Path) -> dict[str, list[int]]:
+    with path.open(newline="") as handle:
+        rows = list(csv.DictReader(handle))
+    return {name: [int(row[name]) for row in rows] for name in rows[0]}
+
+
+def goal_lines(ax: Any) -> list[float]:
+    """The steps the learning plot marks as the goal signal's (its "goal signal" lines)."""
+    marked = [c for c in ax.collections if c.get_label() == "goal signal"]
+    return sorted(float(segment[0][0]) for c in marked for segment in c.get_segments())
+
+
+def legend_of(ax: Any) -> list[str]:
+    legend = ax.get_legend()
+    assert legend is not None
+    return [text.get_text() for text in legend.get_texts()]
+
+
+def test_learning_png_marks_the_goal_signal_from_learning_csv(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    drawn: list[tuple[Any, dict[str, list[int]]]] = []
+    draw = session.draw_learning
+
+    def spy(ax: Any, table: Mapping[str, Sequence[int]]) -> None:
+        drawn.append((ax, {name: list(values) for name, values in table.items()}))
+        draw(ax, table)
+
+    monkeypatch.setattr(session, "draw_learning", spy)
+    out = tmp_path / "out"
+    main(["run", "--seed", "3", "--max-actions", "200", "--trials", "2", "--out", str(out)])
+    columns = csv_columns(out / "learning.csv")
+    goals = [step for step, goal in zip(columns["step"], columns["goal"], strict=True) if goal]
+    assert goals  # the visible goal was reached, at the last action of a trial
+    # The plot is drawn from exactly the CSV's data, and marks each step the signal came.
+    [(ax, table)] = drawn
+    assert table == columns
+    assert goal_lines(ax) == goals
+    assert "goal signal" in legend_of(ax)
+
+
+def test_the_learning_plot_marks_each_goal_step_of_a_table() -> None:
+    from matplotlib.figure import Figure
+
+    table = {
+        "step": [1, 2, 3, 4, 5, 6],
+        "trial": [1, 1, 1, 2, 2, 3],
+        "rules": [0, 1, 2, 2, 3, 3],
+        "surprises": [0, 1, 1, 2, 2, 2],
+        "rejected": [0, 0, 0, 0, 0, 0],
+        "goal": [0, 0, 1, 0, 0, 1],  # trial 2 did not reach its goal
+    }
+    ax = Figure().subplots()
+    session.draw_learning(ax, table)
+    assert goal_lines(ax) == [3.0, 6.0]
+    boundaries = sorted(float(np.asarray(line.get_xdata())[0]) for line in ax.lines[2:])
+    assert boundaries == [3.0, 5.0]  # where trials 1 and 2 end
+    unreached = dict(table, goal=[0] * 6)
+    ax = Figure().subplots()
+    session.draw_learning(ax, unreached)
+    assert goal_lines(ax) == []
+    assert "goal signal" not in legend_of(ax)
