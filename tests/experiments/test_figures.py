@@ -158,6 +158,84 @@ def test_the_bar_counts_actions_done_of_planned() -> None:
     bar.close()
 
 
+class FakeClock:
+    def __init__(self) -> None:
+        self.now = 1000.0
+
+    def __call__(self) -> float:
+        return self.now
+
+
+def test_no_eta_until_the_rate_has_settled() -> None:
+    clock = FakeClock()
+    bar = SweepBar("x", [100] * 10, enabled=False, clock=clock)
+    assert bar.eta() is None and "ETA settling" in bar.postfix()
+    clock.now += 10
+    bar.report(0, 50)  # 5 % done, no run finished
+    assert bar.eta() is None and "ETA settling" in bar.postfix()
+    clock.now += 10
+    bar.report(1, 50)  # 10 % done: settled; 100 actions in 20 s, 900 left
+    assert bar.eta() == pytest.approx(180.0)
+    assert bar.postfix() == "runs 0/10, 5 actions/s, ETA 03:00"
+    bar.close()
+
+
+def test_three_finished_runs_settle_the_rate_too() -> None:
+    clock = FakeClock()
+    bar = SweepBar("x", [1] * 100, enabled=False, unit="runs", clock=clock)
+    for index in range(3):
+        assert bar.eta() is None
+        clock.now += 60
+        bar.finish(index)
+    # 3 runs in 3 minutes, 97 left: 97 minutes, in runs (the units planned).
+    assert bar.eta() == pytest.approx(97 * 60.0)
+    assert bar.postfix() == "runs 3/100, 1 runs/min, ETA 1:37:00"
+    bar.close()
+
+
+def test_the_rate_is_averaged_over_the_whole_run_not_the_last_reports() -> None:
+    # Four jobs of 1,000 actions, each 5 s at 2 actions a second then 5 s at 18, over and over
+    # (10 a second on average: all done at 100 s), reporting every half second. The rate of the
+    # last few reports is 8 or 72 a second, an ETA 9 times another; the run's average puts the
+    # end between 100 s and 136 s from the first ETA on, within 13 % of it from 30 s on.
+    def count(t: float) -> int:
+        whole, rest = divmod(t, 10.0)
+        return int(100 * whole + (2 * rest if rest <= 5 else 10 + 18 * (rest - 5)))
+
+    clock = FakeClock()
+    start = clock.now
+    bar = SweepBar("x", [1000] * 4, enabled=False, clock=clock)
+    ends: list[tuple[float, float]] = []
+    for tick in range(1, 200):
+        clock.now = start + tick * 0.5
+        for index in range(4):
+            bar.report(index, count(tick * 0.5))
+        eta = bar.eta()
+        if eta is not None:
+            ends.append((tick * 0.5, tick * 0.5 + eta))
+    assert ends[0][0] == 10.0  # settled at 10 %: 400 actions
+    assert all(100.0 <= end <= 136.4 for _, end in ends)
+    assert all(end <= 113.0 for t, end in ends if t >= 30)
+    for index in range(4):
+        bar.finish(index)
+    assert bar.eta() is None  # all done: nothing left
+    bar.close()
+
+
+def test_the_bar_shows_the_rate_and_eta(capsys: pytest.CaptureFixture[str]) -> None:
+    import io
+
+    clock = FakeClock()
+    shown = io.StringIO()
+    bar = SweepBar("fig6a", [100, 100], enabled=True, clock=clock, file=shown)
+    clock.now += 30
+    bar.finish(0)
+    bar.close()
+    line = shown.getvalue().replace("\r", "\n").strip().splitlines()[-1]
+    assert line.startswith("fig6a:  50%|")
+    assert line.endswith("| 100/200 actions [00:00, runs 1/2, 3.33 actions/s, ETA 00:30]")
+
+
 @pytest.mark.parametrize("jobs", [1, 2])
 def test_progress_is_shown_in_actions_with_runs(
     jobs: int, tmp_path: Path, capsys: pytest.CaptureFixture[str]
@@ -172,7 +250,7 @@ def test_progress_is_shown_in_actions_with_runs(
         params=TINY_MAZE,
     )
     err = capsys.readouterr().err
-    assert "64.0/64.0 [" in err or "64/64 [" in err  # 2 seeds × 4 trials × 8 actions
+    assert "64.0/64.0 actions [" in err or "64/64 actions [" in err  # 2 seeds × 4 trials × 8
     assert "runs 2/2" in err
     assert not (tmp_path / "fig6a" / "runs" / ".progress").exists()
 

@@ -237,12 +237,13 @@ def _run(
 ) -> None:
     """Compute ``todo`` on ``backend``, storing each job's rows and putting them in ``rows_of``.
 
-    The bar counts actions done of planned (:mod:`sbl.experiments.progress`): joblib's workers
-    report through small files under ``runs/.progress`` that a thread of this process reads,
-    Ray's tasks through an actor, a run in this process directly.
+    The bar counts units (actions, or runs) done of planned (:mod:`sbl.experiments.progress`):
+    joblib's workers report through small files under ``runs/.progress`` that a thread of this
+    process reads, Ray's tasks through an actor, a run in this process directly.
     """
     ray = connect_ray(address, jobs, log_file=out_dir / "ray.log") if backend == "ray" else None
-    bar = SweepBar(experiment.name, [_planned(experiment)] * len(todo), enabled=progress)
+    unit = "runs" if experiment.actions_planned is None else "actions"
+    bar = SweepBar(experiment.name, [_planned(experiment)] * len(todo), enabled=progress, unit=unit)
     index_of = {job: index for index, job in enumerate(todo)}
 
     def done(job: Job, rows: list[Row]) -> None:
