@@ -192,6 +192,76 @@ def test_at_a_median_tie_more_seeds_trained_is_less_training() -> None:
     assert [c.passed for c in summary.checks if c.claim.startswith("sbl:")] == [True]
 
 
+def _verdict(rows: list[dict[str, str]], trials: int = 6) -> tuple[bool, str, str]:
+    from sbl.experiments.training import EXPERIMENT
+
+    summary = EXPERIMENT.summarize(rows, TrainingParams(trials=trials))
+    [check] = [c for c in summary.checks if c.claim.startswith("sbl: needs less training")]
+    return check.passed, check.detail, summary.markdown
+
+
+NEVER, LATE = [False] * 6, [False, False, False, True, True, True]
+EARLY = [False, True, True, True, True, True]
+
+
+def test_neither_trained_is_no_pass_whatever_the_actions() -> None:
+    # The report's old PASS: neither trained, SBL spent fewer actions (a tie-break on actions).
+    rows = [
+        *_rows("sbl", 0, NEVER, 10),
+        *_rows("sbl", 1, NEVER, 10),
+        *_rows("qlearning", 0, NEVER, 300),
+        *_rows("qlearning", 1, NEVER, 300),
+    ]
+    passed, detail, markdown = _verdict(rows)
+    assert passed is False
+    assert detail.startswith("trained on 0/2 seeds vs 0/2: neither was trained, so no verdict")
+    assert "| qlearning | not within 6 vs not within 6 | 0/2 vs 0/2 | 0.03 | 0.03 | **no** |" in (
+        markdown
+    )
+    assert "SBL does not need less training than `qlearning`: trained on 0/2" in markdown
+
+
+def test_as_many_seeds_trained_is_decided_by_trials_not_actions() -> None:
+    # dynaq-pose in the report: each trained on 1 of 4 seeds, medians both "not within", and a
+    # PASS for SBL's fewer actions. Now the trials where each was trained decide.
+    rows = [
+        *_rows("sbl", 0, LATE, 10),
+        *_rows("sbl", 1, NEVER, 10),
+        *_rows("dynaq-pose", 0, EARLY, 300),
+        *_rows("dynaq-pose", 1, NEVER, 300),
+    ]
+    passed, detail, _ = _verdict(rows)
+    assert passed is False  # SBL spent 3 % of the actions, but was trained later: 6 vs 4
+    assert detail.startswith(
+        "trained on 1/2 seeds vs 1/2, in 6 vs 4 trials to criterion (mean where trained): "
+        "in more trials"
+    )
+    swapped = [dict(r, agent={"sbl": "dynaq-pose", "dynaq-pose": "sbl"}[r["agent"]]) for r in rows]
+    passed, detail, _ = _verdict(swapped)
+    assert passed is True and detail.startswith(
+        "trained on 1/2 seeds vs 1/2, in 4 vs 6 trials to criterion (mean where trained): "
+        "in fewer trials"
+    )
+    same = [*_rows("sbl", 0, LATE, 10), *_rows("dynaq-pose", 0, LATE, 300)]
+    passed, detail, _ = _verdict(same)
+    assert passed is False and detail.startswith(
+        "trained on 1/1 seeds vs 1/1, in 6 vs 6 trials to criterion (mean where trained): "
+        "in as many trials"
+    )
+
+
+def test_fewer_seeds_trained_is_no_pass_even_in_fewer_trials() -> None:
+    rows = [
+        *_rows("sbl", 0, EARLY, 10),
+        *_rows("sbl", 1, NEVER, 10),
+        *_rows("qlearning", 0, LATE, 300),
+        *_rows("qlearning", 1, LATE, 300),
+    ]
+    passed, detail, _ = _verdict(rows)
+    assert passed is False
+    assert detail.startswith("trained on 1/2 seeds vs 2/2: on fewer seeds")
+
+
 def test_maze_floor_says_where_a_baseline_is_worse_than_random() -> None:
     from sbl.experiments.maze_comparison import maze_floor
 

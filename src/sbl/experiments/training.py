@@ -52,6 +52,7 @@ __all__ = [
     "LEARNERS",
     "RunOutcome",
     "TrainingParams",
+    "less_training",
     "outcomes",
     "starts",
     "trials_to_criterion",
@@ -347,9 +348,7 @@ def _comparison(
 ) -> list[str]:
     """SBL against each baseline on the same seeds: the table, the plain words, the checks.
 
-    SBL needs less training than a baseline when it is trained in fewer trials (the median over
-    seeds, a run not trained counting as beyond the run's end); at a tie, when it is trained on
-    more seeds; then when it spent fewer actions until trained (all its actions where not).
+    The verdict is :func:`less_training`'s: more seeds trained, or as many in fewer trials.
     """
     sbl = runs["sbl"]
     header = [
@@ -370,7 +369,7 @@ def _comparison(
         spent = sum(r.actions for r in mine) / max(1.0, sum(r.actions for r in theirs))
         total = sum(r.total for r in mine) / max(1.0, sum(r.total for r in theirs))
         my_key, their_key = _training_needed(mine), _training_needed(theirs)
-        wins = (my_key[0], my_key[1], spent) < (their_key[0], their_key[1], 1.0)
+        wins, seen = less_training(mine, theirs)
         trials_text = f"{_trials_text(my_key[0], trials)} vs {_trials_text(their_key[0], trials)}"
         trained_text = f"{-my_key[1]}/{len(mine)} vs {-their_key[1]}/{len(theirs)}"
         table.append(
@@ -384,26 +383,23 @@ def _comparison(
             ]
         )
         if not wins:
-            words.append(
-                f"SBL does not need less training than `{agent}`: median trials to criterion "
-                f"{trials_text}, seeds trained {trained_text}, {spent:.2f}× its actions to "
-                "criterion."
-            )
+            words.append(f"SBL does not need less training than `{agent}`: {seen}.")
         if agent != "random":
             checks.append(
                 Check(
-                    f"sbl: needs less training than {agent} (median trials to criterion, then "
-                    "seeds trained, then actions; same seeds)",
+                    f"sbl: needs less training than {agent} (trained on more seeds, or on as "
+                    "many in fewer trials; same seeds)",
                     wins,
-                    f"median trials {trials_text}, seeds trained {trained_text}, "
+                    f"{seen}; median trials {trials_text}, "
                     f"{sum(r.actions for r in mine):.0f} vs {sum(r.actions for r in theirs):.0f} "
                     f"actions to criterion ({spent:.2f}×)",
                 )
             )
     lines = [
         "SBL against each baseline over the same seeds. SBL needs less training when it is "
-        "trained in fewer trials (median over seeds); at a tie, on more seeds; then with fewer "
-        "actions. Fractions below 1: SBL spent fewer actions.",
+        "trained on more seeds, or on as many in fewer trials (their mean over the seeds each "
+        "was trained on); never by its actions when neither was trained. Fractions below 1: "
+        "SBL spent fewer actions.",
         "",
         markdown_table(header, table),
     ]
@@ -412,6 +408,33 @@ def _comparison(
     else:
         lines += ["", "SBL needs less training than every baseline."]
     return lines
+
+
+def less_training(mine: Sequence[RunOutcome], theirs: Sequence[RunOutcome]) -> tuple[bool, str]:
+    """Whether runs ``mine`` needed less training than ``theirs`` (same seeds), and what was seen.
+
+    Less training is the criterion reached on more seeds, or on as many (at least one) in fewer
+    trials: their mean over the seeds each was trained on. Neither trained on any seed is no
+    win, whatever the actions spent: a run never trained only shows how long it was.
+
+    >>> done, never = RunOutcome(5, 100.0, 900.0, 30), RunOutcome(None, 900.0, 900.0, 30)
+    >>> less_training([done, never], [never, never])
+    (True, 'trained on 1/2 seeds vs 0/2: on more seeds')
+    >>> less_training([never], [RunOutcome(None, 1e6, 1e6, 30)])
+    (False, 'trained on 0/1 seeds vs 0/1: neither was trained, so no verdict (not by actions)')
+    """
+    a = [r.trials for r in mine if r.trials is not None]
+    b = [r.trials for r in theirs if r.trials is not None]
+    seen = f"trained on {len(a)}/{len(mine)} seeds vs {len(b)}/{len(theirs)}"
+    if len(a) != len(b):
+        return len(a) > len(b), f"{seen}: on {'more' if len(a) > len(b) else 'fewer'} seeds"
+    if not a:
+        return False, f"{seen}: neither was trained, so no verdict (not by actions)"
+    mine_mean, their_mean = sum(a) / len(a), sum(b) / len(b)
+    seen += f", in {mine_mean:.3g} vs {their_mean:.3g} trials to criterion (mean where trained)"
+    if mine_mean < their_mean:
+        return True, f"{seen}: in fewer trials"
+    return False, f"{seen}: in {'as many' if mine_mean == their_mean else 'more'} trials"
 
 
 def _training_needed(runs: Sequence[RunOutcome]) -> tuple[float, int]:
