@@ -192,7 +192,7 @@ def test_at_a_median_tie_more_seeds_trained_is_less_training() -> None:
     assert [c.passed for c in summary.checks if c.claim.startswith("sbl:")] == [True]
 
 
-def _verdict(rows: list[dict[str, str]], trials: int = 6) -> tuple[bool, str, str]:
+def _verdict(rows: list[dict[str, str]], trials: int = 6) -> tuple[bool | None, str, str]:
     from sbl.experiments.training import EXPERIMENT
 
     summary = EXPERIMENT.summarize(rows, TrainingParams(trials=trials))
