@@ -14,7 +14,6 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from sbl.agent.motion import clear_reading
 from sbl.agent.parts import AgentContext
 from sbl.agent.state_io import count, state_object
 from sbl.errors import ModelError
@@ -172,6 +171,8 @@ class SweepExplorer(RandomExplorer):
         self._scan_turn: str | None = None
         self._short_lanes = 0
         self._squared = False
+        self._frozen_period: int | None = None
+        self._frozen_turns: dict[str, str] = {}
 
     def explore(self, context: AgentContext) -> str:
         """The sweep's next action."""
@@ -189,7 +190,18 @@ class SweepExplorer(RandomExplorer):
             # Runs of a few: a turn made facing a wall shifts nothing, the next ones do.
             self._queue = [context.actions[int(i)] for i in order for _ in range(self.RUN_OF_EACH)]
             return self._queue.pop(0)
-        period = self._period(context)
+        period = self._frozen_period
+        if period is None:
+            period = self._period(context)
+            if period is not None:
+                # Kept for good: a turn used facing walls (every U-turn) shifts little, and its
+                # role and full turn, judged again, would come and go and the scan start over.
+                self._frozen_period = period
+                self._frozen_turns = {
+                    str(way): turn
+                    for way in (1, -1)
+                    if (turn := context.roles.finest_turn(way)) is not None
+                }
         if period is None:
             if self._scanned >= self.SCAN:
                 return super().explore(context)
@@ -259,10 +271,13 @@ class SweepExplorer(RandomExplorer):
         sensor = _repeating_sensor(views, period, context.scales)
         if sensor is None:
             return []
+        # Readings at the sensor's reach say nothing; the least one seen is the nearest wall.
+        reach = context.scales.value_hi.get(sensor, 0.0)
+        margin = 0.02 * context.scales.value_span(sensor)
         readings = {}
         for i in range(now - period + 1, now + 1):
             reading = views[i].get(sensor)
-            if isinstance(reading, Sensor) and clear_reading(sensor, reading.value, context.scales):
+            if isinstance(reading, Sensor) and reading.value < reach - margin:
                 readings[i] = reading.value
         if not readings:
             return []
@@ -284,10 +299,10 @@ class SweepExplorer(RandomExplorer):
         return None
 
     def _turn(self, context: AgentContext, way: int, turns: int, period: int) -> list[str]:
-        turn = context.roles.finest_turn(way)
+        turn = self._frozen_turns.get(str(way))
         if turn is not None:
             return [turn] * turns
-        other = context.roles.finest_turn(-way)
+        other = self._frozen_turns.get(str(-way))
         return [] if other is None else [other] * ((period - turns) % period)
 
     def state(self) -> dict[str, Any]:
@@ -304,6 +319,8 @@ class SweepExplorer(RandomExplorer):
             "scan_turn": self._scan_turn,
             "short_lanes": self._short_lanes,
             "squared": self._squared,
+            "frozen_period": self._frozen_period,
+            "frozen_turns": dict(sorted(self._frozen_turns.items())),
         }
 
     @classmethod
@@ -339,6 +356,14 @@ class SweepExplorer(RandomExplorer):
         if not isinstance(squared, bool):
             raise ModelError(f"{where}.squared: expected true or false")
         explorer._squared = squared
+        period = raw.get("frozen_period")
+        explorer._frozen_period = (
+            None if period is None else count(period, f"{where}.frozen_period", least=1)
+        )
+        frozen = state_object(raw.get("frozen_turns"), f"{where}.frozen_turns")
+        if not set(frozen) <= {"1", "-1"} or not all(isinstance(a, str) for a in frozen.values()):
+            raise ModelError(f"{where}.frozen_turns: expected action names by way (1, -1)")
+        explorer._frozen_turns = dict(frozen)
         for name in ("ahead", "back", "scan_turn"):
             value = raw.get(name)
             if value is not None and not isinstance(value, str):
