@@ -76,8 +76,10 @@ def _remove_stale_partials(folder: Path) -> None:
                 path.unlink(missing_ok=True)
 
 
-TRACE_COLUMNS = ("trial", "x", "y", "heading")
-"""``trace.csv``: one pose a line, the trial's start pose first (trials count from 1)."""
+TRACE_COLUMNS = ("trial", "x", "y", "heading", "decision")
+"""``trace.csv``: one pose a line, the trial's start pose first (trials count from 1), and how
+the action that led to it was chosen (the agent's word: ``homing``, ``plan``, ``explore``,
+``random``; empty for a start pose or an agent that says none)."""
 
 
 def _problem(exc: OSError) -> str:
@@ -244,11 +246,11 @@ class RunFolder:
             self.trial += 1
             self.poses_per_trial.append(0)
 
-    def pose(self, pose: tuple[float, float, float]) -> None:
-        """Write one pose of the trace."""
+    def pose(self, pose: tuple[float, float, float], decision: str = "") -> None:
+        """Write one pose of the trace, and how the action that led to it was chosen."""
         assert self._trace is not None, "the run folder is closed"
         try:
-            self._trace_rows.writerow((self.trial, *(repr(float(v)) for v in pose)))
+            self._trace_rows.writerow((self.trial, *(repr(float(v)) for v in pose), decision))
         except OSError as exc:
             raise named_os_error(exc, str(self._partial_trace)) from None
         self.poses_per_trial[-1] += 1
@@ -277,12 +279,39 @@ class RunFolder:
                 seen[k] += 1
         return traces
 
+    def homing_steps(self, *, most: int = 20_000) -> list[list[tuple[float, float, float, float]]]:
+        """Each trial's steps taken homing, as ``(x0, y0, x1, y1)``, at most ``most`` a trial."""
+        self._flush()
+        steps: list[list[tuple[float, float, float, float]]] = [[] for _ in self.poses_per_trial]
+        last: tuple[int, float, float] | None = None
+        for trial, x, y, _, decision in self._read_rows():
+            k = trial - 1
+            follows = last is not None and last[0] == trial and k < len(steps)
+            if decision == "homing" and follows and len(steps[k]) < most:
+                assert last is not None
+                steps[k].append((last[1], last[2], x, y))
+            last = (trial, x, y)
+        return steps
+
+    def last_poses(self) -> list[tuple[float, float, float]]:
+        """Each trial's last pose ``(x, y, heading)``: where it ended (a dwell starts there)."""
+        self._flush()
+        last: dict[int, tuple[float, float, float]] = {}
+        for trial, x, y, heading, _ in self._read_rows():
+            last[trial] = (x, y, heading)
+        return [last[k] for k in sorted(last)]
+
     def _read_trace(self) -> Iterator[tuple[int, float, float]]:
+        for trial, x, y, _, _ in self._read_rows():
+            yield trial, x, y
+
+    def _read_rows(self) -> Iterator[tuple[int, float, float, float, str]]:
         with self._partial_trace.open(encoding="utf-8", newline="") as handle:
             rows = csv.reader(handle)
             next(rows)
             for row in rows:
-                yield int(row[0]), float(row[1]), float(row[2])
+                decision = row[4] if len(row) > 4 else ""
+                yield int(row[0]), float(row[1]), float(row[2]), float(row[3]), decision
 
     def _flush(self) -> None:
         if self._trace is not None:

@@ -69,8 +69,12 @@ class TrialRecorder(Protocol):
     def entry(self, entry: LogEntry) -> None:
         """One line of the log (a scene, the action taken in it, the goal signal)."""
 
-    def pose(self, pose: Pose) -> None:
-        """One pose of the trace (the start pose first)."""
+    def pose(self, pose: Pose, decision: str = "") -> None:
+        """One pose of the trace (the start pose first), and how its action was chosen.
+
+        ``decision`` is the agent's own word for it (the SBL agent's ``decision``: ``homing``,
+        ``plan``, ``explore``, ``random``), empty for the start pose or an agent that says none.
+        """
 
     def counts(self, rules: int, rejected: int, surprises: int) -> None:
         """The learner's statistics after one step (learning agents only)."""
@@ -90,8 +94,8 @@ class MemoryRecorder:
         """Keep a log entry."""
         self.log.append(entry)
 
-    def pose(self, pose: Pose) -> None:
-        """Keep a pose."""
+    def pose(self, pose: Pose, decision: str = "") -> None:
+        """Keep a pose (how it was reached is only streamed to disk)."""
         self.poses.append(pose)
 
     def counts(self, rules: int, rejected: int, surprises: int) -> None:
@@ -287,6 +291,12 @@ def _goal_scene(
     return scene
 
 
+def _decision(agent: Agent) -> str:
+    # How the agent chose its last action, where it says (the SBL agent does): for the trace.
+    decision = getattr(agent, "decision", "")
+    return decision if isinstance(decision, str) and decision.isidentifier() else ""
+
+
 def _on_goal(reward: float, info: Mapping[str, Any]) -> bool:
     # The goal signal: any reward (MiniGrid pays less than 1 for a slow arrival).
     return reward > 0 or bool(info.get("on_platform", False))
@@ -344,7 +354,7 @@ class _Trial:
                 self.record.counts(counts[0], counts[1] or 0, counts[2] or 0)
             pose = _pose(info)
             if pose is not None:
-                self.record.pose(pose)
+                self.record.pose(pose, _decision(self.agent))
         if self.on_step is not None:
             self.on_step(
                 StepRecord(self.steps, scene, action, after, reward, info, *counts, dwelling)

@@ -365,7 +365,20 @@ def _plot_traces(
     ]
     radius = config.platform_radius
     platforms = sorted({(*t.platform, radius) for t in result.trials if t.platform is not None})
-    draw_arena(ax, config, traces=traces, platforms=platforms, labels=labels)
+    folder = result.folder
+    homing = folder.homing_steps() if folder is not None else []
+    # A dwell on the goal takes the panorama there, its first view the arrival heading.
+    ends = folder.last_poses() if folder is not None else []
+    panoramas = [pose for pose, t in zip(ends, result.trials, strict=False) if t.dwelt > 0]
+    draw_arena(
+        ax,
+        config,
+        traces=traces,
+        platforms=platforms,
+        labels=labels,
+        homing=homing,
+        panoramas=panoramas,
+    )
     ax.set_title(f"sbl run: {result.goal} goal, seed {result.seed}")
     return _png(figure, path)
 

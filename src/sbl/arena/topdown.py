@@ -92,6 +92,8 @@ def draw_arena(
     platforms: Sequence[tuple[float, float, float]] = (),
     *,
     labels: Sequence[str] | None = None,
+    homing: Sequence[Sequence[tuple[float, float, float, float]]] = (),
+    panoramas: Sequence[tuple[float, float, float]] = (),
 ) -> None:
     """Draw the arena, its platform(s) and trace(s) on a matplotlib ``Axes``.
 
@@ -106,6 +108,10 @@ def draw_arena(
             with a cross.
         platforms: ``(x, y, radius)`` disks, drawn dashed.
         labels: one legend label per trace.
+        homing: per trace, the steps taken homing on a panorama, ``(x0, y0, x1, y1)``: drawn
+            over the trace, dotted black, so that the homing's legs and lines show.
+        panoramas: ``(x, y, heading)`` poses where a panorama was taken (a dwell on the goal):
+            a star, and an arrow for the heading of its first view.
     """
     from matplotlib.lines import Line2D
     from matplotlib.patches import Circle, Patch
@@ -130,6 +136,18 @@ def draw_arena(
         (line,) = ax.plot(points[:, 0], points[:, 1], linewidth=1.2, label=label)
         ax.plot(points[0, 0], points[0, 1], "o", color=line.get_color(), markersize=5)
         ax.plot(points[-1, 0], points[-1, 1], "x", color=line.get_color(), markersize=6)
+    for steps in homing:
+        for x0, y0, x1, y1 in steps:
+            ax.plot([x0, x1], [y0, y1], color="black", linewidth=0.9, linestyle=":")
+    arrow = 0.08 * size
+    for x, y, heading in panoramas:
+        ax.plot(x, y, "*", color="black", markersize=9)
+        ax.annotate(
+            "",
+            xy=(x + arrow * np.cos(heading), y + arrow * np.sin(heading)),
+            xytext=(x, y),
+            arrowprops={"arrowstyle": "->", "color": "black", "linewidth": 1.0},
+        )
     margin = 0.05 * size
     ax.set_xlim(-margin, size + margin)
     ax.set_ylim(-margin, size + margin)
@@ -146,6 +164,12 @@ def draw_arena(
     ]
     if platforms:
         marks.append(Patch(fill=False, linestyle="--", edgecolor="0.35", label="platform"))
+    if any(homing):
+        marks.append(Line2D([], [], color="black", linestyle=":", label="homing steps"))
+    if panoramas:
+        marks.append(
+            Line2D([], [], marker="*", color="black", linestyle="none", label="panorama (heading)")
+        )
     handles, texts = ax.get_legend_handles_labels()
     ax.legend(
         handles=[*handles, *marks],
