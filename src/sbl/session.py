@@ -125,14 +125,21 @@ def _start_schedule(
     # Anywhere off the platform: a start on it is a free win with no path to measure.
     goal_at = [(config.platform.x, config.platform.y)] if config.platform is not None else []
     later: list[dict[str, Any] | None] = [
-        {
-            "start": start_pose(
-                config, rng, goal_at, min_angle_deg=0.0, min_distance=2 * config.platform_radius
-            )
-        }
-        for _ in range(trials - 1)
+        {"start": _off_the_goal(config, rng, goal_at)} for _ in range(trials - 1)
     ]
     return [None, *later]
+
+
+def _off_the_goal(
+    config: ArenaConfig, rng: np.random.Generator, goal_at: list[tuple[float, float]]
+) -> tuple[float, float, float]:
+    # A pose a platform's width off it; an arena too small for one has only poses on it.
+    try:
+        return start_pose(
+            config, rng, goal_at, min_angle_deg=0.0, min_distance=2 * config.platform_radius
+        )
+    except ConfigError:
+        return start_pose(config, rng, ())
 
 
 def run_session(
