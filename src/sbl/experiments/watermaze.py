@@ -183,6 +183,26 @@ def plot_actions(rows: list[dict[str, str]], path: Path, title: str) -> Path:
     )
 
 
+def _later(row: dict[str, str], params: WaterMazeParams) -> bool:
+    # A trial after the first of its block, with a path to measure.
+    return int(row["trial"]) % params.block >= 1 and bool(row["oracle_actions"])
+
+
+def spl(rows: list[dict[str, str]]) -> float:
+    """Success weighted by path length over ``rows`` with an oracle path (NaN for none)."""
+    values = [
+        (
+            as_float(r["oracle_actions"])
+            / max(as_float(r["actions"]), as_float(r["oracle_actions"]))
+            if r["reached"] == "true"
+            else 0.0
+        )
+        for r in rows
+        if r["oracle_actions"] and as_float(r["oracle_actions"]) > 0
+    ]
+    return sum(values) / len(values) if values else math.nan
+
+
 def summarize_maze(
     rows: list[dict[str, str]], params: WaterMazeParams, *, peaks: bool, what: str
 ) -> Summary:
@@ -190,7 +210,7 @@ def summarize_maze(
     agents = list(dict.fromkeys(r["agent"] for r in rows))
     by = group_by(rows, "agent", "trial")
     trials = sorted({int(r["trial"]) for r in rows})
-    header = ["agent", *(f"trial {t + 1}" for t in trials), "total", "reached"]
+    header = ["agent", *(f"trial {t + 1}" for t in trials), "total", "reached", "SPL, later"]
     table = []
     totals: dict[str, dict[str, float]] = {}
     for agent in agents:
@@ -201,26 +221,39 @@ def summarize_maze(
         }
         reached = sum(r["reached"] == "true" for r in rows if r["agent"] == agent)
         n = sum(1 for r in rows if r["agent"] == agent)
-        table.append([agent, *cells, fmt_ci(list(totals[agent].values()), 0), f"{reached}/{n}"])
+        later_spl = spl([r for r in rows if r["agent"] == agent and _later(r, params)])
+        table.append(
+            [
+                agent,
+                *cells,
+                fmt_ci(list(totals[agent].values()), 0),
+                f"{reached}/{n}",
+                fmt(later_spl, 3),
+            ]
+        )
     lines = [
         f"{what}; hidden platform, {params.trials} trials, cap {params.max_actions} actions "
         "(an unreached trial counts the cap). Actions per trial, mean [95% bootstrap interval] "
-        "over seeds. The paper shows 3 runs per panel, no table.",
+        "over seeds. SPL, later: success weighted by path length (Anderson et al. 2018), the "
+        "mean of reached·oracle/max(actions, oracle) over the trials after the first of each "
+        "block. The paper shows 3 runs per panel, no table.",
         "",
         markdown_table(header, table),
     ]
     checks: list[Check] = []
     if "sbl" in agents:
         sbl = [r for r in rows if r["agent"] == "sbl"]
-        later = [r for r in sbl if int(r["trial"]) % params.block >= 1 and r["oracle_actions"]]
+        later = [r for r in sbl if _later(r, params)]
         ratios = [as_float(r["actions"]) / max(1.0, as_float(r["oracle_actions"])) for r in later]
         middle = median(ratios)
+        reached_later = sum(r["reached"] == "true" for r in later)
         checks.append(
             Check(
                 f"sbl: from trial 2 of each block on, median actions at most "
                 f"{params.ratio_limit:g}× the oracle's",
                 middle <= params.ratio_limit,
-                f"median ratio {fmt(middle, 2)} over {len(ratios)} trials",
+                f"median ratio {fmt(middle, 2)} over {len(ratios)} trials; reached "
+                f"{reached_later}/{len(later)}, SPL {fmt(spl(later), 3)}",
             )
         )
         if "qlearning" in totals:
