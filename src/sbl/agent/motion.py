@@ -36,8 +36,9 @@ LONG = 31
 SHRINK = 3
 #: A turn's magnitude is at least this much of the image width a use...
 TURN_MAGNITUDE = 0.03
-#: ...and at least this share of the largest magnitude of any action.
-MAGNITUDE_SHARE = 0.5
+#: ...and at least this share of the largest magnitude of any action (a third: a world's small
+#: turns are half its big ones).
+MAGNITUDE_SHARE = 1 / 3
 #: A reading this share of the sensor's seen span from either end is clear (not clipped).
 CLEAR = 0.02
 #: A step changes a sensor consistently when the median change is this many times its spread.
@@ -48,8 +49,8 @@ LEAST_SAMPLES = 2
 TURN_SHIFT = 0.06
 #: Blobs within this much of the image width from its middle are what the robot faces.
 CENTRE = 0.2
-#: A turn shifts blobs at least this part of the largest mean shift of any action.
-TURN_SHARE = 0.4
+#: A turn shifts blobs at least this part of the largest median shift of any action.
+TURN_SHARE = 0.3
 #: Longest run of one action that is kept to look for a full turn.
 MAX_RUN = 30
 #: Fewest views of a run before a full turn is looked for in it (the median needs them).
@@ -149,6 +150,14 @@ class ActionEffect:
         pulled under any threshold by three of them, a shrunk mean of 31 is not.
         """
         return sum(abs(s) for s in self.shifts) / (len(self.shifts) + SHRINK)
+
+    @property
+    def size(self) -> float:
+        """How far a use turns the view on average: the mean |shift|, not shrunk.
+
+        Which of two known turns is finer: a shrunk mean would favour the one used least.
+        """
+        return sum(abs(s) for s in self.shifts) / len(self.shifts) if self.shifts else 0.0
 
     @property
     def way(self) -> int:
@@ -322,9 +331,7 @@ class ActionRoles:
     def finest_turn(self, way: int | None = None) -> str | None:
         """The turning action that turns least (of direction ``way``, if given), or None."""
         turns = self.turns()
-        choices = [
-            (self.effects[a].magnitude, a) for a, w in turns.items() if way is None or w == way
-        ]
+        choices = [(self.effects[a].size, a) for a, w in turns.items() if way is None or w == way]
         return min(choices)[1] if choices else None
 
     def period(self, action: str) -> int | None:
@@ -336,10 +343,10 @@ class ActionRoles:
         own = self.period(turn)
         if own is not None or turn not in self.effects:
             return own
-        size = self.effects[turn].magnitude
+        size = self.effects[turn].size
         way = self.turns().get(turn)
         for other, other_way in self.turns().items():
-            other_size = self.effects[other].magnitude
+            other_size = self.effects[other].size
             if other_way != way and abs(other_size - size) <= 0.25 * max(size, other_size):
                 period = self.period(other)
                 if period is not None:
