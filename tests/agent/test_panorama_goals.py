@@ -2,9 +2,11 @@
 
 from __future__ import annotations
 
+import csv
 import json
 import math
 import pickle
+from pathlib import Path
 
 import pytest
 
@@ -119,3 +121,19 @@ def test_the_shown_goals_homing_resumes_exactly_mid_homing() -> None:
         a, b = run_trial(env, agent, spec), run_trial(twin, copy, spec)
         assert (a.reached, a.actions, a.poses) == (b.reached, b.actions, b.poses)
     assert copy.to_json() == agent.to_json()
+
+
+def test_the_trace_says_which_steps_were_homing(tmp_path: Path) -> None:
+    from sbl.cli import main
+
+    out = tmp_path / "run"
+    with pytest.raises(SystemExit) as info:
+        main(["run", "--goal", "hidden", "--trials", "2", "--out", str(out)])
+        raise SystemExit(0)
+    assert info.value.code in (0, None)
+    with (out / "trace.csv").open(newline="") as handle:
+        rows = list(csv.DictReader(handle))
+    assert list(rows[0]) == ["trial", "x", "y", "heading", "decision"]
+    by_trial = {t: [r["decision"] for r in rows if r["trial"] == t] for t in ("1", "2")}
+    assert by_trial["1"][0] == "" and "homing" not in by_trial["1"]  # trial 1 sweeps
+    assert set(by_trial["2"][1:]) == {"homing"}  # trial 2 homes on the panorama
