@@ -34,11 +34,12 @@ RECENT = 9
 LONG = 31
 #: Uses a magnitude is shrunk by: a mean over few uses is pulled toward nothing.
 SHRINK = 3
-#: A turn's magnitude is at least this much of the image width a use...
-TURN_MAGNITUDE = 0.03
-#: ...and at least this share of the largest magnitude of any action (a third: a world's small
-#: turns are half its big ones).
-MAGNITUDE_SHARE = 1 / 3
+#: A turn's magnitude is at least this much of the image width a use (a step toward a wall at
+#: an angle slides blobs sideways too, by up to about 0.03)...
+TURN_MAGNITUDE = 0.04
+#: ...and at least this share of the largest magnitude of any action (a world's small turns are
+#: half its big ones).
+MAGNITUDE_SHARE = 0.4
 #: A reading this share of the sensor's seen span from either end is clear (not clipped).
 CLEAR = 0.02
 #: A step changes a sensor consistently when the median change is this many times its spread.
@@ -57,6 +58,8 @@ MAX_RUN = 30
 LEAST_RUN = 7
 #: A view a full turn on is this alike its first (a share of the run's median distance).
 RETURN_SHARE = 0.34
+#: A run's views differ from its first by at least this much (median) if it turns at all.
+LEAST_CHANGE = 0.5
 #: Fewest turns a full turn may have (fewer would be a turn of 120° or more, not a scan).
 LEAST_PERIOD = 3
 
@@ -107,6 +110,8 @@ def full_turn(views: Sequence[Scene], scales: FeatureScales) -> int | None:
     if len(views) < LEAST_RUN:
         return None
     middle = statistics.median(view_distance(view, views[0], scales) for view in views[1:])
+    if middle < LEAST_CHANGE:
+        return None  # the views hardly change: not a turn (a step pressed against a wall)
     scores = {}
     for j in range(LEAST_PERIOD, len(views) - 1):
         pairs = [view_distance(views[i + j], views[i], scales) for i in range(len(views) - j)]
@@ -196,9 +201,10 @@ class ActionRoles:
         self, before: Scene, action: str, after: Scene, scales: FeatureScales, changed: bool
     ) -> None:
         """Learn from one transition."""
-        self._follow_run(before, action, after, scales)
         if not changed:
+            self.run_action, self.run_views = None, []  # a blocked step ends any run
             return
+        self._follow_run(before, action, after, scales)
         self._follow_sensors(before, action, after, scales)
         shifts, growths = [], []
         for name, have in after.items():
