@@ -126,7 +126,7 @@ def record(
     steps: Sequence[Step],
     *,
     times: Sequence[int | None] | None = None,
-    image_type: Literal["raw", "png", "jpeg"] = "raw",
+    image_type: Literal["raw", "png", "png16", "jpeg"] = "raw",
     encoding: str = "rgb8",
     range_type: Literal["scan", "range"] | None = "scan",
     commands: Literal["twist", "stamped"] = "twist",
@@ -141,7 +141,8 @@ def record(
         kind: ROS 2 with MCAP or sqlite3 storage, or ROS 1.
         steps: the walk.
         times: each frame's time (ns), ``None`` for a frame dropped; default :func:`frame_times`.
-        image_type: raw ``Image`` (in ``encoding``) or ``CompressedImage``.
+        image_type: raw ``Image`` (in ``encoding``) or ``CompressedImage`` (``png16``: a
+            16-bit grey PNG of the image's red channel, as a depth camera's).
         encoding: a raw image's encoding.
         range_type: the range as a ``LaserScan``, a ``Range``, or not recorded.
         commands: ``Twist`` or ``TwistStamped``.
@@ -232,11 +233,13 @@ def _image(types: Any, head: Any, rgb: NDArray[np.uint8], image_type: str, encod
         from PIL import Image
 
         buffer = io.BytesIO()
-        Image.fromarray(rgb).save(
-            buffer, format="PNG" if image_type == "png" else "JPEG", quality=95
+        picture = rgb if image_type != "png16" else rgb[:, :, 0].astype(np.uint16) * 257
+        Image.fromarray(picture).save(
+            buffer, format="JPEG" if image_type == "jpeg" else "PNG", quality=95
         )
         data = np.frombuffer(buffer.getvalue(), dtype=np.uint8)
-        return types["sensor_msgs/msg/CompressedImage"](header=head, format=image_type, data=data)
+        shown = "png" if image_type == "png16" else image_type
+        return types["sensor_msgs/msg/CompressedImage"](header=head, format=shown, data=data)
     pixels = {
         "rgb8": rgb,
         "bgr8": rgb[:, :, ::-1],

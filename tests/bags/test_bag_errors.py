@@ -3,8 +3,10 @@
 from __future__ import annotations
 
 import sys
+from dataclasses import replace
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 pytest.importorskip("rosbags", reason="the bag tests need rosbags: pip install -e '.[ros]'")
@@ -22,6 +24,8 @@ from bag_recordings import (  # walk_fixture, walk_log_fixture: fixtures pytest 
 )
 from rosbags.rosbag2 import StoragePlugin, Writer
 from rosbags.typesys import Stores, get_typestore
+
+from sbl.percepts import Scene, Sensor
 
 
 def refused(bag: Path, argv: list[str], tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> str:
@@ -151,6 +155,54 @@ def test_compressed_images_without_pillow_say_how_to_install_it(
     assert line == (
         f"sbl: error: {bag}: /camera/image_raw: message 1: decoding compressed images needs "
         "Pillow: pip install 'sbl[ros]'"
+    )
+
+
+def test_a_16_bit_png_is_refused_not_read_as_white(
+    walk: list[Step], tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    # Issue 32: a depth camera's 16-bit PNGs became all white (0 rules, exit 0).
+    bag = record(tmp_path / "depth", "mcap", walk, image_type="png16")
+    line = refused(bag, [], tmp_path, capsys)
+    assert line == (
+        f"sbl: error: {bag}: /camera/image_raw: message 1: a 16-bit PNG (a depth camera's?): "
+        "only 8-bit images are read"
+    )
+
+
+def test_a_camera_that_changes_resolution_mid_bag_is_refused(
+    walk: list[Step], tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    # From frame 31 on, every image twice as large each way (a camera reconfigured mid-run).
+    doubled = [
+        replace(step, image=np.repeat(np.repeat(step.image, 2, axis=0), 2, axis=1))
+        if k >= 30
+        else step
+        for k, step in enumerate(walk)
+    ]
+    height, width = walk[0].image.shape[:2]
+    bag = record(tmp_path / "zoom", "mcap", doubled)
+    line = refused(bag, [], tmp_path, capsys)
+    assert line == (
+        f"sbl: error: {bag}: /camera/image_raw: message 31: a frame of {2 * width}×{2 * height} "
+        f"pixels after frames of {width}×{height}: a camera that changes resolution mid-bag is "
+        "not one camera to learn from; split the bag where it changes"
+    )
+
+
+def test_a_range_reading_that_is_no_distance_names_the_bag_and_topic(
+    walk: list[Step],
+    tmp_path: Path,
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    # Issue 32: range errors from a bag named neither the bag nor the topic.
+    broken = list(walk)
+    broken[10] = replace(walk[10], scene=Scene({**walk[10].scene, "range": Sensor(-2.5)}))
+    bag = record(tmp_path / "sonar", "mcap", broken, range_type="range")
+    line = refused(bag, [], tmp_path, capsys)
+    assert line == (
+        f"sbl: error: {bag}: /scan: message 11: a range reading of -2.5 m (a distance from 0 "
+        "to 1e+12 m is read)"
     )
 
 

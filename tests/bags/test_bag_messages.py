@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import io
 import math
 from types import SimpleNamespace
 
@@ -53,6 +54,52 @@ def test_a_range_message_reads_beyond_reach_as_its_limits() -> None:
     assert reading(1.25) == 1.25
     assert reading(math.inf) == 4.0 and reading(-math.inf) == 0.02
     assert reading(math.nan) is None
+
+
+@pytest.mark.parametrize(
+    ("message", "msgtype", "shown"),
+    [
+        (SimpleNamespace(range=-0.5, min_range=0.0, max_range=4.0), "Range", "-0.5"),
+        (SimpleNamespace(range=math.inf, min_range=0.0, max_range=math.inf), "Range", "inf"),
+        (SimpleNamespace(range=2e12, min_range=0.0, max_range=4.0), "Range", "2000000000000.0"),
+        # Nothing ahead within reach reads the maximum, and this one is no distance.
+        (SimpleNamespace(**{**vars(scan([0.05] * 19)), "range_max": 1e300}), "LaserScan", "1e+300"),
+    ],
+)
+def test_a_reading_that_is_no_distance_is_refused_where_it_is(
+    message: SimpleNamespace, msgtype: str, shown: str
+) -> None:
+    with pytest.raises(BagError) as caught:
+        range_reading(message, f"sensor_msgs/msg/{msgtype}", 30.0, "b.bag: /scan: message 4")
+    assert str(caught.value) == (
+        f"b.bag: /scan: message 4: a range reading of {shown} m (a distance from 0 to 1e+12 m is "
+        "read)"
+    )
+
+
+def compressed(picture: np.ndarray) -> SimpleNamespace:
+    from PIL import Image
+
+    buffer = io.BytesIO()
+    Image.fromarray(picture).save(buffer, format="PNG")
+    data = np.frombuffer(buffer.getvalue(), dtype=np.uint8)
+    return SimpleNamespace(format="png", data=data)
+
+
+def test_only_8_bit_compressed_images_are_read() -> None:
+    pytest.importorskip("PIL")
+    grey = np.array([[0, 128, 255]], dtype=np.uint8)
+    where, msgtype = "b.bag: /cam: message 2", "sensor_msgs/msg/CompressedImage"
+    assert check_image(compressed(grey), msgtype, where) == (3, 1)
+    assert np.array_equal(decode_image(compressed(grey), msgtype, where)[0, :, 0], grey[0])
+    # A depth camera's millimetres: read as 8 bits, every pixel would be white.
+    depth = np.array([[500, 1200, 40000]], dtype=np.uint16)
+    for read in (check_image, decode_image):
+        with pytest.raises(BagError) as caught:
+            read(compressed(depth), msgtype, where)
+        assert str(caught.value) == (
+            f"{where}: a 16-bit PNG (a depth camera's?): only 8-bit images are read"
+        )
 
 
 def image(encoding: str, data: np.ndarray, width: int, height: int, step: int) -> SimpleNamespace:

@@ -105,12 +105,15 @@ class Perceiver:
         """The class label of every pixel (H×W, uint8): its palette colour, or the nearest one.
 
         Raises:
-            SceneError: ``image`` is not an H×W×3 array.
+            SceneError: ``image`` is not an H×W×3 array of ``uint8``.
         """
         if getattr(image, "ndim", None) != 3 or image.shape[2] != 3:
             shape = getattr(image, "shape", type(image).__name__)
             raise SceneError(f"image: expected an H×W×3 image, got {shape}")
-        image = np.asarray(image, dtype=np.uint8)
+        if getattr(image, "dtype", None) != np.uint8:
+            # A float image (0..1) cast to bytes would be black, a 16-bit one wrapped.
+            raise SceneError(f"image: expected 8-bit pixels (uint8), got {image.dtype}")
+        image = np.asarray(image)
         labels: NDArray[np.uint8]
         if self._channel_bits is not None:
             bits = self._channel_bits

@@ -2,11 +2,11 @@
 
 :class:`BagConversion` reads a bag in two passes. The first reads the command topic and the range
 topic (small messages): the commands become runs (:func:`~sbl.bags.align.command_runs`), the
-readings a time series. The second streams the camera: each frame is checked (encoding, size)
-and handed to the :class:`~sbl.bags.align.Aligner`, which gives back log lines as they complete;
-only a frame that is some action's scene is decoded and perceived, with the project's own
-perception (:class:`~sbl.arena.perception.Perceiver`; ``range`` is the latest reading at or
-before the frame). A camera faster than the commands change costs little more than reading its
+readings a time series. The second streams the camera: each frame is checked (encoding, depth, size:
+that of the first frame) and handed to the :class:`~sbl.bags.align.Aligner`, which gives back log
+lines as they complete; only a frame that is some action's scene is decoded and perceived, with the
+project's own perception (:class:`~sbl.arena.perception.Perceiver`; ``range`` is the latest reading
+at or before the frame). A camera faster than the commands change costs little more than reading its
 frames. At most three frames are held at a time, so memory does not grow with the bag.
 
 The colour classes are the user's (``--palette``), or found in the bag's first frames
@@ -230,8 +230,18 @@ class BagConversion:
     ) -> Iterator[tuple[int, _Frame]]:
         # Pass 2: the camera's frames, checked, to be decoded and perceived if they are used.
         name = str(self.path)
+        first: tuple[int, int] | None = None
         for _, msgtype, time, message, where in _messages(reader, name, {image_topic}, {}):
-            check_image(message, msgtype, where)
+            size = check_image(message, msgtype, where)
+            if first is None:
+                first = size
+            elif size != first:
+                # Blob sizes and places in pixels mean something else at another resolution.
+                raise BagError(
+                    f"{where}: a frame of {size[0]}×{size[1]} pixels after frames of "
+                    f"{first[0]}×{first[1]}: a camera that changes resolution mid-bag is not "
+                    "one camera to learn from; split the bag where it changes"
+                )
             yield time, _Frame(message, msgtype, where, perceiver)
 
     def _find_palette(self, reader: Any, image_topic: str) -> dict[str, RGB]:

@@ -2,7 +2,9 @@
 
 * ``sensor_msgs/Image`` in ``rgb8``, ``bgr8``, ``rgba8``, ``bgra8`` or ``mono8`` becomes an
   ``H×W×3`` ``uint8`` RGB array (a view of the message's bytes where the layout allows);
-  ``sensor_msgs/CompressedImage`` in JPEG or PNG is decoded by Pillow.
+  ``sensor_msgs/CompressedImage`` in JPEG or PNG is decoded by Pillow. Only 8-bit pictures are
+  read: a 16-bit PNG (a depth camera's) or one of Pillow's integer or float modes is refused,
+  never clipped into white; so is a frame whose size is not that of the topic's first frame.
 * ``sensor_msgs/LaserScan`` gives the nearest valid return (finite, within ``range_min`` to
   ``range_max``) among the beams within half the sector either side of straight ahead; with no
   return there, ``range_max`` (nothing within reach, as a clipped range sensor reads).
@@ -34,6 +36,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from sbl.bags.errors import BagError
+from sbl.io import MAX_MAGNITUDE
 
 __all__ = [
     "IMAGE_ENCODINGS",
@@ -55,6 +58,10 @@ IMAGE_ENCODINGS: Final[dict[str, tuple[int, ...]]] = {
 }
 _CHANNELS: Final = {"rgb8": 3, "bgr8": 3, "rgba8": 4, "bgra8": 4, "mono8": 1}
 _COMPRESSED: Final = frozenset({"JPEG", "PNG"})
+#: Pillow's modes of 8 bits a channel (or fewer: bilevel, palette), which RGB keeps exactly.
+_EIGHT_BIT_MODES: Final = frozenset(
+    {"1", "L", "LA", "La", "P", "PA", "RGB", "RGBA", "RGBa", "RGBX", "CMYK", "YCbCr"}
+)
 #: Largest image side and pixel count decoded (the project's camera bound).
 MAX_SIDE: Final = 4096
 MAX_PIXELS: Final = 4096 * 4096
@@ -70,17 +77,22 @@ def message_time(message: Any, received: int) -> int:
     return stamped if stamped != 0 else received
 
 
-def check_image(message: Any, msgtype: str, where: str) -> None:
-    """Check a frame's encoding, size and byte count without decoding its pixels.
+def check_image(message: Any, msgtype: str, where: str) -> tuple[int, int]:
+    """Check a frame's encoding, depth, size and byte count without decoding its pixels.
+
+    Returns:
+        The frame's ``(width, height)`` in pixels.
 
     Raises:
-        BagError: an unsupported encoding or format, a size out of bounds, too few bytes.
+        BagError: an unsupported encoding or format, more than 8 bits a channel, a size out of
+            bounds, too few bytes.
     """
     if msgtype.endswith("CompressedImage"):
         with _opened(message, where) as picture:
             _check_compressed(picture, where)
-        return
-    _raw_layout(message, where)
+            return int(picture.width), int(picture.height)
+    _, height, width, _, _ = _raw_layout(message, where)
+    return width, height
 
 
 def decode_image(message: Any, msgtype: str, where: str) -> NDArray[np.uint8]:
@@ -155,6 +167,11 @@ def _opened(message: Any, where: str) -> Iterator[Any]:
     except (OSError, ValueError, SyntaxError, Image.DecompressionBombError) as exc:
         raise BagError(f"{where}: cannot decode the compressed image ({exc})") from None
     with picture:
+        # Pillow opens a 16-bit PNG of colour as RGB (its low bytes dropped): the header says.
+        if picture.format == "PNG" and data[12:16] == b"IHDR" and len(data) > 24 and data[24] > 8:
+            raise BagError(
+                f"{where}: a {data[24]}-bit PNG (a depth camera's?): only 8-bit images are read"
+            )
         yield picture
 
 
@@ -164,6 +181,11 @@ def _check_compressed(picture: Any, where: str) -> None:
             f"{where}: unsupported compressed image format {picture.format or 'unknown'} "
             "(read: JPEG, PNG)"
         )
+    if picture.mode not in _EIGHT_BIT_MODES:
+        raise BagError(
+            f"{where}: a {picture.format} image of mode {picture.mode} (a depth camera's?): "
+            "only 8-bit images are read"
+        )
     _check_size(picture.height, picture.width, where)
 
 
@@ -171,17 +193,25 @@ def range_reading(message: Any, msgtype: str, sector_deg: float, where: str) -> 
     """The distance ahead in metres, or ``None`` for a reading that says nothing (NaN).
 
     Raises:
-        BagError: a scan whose limits are not finite numbers.
+        BagError: a scan whose limits are not finite numbers, or a reading that is no distance
+            (negative, infinite or beyond :data:`sbl.io.MAX_MAGNITUDE`); ``where`` (the bag, the
+            topic and the message) first.
     """
     if msgtype.endswith("LaserScan"):
-        return _nearest_ahead(message, sector_deg, where)
-    value = float(message.range)
-    if math.isnan(value):
-        return None
-    if value == math.inf:
-        return float(message.max_range)
-    if value == -math.inf:
-        return float(message.min_range)
+        value = _nearest_ahead(message, sector_deg, where)
+    else:
+        value = float(message.range)
+        if math.isnan(value):
+            return None
+        if value == math.inf:
+            value = float(message.max_range)
+        elif value == -math.inf:
+            value = float(message.min_range)
+    if not 0 <= value <= MAX_MAGNITUDE:  # NaN fails too (a limit that is NaN)
+        raise BagError(
+            f"{where}: a range reading of {value!r} m (a distance from 0 to {MAX_MAGNITUDE:g} m "
+            "is read)"
+        )
     return value
 
 
