@@ -15,13 +15,14 @@ arena itself is loaded only when an environment is made.
 import gymnasium as _gymnasium
 
 from sbl.contracts import Agent
-from sbl.errors import ConfigError, LogError, ModelError, SblError, SceneError
+from sbl.errors import ConfigError, EnvError, LogError, ModelError, SblError, SceneError
 from sbl.percepts import Blob, Feature, Scene, Sensor
 
 __all__ = [
     "Agent",
     "Blob",
     "ConfigError",
+    "EnvError",
     "Feature",
     "LogError",
     "ModelError",

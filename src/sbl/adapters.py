@@ -11,7 +11,11 @@ MiniGrid's ``"direction"``) become sensor percepts.
 The adapted environment is what the runner and the SBL agent need and nothing more: its
 observation is a ``Dict`` of percepts (the arena's layout), ``info["scene"]`` holds the same
 :class:`~sbl.percepts.Scene`, :attr:`SceneAdapter.action_names` names the actions, and the reward
-passes through unchanged: any reward above 0 is the goal signal. Without ``scene_at``,
+passes through unchanged: any reward above 0 is the goal signal. An environment that misbehaves
+is one :class:`~sbl.errors.EnvError` line naming it, the call and the step: it raises in
+``reset()`` or ``step()``, speaks the old gym API (``step()`` of 4 values, ``reset()`` of the
+observation alone), returns a reward that is not a finite number, or an observation outside its
+own space (a float image, another size: never cast to black or mixed in). Without ``scene_at``,
 ``platform`` or a pose in ``info`` (the arena's extras for its oracle and its pictures) a run has
 no shortest-path figure and no trace.
 
@@ -54,7 +58,8 @@ from numpy.typing import NDArray
 from sbl.arena.observation import scene_to_observation
 from sbl.arena.perception import Perceiver
 from sbl.arena.world import action_index
-from sbl.errors import ConfigError, SceneError
+from sbl.errors import ConfigError, EnvError, SblError, SceneError
+from sbl.io import shown
 from sbl.percepts import Percept, Scene, Sensor
 from sbl.wrappers import ImageTransform
 
@@ -211,9 +216,107 @@ def legend_of(env: gym.Env[Any, Any], codes: Sequence[RGB]) -> dict[RGB, str]:
     return {}
 
 
-def _image_of(observation: Any, key: str) -> NDArray[np.uint8]:
-    image = observation[key] if isinstance(observation, Mapping) else observation
-    return np.asarray(image, dtype=np.uint8)
+def _image_of(
+    observation: Any, key: str, space: spaces.Box, env: str, when: str
+) -> NDArray[np.uint8]:
+    # The observation's image, exactly as its space says it is (EnvError naming env and when).
+    if isinstance(observation, Mapping):
+        if key not in observation:
+            raise EnvError(f"{env}: the observation of {when} has no {key!r}")
+        observation = observation[key]
+    image = observation
+    dtype, shape = getattr(image, "dtype", None), getattr(image, "shape", None)
+    if dtype != space.dtype or shape != space.shape:
+        what = f"a {dtype} image of {shape}" if shape is not None else type(image).__name__
+        raise EnvError(
+            f"{env}: the observation of {when} is {what}, outside its observation space {space}"
+        )
+    return np.asarray(image)
+
+
+def env_name(env: gym.Env[Any, Any]) -> str:
+    """How messages name an environment: by its registered id, else by its class."""
+    spec = getattr(env, "spec", None)
+    if spec is not None and getattr(spec, "id", None):
+        return f"the environment {shown(str(spec.id))}"
+    return f"the environment {type(env.unwrapped).__name__}"
+
+
+def _exception(exc: Exception) -> str:
+    # An exception as one line: its type and (at most 300 characters of) its message.
+    text = shown(str(exc))
+    text = text if len(text) <= 300 else text[:297] + "..."
+    return type(exc).__name__ + (f": {text}" if text else "")
+
+
+def _raised(env: str, call: str, exc: Exception) -> EnvError:
+    return EnvError(f"{env}: {call} raised {_exception(exc)}")
+
+
+def checked_reset(env: gym.Env[Any, Any], name: str, **kwargs: Any) -> tuple[Any, dict[str, Any]]:
+    """``env.reset(**kwargs)`` as Gymnasium promises it, or an :class:`EnvError` naming ``name``.
+
+    Raises:
+        EnvError: ``reset()`` raised (anything but an :class:`SblError` or a ``MemoryError``),
+            or returned something other than ``(observation, info)`` with ``info`` a dict.
+    """
+    try:
+        result: Any = env.reset(**kwargs)
+    except (SblError, MemoryError):
+        raise
+    except Exception as exc:
+        raise _raised(name, "reset()", exc) from exc
+    if not (isinstance(result, tuple) and len(result) == 2 and isinstance(result[1], dict)):
+        raise EnvError(
+            f"{name}: reset() returned {_shape_of(result)}, not Gymnasium's (observation, info): "
+            "the old gym API? Wrap it for Gymnasium (shimmy's GymV21CompatibilityV0)"
+        )
+    return result
+
+
+def checked_step(
+    env: gym.Env[Any, Any], name: str, action: Any, when: str
+) -> tuple[Any, float, bool, bool, dict[str, Any]]:
+    """``env.step(action)`` as Gymnasium promises it, or an :class:`EnvError` naming it and when.
+
+    Raises:
+        EnvError: ``step()`` raised (anything but an :class:`SblError` or a ``MemoryError``),
+            returned other than 5 values (the old gym API has 4), a reward that is not a finite
+            number (NaN, a string), or an ``info`` that is not a dict.
+    """
+    try:
+        result: Any = env.step(action)
+    except (SblError, MemoryError):
+        raise
+    except Exception as exc:
+        raise _raised(name, f"at {when}, step()", exc) from exc
+    if not (isinstance(result, tuple) and len(result) == 5):
+        old = " (the old gym API's observation, reward, done, info?)" if _len(result) == 4 else ""
+        raise EnvError(
+            f"{name}: at {when}, step() returned {_shape_of(result)}{old}, not Gymnasium's "
+            "observation, reward, terminated, truncated, info"
+        )
+    observation, reward, terminated, truncated, info = result
+    number = isinstance(reward, int | float | np.integer | np.floating) and not isinstance(
+        reward, bool | np.bool_
+    )
+    if not number or not math.isfinite(float(reward)):
+        raise EnvError(
+            f"{name}: at {when}, step() returned the reward {shown(repr(reward))[:60]}: a finite "
+            "number is the goal signal"
+        )
+    if not isinstance(info, dict):
+        raise EnvError(f"{name}: at {when}, step() returned an info that is no dict")
+    return observation, float(reward), bool(terminated), bool(truncated), info
+
+
+def _len(value: Any) -> int | None:
+    return len(value) if isinstance(value, tuple) else None
+
+
+def _shape_of(value: Any) -> str:
+    size = _len(value)
+    return f"{size} values" if size is not None else f"one {type(value).__name__}"
 
 
 def _image_space(space: spaces.Space[Any], key: str) -> spaces.Box:
@@ -268,25 +371,31 @@ def discover_palette(
 
     Raises:
         ConfigError: the observations are not images.
+        EnvError: the environment misbehaves (see :func:`checked_step`) or an image is outside
+            its observation space.
     """
-    _image_space(env.observation_space, image_key)
+    space = _image_space(env.observation_space, image_key)
     probe = _probe(env)
+    name = env_name(env)
     rng = np.random.default_rng(seed)
     counts: dict[int, int] = {}
 
-    def look(observation: Any) -> None:
-        count_colours(_image_of(observation, image_key), counts)
+    def look(observation: Any, when: str) -> None:
+        count_colours(_image_of(observation, image_key, space, name, when), counts)
 
     try:
         probe.action_space.seed(int(rng.integers(2**31)))
-        observation, _ = probe.reset(seed=int(rng.integers(2**31)))
-        look(observation)
-        for _ in range(steps):
-            observation, _, terminated, truncated, _ = probe.step(probe.action_space.sample())
-            look(observation)
+        observation, _ = checked_reset(probe, name, seed=int(rng.integers(2**31)))
+        look(observation, "reset (finding the palette)")
+        for k in range(steps):
+            when = f"step {k + 1} (finding the palette)"
+            observation, _, terminated, truncated, _ = checked_step(
+                probe, name, probe.action_space.sample(), when
+            )
+            look(observation, when)
             if terminated or truncated:
-                observation, _ = probe.reset()
-                look(observation)
+                observation, _ = checked_reset(probe, name)
+                look(observation, "reset (finding the palette)")
     finally:
         if probe is not env:
             probe.close()
@@ -409,6 +518,9 @@ class SceneAdapter(gym.Wrapper[Any, Any, Any, Any], gym.utils.RecordConstructorA
         super().__init__(env)
         image_space = _image_space(env.observation_space, image_key)
         self.image_key = image_key
+        self._image_space = image_space
+        #: How messages name the environment (:func:`env_name`).
+        self.env_name = env_name(env)
         found = discover_palette(env, image_key=image_key) if palette is None else palette
         if not found:
             raise ConfigError("palette: no colour classes (give some with palette=)")
@@ -503,8 +615,8 @@ class SceneAdapter(gym.Wrapper[Any, Any, Any, Any], gym.utils.RecordConstructorA
         """Reset the environment and perceive its first image."""
         if seed is not None:
             self._steps = 0
-        observation, info = self.env.reset(seed=seed, options=options)
-        return self._perceive(observation, info)
+        observation, info = checked_reset(self.env, self.env_name, seed=seed, options=options)
+        return self._perceive(observation, info, "reset")
 
     def step(
         self, action: int | np.integer[Any] | NDArray[np.integer[Any]]
@@ -514,12 +626,30 @@ class SceneAdapter(gym.Wrapper[Any, Any, Any, Any], gym.utils.RecordConstructorA
         Raises:
             ConfigError: ``action`` is not an index (a float, a ``bool``, a string) or is out
                 of range.
+            EnvError: the environment misbehaved (see :func:`checked_step`) or its image is
+                outside its observation space.
         """
         index = action_index(action, len(self._actions))
-        observation, reward, terminated, truncated, info = self.env.step(self._actions[index])
+        when = f"step {self._steps + 1}"
+        observation, reward, terminated, truncated, info = checked_step(
+            self.env, self.env_name, self._actions[index], when
+        )
         self._steps += 1
-        percepts, info = self._perceive(observation, info)
+        percepts, info = self._perceive(observation, info, when)
         return percepts, reward, terminated, truncated, info
+
+    def close(self) -> None:
+        """Close the environment.
+
+        Raises:
+            EnvError: its ``close()`` raised.
+        """
+        try:
+            self.env.close()
+        except (SblError, MemoryError):
+            raise
+        except Exception as exc:
+            raise _raised(self.env_name, "close()", exc) from exc
 
     # -- beyond the Gymnasium API ----------------------------------------------------------------
 
@@ -540,9 +670,9 @@ class SceneAdapter(gym.Wrapper[Any, Any, Any, Any], gym.utils.RecordConstructorA
     # -- inside ----------------------------------------------------------------------------------
 
     def _perceive(
-        self, observation: Any, info: dict[str, Any]
+        self, observation: Any, info: dict[str, Any], when: str
     ) -> tuple[dict[str, Any], dict[str, Any]]:
-        image = _image_of(observation, self.image_key)
+        image = _image_of(observation, self.image_key, self._image_space, self.env_name, when)
         if self.scale > 1:
             image = np.repeat(np.repeat(image, self.scale, axis=0), self.scale, axis=1)
         for transform in self._transforms:
@@ -550,7 +680,14 @@ class SceneAdapter(gym.Wrapper[Any, Any, Any, Any], gym.utils.RecordConstructorA
         self._image = image
         percepts: dict[str, Percept] = dict(self._perceiver.perceive(image))
         for key in self._sensors:
-            percepts[key] = Sensor(float(np.asarray(observation[key]).reshape(-1)[0]))
+            if key not in observation:
+                raise EnvError(f"{self.env_name}: the observation of {when} has no {key!r}")
+            try:
+                percepts[key] = Sensor(float(np.asarray(observation[key]).reshape(-1)[0]))
+            except (SceneError, TypeError, ValueError, IndexError) as exc:
+                raise EnvError(
+                    f"{self.env_name}: the observation of {when}: {key!r}: {shown(str(exc))}"
+                ) from None
         scene = Scene(percepts)
         return scene_to_observation(scene, self._space), {**info, "scene": scene}
 
@@ -584,6 +721,10 @@ def make_env(env_id: str, *, wrappers: Sequence[str] = (), **kwargs: Any) -> gym
     except ImportError as exc:
         # A module a registered id's entry point names, or one that module imports.
         raise ConfigError(f"--env {env_id}: {_import_failed(None, exc)}") from None
+    except (SblError, MemoryError):
+        raise
+    except Exception as exc:  # the environment's own constructor failed
+        raise ConfigError(f"--env {env_id}: making it raised {_exception(exc)}") from exc
     for entry_point in wrappers:
         module, colon, name = entry_point.partition(":")
         if not colon or not module or not name:
@@ -595,8 +736,30 @@ def make_env(env_id: str, *, wrappers: Sequence[str] = (), **kwargs: Any) -> gym
         except (ImportError, AttributeError, ValueError, TypeError) as exc:
             # TypeError: import_module refuses a relative name such as ".x" (no package).
             raise ConfigError(f"--wrapper {entry_point}: cannot load it ({exc})") from None
-        env = wrapper(env)
+        if not (isinstance(wrapper, type) and issubclass(wrapper, gym.Wrapper)):
+            raise ConfigError(
+                f"--wrapper {entry_point}: is {_kind(wrapper)}, not a Gymnasium Wrapper class"
+            )
+        try:
+            env = wrapper(env)
+        except (SblError, MemoryError):
+            raise
+        except TypeError as exc:
+            raise ConfigError(
+                f"--wrapper {entry_point}: cannot wrap {env_id} with it alone ({shown(str(exc))}); "
+                "--wrapper takes wrappers that need no arguments"
+            ) from exc
+        except Exception as exc:
+            raise ConfigError(
+                f"--wrapper {entry_point}: wrapping {env_id} raised {_exception(exc)}"
+            ) from exc
     return env
+
+
+def _kind(thing: object) -> str:
+    if isinstance(thing, type):
+        return f"the class {thing.__name__}"
+    return f"a {type(thing).__name__}"
 
 
 #: How to install the packages of environments ``sbl run --env`` knows by name.

@@ -2,7 +2,15 @@
 
 from __future__ import annotations
 
-__all__ = ["ConfigError", "LogError", "ModelError", "SblError", "SblWarning", "SceneError"]
+__all__ = [
+    "ConfigError",
+    "EnvError",
+    "LogError",
+    "ModelError",
+    "SblError",
+    "SblWarning",
+    "SceneError",
+]
 
 
 class SblError(Exception):
@@ -23,6 +31,13 @@ class ModelError(SblError, ValueError):
 
 class LogError(SblError, ValueError):
     """A recorded run (JSON lines) is malformed."""
+
+
+class EnvError(SblError, RuntimeError):
+    """An environment failed: it raised in a call, broke the Gymnasium API or its own spaces.
+
+    Its message names the environment, the call and the step.
+    """
 
 
 class SblWarning(UserWarning):
