@@ -44,7 +44,9 @@ Blob(size=8.0, x=0.5, y=1.5)
 from __future__ import annotations
 
 import copy
+import difflib
 import importlib
+import importlib.util
 import math
 import re
 from collections.abc import Mapping, Sequence
@@ -782,12 +784,30 @@ def _import_failed(wanted: str | None, exc: ImportError) -> str:
     top = missing.split(".")[0]
     wanted_top = (wanted or top).split(".")[0]
     hint = INSTALL.get(wanted_top) or INSTALL.get(top)
-    how = f"install it ({hint})" if hint else "install the package that provides it"
+    how = f"install it ({hint})" if hint else _unknown_package(top or wanted_top)
     if not missing:
         return f"cannot import {wanted!r} ({exc}): {how}"
     if wanted is None or top == wanted_top:
         return f"there is no module {missing!r}: {how}"
     return f"importing {wanted!r} failed, it needs the module {missing!r}: {how}"
+
+
+def _close_package(name: str) -> str | None:
+    # A package sbl does not know may be a typo of one it does: never advise installing a typo.
+    close = difflib.get_close_matches(name.lower(), INSTALL, n=1, cutoff=0.75)
+    if not close:
+        return None
+    try:
+        installed = importlib.util.find_spec(close[0]) is not None
+    except (ImportError, ValueError):  # a module that cannot even be looked up is not there
+        installed = False
+    if installed:
+        return f"did you mean {close[0]!r}? (it is installed)"
+    return f"did you mean {close[0]!r}? ({INSTALL[close[0]]})"
+
+
+def _unknown_package(name: str) -> str:
+    return _close_package(name) or "check the name, or install the package that provides it"
 
 
 def _import(module: str) -> Any:
@@ -813,7 +833,12 @@ def _make(env_id: str, **kwargs: Any) -> gym.Env[Any, Any]:
                 # The package is there but cannot be imported: what it lacks is the news.
                 raise _MissingModuleError(_import_failed(module, exc)) from None
             hint = INSTALL.get(module)
-            install = f"install it ({hint}), or name" if hint else "name"
+            close = _close_package(module)
+            install = (
+                f"install it ({hint}), or name"
+                if hint
+                else (f"{close}, or name" if close else "name")
+            )
             raise gym.error.NameNotFound(
                 f"{env_id!r} is not registered, and there is no package {module!r} to register "
                 f"it: {install} the package that registers it as PACKAGE:ID"

@@ -120,6 +120,15 @@ WITHOUT_MINIGRID: list[tuple[list[str], list[str]]] = [
         ["--env", "Sblnothing-v0"],
         ["'Sblnothing-v0' is not registered", "name the package that registers it as PACKAGE:ID"],
     ),
+    # Issue 32: a typo of a package sbl knows is not repeated as a package to install.
+    (
+        ["--env", "Minigird-Empty-6x6-v0"],
+        ["no package 'minigird' to register it: did you mean 'minigrid'?", MINIGRID],
+    ),
+    (
+        ["--env", "ale_pyy:ALE/Pong-v5"],
+        ["there is no module 'ale_pyy': did you mean 'ale_py'? (pip install ale-py)"],
+    ),
     (["--env", ":Thing-v0"], ["--env :Thing-v0: expected ID or PACKAGE:ID"]),
     (["--env", "a:b:c"], ["--env a:b:c: expected ID or PACKAGE:ID"]),
     (

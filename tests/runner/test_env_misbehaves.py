@@ -134,6 +134,17 @@ def test_a_wrapper_that_is_none_or_needs_arguments_is_one_line(
     assert not (tmp_path / "run").exists()  # refused before the run folder is made
 
 
+def test_a_typo_of_an_installed_package_is_no_advice_to_install_it(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    pytest.importorskip("minigrid")
+    line = refused(["--env", "minigird:MiniGrid-Empty-6x6-v0"], tmp_path / "run", capsys)
+    assert line == (
+        "--env minigird:MiniGrid-Empty-6x6-v0: there is no module 'minigird': did you mean "
+        "'minigrid'? (it is installed)"
+    )
+
+
 def test_the_well_behaved_walk_runs(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     out = tmp_path / "run"
     main(["run", "--env", "misbehaving_envs:Walk-v0", "--palette", PALETTE, "--max-actions",

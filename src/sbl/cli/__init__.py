@@ -13,7 +13,8 @@ is written to standard output. With ``--json`` (``run``, ``learn``, ``arena``, `
 standard output holds exactly one JSON document, the last line as before, and every line for a
 person goes to standard error. SIGTERM ends a command as Ctrl-C does, through its clean-up: no
 temporary file stays behind, and an output folder it did not finish stays marked
-``INCOMPLETE``; the exit status is 143.
+``INCOMPLETE``; the exit status is 143. SIGHUP (the terminal closed) does the same, exit status
+129, unless it was ignored when the command started (``nohup``).
 """
 
 from __future__ import annotations
@@ -23,6 +24,7 @@ import errno
 import importlib
 import io
 import os
+import signal
 import sys
 import warnings
 from collections.abc import Iterator
@@ -243,9 +245,10 @@ def main(argv: list[str] | None = None) -> Any:
         _error(_import_line(exc))
     except MemoryError:
         _error("out of memory (an input too large for this machine, or a run too long)")
-    except Terminated:
-        click.echo("sbl: terminated", err=True)
-        sys.exit(143)
+    except Terminated as exc:
+        named = "" if exc.signum == signal.SIGTERM else f" ({exc.name})"
+        click.echo(f"sbl: terminated{named}", err=True)
+        sys.exit(exc.status)
     finally:
         if isinstance(sys.stdout, _NamedStdout):
             sys.stdout = stdout

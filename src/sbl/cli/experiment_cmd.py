@@ -135,13 +135,13 @@ def experiment(
             obj = _experiment(
                 name, seeds, jobs, backend, address, out, agents, look, progress, fresh, as_json
             )
-    except Terminated:
+    except Terminated as exc:
         click.echo(
-            "sbl: terminated (SIGTERM): the runs stored so far are kept; run the command again "
-            "to resume",
+            f"sbl: terminated ({exc.name}): the runs stored so far are kept; run the command "
+            "again to resume",
             err=True,
         )
-        sys.exit(143)
+        sys.exit(exc.status)
     except OSError as exc:  # the experiments name their files; this is the last resort
         where = f"{shown(exc.filename)}: " if exc.filename is not None else ""
         raise ConfigError(f"{where}{reason(exc)}") from None
