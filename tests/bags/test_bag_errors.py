@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import json
+import os
 import sys
 from dataclasses import replace
 from pathlib import Path
@@ -25,6 +27,7 @@ from bag_recordings import (  # walk_fixture, walk_log_fixture: fixtures pytest 
 from rosbags.rosbag2 import StoragePlugin, Writer
 from rosbags.typesys import Stores, get_typestore
 
+from sbl.bags.topics import bag_files
 from sbl.percepts import Scene, Sensor
 
 
@@ -252,3 +255,26 @@ def test_bad_option_values(
 ) -> None:
     bag = record(tmp_path / "walk", "mcap", walk)
     assert problem in refused(bag, argv, tmp_path, capsys)
+
+
+def test_a_metadata_naming_files_outside_its_folder_reads_only_the_folder(
+    walk: list[Step], tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    # Issue 32's weak case, decided: rosbags finds a storage file by its name in the bag folder,
+    # so a metadata.yaml naming ../../elsewhere/x.mcap reads the folder's x.mcap and nothing
+    # outside; a FIFO planted at the outside path is never opened (it would hang).
+    bag = record(tmp_path / "walk", "mcap", walk)
+    (storage,) = (p for p in bag.iterdir() if p.suffix == ".mcap")
+    outside = tmp_path / "elsewhere"
+    outside.mkdir()
+    os.mkfifo(outside / storage.name)
+    metadata = bag / "metadata.yaml"
+    text = metadata.read_text(encoding="utf-8")
+    assert f"- {storage.name}" in text
+    metadata.write_text(text.replace(f"- {storage.name}", f"- ../elsewhere/{storage.name}"))
+    assert outside / storage.name not in bag_files(bag)
+    assert storage in bag_files(bag)
+    out = tmp_path / "out"
+    assert run(["learn", str(bag), *COLOURS, "--model-out", str(out / "model.json")]) == 0
+    capsys.readouterr()
+    assert json.loads((out / "model.json").read_text(encoding="utf-8"))["rules"]
