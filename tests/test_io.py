@@ -7,7 +7,7 @@ from pathlib import Path
 
 import pytest
 
-from sbl.io import atomic_write_bytes, atomic_write_json, atomic_write_text
+from sbl.io import Staging, atomic_write_bytes, atomic_write_json, atomic_write_text
 
 
 @pytest.fixture
@@ -53,3 +53,24 @@ def test_a_failed_write_leaves_the_old_file_and_no_temporary(
         atomic_write_text(target, "new\n")
     assert target.read_text(encoding="utf-8") == "old\n"
     assert [p.name for p in tmp_path.iterdir()] == ["out.json"]
+
+
+def test_staged_lines_are_written_as_they_come_and_put_in_place_on_commit(tmp_path: Path) -> None:
+    # Issue 32: learning.csv (a line a step) was one list of every line, ~125 bytes a step.
+    made: list[int] = []
+
+    def lines() -> Iterator[str]:
+        for k in range(10_000):
+            made.append(k)
+            yield f"{k},{k * k}"
+
+    target = tmp_path / "curve.csv"
+    with Staging() as stage:
+        stage.write_lines(target, lines())
+        assert not target.exists() and len(made) == 10_000  # staged, not yet in place
+        stage.commit()
+    assert target.read_text(encoding="utf-8") == "".join(f"{k},{k * k}\n" for k in range(10_000))
+    with Staging() as stage:
+        stage.write_lines(tmp_path / "empty.csv", iter(()))
+        stage.commit()
+    assert (tmp_path / "empty.csv").read_bytes() == b""

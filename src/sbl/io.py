@@ -26,7 +26,7 @@ import os
 import re
 import secrets
 import stat
-from collections.abc import Iterator
+from collections.abc import Iterable, Iterator
 from pathlib import Path
 from typing import IO, Any
 
@@ -179,8 +179,9 @@ def _removed_on_error(tmp: Path, target: Path) -> Iterator[None]:
         raise
 
 
-def _write_temporary(target: Path, data: bytes) -> Path:
-    # ``data`` written and flushed to disk under a temporary name next to ``target``.
+def _write_temporary(target: Path, data: bytes | Iterable[bytes]) -> Path:
+    # ``data`` (or its chunks, in order) written and flushed to disk under a temporary name next
+    # to ``target``.
     try:
         target.parent.mkdir(parents=True, exist_ok=True)
         fd, tmp = create_temporary(target.parent, target.name)
@@ -189,7 +190,8 @@ def _write_temporary(target: Path, data: bytes) -> Path:
     with _removed_on_error(tmp, target):
         _keep_mode(fd, target)
         with os.fdopen(fd, "wb") as handle:
-            handle.write(data)
+            for chunk in (data,) if isinstance(data, bytes) else data:
+                handle.write(chunk)
             handle.flush()
             os.fsync(handle.fileno())
     return tmp
@@ -218,6 +220,27 @@ class Staging:
     def write_text(self, path: str | os.PathLike[str], text: str) -> Path:
         """Stage ``text`` (UTF-8) for ``path``; return ``path``."""
         return self.write_bytes(path, text.encode("utf-8"))
+
+    def write_lines(self, path: str | os.PathLike[str], lines: Iterable[str]) -> Path:
+        """Stage ``lines`` (UTF-8, each ended with a newline here) for ``path``; return ``path``.
+
+        The lines are written as they come, a few thousand at a time: a file of a line a step
+        takes no memory that grows with the run.
+        """
+
+        def chunks() -> Iterator[bytes]:
+            batch: list[str] = []
+            for line in lines:
+                batch.append(line)
+                if len(batch) == 4096:
+                    yield ("\n".join(batch) + "\n").encode("utf-8")
+                    batch.clear()
+            if batch:
+                yield ("\n".join(batch) + "\n").encode("utf-8")
+
+        target = Path(path)
+        self._moves.append((_write_temporary(target, chunks()), target))
+        return target
 
     def write_json(self, path: str | os.PathLike[str], obj: Any, *, indent: int | None = 2) -> Path:
         """Stage ``obj`` as JSON for ``path`` (NaN and infinities are refused); return ``path``."""

@@ -255,7 +255,7 @@ def summary(result: SessionResult) -> dict[str, Any]:
         ],
         "rules": len(learner.rules),
         # The dwell after the last arrival learns too (it is not in the counts a step).
-        "rules_max": max([*rules, len(learner.rules)]),
+        "rules_max": max(max(rules, default=0), len(learner.rules)),
         "rules_avg": round(float(np.mean(rules)), 2) if rules else float(len(learner.rules)),
         "surprises": learner.surprise_count,
         "rejected": learner.rejected_count,
@@ -417,18 +417,19 @@ def _write_learning_csv(result: SessionResult, path: Path) -> Path:
         if result.folder is not None
         else tuple(n for trial in result.trials for n in trial.rejected)
     )
-    lines = [",".join(LEARNING_COLUMNS)]
-    step = 0
-    for number, trial in enumerate(result.trials, start=1):
-        for k in range(trial.actions):
-            if step >= len(rules):
-                break
-            goal = int(trial.reached and k == trial.actions - 1)
-            lines.append(
-                f"{step + 1},{number},{rules[step]},{surprises[step]},{rejected[step]},{goal}"
-            )
-            step += 1
-    return _STAGE.get().write_text(path, "\n".join(lines) + "\n")  # staged with the rest
+
+    def lines() -> Iterator[str]:  # a line a step, written as made (no list of them all)
+        yield ",".join(LEARNING_COLUMNS)
+        step = 0
+        for number, trial in enumerate(result.trials, start=1):
+            for k in range(trial.actions):
+                if step >= len(rules):
+                    return
+                goal = int(trial.reached and k == trial.actions - 1)
+                yield f"{step + 1},{number},{rules[step]},{surprises[step]},{rejected[step]},{goal}"
+                step += 1
+
+    return _STAGE.get().write_lines(path, lines())  # staged with the rest
 
 
 def run_env_session(
