@@ -406,3 +406,15 @@ def test_flattened_arena_infos_deep_copy_as_rl_libraries_need() -> None:
     copied = copy.deepcopy(info)
     assert copied["scene"] == info["scene"]
     assert pickle.loads(pickle.dumps(info))["scene"] == info["scene"]
+
+
+def test_the_trace_keeps_the_latest_poses_in_order_in_16_bytes_each() -> None:
+    # Issue 32: the trace was a deque of tuples, ~110 bytes a pose up to 100,000 of them.
+    from sbl.arena.world import Trace
+
+    trace = Trace(-1.0, -1.0, capacity=100)
+    for k in range(250):  # through every doubling, then round the ring twice
+        trace.append(float(k), float(-k))
+        assert len(trace) == min(k + 2, 100)
+    assert trace.points() == [(float(k), float(-k)) for k in range(150, 250)]
+    assert trace._points.nbytes == 100 * 16  # the bound is the point

@@ -14,7 +14,6 @@ or numpy integer in range; ``bool``, floats and strings are refused, not truncat
 from __future__ import annotations
 
 import math
-from collections import deque
 from collections.abc import Mapping, Sequence
 from numbers import Real
 from typing import Any, SupportsFloat
@@ -55,6 +54,50 @@ __all__ += motion.__all__
 MAX_TRACE_POSES = 100_000
 """The episode's trace (for the top-down view) keeps at most this many of its latest poses, so a
 long episode takes bounded memory."""
+
+
+class Trace:
+    """The latest :data:`MAX_TRACE_POSES` positions of an episode, 16 bytes each.
+
+    A ring of ``float64`` pairs that grows by doubling up to its capacity, then overwrites its
+    oldest: 1.6 MB for a full one, where a deque of tuples took about 110 bytes a pose.
+
+    >>> trace = Trace(0.0, 0.0, capacity=3)
+    >>> for k in range(1, 5):
+    ...     trace.append(float(k), 0.5)
+    >>> trace.points()
+    [(2.0, 0.5), (3.0, 0.5), (4.0, 0.5)]
+    """
+
+    __slots__ = ("_capacity", "_count", "_points")
+
+    def __init__(self, x: float, y: float, *, capacity: int = MAX_TRACE_POSES) -> None:
+        self._capacity = capacity
+        self._points = np.empty((min(64, capacity), 2), dtype=np.float64)
+        self._count = 0
+        self.append(x, y)
+
+    def append(self, x: float, y: float) -> None:
+        """Add a position (the oldest goes once the trace is full)."""
+        if self._count == len(self._points) and self._count < self._capacity:
+            grown = np.empty((min(2 * self._count, self._capacity), 2), dtype=np.float64)
+            grown[: self._count] = self._points
+            self._points = grown
+        row = self._points[self._count % self._capacity]
+        row[0], row[1] = x, y
+        self._count += 1
+
+    def __len__(self) -> int:
+        return min(self._count, self._capacity)
+
+    def points(self) -> list[tuple[float, float]]:
+        """The positions kept, the oldest first."""
+        if self._count <= self._capacity:
+            kept = self._points[: self._count]
+        else:
+            start = self._count % self._capacity
+            kept = np.concatenate((self._points[start:], self._points[:start]))
+        return [(x, y) for x, y in kept.tolist()]
 
 
 def _short(value: object) -> str:
@@ -181,9 +224,7 @@ class World(gym.Env[Observation, np.int64]):
             None if platform is None else (platform.x, platform.y, platform.radius)
         )
         self._pose = self._start
-        self._trace: deque[tuple[float, float]] = deque(
-            [(self._pose.x, self._pose.y)], maxlen=MAX_TRACE_POSES
-        )
+        self._trace = Trace(self._pose.x, self._pose.y)
         self._image: NDArray[np.uint8] | None = None
 
     # -- the Gymnasium API -------------------------------------------------------------------
@@ -215,7 +256,7 @@ class World(gym.Env[Observation, np.int64]):
             radius = self.config.platform_radius if self._platform is None else self._platform[2]
             self._platform = _platform_option(options["platform"], self.config, radius)
         self._pose = self._start
-        self._trace = deque([(self._pose.x, self._pose.y)], maxlen=MAX_TRACE_POSES)
+        self._trace = Trace(self._pose.x, self._pose.y)
         scene = self._perceive(self._pose, noise=True, faults=True)
         return scene_to_observation(scene, self._observation_dict), self._info(scene)
 
@@ -228,7 +269,7 @@ class World(gym.Env[Observation, np.int64]):
         if motion.kind != "stay" and self.config.noise.slip > 0:
             scale = 1.0 + self.config.noise.slip * float(self.np_random.standard_normal())
         self._pose = apply_motion(self._pose, motion, self.config, scale)
-        self._trace.append((self._pose.x, self._pose.y))
+        self._trace.append(self._pose.x, self._pose.y)
         # The action ran at time `steps`; what the robot sees now, it sees at `steps + 1`.
         self._steps += 1
         scene = self._perceive(self._pose, noise=True, faults=True)
@@ -241,7 +282,7 @@ class World(gym.Env[Observation, np.int64]):
         """The top-down view (RGB) with ``render_mode="rgb_array"``; ``None`` otherwise."""
         if self.render_mode != "rgb_array":
             return None
-        return topdown_image(self.config, self._pose, list(self._trace), self._platform)
+        return topdown_image(self.config, self._pose, self._trace.points(), self._platform)
 
     # -- beyond the Gymnasium API ------------------------------------------------------------
 
@@ -263,7 +304,7 @@ class World(gym.Env[Observation, np.int64]):
     @property
     def trace(self) -> list[tuple[float, float]]:
         """The robot's positions in this episode, start first (the latest 100,000 of a long one)."""
-        return list(self._trace)
+        return self._trace.points()
 
     def camera_image(self) -> NDArray[np.uint8]:
         """A copy of the last camera image (H×W×3, uint8), rotated if the camera is."""
