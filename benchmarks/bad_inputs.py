@@ -12,7 +12,10 @@ lines count the cases tried and handled by family. Issue 32 adds the families "i
 (``sbl learn`` and ``sbl run`` refusing an output that is an input, through ``..``, symbolic and
 hard links), "bounds" (``--dwell`` at most ``--max-actions``, NaN and infinities in the float
 options), a FIFO where a bag or one of its files belongs, the library's agent builders, and two
-promises: a cp1252 standard output, and a failed ``sbl learn`` keeping an earlier model. The regression tests of each family are in
+promises: a cp1252 standard output, and a failed ``sbl learn`` keeping an earlier model; then
+misbehaving ``--env`` environments (raising, the old gym API, float or resized images, NaN and
+string rewards), ``--wrapper`` entry points that are no wrapper, a typo of a known package, and
+the promise that an env failing mid-run leaves its log so far. The regression tests of each family are in
 ``tests/`` (``test_run_outputs.py``, ``test_one_writer.py``, ``test_bounded_reading.py``,
 ``test_cli_one_line.py``, ``test_learner_inputs.py``, ``test_fuzz.py``, ...).
 """
@@ -581,6 +584,62 @@ cases += [
     ("special files", "bag folder's storage file a FIFO", ["learn", str(D / "fifomcap")]),
 ]
 
+# Issue 32: environments that misbehave (tests/runner/misbehaving_envs.py, importable from D),
+# wrappers that are none, and names a typo away from a package sbl knows.
+shutil.copy(Path(__file__).parents[1] / "tests" / "runner" / "misbehaving_envs.py", D)
+ENV = ["run", "--palette", "Red=#ff0000,Black=#000000", "--trials", "1", "--max-actions", "20"]
+for env_id, what in [
+    ("StepRaises-v0", "step() raises at step 5"),
+    ("ResetRaises-v0", "reset() raises"),
+    ("OldStep-v0", "the old 4-tuple step()"),
+    ("OldReset-v0", "the old reset() of the observation alone"),
+    ("FloatImage-v0", "a float image in a uint8 space"),
+    ("Resized-v0", "an image that changes size at step 3"),
+    ("NanReward-v0", "a NaN reward"),
+    ("StringReward-v0", "a string reward"),
+    ("InitRaises-v0", "its constructor raises"),
+]:
+    cases.append(
+        (
+            "misbehaving env",
+            what,
+            [*ENV, "--env", f"misbehaving_envs:{env_id}", "--out", str(D / "o34")],
+        )
+    )
+for wrapper, what in [
+    ("not_a_wrapper", "a function"),
+    ("Walk", "an Env class, not a Wrapper"),
+    ("NeedsArguments", "a Wrapper that needs arguments"),
+    ("WrapperRaises", "a Wrapper that raises"),
+]:
+    cases.append(
+        (
+            "bad wrapper",
+            what,
+            [
+                *ENV,
+                "--env",
+                "misbehaving_envs:Walk-v0",
+                "--wrapper",
+                f"misbehaving_envs:{wrapper}",
+                "--out",
+                str(D / "o35"),
+            ],
+        )
+    )
+cases += [
+    (
+        "typo",
+        "--env Minigird-Empty-6x6-v0",
+        [*ENV, "--env", "Minigird-Empty-6x6-v0", "--out", str(D / "o36")],
+    ),
+    (
+        "typo",
+        "--env ale_pyy:ALE/Pong-v5",
+        [*ENV, "--env", "ale_pyy:ALE/Pong-v5", "--out", str(D / "o36")],
+    ),
+]
+
 
 def _full_disk() -> None:
     resource.setrlimit(resource.RLIMIT_FSIZE, (20000, 20000))
@@ -902,6 +961,15 @@ def learn_staged():
     )
 
 
+def env_failure_keeps_log():
+    out = D / "o37"
+    done = sbl(*ENV, "--env", "misbehaving_envs:StepRaises-v0", "--out", str(out), cwd=D)
+    partial = list(out.glob(".log.jsonl.*.partial"))
+    lines = len(partial[0].read_text().splitlines()) if partial else 0
+    ok = done.returncode == 2 and (out / "INCOMPLETE").exists() and lines == 4
+    return ok, f"INCOMPLETE, {lines} steps in the partial log; {done.stderr.strip()[:60]}"
+
+
 promises = [
     (
         "one writer",
@@ -925,6 +993,11 @@ promises = [
     ("library", "reset(seed=np.int64(3))", numpy_seed),
     ("encodings", "sbl learn and sbl run on a cp1252 standard output", cp1252_stdout),
     ("all or nothing", "a failed sbl learn keeps the previous --model-out", learn_staged),
+    (
+        "misbehaving env",
+        "an env failing at step 5 keeps its 4 steps, INCOMPLETE",
+        env_failure_keeps_log,
+    ),
 ]
 print()
 print("| family | promise | as promised | detail |")

@@ -1,14 +1,14 @@
 """Memory and time of a long ``sbl run``: RSS and µs per step at 10⁴, 10⁵ and 10⁶ steps.
 
-Run: ``python benchmarks/run_memory.py [--steps 1000000] [--world NAME] [--out DIR]``.
-It does what ``sbl run --goal hidden --faults random-sensors=1 --trials 1 --max-actions STEPS``
-does (the same :func:`sbl.session.run_session` streaming into a :class:`sbl.runfiles.RunFolder`,
-then :func:`sbl.session.write_outputs`), on an arena whose platform no robot can stand on (radius 1
-cm in a corner), so the trial never ends. At every checkpoint it prints the resident set size (from
+Run: ``python benchmarks/run_memory.py [--steps 1000000] [--world NAME] [--out DIR]``. It does what
+``sbl run --goal hidden --faults random-sensors=1 --trials 1 --max-actions STEPS`` does (the same
+:func:`sbl.session.run_session` streaming into a :class:`sbl.runfiles.RunFolder`, then
+:func:`sbl.session.write_outputs`), on an arena whose platform no robot can stand on (radius 1 cm in
+a corner), so the trial never ends. At every checkpoint it prints the resident set size (from
 ``/proc/self/statm``, Linux) and the mean time per step since the previous checkpoint. The target
 (issue 12): RSS at 10⁶ steps at most 1.5× RSS at 10⁵ — the log and the trace go to disk as they are
-made, the arena keeps the latest 100,000 poses of its trace, and the learner's counts take 12 bytes
-a step.
+made, the arena keeps the latest 100,000 poses of its trace (16 bytes each), and the learner's
+counts take 12 bytes a step.
 """
 
 from __future__ import annotations
