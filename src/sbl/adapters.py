@@ -601,11 +601,7 @@ class SceneAdapter(gym.Wrapper[Any, Any, Any, Any], gym.utils.RecordConstructorA
         )
         percepts: dict[str, spaces.Space[Any]] = dict.fromkeys(self.palette, blob)
         for key, sub in self._sensors.items():
-            if isinstance(sub, spaces.Discrete):
-                low, high = float(sub.start), float(sub.start + sub.n - 1)
-            else:
-                assert isinstance(sub, spaces.Box)
-                low, high = float(np.min(sub.low)), float(np.max(sub.high))
+            low, high = _bounds(sub)
             percepts[key] = spaces.Dict({"present": spaces.Discrete(2), "value": box(low, high)})
         return spaces.Dict(percepts)
 
@@ -681,17 +677,32 @@ class SceneAdapter(gym.Wrapper[Any, Any, Any, Any], gym.utils.RecordConstructorA
             image = transform(image, self._steps)
         self._image = image
         percepts: dict[str, Percept] = dict(self._perceiver.perceive(image))
-        for key in self._sensors:
+        for key, sub in self._sensors.items():
             if key not in observation:
                 raise EnvError(f"{self.env_name}: the observation of {when} has no {key!r}")
             try:
-                percepts[key] = Sensor(float(np.asarray(observation[key]).reshape(-1)[0]))
+                value = float(np.asarray(observation[key]).reshape(-1)[0])
+                percepts[key] = Sensor(value)
             except (SceneError, TypeError, ValueError, IndexError) as exc:
                 raise EnvError(
                     f"{self.env_name}: the observation of {when}: {key!r}: {shown(str(exc))}"
                 ) from None
+            low, high = _bounds(sub)
+            if not low <= value <= high:
+                raise EnvError(
+                    f"{self.env_name}: the observation of {when}: {key!r} is {value!r}, outside "
+                    f"its observation space {sub}"
+                )
         scene = Scene(percepts)
         return scene_to_observation(scene, self._space), {**info, "scene": scene}
+
+
+def _bounds(space: spaces.Space[Any]) -> tuple[float, float]:
+    # The least and the greatest value of a sensor's space (a Discrete, or a one-value Box).
+    if isinstance(space, spaces.Discrete):
+        return float(space.start), float(space.start + space.n - 1)
+    assert isinstance(space, spaces.Box)
+    return float(np.min(space.low)), float(np.max(space.high))
 
 
 def make_env(env_id: str, *, wrappers: Sequence[str] = (), **kwargs: Any) -> gym.Env[Any, Any]:

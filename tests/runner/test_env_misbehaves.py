@@ -9,10 +9,12 @@ from __future__ import annotations
 
 import json
 from pathlib import Path
+from typing import Any
 
 import gymnasium as gym
 import numpy as np
 import pytest
+from gymnasium import spaces
 from misbehaving_envs import FAILS_AT, PALETTE, FloatImage, StepRaises, Walk
 
 from sbl.adapters import SceneAdapter, discover_palette
@@ -168,6 +170,34 @@ def test_the_adapter_refuses_what_breaks_its_own_space_in_the_library_too() -> N
         env.step(0)
     assert str(caught.value).startswith("the environment StepRaises: at step 5, step() raised")
     assert isinstance(caught.value.__cause__, RuntimeError)  # the env's own error, for debugging
+
+
+class WildSensor(Walk):
+    """A Dict observation whose Discrete(4) direction reads 7 from step 2 on."""
+
+    observation_space = spaces.Dict(  # type: ignore[assignment]
+        {"image": Walk.observation_space, "direction": spaces.Discrete(4)}
+    )
+
+    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None) -> Any:
+        image, info = super().reset(seed=seed)
+        return {"image": image, "direction": 0}, info
+
+    def step(self, action: Any) -> Any:
+        image, *rest = super().step(action)
+        return ({"image": image, "direction": 7 if self.t >= 2 else 1}, *rest)
+
+
+def test_a_sensor_outside_its_own_space_is_refused_at_its_step() -> None:
+    env = SceneAdapter(WildSensor(), {"Red": (255, 0, 0), "Black": (0, 0, 0)}, min_pixels=1)
+    assert env.reset(seed=0)[1]["scene"]["direction"].value == 0
+    assert env.step(0)[4]["scene"]["direction"].value == 1
+    with pytest.raises(EnvError) as caught:
+        env.step(0)
+    assert str(caught.value) == (
+        "the environment WildSensor: the observation of step 2: 'direction' is 7.0, outside its "
+        "observation space Discrete(4)"
+    )
 
 
 def test_perception_refuses_images_that_are_not_8_bit() -> None:
