@@ -13,6 +13,7 @@ import contextvars
 import io
 import math
 import os
+from array import array
 from collections.abc import Callable, Iterator, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -259,7 +260,7 @@ def summary(result: SessionResult) -> dict[str, Any]:
         ],
         "rules": len(learner.rules),
         # The dwell after the last arrival learns too (it is not in the counts a step).
-        "rules_max": max([*rules, len(learner.rules)]),
+        "rules_max": max(max(rules, default=0), len(learner.rules)),
         "rules_avg": round(float(np.mean(rules)), 2) if rules else float(len(learner.rules)),
         "surprises": learner.surprise_count,
         "rejected": learner.rejected_count,
@@ -440,7 +441,7 @@ LEARNING_CSV = "learning.csv"
 LEARNING_COLUMNS = ("step", "trial", "rules", "surprises", "rejected", "goal")
 
 
-def _learning_table(result: SessionResult) -> dict[str, list[int]]:
+def _learning_table(result: SessionResult) -> dict[str, array[int]]:
     """The columns of ``learning.csv`` (:data:`LEARNING_COLUMNS`): one value per counted action.
 
     Columns: step (from 1, over all trials), trial (from 1), the learner's counts after that
@@ -454,7 +455,8 @@ def _learning_table(result: SessionResult) -> dict[str, list[int]]:
         if result.folder is not None
         else tuple(n for trial in result.trials for n in trial.rejected)
     )
-    table: dict[str, list[int]] = {name: [] for name in LEARNING_COLUMNS}
+    # Four bytes a value (a C int), not a Python int in a list: a long run's table stays small.
+    table: dict[str, array[int]] = {name: array("i") for name in LEARNING_COLUMNS}
     step = 0
     for number, trial in enumerate(result.trials, start=1):
         for k in range(trial.actions):
@@ -470,10 +472,14 @@ def _learning_table(result: SessionResult) -> dict[str, list[int]]:
 
 def _write_learning_csv(table: Mapping[str, Sequence[int]], path: Path) -> Path:
     """Write ``learning.csv``, the data of ``learning.png`` (:func:`_learning_table`)."""
-    lines = [",".join(LEARNING_COLUMNS)]
     columns = [table[name] for name in LEARNING_COLUMNS]
-    lines.extend(",".join(str(v) for v in row) for row in zip(*columns, strict=True))
-    return _STAGE.get().write_text(path, "\n".join(lines) + "\n")  # staged with the rest
+
+    def lines() -> Iterator[str]:  # a line a step, written as made (no list of them all)
+        yield ",".join(LEARNING_COLUMNS)
+        for row in zip(*columns, strict=True):
+            yield ",".join(str(v) for v in row)
+
+    return _STAGE.get().write_lines(path, lines())  # staged with the rest
 
 
 def run_env_session(

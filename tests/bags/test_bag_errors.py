@@ -2,9 +2,13 @@
 
 from __future__ import annotations
 
+import json
+import os
 import sys
+from dataclasses import replace
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 pytest.importorskip("rosbags", reason="the bag tests need rosbags: pip install -e '.[ros]'")
@@ -22,6 +26,9 @@ from bag_recordings import (  # walk_fixture, walk_log_fixture: fixtures pytest 
 )
 from rosbags.rosbag2 import StoragePlugin, Writer
 from rosbags.typesys import Stores, get_typestore
+
+from sbl.bags.topics import bag_files
+from sbl.percepts import Scene, Sensor
 
 
 def refused(bag: Path, argv: list[str], tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> str:
@@ -154,6 +161,54 @@ def test_compressed_images_without_pillow_say_how_to_install_it(
     )
 
 
+def test_a_16_bit_png_is_refused_not_read_as_white(
+    walk: list[Step], tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    # Issue 32: a depth camera's 16-bit PNGs became all white (0 rules, exit 0).
+    bag = record(tmp_path / "depth", "mcap", walk, image_type="png16")
+    line = refused(bag, [], tmp_path, capsys)
+    assert line == (
+        f"sbl: error: {bag}: /camera/image_raw: message 1: a 16-bit PNG (a depth camera's?): "
+        "only 8-bit images are read"
+    )
+
+
+def test_a_camera_that_changes_resolution_mid_bag_is_refused(
+    walk: list[Step], tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    # From frame 31 on, every image twice as large each way (a camera reconfigured mid-run).
+    doubled = [
+        replace(step, image=np.repeat(np.repeat(step.image, 2, axis=0), 2, axis=1))
+        if k >= 30
+        else step
+        for k, step in enumerate(walk)
+    ]
+    height, width = walk[0].image.shape[:2]
+    bag = record(tmp_path / "zoom", "mcap", doubled)
+    line = refused(bag, [], tmp_path, capsys)
+    assert line == (
+        f"sbl: error: {bag}: /camera/image_raw: message 31: a frame of {2 * width}×{2 * height} "
+        f"pixels after frames of {width}×{height}: a camera that changes resolution mid-bag is "
+        "not one camera to learn from; split the bag where it changes"
+    )
+
+
+def test_a_range_reading_that_is_no_distance_names_the_bag_and_topic(
+    walk: list[Step],
+    tmp_path: Path,
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    # Issue 32: range errors from a bag named neither the bag nor the topic.
+    broken = list(walk)
+    broken[10] = replace(walk[10], scene=Scene({**walk[10].scene, "range": Sensor(-2.5)}))
+    bag = record(tmp_path / "sonar", "mcap", broken, range_type="range")
+    line = refused(bag, [], tmp_path, capsys)
+    assert line == (
+        f"sbl: error: {bag}: /scan: message 11: a range reading of -2.5 m (a distance from 0 "
+        "to 1e+12 m is read)"
+    )
+
+
 def test_an_empty_bag(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     store = get_typestore(Stores.ROS2_HUMBLE)
     bag = tmp_path / "empty"
@@ -200,3 +255,26 @@ def test_bad_option_values(
 ) -> None:
     bag = record(tmp_path / "walk", "mcap", walk)
     assert problem in refused(bag, argv, tmp_path, capsys)
+
+
+def test_a_metadata_naming_files_outside_its_folder_reads_only_the_folder(
+    walk: list[Step], tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    # Issue 32's weak case, decided: rosbags finds a storage file by its name in the bag folder,
+    # so a metadata.yaml naming ../../elsewhere/x.mcap reads the folder's x.mcap and nothing
+    # outside; a FIFO planted at the outside path is never opened (it would hang).
+    bag = record(tmp_path / "walk", "mcap", walk)
+    (storage,) = (p for p in bag.iterdir() if p.suffix == ".mcap")
+    outside = tmp_path / "elsewhere"
+    outside.mkdir()
+    os.mkfifo(outside / storage.name)
+    metadata = bag / "metadata.yaml"
+    text = metadata.read_text(encoding="utf-8")
+    assert f"- {storage.name}" in text
+    metadata.write_text(text.replace(f"- {storage.name}", f"- ../elsewhere/{storage.name}"))
+    assert outside / storage.name not in bag_files(bag)
+    assert storage in bag_files(bag)
+    out = tmp_path / "out"
+    assert run(["learn", str(bag), *COLOURS, "--model-out", str(out / "model.json")]) == 0
+    capsys.readouterr()
+    assert json.loads((out / "model.json").read_text(encoding="utf-8"))["rules"]
