@@ -25,6 +25,7 @@ import json
 import statistics
 import sys
 import time
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -128,16 +129,7 @@ def spls(run: dict[str, Any]) -> list[float]:
 
 def bootstrap_mean(per_seed: list[list[float]], draws: int = 2000) -> tuple[float, float, float]:
     """The mean of all values, and a 95% interval from resampling whole seeds."""
-    pooled = [x for xs in per_seed for x in xs]
-    rng = np.random.default_rng(12345)
-    means = []
-    for _ in range(draws):
-        pick = rng.integers(len(per_seed), size=len(per_seed))
-        sample = [x for i in pick for x in per_seed[i]]
-        if sample:
-            means.append(statistics.fmean(sample))
-    lo, hi = np.percentile(means, [2.5, 97.5])
-    return statistics.fmean(pooled), float(lo), float(hi)
+    return seed_bootstrap(per_seed, draws, statistic=statistics.fmean)
 
 
 def bootstrap_median(
@@ -146,18 +138,22 @@ def bootstrap_median(
     return seed_bootstrap([ratios(r, cap) for r in runs], draws)
 
 
-def seed_bootstrap(per_seed: list[list[float]], draws: int = 2000) -> tuple[float, float, float]:
-    """The median of all values, and a 95% interval from resampling whole seeds."""
+def seed_bootstrap(
+    per_seed: list[list[float]],
+    draws: int = 2000,
+    statistic: Callable[[list[float]], float] = statistics.median,
+) -> tuple[float, float, float]:
+    """The statistic (median) of all values, and a 95% interval from resampling whole seeds."""
     pooled = [x for xs in per_seed for x in xs]
     rng = np.random.default_rng(12345)
-    medians = []
+    values = []
     for _ in range(draws):
         pick = rng.integers(len(per_seed), size=len(per_seed))
         sample = [x for i in pick for x in per_seed[i]]
         if sample:
-            medians.append(statistics.median(sample))
-    lo, hi = np.percentile(medians, [2.5, 97.5])
-    return statistics.median(pooled), float(lo), float(hi)
+            values.append(statistic(sample))
+    lo, hi = np.percentile(values, [2.5, 97.5])
+    return statistic(pooled), float(lo), float(hi)
 
 
 def main() -> int:
