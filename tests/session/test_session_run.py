@@ -104,9 +104,10 @@ def test_run_session_summary_and_outputs(tmp_path: Path) -> None:
         assert path.is_file() and path.stat().st_size > 0
     assert not (tmp_path / "out" / "INCOMPLETE").exists()
     rows = (tmp_path / "out" / "trace.csv").read_text().splitlines()
-    assert rows[0] == "trial,x,y,heading"
+    assert rows[0] == "trial,x,y,heading,decision"
     assert len(rows) - 1 == sum(len(t.poses) for t in result.trials)
-    assert [float(v) for v in rows[1].split(",")[1:]] == list(result.trials[0].poses[0])
+    assert [float(v) for v in rows[1].split(",")[1:4]] == list(result.trials[0].poses[0])
+    assert rows[1].split(",")[4] == ""  # the start pose: no action led to it
     assert json.loads(files["summary"].read_text()) == obj
     entries = read_log(files["log"])
     assert len(entries) == sum(t.actions + 1 for t in result.trials)
