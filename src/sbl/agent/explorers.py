@@ -182,7 +182,10 @@ class SweepExplorer(RandomExplorer):
         translations = roles.translations()
         turns = roles.turns()
         unknown = not all(roles.known(action) for action in context.actions)
-        if not translations or not turns or (unknown and self._rounds < self.ROUNDS):
+        # Turns one way only, and more than a step and its inverse: a turn made facing a wall
+        # passed for a step. Another round, before the sweep keeps its turns.
+        doubtful = self._frozen_period is None and len(set(turns.values())) < 2 < len(translations)
+        if not translations or not turns or ((unknown or doubtful) and self._rounds < self.ROUNDS):
             if self._rounds >= self.ROUNDS:
                 return super().explore(context)
             self._rounds += 1
