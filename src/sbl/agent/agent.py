@@ -216,7 +216,10 @@ class SblAgent:
         return bool(getattr(self._visible, "dwells_on_shown_goal", False))
 
     def dwell(self, scene: Scene, info: Mapping[str, Any]) -> str:
-        """An action while staying on a found hidden goal (``DwellingAgent``)."""
+        """An action while staying on a found goal (``DwellingAgent``).
+
+        A hidden goal, or a shown one where the visible goal's source asks to dwell.
+        """
         self.counters.actions += 1
         chosen = self._source.dwell_action(self)
         self._dwelling = True
