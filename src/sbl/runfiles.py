@@ -279,15 +279,20 @@ class RunFolder:
                 seen[k] += 1
         return traces
 
-    def homing_steps(self, *, most: int = 20_000) -> list[list[tuple[float, float, float, float]]]:
-        """Each trial's steps taken homing, as ``(x0, y0, x1, y1)``, at most ``most`` a trial."""
+    def steps_by(
+        self, decision: str, *, most: int = 20_000
+    ) -> list[list[tuple[float, float, float, float]]]:
+        """Each trial's steps whose action was chosen by ``decision``, as ``(x0, y0, x1, y1)``.
+
+        At most ``most`` a trial; ``decision`` is the agent's word (``trace.csv``'s column).
+        """
         self._flush()
         steps: list[list[tuple[float, float, float, float]]] = [[] for _ in self.poses_per_trial]
         last: tuple[int, float, float] | None = None
-        for trial, x, y, _, decision in self._read_rows():
+        for trial, x, y, _, row_decision in self._read_rows():
             k = trial - 1
             follows = last is not None and last[0] == trial and k < len(steps)
-            if decision == "homing" and follows and len(steps[k]) < most:
+            if row_decision == decision and follows and len(steps[k]) < most:
                 assert last is not None
                 steps[k].append((last[1], last[2], x, y))
             last = (trial, x, y)

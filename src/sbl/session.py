@@ -374,7 +374,7 @@ def _plot_traces(
     radius = config.platform_radius
     platforms = sorted({(*t.platform, radius) for t in result.trials if t.platform is not None})
     folder = result.folder
-    homing = folder.homing_steps() if folder is not None else []
+    homing = folder.steps_by("homing") if folder is not None else []
     # A dwell on the goal takes the panorama there, its first view the arrival heading.
     ends = folder.last_poses() if folder is not None else []
     panoramas = [pose for pose, t in zip(ends, result.trials, strict=False) if t.dwelt > 0]

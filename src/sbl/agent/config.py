@@ -2,8 +2,8 @@
 
 :class:`AgentConfig` holds the learner's parameters and one section for each part of the agent:
 :class:`PlannerSettings`, :class:`GoalSettings`, :class:`ExplorerSettings`. Every field says in
-its own metadata what it may be (a rate, a distance, a count from some least value, a part's
-name), and :func:`check_fields` checks every section by that; no list of names is kept by hand.
+its own metadata what it may be (a flag, a rate, a distance, a count from some least value, a
+part's name), and :func:`check_fields` checks every section by that; no list of names is kept by hand.
 :data:`PRESETS` names the configurations the agent is built with (:func:`sbl.agent.build_agent`).
 """
 
@@ -50,6 +50,10 @@ def _count(default: int, least: int) -> Any:
     return field(default=default, metadata={"check": "count", "least": least})
 
 
+def _flag(default: bool) -> Any:
+    return field(default=default, metadata={"check": "flag"})
+
+
 def _part(default: str, registry: Mapping[str, Any], what: str) -> Any:
     return field(default=default, metadata={"check": "part", "registry": registry, "what": what})
 
@@ -70,6 +74,8 @@ def check_fields(settings: Any, where: str) -> None:
     for item in fields(settings):
         name, value, meta = f"{where}.{item.name}", getattr(settings, item.name), item.metadata
         check = meta.get("check")
+        if check == "flag" and not isinstance(value, bool):
+            raise ConfigError(f"{name}: expected true or false, got {value!r}")
         if check == "rate" and not (_is_number(value) and 0 <= value <= 1):
             raise ConfigError(f"{name}: expected a number in [0, 1], got {value!r}")
         if check == "distance" and not (_is_number(value) and 0 < value < math.inf):
@@ -140,22 +146,19 @@ class HomingSettings:
         give_up: A place whose last try failed is debited (failed once): a moved goal.
     """
 
-    legs: bool = True
+    legs: bool = _flag(True)
     lines: int = _count(6, 1)
     patience: int = _count(1, 1)
     line_share: int = _count(6, 2)
-    shift_lattice: bool = False
-    goal_axes: bool = False
-    first_guess: bool = True
+    shift_lattice: bool = _flag(False)
+    goal_axes: bool = _flag(False)
+    first_guess: bool = _flag(True)
     tries: int = _count(1, 1)
     hits: int = _count(2, 0)
-    give_up: bool = True
+    give_up: bool = _flag(True)
 
     def __post_init__(self) -> None:
         check_fields(self, "goal.homing")
-        for name in ("legs", "shift_lattice", "goal_axes", "first_guess", "give_up"):
-            if not isinstance(getattr(self, name), bool):
-                raise ConfigError(f"goal.homing.{name}: expected true or false")
 
 
 SHOWN_HOMING = HomingSettings(goal_axes=True, tries=20, hits=0, give_up=False)

@@ -14,6 +14,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from sbl.agent.motion import below_reach
 from sbl.agent.parts import AgentContext
 from sbl.agent.state_io import count, state_object
 from sbl.errors import ModelError
@@ -275,12 +276,10 @@ class SweepExplorer(RandomExplorer):
         if sensor is None:
             return []
         # Readings at the sensor's reach say nothing; the least one seen is the nearest wall.
-        reach = context.scales.value_hi.get(sensor, 0.0)
-        margin = 0.02 * context.scales.value_span(sensor)
         readings = {}
         for i in range(now - period + 1, now + 1):
             reading = views[i].get(sensor)
-            if isinstance(reading, Sensor) and reading.value < reach - margin:
+            if isinstance(reading, Sensor) and below_reach(sensor, reading.value, context.scales):
                 readings[i] = reading.value
         if not readings:
             return []

@@ -108,7 +108,7 @@ class _Homing:
     axis: int | None = None  # the shown goal's panorama index: lines along its headings
     sensor: str | None = None  # the scalar sensor the legs drive by
     legs: list[int] = field(default_factory=list)  # panorama indices of the legs still to go
-    leg_stage: str = "turn"  # turn → align → approach (while clipped) → drive
+    leg_stage: str = "turn"  # turn → align → sense (stepping while clipped) → drive
     aligns: int = 0
     approach: int = 0
     drive: int = 0  # steps of the leg's drive (negative: back)

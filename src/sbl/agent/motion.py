@@ -26,7 +26,14 @@ from sbl.errors import ModelError
 from sbl.percepts import Blob, Scene, Sensor
 from sbl.planner import FeatureScales
 
-__all__ = ["ActionEffect", "ActionRoles", "clear_reading", "full_turn", "view_distance"]
+__all__ = [
+    "ActionEffect",
+    "ActionRoles",
+    "below_reach",
+    "clear_reading",
+    "full_turn",
+    "view_distance",
+]
 
 #: Latest uses of an action its effect is the median of (a swap of turns is learned in 5).
 RECENT = 9
@@ -97,6 +104,15 @@ def clear_reading(name: str, value: float, scales: FeatureScales) -> bool:
         return False
     margin = CLEAR * (hi - lo)
     return lo + margin < value < hi - margin
+
+
+def below_reach(name: str, value: float, scales: FeatureScales) -> bool:
+    """Whether a reading of sensor ``name`` is clear of the top of what it has shown (its reach).
+
+    The least reading is not an end to avoid here: it is the nearest wall.
+    """
+    hi = scales.value_hi.get(name)
+    return hi is not None and value < hi - CLEAR * scales.value_span(name)
 
 
 def full_turn(views: Sequence[Scene], scales: FeatureScales) -> int | None:
