@@ -3,8 +3,9 @@
 :class:`AgentConfig` holds the learner's parameters and one section for each part of the agent:
 :class:`PlannerSettings`, :class:`GoalSettings`, :class:`ExplorerSettings`. Every field says in
 its own metadata what it may be (a flag, a rate, a distance, a count from some least value, a
-part's name), and :func:`check_fields` checks every section by that; no list of names is kept by hand.
-:data:`PRESETS` names the configurations the agent is built with (:func:`sbl.agent.build_agent`).
+part's name), and :func:`check_fields` checks every section by that; no list of names is kept by
+hand. :data:`PRESETS` names the configurations the agent is built with
+(:func:`sbl.agent.build_agent`).
 """
 
 from __future__ import annotations
