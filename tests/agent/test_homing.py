@@ -122,10 +122,10 @@ def test_renamed_and_reordered_actions_make_no_difference_to_what_is_reached(see
 
 
 def test_turns_swapped_mid_run_are_relearned_and_the_robot_still_homes() -> None:
-    env = ArenaEnv(faults="swap-left-right@200")
+    env = ArenaEnv(faults="swap-left-right@150")
     agent = build_agent(env.action_names, seed=0, preset="arena")
     outcomes = _hidden_trials(env, agent, trials=6)
-    assert agent.counters.actions > 260  # the swap came mid-run, trials before the last two
+    assert agent.counters.actions > 210  # the swap came mid-run, trials before the last two
     assert all(reached for reached, _ in outcomes[-2:])
     assert agent.roles.turns() == {"left": -1, "right": 1}  # swapped, and learned so
 

@@ -14,7 +14,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from sbl.agent.motion import below_reach
+from sbl.agent.motion import below_reach, stalled
 from sbl.agent.parts import AgentContext
 from sbl.agent.state_io import count, state_object
 from sbl.errors import ModelError
@@ -142,7 +142,8 @@ class SweepExplorer(RandomExplorer):
     changes (the range: the nearest wall, faced squarely). Then it drives a lane until the step
     changes nothing (a wall) or ``lane`` steps, backs off one step (where there is a step back),
     turns a quarter, steps aside, turns a quarter the same way, and drives back; the side
-    alternates. A blocked step aside (a corner) reverses the sweep. The sweep goes on where it was
+    alternates. A blocked step aside (the last lane, at a wall) turns it about to cross the swept
+    lanes to the far wall and sweep from there. The sweep goes on where it was
     after the goal moved, so lanes already covered are not swept first again. With something to
     head for it is :class:`RandomExplorer`; where its actions cannot be learned it explores as
     that does.
@@ -174,6 +175,8 @@ class SweepExplorer(RandomExplorer):
         self._squared = False
         self._frozen_period: int | None = None
         self._frozen_turns: dict[str, str] = {}
+        self._stalled: list[str] = []  # "turns" whose scan stalled: steps, not turns
+        self._crossing = False  # driving across the swept lanes to the far wall
 
     def explore(self, context: AgentContext) -> str:
         """The sweep's next action."""
@@ -183,9 +186,14 @@ class SweepExplorer(RandomExplorer):
         translations = roles.translations()
         turns = roles.turns()
         unknown = not all(roles.known(action) for action in context.actions)
-        # Turns one way only, and more than a step and its inverse: a turn made facing a wall
-        # passed for a step. Another round, before the sweep keeps its turns.
-        doubtful = self._frozen_period is None and len(set(turns.values())) < 2 < len(translations)
+        # Turns one way only: a turn made facing a wall passed for a step, or a step toward a
+        # wall at an angle for a turn. Or an action that changed nothing in some of its uses: a
+        # step blocked by a wall, whose other uses slid the blobs sideways like a turn. Another
+        # round, before the sweep keeps its turns.
+        doubtful = self._frozen_period is None and (
+            len(set(turns.values())) < 2
+            or any(0 < effect.samples < self.RUN_OF_EACH for effect in roles.effects.values())
+        )
         if not translations or not turns or ((unknown or doubtful) and self._rounds < self.ROUNDS):
             if self._rounds >= self.ROUNDS:
                 return super().explore(context)
@@ -204,14 +212,29 @@ class SweepExplorer(RandomExplorer):
                 self._frozen_turns = {
                     str(way): turn
                     for way in (1, -1)
-                    if (turn := context.roles.finest_turn(way)) is not None
+                    if (turn := context.roles.finest_turn(way, self._stalled)) is not None
                 }
         if period is None:
             if self._scanned >= self.SCAN:
                 return super().explore(context)
+            if (
+                self._scanned
+                and self._scan_turn is not None
+                and self._scan_turn not in self._stalled
+                and (
+                    roles.run_action is None
+                    or (
+                        roles.run_action == self._scan_turn
+                        and stalled(roles.run_views, context.scales)
+                    )
+                )
+            ):
+                # The scan's views stopped changing: its "turn" is a step pressed against a
+                # wall (a step toward a wall at an angle slides the blobs like a turn).
+                self._stalled.append(self._scan_turn)
             self._scanned += 1
-            if self._scan_turn not in turns:
-                self._scan_turn = roles.finest_turn()
+            if self._scan_turn not in turns or self._scan_turn in self._stalled:
+                self._scan_turn = roles.finest_turn(exclude=self._stalled)
             assert self._scan_turn is not None
             return self._scan_turn
         if not self._squared:
@@ -243,15 +266,28 @@ class SweepExplorer(RandomExplorer):
             self._aside = None
             self._lane_steps = 0
             if ahead in context.idle:
-                # A blocked step aside: a wall that way. Step aside the other way, face back
-                # along the lane, and keep sweeping that way (the side no longer alternates once).
-                self._queue = [*self._turn(context, -side, 2 * quarter, period), ahead]
-                self._queue += self._turn(context, -side, quarter, period)
-                self._side = side
+                # A blocked step aside: the lanes have reached a wall. Turn about and cross the
+                # lanes swept to the far wall, and sweep from there: a sweep begun mid-arena
+                # covers the other half next, not the swept one again.
+                self._queue = self._turn(context, -side, 2 * quarter, period)
+                self._crossing = True
             else:
                 self._queue = self._turn(context, side, quarter, period)
                 self._side = -side
             return self._queue.pop(0) if self._queue else ahead
+        if self._crossing and (ahead in context.idle or self._lane_steps >= self._settings.lane):
+            # Across at the far wall: back off, face along a lane, and sweep with asides away
+            # from this wall (two quarters the same way from facing it).
+            self._crossing = False
+            self._lane_steps = 0
+            self._side = -self._side
+            self._queue = ([back] if back is not None else []) + self._turn(
+                context, self._side, quarter, period
+            )
+            return self._queue.pop(0) if self._queue else ahead
+        if self._crossing:
+            self._lane_steps += 1
+            return ahead
         if ahead in context.idle or self._lane_steps >= self._settings.lane:
             self._short_lanes = self._short_lanes + 1 if self._lane_steps <= 1 else 0
             side = self._side
@@ -323,6 +359,8 @@ class SweepExplorer(RandomExplorer):
             "squared": self._squared,
             "frozen_period": self._frozen_period,
             "frozen_turns": dict(sorted(self._frozen_turns.items())),
+            "stalled": list(self._stalled),
+            "crossing": self._crossing,
         }
 
     @classmethod
@@ -346,6 +384,10 @@ class SweepExplorer(RandomExplorer):
         if not isinstance(queue, list) or not all(isinstance(a, str) for a in queue):
             raise ModelError(f"{where}.queue: expected a list of action names")
         explorer._queue = list(queue)
+        stalls = raw.get("stalled", [])
+        if not isinstance(stalls, list) or not all(isinstance(a, str) for a in stalls):
+            raise ModelError(f"{where}.stalled: expected a list of action names")
+        explorer._stalled = list(stalls)
         explorer._rounds = count(raw.get("rounds", 0), f"{where}.rounds")
         explorer._scanned = count(raw.get("scanned", 0), f"{where}.scanned")
         explorer._lane_steps = count(raw.get("lane_steps", 0), f"{where}.lane_steps")
@@ -358,6 +400,10 @@ class SweepExplorer(RandomExplorer):
         if not isinstance(squared, bool):
             raise ModelError(f"{where}.squared: expected true or false")
         explorer._squared = squared
+        crossing = raw.get("crossing", False)
+        if not isinstance(crossing, bool):
+            raise ModelError(f"{where}.crossing: expected true or false")
+        explorer._crossing = crossing
         period = raw.get("frozen_period")
         explorer._frozen_period = (
             None if period is None else count(period, f"{where}.frozen_period", least=1)

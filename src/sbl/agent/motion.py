@@ -15,6 +15,7 @@ panorama is such a run; so is the sweep's scan.
 
 from __future__ import annotations
 
+import itertools
 import math
 import statistics
 from collections.abc import Sequence
@@ -67,6 +68,13 @@ LEAST_RUN = 7
 RETURN_SHARE = 0.34
 #: A run's views differ from its first by at least this much (median) if it turns at all.
 LEAST_CHANGE = 0.5
+#: A turn's views differ from one to the next by at least this share of that median (a turn
+#: changes the view every time; a step pressed against a wall hardly at all).
+STEP_SHARE = 0.1
+#: Views of a run in a row that hardly change before it counts as stalled...
+STALL = 3
+#: ...each changing less than this (a scene distance: a sensor's jitter, not a turn).
+STILL = 0.1
 #: Fewest turns a full turn may have (fewer would be a turn of 120° or more, not a scan).
 LEAST_PERIOD = 3
 
@@ -128,6 +136,11 @@ def full_turn(views: Sequence[Scene], scales: FeatureScales) -> int | None:
     middle = statistics.median(view_distance(view, views[0], scales) for view in views[1:])
     if middle < LEAST_CHANGE:
         return None  # the views hardly change: not a turn (a step pressed against a wall)
+    steps = statistics.median(view_distance(b, a, scales) for a, b in itertools.pairwise(views))
+    if steps < STEP_SHARE * middle:
+        # Far from the first view but hardly changing from one to the next: a step that drove
+        # into a wall and stays there, every later view alike, not a turn.
+        return None
     scores = {}
     for j in range(LEAST_PERIOD, len(views) - 1):
         pairs = [view_distance(views[i + j], views[i], scales) for i in range(len(views) - j)]
@@ -140,6 +153,18 @@ def full_turn(views: Sequence[Scene], scales: FeatureScales) -> int | None:
     # on a wall seen close up; two full turns pass as well as one.
     best = min(passing.values())
     return min(j for j, score in passing.items() if score <= 1.5 * best + 1e-9)
+
+
+def stalled(views: Sequence[Scene], scales: FeatureScales) -> bool:
+    """Whether the last :data:`STALL` views of a run hardly changed from one to the next.
+
+    A turn changes the view every time (but facing a wall close up, once or twice); a step
+    pressed against a wall, taken for a turn, keeps showing the same wall.
+    """
+    if len(views) <= STALL:
+        return False
+    recent = views[-STALL - 1 :]
+    return all(view_distance(b, a, scales) < STILL for a, b in itertools.pairwise(recent))
 
 
 @dataclass
@@ -218,7 +243,20 @@ class ActionRoles:
     ) -> None:
         """Learn from one transition."""
         if not changed:
-            self.run_action, self.run_views = None, []  # a blocked step ends any run
+            views = self.run_views
+            if (
+                action == self.run_action
+                and views
+                and (len(views) < 3 or not views[-1] == views[-2] == views[-3])
+                and action in self.turns()
+            ):
+                # A turn facing a wall that fills the view changes nothing, yet it turns: the
+                # run goes on through one such view, or a scan pressed against a wall never sees
+                # a full turn. Two in a row are a step blocked by a wall (a step taken for a
+                # turn), which ends the run.
+                self._follow_run(before, action, before, scales)
+            else:
+                self.run_action, self.run_views = None, []  # a blocked step ends any run
             return
         self._follow_run(before, action, after, scales)
         self._follow_sensors(before, action, after, scales)
@@ -350,11 +388,15 @@ class ActionRoles:
         effect = self.effects.get(action)
         return effect is not None and effect.samples >= LEAST_SAMPLES
 
-    def finest_turn(self, way: int | None = None) -> str | None:
-        """The turning action that turns least (of direction ``way``, if given), or None."""
+    def finest_turn(self, way: int | None = None, exclude: Sequence[str] = ()) -> str | None:
+        """The turning action that turns least (of direction ``way``, if given), or None.
+
+        Actions in ``exclude`` are passed over while another turn is known.
+        """
         turns = self.turns()
         choices = [(self.effects[a].size, a) for a, w in turns.items() if way is None or w == way]
-        return min(choices)[1] if choices else None
+        kept = [choice for choice in choices if choice[1] not in exclude]
+        return min(kept or choices)[1] if choices else None
 
     def period(self, action: str) -> int | None:
         """How many ``action`` turns make a full turn, if learned."""
