@@ -25,7 +25,8 @@ from sbl import seeds
 from sbl.agent import AgentConfig, SblAgent, build_agent, with_overrides
 from sbl.agent.build import preset
 from sbl.arena import ArenaConfig, ArenaEnv, parse_faults
-from sbl.arena.goal_view import goal_heading
+from sbl.arena.goal_view import goal_heading, goal_pose
+from sbl.arena.motion import Pose
 from sbl.arena.oracle import arena_oracle
 from sbl.arena.starts import start_pose
 from sbl.errors import ConfigError
@@ -66,6 +67,9 @@ class SessionResult:
     agent: SblAgent
     folder: RunFolder | None = None
     """Where the log, trace and counts were streamed, if they were (the trials then lack them)."""
+    goal_poses: tuple[Pose | None, ...] = ()
+    """Per trial, the pose ``(x, y, heading)`` the visible goal is seen from, None for a trial
+    without one; empty for a hidden goal and for another environment."""
 
     @property
     def rules_over_time(self) -> Sequence[int]:
@@ -199,7 +203,13 @@ def run_session(
             on_step=on_step,
             recorder=recorder,
         )
-    return SessionResult(seed, goal, tuple(results), agent, recorder)
+    # The world's own goal view (ArenaEnv.goal_scene): from each trial's platform.
+    goals = tuple(
+        None if t.platform is None else goal_pose(config, t.platform)
+        for t in results
+        if goal == "visible"
+    )
+    return SessionResult(seed, goal, tuple(results), agent, recorder, goals)
 
 
 def _agent(
@@ -243,9 +253,13 @@ def summary(result: SessionResult) -> dict[str, Any]:
     """The ``--json`` object of ``sbl run`` (a contract: extend, never reshape).
 
     ``capped`` (rules refused at the learner's ``max_rules``) is there only when the cap bit.
+    Each trial's ``platform`` (``[x, y]``, metres) and ``goal_pose`` (``[x, y, heading_deg]``:
+    where the visible goal is seen from and which way it faces) are null where there is none
+    (another environment; a hidden goal has no goal pose): ``trace.png`` marks both from here.
     """
     rules = result.rules_over_time
     learner = result.agent.learner
+    goals = result.goal_poses or (None,) * len(result.trials)
     obj: dict[str, Any] = {
         "seed": result.seed,
         "trials": [
@@ -255,8 +269,10 @@ def summary(result: SessionResult) -> dict[str, Any]:
                 "oracle_actions": t.oracle_actions,
                 "spl": None if t.spl is None else round(t.spl, 4),
                 "dwelt": t.dwelt,
+                "platform": None if t.platform is None else [float(v) for v in t.platform],
+                "goal_pose": None if pose is None else _pose_deg(pose),
             }
-            for t in result.trials
+            for t, pose in zip(result.trials, goals, strict=True)
         ],
         "rules": len(learner.rules),
         # The dwell after the last arrival learns too (it is not in the counts a step).
@@ -268,6 +284,11 @@ def summary(result: SessionResult) -> dict[str, Any]:
     if learner.capped_count:
         obj["capped"] = learner.capped_count
     return obj
+
+
+def _pose_deg(pose: Sequence[float]) -> list[float]:
+    # (x, y, heading in radians) -> [x, y, heading in degrees], as summary.json holds a pose.
+    return [float(pose[0]), float(pose[1]), round(math.degrees(pose[2]) % 360.0, 6)]
 
 
 def write_outputs(
@@ -332,16 +353,18 @@ def _write_files(
     files["log"] = folder.log_path
     # The summary is written last (it says the run is whole), but listed where it always was.
     files["summary"] = out / "summary.json"
+    obj = summary(result)
     traced = config is not None and all(t.start_pose is not None for t in result.trials)
     if traced:
         assert config is not None
-        files["trace"] = _plot_traces(result, folder.traces(), config, out / "trace.png")
+        files["trace"] = _plot_traces(obj, result.goal, folder, config, out / "trace.png")
     files["learning"] = _plot_learning(result, out / "learning.png")
+    files["learning_csv"] = out / LEARNING_CSV
     if model_out is not None:
         files["agent"] = stage.write_json(model_out, result.agent.to_json(), indent=None)
     if traced:
         files["trace_csv"] = folder.trace_path  # put in place by RunFolder.complete
-    stage.write_json(files["summary"], summary(result))
+    stage.write_json(files["summary"], obj)
     return files
 
 
@@ -356,38 +379,53 @@ def _png(figure: Any, path: Path) -> Path:
 
 
 def _plot_traces(
-    result: SessionResult,
-    traces: list[list[tuple[float, float]]],
+    obj: Mapping[str, Any],
+    goal: str,
+    folder: RunFolder,
     config: ArenaConfig,
     path: Path,
 ) -> Path:
+    """Draw ``trace.png`` from what the run folder holds: ``trace.csv`` and ``summary.json``.
+
+    ``obj`` is the summary (:func:`summary`): each trial's actions, platform and goal pose;
+    the paths, the homing steps and the dwells' poses are ``trace.csv``'s.
+    """
     from matplotlib.figure import Figure
 
     from sbl.arena.topdown import draw_arena
 
-    figure = Figure(figsize=(5, 5))
+    figure = Figure(figsize=(5, 5.4))
     ax = figure.subplots()
+    trials = obj["trials"]
     labels = [
-        f"trial {k + 1}: {t.actions} actions{'' if t.reached else ' (not reached)'}"
-        for k, t in enumerate(result.trials)
+        f"trial {k + 1}: {t['actions']} actions{'' if t['reached'] else ' (not reached)'}"
+        for k, t in enumerate(trials)
     ]
     radius = config.platform_radius
-    platforms = sorted({(*t.platform, radius) for t in result.trials if t.platform is not None})
-    folder = result.folder
-    homing = folder.steps_by("homing") if folder is not None else []
+    platforms = sorted(
+        {
+            (float(t["platform"][0]), float(t["platform"][1]), radius)
+            for t in trials
+            if t["platform"]
+        }
+    )
+    goals = sorted(
+        {(x, y, math.radians(h)) for x, y, h in (t["goal_pose"] for t in trials if t["goal_pose"])}
+    )
     # A dwell on the goal takes the panorama there, its first view the arrival heading.
-    ends = folder.last_poses() if folder is not None else []
-    panoramas = [pose for pose, t in zip(ends, result.trials, strict=False) if t.dwelt > 0]
+    ends = folder.last_poses()
+    panoramas = [pose for pose, t in zip(ends, trials, strict=False) if t["dwelt"] > 0]
     draw_arena(
         ax,
         config,
-        traces=traces,
+        traces=folder.traces(),
         platforms=platforms,
         labels=labels,
-        homing=homing,
+        homing=folder.steps_by("homing"),
         panoramas=panoramas,
+        goals=goals,
     )
-    ax.set_title(f"sbl run: {result.goal} goal, seed {result.seed}")
+    ax.set_title(f"sbl run: {goal} goal, seed {obj['seed']}")
     return _png(figure, path)
 
 

@@ -136,3 +136,64 @@ def test_the_learning_plot_marks_each_goal_step_of_a_table() -> None:
     session.draw_learning(ax, unreached)
     assert goal_lines(ax) == []
     assert "goal signal" not in legend_of(ax)
+
+
+def test_the_printed_outputs_are_every_file_the_run_writes(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    out = tmp_path / "out"
+    main(["run", "--max-actions", "20", "--trials", "1", "--out", str(out)])
+    printed = capsys.readouterr().out
+    listed = {Path(line.split(": ", 1)[1]).name for line in printed.splitlines() if ": " in line}
+    written = {path.name for path in out.iterdir() if not path.name.startswith(".")}
+    assert written <= listed, sorted(written - listed)
+    assert {"learning.csv", "trace.csv", "learning.png", "trace.png"} <= listed
+
+
+def test_trace_png_marks_the_goal_view_and_platform_from_summary_json(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    import math
+
+    from sbl.arena import ArenaConfig, topdown
+    from sbl.arena.goal_view import goal_pose
+
+    drawn: list[dict[str, Any]] = []
+    draw = topdown.draw_arena
+
+    def spy(ax: Any, config: Any, **kwargs: Any) -> None:
+        drawn.append(kwargs)
+        draw(ax, config, **kwargs)
+
+    monkeypatch.setattr(topdown, "draw_arena", spy)
+    shown, hidden = tmp_path / "shown", tmp_path / "hidden"
+    small = ["--max-actions", "30", "--trials", "2"]
+    main(["run", *small, "--out", str(shown)])
+    main(["run", *small, "--goal", "hidden", "--out", str(hidden)])
+    [visible, unseen] = drawn
+    trials = json.loads((shown / "summary.json").read_text())["trials"]
+    # Where the shown goal is seen from and which way it faces: the world's own goal view.
+    x, y, heading = goal_pose(ArenaConfig(), (1.5, 1.5))
+    assert [t["goal_pose"] for t in trials] == [[x, y, math.degrees(heading)]] * 2
+    assert [t["platform"] for t in trials] == [[1.5, 1.5]] * 2
+    # trace.png draws what summary.json says: the goal's pose and the platform.
+    assert visible["goals"] == [pytest.approx((x, y, heading))]
+    assert visible["platforms"] == [(1.5, 1.5, ArenaConfig().platform_radius)]
+    assert len(visible["traces"]) == 2
+    assert unseen["goals"] == [] and unseen["platforms"] == visible["platforms"]
+    hidden_trials = json.loads((hidden / "summary.json").read_text())["trials"]
+    assert all(t["goal_pose"] is None for t in hidden_trials)
+
+
+def test_the_goal_views_wedge_reaches_the_walls() -> None:
+    from matplotlib.figure import Figure
+
+    from sbl.arena import ArenaConfig
+    from sbl.arena.topdown import draw_arena
+
+    ax = Figure().subplots()
+    draw_arena(ax, ArenaConfig(), traces=[[(0.5, 0.5)]], labels=["t"], goals=[(1.0, 1.0, 0.0)])
+    assert "goal view: seen from, facing" in legend_of(ax)
+    [wedge] = ax.patches
+    xs = np.asarray(wedge.get_path().vertices)[:, 0]
+    assert xs.max() == pytest.approx(2.0)  # facing east, the view ends on the east wall

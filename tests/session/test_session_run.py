@@ -17,7 +17,7 @@ from sbl.runlog import read_log
 from sbl.session import goal_heading, run_session, summary, write_outputs
 
 SUMMARY_KEYS = {"seed", "trials", "rules", "rules_max", "rules_avg", "surprises", "rejected"}
-TRIAL_KEYS = {"reached", "actions", "oracle_actions", "spl", "dwelt"}
+TRIAL_KEYS = {"reached", "actions", "oracle_actions", "spl", "dwelt", "platform", "goal_pose"}
 FILES = ("rules.txt", "model.json", "log.jsonl", "summary.json", "trace.png", "learning.png")
 SMALL = ["--max-actions", "40", "--trials", "2"]
 
@@ -85,6 +85,8 @@ def test_run_session_summary_and_outputs(tmp_path: Path) -> None:
             "oracle_actions": t.oracle_actions,
             "spl": None if t.spl is None else round(t.spl, 4),
             "dwelt": t.dwelt,
+            "platform": [1.5, 1.5],
+            "goal_pose": None,  # a hidden goal is not shown
         }
         for t in result.trials
     ]
@@ -98,6 +100,7 @@ def test_run_session_summary_and_outputs(tmp_path: Path) -> None:
         "trace",
         "trace_csv",
         "learning",
+        "learning_csv",
         "agent",
     }
     for path in files.values():

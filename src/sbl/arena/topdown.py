@@ -85,6 +85,24 @@ def topdown_image(
     return image
 
 
+def _to_wall(x: float, y: float, angle: float, size: float) -> tuple[float, float]:
+    """Where the ray from ``(x, y)`` along ``angle`` (radians) meets the square's walls.
+
+    >>> _to_wall(1.0, 1.0, 0.0, 2.0)
+    (2.0, 1.0)
+    """
+    dx, dy = math.cos(angle), math.sin(angle)
+    reach = [
+        (wall - start) / step
+        for start, step in ((x, dx), (y, dy))
+        if abs(step) > 1e-12
+        for wall in (0.0, size)
+        if (wall - start) / step > 0
+    ]
+    t = min(reach, default=0.0)
+    return (x + t * dx, y + t * dy)
+
+
 def draw_arena(
     ax: Any,
     config: ArenaConfig,
@@ -94,6 +112,7 @@ def draw_arena(
     labels: Sequence[str] | None = None,
     homing: Sequence[Sequence[tuple[float, float, float, float]]] = (),
     panoramas: Sequence[tuple[float, float, float]] = (),
+    goals: Sequence[tuple[float, float, float]] = (),
 ) -> None:
     """Draw the arena, its platform(s) and trace(s) on a matplotlib ``Axes``.
 
@@ -112,6 +131,9 @@ def draw_arena(
             over the trace, dotted black, so that the homing's legs and lines show.
         panoramas: ``(x, y, heading)`` poses where a panorama was taken (a dwell on the goal):
             a star, and an arrow for the heading of its first view.
+        goals: ``(x, y, heading)`` poses a visible goal is seen from: a teal diamond, and the
+            camera's field of view from there (a wedge of ``camera.fov_deg``, to the walls) with
+            an arrow along the heading, so that what the goal view shows can be read off.
     """
     from matplotlib.lines import Line2D
     from matplotlib.patches import Circle, Patch
@@ -148,6 +170,20 @@ def draw_arena(
             xytext=(x, y),
             arrowprops={"arrowstyle": "->", "color": "black", "linewidth": 1.0},
         )
+    half = math.radians(config.camera.fov_deg) / 2
+    for x, y, heading in goals:
+        rays = np.linspace(heading - half, heading + half, 41)
+        hits = np.array([_to_wall(x, y, float(angle), size) for angle in rays])
+        ax.fill(
+            [x, *hits[:, 0]], [y, *hits[:, 1]], color="teal", alpha=0.15, linewidth=0, zorder=0.5
+        )
+        ax.plot(x, y, "D", color="teal", markersize=7, markeredgecolor="black")
+        ax.annotate(
+            "",
+            xy=(x + 1.5 * arrow * np.cos(heading), y + 1.5 * arrow * np.sin(heading)),
+            xytext=(x, y),
+            arrowprops={"arrowstyle": "-|>", "color": "teal", "linewidth": 1.6},
+        )
     margin = 0.05 * size
     ax.set_xlim(-margin, size + margin)
     ax.set_ylim(-margin, size + margin)
@@ -163,12 +199,26 @@ def draw_arena(
         Line2D([], [], marker="x", color="0.3", linestyle="none", markersize=6, label="end"),
     ]
     if platforms:
-        marks.append(Patch(fill=False, linestyle="--", edgecolor="0.35", label="platform"))
+        marks.append(
+            Patch(fill=False, linestyle="--", edgecolor="0.35", label="platform (goal signal)")
+        )
     if any(homing):
         marks.append(Line2D([], [], color="black", linestyle=":", label="homing steps"))
     if panoramas:
         marks.append(
             Line2D([], [], marker="*", color="black", linestyle="none", label="panorama (heading)")
+        )
+    if goals:
+        marks.append(
+            Line2D(
+                [],
+                [],
+                marker="D",
+                color="teal",
+                markeredgecolor="black",
+                linestyle="none",
+                label="goal view: seen from, facing",
+            )
         )
     handles, texts = ax.get_legend_handles_labels()
     ax.legend(
