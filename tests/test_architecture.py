@@ -1,4 +1,4 @@
-"""The layout the README describes, checked by reading the source (never by importing it).
+"""The layout docs/layout.md describes, checked by reading the source (never by importing it).
 
 Three checks, each over every module under ``src/sbl``:
 

@@ -57,6 +57,6 @@ def test_the_example_config_moves_the_platform_and_runs(tmp_path: Path) -> None:
     assert (out / "rules.txt").exists()
 
 
-def test_the_readme_lists_every_key_as_print_config_does() -> None:
-    readme = (ROOT / "README.md").read_text(encoding="utf-8")
+def test_the_docs_list_every_key_as_print_config_does() -> None:
+    readme = (ROOT / "docs" / "config.md").read_text(encoding="utf-8")
     assert "```toml\n" + config_toml() + "```" in readme

@@ -67,7 +67,8 @@ def test_a_labelled_trace_picture_has_units_and_a_legend_beside_the_arena() -> N
     legend = ax.get_legend()
     assert legend is not None
     texts = [text.get_text() for text in legend.get_texts()]
-    assert texts == ["trial 1: 1 actions", "trial 2: 1 actions", "start", "end", "platform (goal signal)"]
+    trials = ["trial 1: 1 actions", "trial 2: 1 actions"]
+    assert texts == [*trials, "start", "end", "platform (goal signal)"]
     figure.canvas.draw()
     renderer = figure.canvas.get_renderer()  # type: ignore[attr-defined]
     box, arena = legend.get_window_extent(renderer), ax.get_window_extent(renderer)

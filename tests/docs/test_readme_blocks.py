@@ -1,11 +1,11 @@
-"""Every code block of the README, as copied, and the command table's options.
+"""Every code block of the README and of ``docs/*.md``, as copied; the command table's options.
 
 Python blocks are run (a block that imports an optional extra that is not installed is skipped,
-and the skip says which extra); the "From Python" example is run, with its checks, by
-``test_readme.py``. Shell blocks are checked command by command: every ``sbl`` command is parsed
-by the real command line (its options and values must be accepted; it is not run, as some are
-sweeps of hours), every ``pip install -e`` names extras that exist, every file named exists. JSON
-blocks are read as log lines, TOML blocks as arena configs.
+and the skip says which extra); the "From Python" example of ``docs/python.md`` is run, with its
+checks, by ``test_readme.py``. Shell blocks are checked command by command: every ``sbl``
+command is parsed by the real command line (its options and values must be accepted; it is not
+run, as some are sweeps of hours), every ``pip install -e`` names extras that exist, every file
+named exists. JSON blocks are read as log lines, TOML blocks as arena configs.
 """
 
 from __future__ import annotations
@@ -24,30 +24,45 @@ from sbl.cli import cli
 from sbl.runlog import read_log
 
 ROOT = Path(__file__).resolve().parents[2]
-README = (ROOT / "README.md").read_text(encoding="utf-8")
+#: The README and every page of docs/: each block of each is checked.
+PAGES = {
+    path.relative_to(ROOT).as_posix(): path.read_text(encoding="utf-8")
+    for path in [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md"))]
+}
 BLOCKS = [
-    (m.group(1), m.group(2), README[: m.start()].count("\n") + 1)
-    for m in re.finditer(r"^```(\w*)\n(.*?)^```", README, flags=re.DOTALL | re.MULTILINE)
+    (m.group(1), m.group(2), f"{name}:{text[: m.start()].count(chr(10)) + 1}")
+    for name, text in PAGES.items()
+    for m in re.finditer(r"^```(\w*)\n(.*?)^```", text, flags=re.DOTALL | re.MULTILINE)
 ]
 #: Modules of the optional extras: a block importing one runs only where it is installed.
 EXTRAS = {"stable_baselines3": "rl", "torch": "rl", "ray": "ray", "minigrid": "minigrid"}
-FROM_PYTHON = README[README.index("## From Python") :].split("```python\n")[1].split("```")[0]
+PYTHON_PAGE = PAGES["docs/python.md"]
+FROM_PYTHON = PYTHON_PAGE[PYTHON_PAGE.index("## A trial") :].split("```python\n")[1].split("```")[0]
+COMMAND_LINE = PAGES["docs/command-line.md"]
 
 
-def _blocks(kind: str) -> list[tuple[str, int]]:
-    return [(code, line) for language, code, line in BLOCKS if language == kind]
+def _blocks(kind: str) -> list[tuple[str, str]]:
+    return [(code, where) for language, code, where in BLOCKS if language == kind]
 
 
-@pytest.mark.parametrize(
-    "code", [c for c, _ in _blocks("python") if c != FROM_PYTHON], ids=lambda c: c.split("\n")[0]
-)
-def test_python_blocks_run_as_copied(code: str, capsys: pytest.CaptureFixture[str]) -> None:
+def test_the_pages_have_blocks_of_every_kind() -> None:
+    assert {language for language, _, _ in BLOCKS} >= {"python", "bash", "toml", "json", "text"}
+    assert len(PAGES) > 5 and FROM_PYTHON in [c for c, _ in _blocks("python")]
+
+
+PYTHON = [b for b in _blocks("python") if b[0] != FROM_PYTHON]
+
+
+@pytest.mark.parametrize(("code", "where"), PYTHON, ids=[where for _, where in PYTHON])
+def test_python_blocks_run_as_copied(
+    code: str, where: str, capsys: pytest.CaptureFixture[str]
+) -> None:
     for module, extra in EXTRAS.items():
         if re.search(rf"^\s*(from|import) {module}\b", code, flags=re.MULTILINE):
             pytest.importorskip(
                 module, reason=f'the block needs the [{extra}] extra (pip install -e ".[{extra}]")'
             )
-    exec(compile(code, str(ROOT / "README.md"), "exec"), {"__name__": "readme_block"})
+    exec(compile(code, str(ROOT / where.split(":")[0]), "exec"), {"__name__": "readme_block"})
     capsys.readouterr()
 
 
@@ -62,6 +77,10 @@ def _commands(code: str) -> list[list[str]]:
 
 
 SHELL = [command for code, _ in _blocks("bash") for command in _commands(code)]
+
+
+def test_the_shell_blocks_are_found() -> None:
+    assert ["sbl", "run"] in SHELL and ["pytest"] in SHELL
 
 
 @pytest.mark.parametrize("command", SHELL, ids=lambda c: " ".join(c)[:60])
@@ -93,10 +112,10 @@ def test_shell_commands_are_valid_as_copied(command: list[str]) -> None:
     elif program.startswith("."):
         assert (ROOT / program).exists(), program
     else:
-        pytest.fail(f"the README runs {program!r}, which this test does not know how to check")
+        pytest.fail(f"the docs run {program!r}, which this test does not know how to check")
 
 
-@pytest.mark.parametrize("code", [c for c, _ in _blocks("json")])
+@pytest.mark.parametrize("code", [c for c, _ in _blocks("json")], ids=lambda c: c[:40])
 def test_json_blocks_are_log_lines(code: str, tmp_path: Path) -> None:
     path = tmp_path / "log.jsonl"
     path.write_text(code, encoding="utf-8")
@@ -109,7 +128,7 @@ def test_toml_blocks_are_arena_configs(code: str) -> None:
 
 
 def _row(command: str) -> str:
-    rows = [line for line in README.splitlines() if line.startswith(f"| `sbl {command} ")]
+    rows = [line for line in COMMAND_LINE.splitlines() if line.startswith(f"| `sbl {command} ")]
     assert len(rows) == 1, f"the command table has {len(rows)} rows for sbl {command}"
     return rows[0]
 

@@ -15,7 +15,10 @@ from sbl.agent.build import preset
 from sbl.cli import main
 from sbl.cli.agent_settings import agent_config_toml, agent_overrides, setting_keys
 
-README = (Path(__file__).resolve().parents[2] / "README.md").read_text(encoding="utf-8")
+#: The page of the docs that shows `sbl run --print-agent-config`.
+README = (Path(__file__).resolve().parents[2] / "docs" / "command-line.md").read_text(
+    encoding="utf-8"
+)
 
 
 def _refused(args: list[str], capsys: pytest.CaptureFixture[str]) -> str:
@@ -209,16 +212,16 @@ def test_printed_config_reads_back_to_the_same_config(
     assert _printed([*args, "--agent-config", str(file)], capsys) == text
 
 
-def test_the_readme_shows_the_printed_config(capsys: pytest.CaptureFixture[str]) -> None:
-    # The README's block: pieces of the printed text, in order, "..." between them.
+def test_the_docs_show_the_printed_config(capsys: pytest.CaptureFixture[str]) -> None:
+    # The docs' block: pieces of the printed text, in order, "..." between them.
     block = README.split("sbl run --print-agent-config\n```\n\n```text\n", 1)[1].split("```")[0]
     printed = _printed([], capsys)
     pieces = block.split("...\n")
-    assert printed.startswith(pieces[0]), "the README's block does not start as printed"
+    assert printed.startswith(pieces[0]), "the docs' block does not start as printed"
     at = 0
     for piece in pieces:
         found = printed.find(piece, at)
-        assert found >= 0, f"the README's block is not as printed from: {piece[:60]!r}"
+        assert found >= 0, f"the docs' block is not as printed from: {piece[:60]!r}"
         at = found + len(piece)
 
 

@@ -1,6 +1,6 @@
 """Frames and commands on one time line, as the steps of a recorded run.
 
-The rule (the README's "Learning from your robot's recordings" states it too):
+The rule (docs/bags.md states it too):
 
 * Commands in a row that mean the same action (:class:`~sbl.bags.decode.CommandThresholds`) are
   one **run**; a run begins with its first command and ends where the next run begins. A run of
