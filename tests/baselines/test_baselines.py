@@ -2,14 +2,17 @@
 
 from __future__ import annotations
 
+import math
+
 import pytest
 
 from sbl.arena import ArenaConfig, ArenaEnv
 from sbl.arena.oracle import arena_oracle
 from sbl.baselines import AGENTS, make_agent, parse_agents
-from sbl.baselines.qlearning import QLearningConfig
+from sbl.baselines.qlearning import QLEARNING, QLEARNING_POSE, QLearningAgent, QLearningConfig
 from sbl.contracts import Agent
 from sbl.errors import ConfigError
+from sbl.percepts import Scene
 from sbl.runner import run_trials
 
 SMALL = ArenaConfig.from_mapping(
@@ -92,6 +95,32 @@ def test_registry_rejects_unknown_names() -> None:
 def test_q_learning_config_is_validated() -> None:
     with pytest.raises(ConfigError, match="alpha"):
         QLearningConfig(alpha=0.0)
+    for bad in (math.nan, 11.0, -11.0):
+        with pytest.raises(ConfigError, match="q_init"):
+            QLearningConfig(q_init=bad)
+
+
+def test_an_optimistic_start_tries_every_action_before_repeating_one() -> None:
+    # Greedy (ε 0) on one state: each action tried drops below q_init, so the next untried wins.
+    config = QLearningConfig(epsilon_start=0.0, epsilon_end=0.0, q_init=0.5, step_cost=0.01)
+    actions = ["forward", "backward", "left", "right"]
+    agent = QLearningAgent(actions, seed=0, states=lambda scene, info: "here", config=config)
+    chosen = []
+    for _ in range(4):
+        action = agent.act(Scene(), {})
+        agent.observe(Scene(), action, Scene(), 0.0, {})
+        chosen.append(action)
+    assert sorted(chosen) == sorted(actions)
+    assert all(value < config.q_init for value in agent.q["here"])  # each tried once, and lowered
+
+
+def test_the_tuned_values_are_the_sweeps_picks() -> None:
+    # benchmarks/baselines_sweep.py chose them (seeds 100-104); the module's docstring says so.
+    assert (QLEARNING.alpha, QLEARNING.epsilon_start, QLEARNING.epsilon_end) == (0.1, 0.5, 0.5)
+    assert QLEARNING.q_init == 0.0 and QLEARNING.gamma == 0.95
+    pose = QLEARNING_POSE
+    assert (pose.alpha, pose.gamma, pose.q_init) == (0.1, 0.9, 0.5)
+    assert (pose.epsilon_start, pose.epsilon_end, pose.epsilon_decay_steps) == (0.3, 0.05, 2000)
 
 
 def test_the_registry_builds_the_real_sbl_agent() -> None:

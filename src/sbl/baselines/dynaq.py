@@ -21,8 +21,9 @@ places), so the last-outcome model is sometimes wrong; it is the textbook algori
 and the real updates correct what the replays get wrong.
 
 Hyper-parameters: :class:`DynaQConfig` (Q-learning's, plus ``planning_steps``); each agent has one
-set of values, the same in every experiment (:data:`DYNAQ`, :data:`DYNAQ_POSE`). They are
-Q-learning's (:mod:`sbl.baselines.qlearning` says why), with two choices of Dyna-Q's own: 10
+set of values, the same in every experiment (:data:`DYNAQ`, :data:`DYNAQ_POSE`). They are the
+values Q-learning had before ``benchmarks/baselines_sweep.py`` tuned it (α 0.5, ε 0.3 on
+percepts and 0.3 → 0.05 on the pose, Q-values from 0), with two choices of Dyna-Q's own: 10
 replays a step (more, and the last-outcome model's mistakes outweigh the real steps) and, on the
 pose, a learning rate of 0.2, which averages the outcomes that slip makes differ; both were chosen
 on ``benchmarks/baselines_soundness.py``'s fixed start and platform, which prints the figures.

@@ -13,32 +13,43 @@ They differ in what they call a state:
 * ``qlearning-pose`` discretises the **true pose** from ``info["pose"]`` (:class:`PoseStates`):
   privileged information, so it is an upper bound for model-free learning, not a rival.
 
-The Q-table starts at 0 and is kept across trials, so the agent learns over trials as SBL does.
-The reward is the world's (1.0 on the platform) minus ``step_cost``; reaching the platform is
-terminal. Actions are ε-greedy with random tie-breaking, ε decaying linearly over the agent's
-lifetime steps.
+The Q-table starts at ``q_init`` and is kept across trials, so the agent learns over trials as
+SBL does. The reward is the world's (1.0 on the platform) minus ``step_cost``; reaching the
+platform is terminal. Actions are ε-greedy with random tie-breaking, ε going linearly from
+``epsilon_start`` to ``epsilon_end`` over the agent's first ``epsilon_decay_steps`` steps.
 
-**The values, and why** (``benchmarks/baselines_soundness.py`` measures them). A step cost on a
-zero-initialised table is optimism: every action tried looks worse than one never tried, so the
-agent seeks what it has not done yet; on the pose that is systematic exploration of places. Blob
-centres fall into 5 image columns (3 left ``qlearning`` with fewer views to tell places apart).
-On the pose, a discount of 0.9 (0.95 on percepts) keeps the values of neighbouring cells apart
-where slip and the grid blur them (from a fixed start, ``dynaq-pose``'s last 30 of 300 trials took
-1.9× the oracle's actions with 0.9, 2.5× with 0.95).
+**The values, and why.** ``benchmarks/baselines_sweep.py`` chose the learning rate, the
+exploration schedule and the start of the Q-values of each agent by a small sweep (α 0.1 or 0.5;
+ε 0.3 or 0.5 throughout, 0.3 → 0.05 or 1.0 → 0.1; ``q_init`` 0 or 0.5) on the training experiment
+(``sbl experiment training``'s task, 30 trials) over seeds 100-104, which the report does not
+use: of the values that beat the random walk on most seeds, those with the fewest actions in all.
+``qlearning``: α 0.1, ε 0.5 throughout, ``q_init`` 0 (0.75× random's actions, fewer on 5 of 5
+seeds; the values before the sweep, α 0.5 and ε 0.3, took 1.02× random's, fewer on 2 of 5).
+``qlearning-pose``: α 0.1, ε 0.3 → 0.05 over 2,000 steps, ``q_init`` 0.5 (0.90×, 4 of 5; before,
+α 0.5 and ``q_init`` 0: 0.91×, 4 of 5). Both picks held on seeds 100-109 (0.77×, 9 of 10; 0.90×,
+8 of 10); on the report's seeds 0-3 the margin is smaller (0.96×, 2 of 4; 0.99×, 3 of 4).
+The discount and the states were not swept: on the
+pose a discount of 0.9 (0.95 on percepts) keeps the values of neighbouring cells apart where slip
+and the grid blur them (from a fixed start, ``dynaq-pose``'s last 30 of 300 trials took 1.9× the
+oracle's actions with 0.9, 2.5× with 0.95); blob centres fall into 5 image columns (3 left
+``qlearning`` with fewer views to tell places apart). A step cost on a table that starts at 0 is
+a little optimism already (every action tried looks worse than one never tried); an optimistic
+start of 0.5 is more: on the pose it changed the total by 4% at most, either way, over the sweep;
+on percepts it made things worse (1.02× to 1.10× random's actions), since one view stands for
+many places, so an action tried in a view is not tried in the place.
 
 **What the percept learners cannot do, and what they keep.** A view stands for many places: over
 a grid of poses (every 5 cm and 15°, noise-free), two in five of the poses more than 0.5 m from the
 platform show a view also seen on it, so no policy on these states can head for the platform from
-everywhere. A nearly greedy policy on such states is worse than a random walk: it repeats the one
-action it prefers in a view wherever the view is seen, and gets stuck (with ε falling to 0.05,
-``qlearning`` took 1.12× random's actions over the 50 trials of ``sbl experiment training``,
-10 seeds). Without state, a stochastic policy can do better than any deterministic one (Singh,
-Jaakkola & Jordan, *Learning without state-estimation in partially observable Markovian decision
-processes*, ICML 1994), so on percepts ε stays at 0.3 (0.88× random's actions there). On the 9
-trials of the water maze ``qlearning`` is about as good as a random walk whatever its values (a
-step cost or none, 3 or 5 columns, ε 0.05 or 0.3: within a few per cent of random's actions);
-``dynaq``, on the same states with the same values, does better, its replays spreading the
-little it learns further.
+everywhere (``benchmarks/baselines_soundness.py`` measures it). A nearly greedy policy on such
+states is worse than a random walk: it repeats the one action it prefers in a view wherever the
+view is seen, and gets stuck. Without state, a stochastic policy can do better than any
+deterministic one (Singh, Jaakkola & Jordan, *Learning without state-estimation in partially
+observable Markovian decision processes*, ICML 1994), so on percepts ε stays at 0.5, and a slow
+learning rate keeps one lucky or unlucky step from swinging a view's preference. On the 9 trials
+of the water maze ``qlearning`` is about as good as a random walk whatever its values;
+``dynaq``, on the same states with its own values (``qlearning``'s before the sweep), does
+better, its replays spreading the little it learns further.
 """
 
 from __future__ import annotations
@@ -86,6 +97,9 @@ class QLearningConfig:
     step_cost: float = 0.01
     """Subtracted from the world's reward at every step (the Q-table starts at 0, so unexplored
     actions look better than explored ones: optimism that drives exploration; 0: none)."""
+    q_init: float = 0.0
+    """Every Q-value's start (an optimistic start above 0 makes each untried action look worth
+    that much until it is tried: exploration directed at what has not been done yet)."""
     x_bins: int = 5
     """Columns of the image a blob centre is binned into."""
     size_split: float = 0.1
@@ -107,15 +121,19 @@ class QLearningConfig:
                 raise ConfigError(f"{name} must be in [0, 1], got {getattr(self, name)}")
         if self.step_cost < 0.0:
             raise ConfigError(f"step_cost must be >= 0, got {self.step_cost}")
+        if not -10.0 <= self.q_init <= 10.0:
+            raise ConfigError(f"q_init must be in [-10, 10], got {self.q_init}")
         for name in ("epsilon_decay_steps", "x_bins", "sensor_bins", "pose_cells", "heading_bins"):
             if getattr(self, name) < 1:
                 raise ConfigError(f"{name} must be >= 1, got {getattr(self, name)}")
 
 
-#: ``qlearning``'s values: ε stays at 0.3 on aliased percepts (see the module's docstring).
-QLEARNING: Final = QLearningConfig(epsilon_end=0.3)
-#: ``qlearning-pose``'s values: a discount of 0.9 (see the module's docstring).
-QLEARNING_POSE: Final = QLearningConfig(gamma=0.9)
+#: ``qlearning``'s values: a slow learning rate and ε at 0.5 throughout on aliased percepts
+#: (``benchmarks/baselines_sweep.py`` chose them; see the module's docstring).
+QLEARNING: Final = QLearningConfig(alpha=0.1, epsilon_start=0.5, epsilon_end=0.5)
+#: ``qlearning-pose``'s values: a discount of 0.9, a slow learning rate and an optimistic start
+#: (``benchmarks/baselines_sweep.py`` chose them; see the module's docstring).
+QLEARNING_POSE: Final = QLearningConfig(alpha=0.1, gamma=0.9, q_init=0.5)
 
 
 def _bin(value: float, lo: float, hi: float, bins: int) -> int:
@@ -214,7 +232,7 @@ class QLearningAgent:
     def _row(self, state: State) -> np.ndarray:
         row = self.q.get(state)
         if row is None:
-            row = self.q[state] = np.zeros(len(self.action_names))
+            row = self.q[state] = np.full(len(self.action_names), self.config.q_init)
         return row
 
     @property
