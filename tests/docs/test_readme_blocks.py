@@ -106,7 +106,8 @@ def test_shell_commands_are_valid_as_copied(command: list[str]) -> None:
                 for extra in target[2:-1].split(","):
                     assert extra in extras, f"no extra [{extra}] in pyproject.toml"
     elif program in ("python", "pytest"):
-        for target in args:
+        # pytest's arguments are all paths; python's first is its script, the rest the script's.
+        for target in args if program == "pytest" else args[:1]:
             if not target.startswith("-") and ("/" in target or target.endswith(".py")):
                 assert (ROOT / target.split("::")[0]).exists(), target
     elif program.startswith("."):
