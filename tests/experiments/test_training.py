@@ -280,3 +280,18 @@ def test_maze_floor_says_where_a_baseline_is_worse_than_random() -> None:
     assert "`qlearning` took more actions than `random` in fig6a: 1.20 (+20, n=3)." in text
     assert "a view stands for many places" in text
     assert maze_floor({"fig6a": fig6a[3:]}) == ""  # no random: no floor to compare with
+
+
+def test_stored_runs_are_keyed_on_a_baselines_values() -> None:
+    # A stored qlearning run of other values (before its tuning, say) is recomputed, not reused.
+    import dataclasses
+
+    from sbl.baselines.qlearning import QLEARNING
+    from sbl.experiments.cache import key
+    from sbl.experiments.spec import Job
+    from sbl.experiments.training import EXPERIMENT
+
+    tuned = key(EXPERIMENT, Job("training", "platform-fixed", "qlearning", 0))
+    assert tuned["agent_values"] == dataclasses.asdict(QLEARNING)
+    assert "agent_values" not in key(EXPERIMENT, Job("training", "platform-fixed", "random", 0))
+    assert "agent_values" not in key(EXPERIMENT, Job("training", "platform-fixed", "sbl", 0))

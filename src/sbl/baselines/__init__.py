@@ -28,7 +28,7 @@ from typing import Any, Final
 from sbl.contracts import Agent
 from sbl.errors import ConfigError
 
-__all__ = ["AGENTS", "make_agent", "parse_agents"]
+__all__ = ["AGENTS", "agent_values", "make_agent", "parse_agents"]
 
 Factory = Callable[[Sequence[str], int, Any], Agent]
 
@@ -168,6 +168,28 @@ def make_agent(
             raise ConfigError(f"agent {name!r} has no settings to change (only sbl has)")
         return _sbl(tuple(action_names), seed, env_config, settings)
     return factory(tuple(action_names), seed, env_config)
+
+
+def agent_values(name: str) -> dict[str, Any] | None:
+    """The hyper-parameters baseline ``name`` is built with, as JSON; None for an agent with none.
+
+    Stored experiment runs are keyed on them, so a run of other values is not reused.
+
+    >>> agent_values("qlearning")["alpha"], agent_values("random")
+    (0.1, None)
+    """
+    import dataclasses
+
+    from sbl.baselines.dynaq import DYNAQ, DYNAQ_POSE
+    from sbl.baselines.qlearning import QLEARNING, QLEARNING_POSE
+
+    values = {
+        "qlearning": QLEARNING,
+        "qlearning-pose": QLEARNING_POSE,
+        "dynaq": DYNAQ,
+        "dynaq-pose": DYNAQ_POSE,
+    }.get(name)
+    return None if values is None else dataclasses.asdict(values)
 
 
 def parse_agents(text: str) -> tuple[str, ...]:

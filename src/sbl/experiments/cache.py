@@ -1,14 +1,15 @@
 """Stored runs: each job's rows in ``DIR/NAME/runs/CONFIG/AGENT/seed-N.json``, with the job's key.
 
 A part file is one JSON object, ``{"key": {...}, "rows": [...]}``, written atomically by the worker
-that computed it. The key (experiment, version, configuration, agent, seed, parameters, and the SBL
-agent's settings where some were given) says which run it holds: a file of another key (other
-parameters or settings, an older version) is recomputed and replaced. A file of this key that is not
-a valid run -- not UTF-8 JSON, empty, no rows, a row without exactly the experiment's columns, a
-cell that is not a number, text, boolean or null, a row of another configuration, agent or seed --
-is refused with a :class:`~sbl.errors.ConfigError` naming the file and the row, never dropped from
-the results: delete it (or run with ``--fresh``) to recompute it. What a cell means is not checked
-here: a stored number written as text fails when the summary reads it, naming the runs' folder
+that computed it. The key (experiment, version, configuration, agent, seed, parameters, the SBL
+agent's settings where some were given, a baseline's hyper-parameters where it has some) says which
+run it holds: a file of another key (other parameters, settings or hyper-parameters, an older
+version) is recomputed and replaced. A file of this key that is not a valid run -- not UTF-8 JSON,
+empty, no rows, a row without exactly the experiment's columns, a cell that is not a number, text,
+boolean or null, a row of another configuration, agent or seed -- is refused with a
+:class:`~sbl.errors.ConfigError` naming the file and the row, never dropped from the results: delete
+it (or run with ``--fresh``) to recompute it. What a cell means is not checked here: a stored number
+written as text fails when the summary reads it, naming the runs' folder
 (:func:`~sbl.experiments.sweep.run_experiment`).
 """
 
@@ -19,6 +20,7 @@ from dataclasses import asdict
 from pathlib import Path
 from typing import Any
 
+from sbl.baselines import agent_values
 from sbl.errors import ConfigError
 from sbl.experiments.outputs import shown, writing
 from sbl.experiments.spec import Experiment, Job, Row
@@ -43,6 +45,9 @@ def key(experiment: Experiment, job: Job) -> dict[str, Any]:
     }
     if job.agent_settings:  # runs without settings keep the key they were stored with
         found["agent_settings"] = dict(job.agent_settings)
+    values = agent_values(job.agent)
+    if values is not None:  # a baseline's runs of other hyper-parameters are not reused
+        found["agent_values"] = values
     return found
 
 
