@@ -9,14 +9,15 @@ stuck: no step closer to the goal for a while.
 
 from __future__ import annotations
 
+import itertools
 import statistics
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from sbl.agent.motion import below_reach, stalled
+from sbl.agent.motion import below_reach, stalled, view_distance
 from sbl.agent.parts import AgentContext
-from sbl.agent.state_io import count, state_object
+from sbl.agent.state_io import count, scene_from_json, state_object
 from sbl.errors import ModelError
 from sbl.percepts import Scene, Sensor
 from sbl.planner import FeatureScales
@@ -142,8 +143,8 @@ class SweepExplorer(RandomExplorer):
     changes (the range: the nearest wall, faced squarely). Then it drives a lane until the step
     changes nothing (a wall) or ``lane`` steps, backs off one step (where there is a step back),
     turns a quarter, steps aside, turns a quarter the same way, and drives back; the side
-    alternates. A blocked step aside (the last lane, at a wall) turns it about to cross the swept
-    lanes to the far wall and sweep from there. The sweep goes on where it was
+    alternates. A blocked step aside (the last lane, in a corner) turns it about to sweep again
+    with lanes across the first ones. The sweep goes on where it was
     after the goal moved, so lanes already covered are not swept first again. With something to
     head for it is :class:`RandomExplorer`; where its actions cannot be learned it explores as
     that does.
@@ -159,6 +160,8 @@ class SweepExplorer(RandomExplorer):
     SHORT_LANES = 3
     #: Random actions that shake it loose.
     SHAKE = 4
+    #: Scan turns taken at most to find the heading again after a probe lost it.
+    ANCHORING = 4
 
     def __init__(self, config: AgentConfig, rng: np.random.Generator) -> None:
         super().__init__(config, rng)
@@ -176,7 +179,16 @@ class SweepExplorer(RandomExplorer):
         self._frozen_period: int | None = None
         self._frozen_turns: dict[str, str] = {}
         self._stalled: list[str] = []  # "turns" whose scan stalled: steps, not turns
-        self._crossing = False  # driving across the swept lanes to the far wall
+        # Probes of the other turns against the scan's views (see _begin_probes).
+        self._probe_views: list[Scene] = []
+        self._probe_at = 0
+        self._probe_way: int | None = None
+        self._probes: list[str] = []
+        self._probing: str | None = None
+        self._units: dict[str, int] = {}
+        self._square_to: int | None = None
+        self._rescanned = False
+        self._anchoring = 0  # scan turns taken to find the heading again after a probe lost it
 
     def explore(self, context: AgentContext) -> str:
         """The sweep's next action."""
@@ -214,6 +226,15 @@ class SweepExplorer(RandomExplorer):
                     for way in (1, -1)
                     if (turn := context.roles.finest_turn(way, self._stalled)) is not None
                 }
+                self._begin_probes(context, period)
+        if period is not None and (self._probes or self._probing is not None):
+            probe = self._probe(context, period)
+            if probe is not None:
+                return probe
+            if self._frozen_period is None:
+                return self.explore(context)  # a finer turn found: scan with it
+            if self._queue:
+                return self._queue.pop(0)
         if period is None:
             if self._scanned >= self.SCAN:
                 return super().explore(context)
@@ -266,28 +287,17 @@ class SweepExplorer(RandomExplorer):
             self._aside = None
             self._lane_steps = 0
             if ahead in context.idle:
-                # A blocked step aside: the lanes have reached a wall. Turn about and cross the
-                # lanes swept to the far wall, and sweep from there: a sweep begun mid-arena
-                # covers the other half next, not the swept one again.
+                # A blocked step aside: the lanes have reached a wall, in a corner. Turn about
+                # and sweep again across the lanes swept: the first lane along the wall, crossing
+                # the arena, the next ones away from the corner. Lanes across the first ones
+                # cover what their drift left out, and a sweep begun mid-arena reaches the other
+                # half at once.
                 self._queue = self._turn(context, -side, 2 * quarter, period)
-                self._crossing = True
+                self._side = -side
             else:
                 self._queue = self._turn(context, side, quarter, period)
                 self._side = -side
             return self._queue.pop(0) if self._queue else ahead
-        if self._crossing and (ahead in context.idle or self._lane_steps >= self._settings.lane):
-            # Across at the far wall: back off, face along a lane, and sweep with asides away
-            # from this wall (two quarters the same way from facing it).
-            self._crossing = False
-            self._lane_steps = 0
-            self._side = -self._side
-            self._queue = ([back] if back is not None else []) + self._turn(
-                context, self._side, quarter, period
-            )
-            return self._queue.pop(0) if self._queue else ahead
-        if self._crossing:
-            self._lane_steps += 1
-            return ahead
         if ahead in context.idle or self._lane_steps >= self._settings.lane:
             self._short_lanes = self._short_lanes + 1 if self._lane_steps <= 1 else 0
             side = self._side
@@ -308,18 +318,9 @@ class SweepExplorer(RandomExplorer):
         if roles.run_action != turn or turn is None or len(views) <= period:
             return []
         now = len(views) - 1
-        sensor = _repeating_sensor(views, period, context.scales)
-        if sensor is None:
+        nearest = self._nearest_wall(context, views, period)
+        if nearest is None:
             return []
-        # Readings at the sensor's reach say nothing; the least one seen is the nearest wall.
-        readings = {}
-        for i in range(now - period + 1, now + 1):
-            reading = views[i].get(sensor)
-            if isinstance(reading, Sensor) and below_reach(sensor, reading.value, context.scales):
-                readings[i] = reading.value
-        if not readings:
-            return []
-        nearest = min(readings, key=lambda i: (readings[i], i))
         turns = (nearest - now) % period  # the scan's way
         way = roles.turns().get(turn)
         if way is None:
@@ -328,8 +329,133 @@ class SweepExplorer(RandomExplorer):
             return self._turn(context, -way, period - turns, period)
         return self._turn(context, way, turns, period)
 
+    def _begin_probes(self, context: AgentContext, period: int) -> None:
+        """Where turns of two sizes are known, try each other turn once against the scan.
+
+        Sizes judged from blob shifts are not to be trusted (a turn of the field of view's
+        width keeps no blob in sight to shift): each other turn's view is matched against the
+        scan's views of a full turn, which says how many scan turns it makes, and which way.
+        """
+        roles = context.roles
+        turn, turns = self._scan_turn, roles.turns()
+        others = [a for a in turns if a != turn and a not in self._stalled]
+        if (
+            turn is None
+            or turn not in turns
+            or roles.run_action != turn
+            or len(roles.run_views) < period
+            or len(others) < 2
+        ):
+            return
+        self._probe_views = list(roles.run_views[-period:])
+        self._probe_at = period - 1
+        self._probe_way = turns[turn]
+        # The other way's first: it is what a U-turn needs; then the finest first.
+        way = turns[turn]
+        self._probes = sorted(others, key=lambda a: (turns[a] == way, roles.effects[a].size, a))
+        self._units = {turn: 1}
+        # The squaring is taken from the scan's views, and done once the probes are over.
+        nearest = self._nearest_wall(context, roles.run_views, period)
+        self._square_to = None if nearest is None else nearest - (len(roles.run_views) - period)
+        self._squared = True
+
+    def _probe(self, context: AgentContext, period: int) -> str | None:
+        """The next probe, or None once they are over (the turns kept, the squaring queued).
+
+        A probe whose view matches none of the scan's (a wall seen close up looks alike from
+        many headings, or the turn changed nothing) loses the heading: scan turns are taken
+        until a view matches again, a few at most.
+        """
+        tried, self._probing = self._probing, None
+        if tried is not None:
+            at = self._match(context, tried, period)
+            if self._anchoring:
+                if at is not None:
+                    self._probe_at, self._anchoring = at, 0
+                elif self._anchoring >= self.ANCHORING:
+                    self._probes, self._anchoring = [], 0  # lost for good: keep what is known
+                else:
+                    self._anchoring += 1
+            elif at is not None:
+                units = (at - self._probe_at) % period
+                self._units[tried] = units - period if units > period / 2 else units
+                self._probe_at = at
+            else:
+                self._units[tried] = 0  # not a whole number of scan turns, or not seen
+                self._anchoring = 1
+        if self._anchoring and self._probes:
+            self._probing = self._scan_turn
+            return self._probing
+        if self._probes:
+            self._probing = self._probes.pop(0)
+            return self._probing
+        self._end_probes(context, period)
+        return None
+
+    def _match(self, context: AgentContext, tried: str, period: int) -> int | None:
+        """Which of the scan's views the view after ``tried`` is, or None."""
+        roles, views = context.roles, self._probe_views
+        if roles.run_action != tried or len(roles.run_views) < 2:
+            return None  # it changed nothing (facing a wall), or something came between
+        after = roles.run_views[-1]
+        distances = [view_distance(after, view, context.scales) for view in views]
+        best = min(range(period), key=lambda i: (distances[i], i))
+        typical = statistics.median(
+            view_distance(b, a, context.scales) for a, b in itertools.pairwise(views)
+        )
+        return best if distances[best] < MATCH_SHARE * typical else None
+
+    def _end_probes(self, context: AgentContext, period: int) -> None:
+        """Keep the turns the probes found (or scan again with a finer one); queue the squaring."""
+        way = self._probe_way
+        assert way is not None
+        finer = [
+            a for a, u in self._units.items() if u == 0 and context.roles.turns().get(a) == way
+        ]
+        if finer and period % 4 and not self._rescanned:
+            # The scan turn is not the finest of its way, and a quarter of it is no whole
+            # number of turns: scan again with the finer one.
+            self._rescanned = True
+            self._frozen_period, self._frozen_turns, self._squared = None, {}, False
+            self._scan_turn, self._scanned = finer[0], 0
+            return
+        for want, key in ((1, str(way)), (-1, str(-way))):
+            exact = [a for a, u in self._units.items() if u == want]
+            if exact:
+                self._frozen_turns[key] = exact[0]
+            else:
+                self._frozen_turns.pop(key, None)  # turned the other way round
+        if self._square_to is not None:
+            turns = (self._square_to - self._probe_at) % period
+            self._queue = (
+                self._turn(context, -way, period - turns, period)
+                if turns > period / 2
+                else self._turn(context, way, turns, period)
+            )
+
+    @staticmethod
+    def _nearest_wall(context: AgentContext, views: list[Scene], period: int) -> int | None:
+        """The index of the last full turn's view with the least clear range reading, or None."""
+        sensor = _repeating_sensor(views, period, context.scales)
+        if sensor is None:
+            return None
+        # Readings at the sensor's reach say nothing; the least one seen is the nearest wall.
+        readings = {}
+        for i in range(len(views) - period, len(views)):
+            reading = views[i].get(sensor)
+            if isinstance(reading, Sensor) and below_reach(sensor, reading.value, context.scales):
+                readings[i] = reading.value
+        if not readings:
+            return None
+        return min(readings, key=lambda i: (readings[i], i))
+
     def _period(self, context: AgentContext) -> int | None:
         # Learned from at least three pairs of views a full turn apart (a scan of period + 3).
+        if self._rescanned:
+            turn = self._scan_turn  # a finer turn than the first scan's: its own period only
+            if turn is not None and context.roles.evidence.get(turn, 0) >= 3:
+                return context.roles.period(turn)
+            return None
         for way in (1, -1):
             known = context.roles.full_turn_of(way)
             if known is not None and context.roles.evidence.get(known[0], 0) >= 3:
@@ -337,6 +463,9 @@ class SweepExplorer(RandomExplorer):
         return None
 
     def _turn(self, context: AgentContext, way: int, turns: int, period: int) -> list[str]:
+        if self._probe_way is not None and len(self._units) > 1 and not self._probes:
+            # Probed turns: the fewest that add up to this many scan turns, whichever they are.
+            return _fewest_turns(self._units, turns * way * self._probe_way, period)
         turn = self._frozen_turns.get(str(way))
         if turn is not None:
             return [turn] * turns
@@ -360,7 +489,15 @@ class SweepExplorer(RandomExplorer):
             "frozen_period": self._frozen_period,
             "frozen_turns": dict(sorted(self._frozen_turns.items())),
             "stalled": list(self._stalled),
-            "crossing": self._crossing,
+            "probe_views": [view.to_json() for view in self._probe_views],
+            "probe_at": self._probe_at,
+            "probe_way": self._probe_way,
+            "probes": list(self._probes),
+            "probing": self._probing,
+            "units": dict(sorted(self._units.items())),
+            "square_to": self._square_to,
+            "rescanned": self._rescanned,
+            "anchoring": self._anchoring,
         }
 
     @classmethod
@@ -388,6 +525,7 @@ class SweepExplorer(RandomExplorer):
         if not isinstance(stalls, list) or not all(isinstance(a, str) for a in stalls):
             raise ModelError(f"{where}.stalled: expected a list of action names")
         explorer._stalled = list(stalls)
+        _probes_from_state(explorer, raw, where)
         explorer._rounds = count(raw.get("rounds", 0), f"{where}.rounds")
         explorer._scanned = count(raw.get("scanned", 0), f"{where}.scanned")
         explorer._lane_steps = count(raw.get("lane_steps", 0), f"{where}.lane_steps")
@@ -400,10 +538,6 @@ class SweepExplorer(RandomExplorer):
         if not isinstance(squared, bool):
             raise ModelError(f"{where}.squared: expected true or false")
         explorer._squared = squared
-        crossing = raw.get("crossing", False)
-        if not isinstance(crossing, bool):
-            raise ModelError(f"{where}.crossing: expected true or false")
-        explorer._crossing = crossing
         period = raw.get("frozen_period")
         explorer._frozen_period = (
             None if period is None else count(period, f"{where}.frozen_period", least=1)
@@ -419,6 +553,63 @@ class SweepExplorer(RandomExplorer):
             setattr(explorer, f"_{name}", value)
         return explorer
 
+
+def _fewest_turns(units: dict[str, int], wanted: int, period: int) -> list[str]:
+    """The fewest actions of ``units`` (scan turns each, signed) that turn ``wanted`` of them.
+
+    A breadth-first search over headings, a full turn being ``period`` scan turns; none if no
+    sum of them gets there.
+    """
+    moves = sorted((u, a) for a, u in units.items() if u % period)
+    target = wanted % period
+    paths: dict[int, list[str]] = {0: []}
+    frontier = [0]
+    while frontier and target not in paths:
+        reached = []
+        for heading in frontier:
+            for u, action in moves:
+                nxt = (heading + u) % period
+                if nxt not in paths:
+                    paths[nxt] = [*paths[heading], action]
+                    reached.append(nxt)
+        frontier = reached
+    return paths.get(target, [])
+
+
+def _probes_from_state(explorer: SweepExplorer, raw: dict[str, Any], where: str) -> None:
+    views = raw.get("probe_views", [])
+    if not isinstance(views, list):
+        raise ModelError(f"{where}.probe_views: expected a list of scenes")
+    explorer._probe_views = [
+        scene_from_json(view, f"{where}.probe_views[{i}]") for i, view in enumerate(views)
+    ]
+    explorer._probe_at = count(raw.get("probe_at", 0), f"{where}.probe_at")
+    way = raw.get("probe_way")
+    if way not in (None, 1, -1):
+        raise ModelError(f"{where}.probe_way: expected 1, -1 or null")
+    explorer._probe_way = way
+    probes, probing = raw.get("probes", []), raw.get("probing")
+    if not isinstance(probes, list) or not all(isinstance(a, str) for a in probes):
+        raise ModelError(f"{where}.probes: expected a list of action names")
+    if probing is not None and not isinstance(probing, str):
+        raise ModelError(f"{where}.probing: expected an action name or null")
+    explorer._probes, explorer._probing = list(probes), probing
+    units = state_object(raw.get("units", {}), f"{where}.units")
+    if not all(isinstance(u, int) and not isinstance(u, bool) for u in units.values()):
+        raise ModelError(f"{where}.units: expected whole numbers of turns by action")
+    explorer._units = dict(units)
+    square = raw.get("square_to")
+    explorer._square_to = None if square is None else count(square, f"{where}.square_to")
+    rescanned = raw.get("rescanned", False)
+    if not isinstance(rescanned, bool):
+        raise ModelError(f"{where}.rescanned: expected true or false")
+    explorer._rescanned = rescanned
+    explorer._anchoring = count(raw.get("anchoring", 0), f"{where}.anchoring")
+
+
+#: A probe's view is one of the scan's when it is this close to it, as a share of the scan's
+#: median change from one turn to the next.
+MATCH_SHARE = 0.5
 
 #: A sensor reads the same a full turn on within this share of its span (a range, not noise).
 REPEATS = 0.1

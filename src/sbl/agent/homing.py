@@ -210,6 +210,25 @@ class PanoramaHoming(RememberedPlaces):
 
     # -- homing ----------------------------------------------------------------------------
 
+    def targets(self, context: AgentContext) -> list[Scene] | None:
+        """The best live place's views; none once homing gave it up, or where it has no panorama.
+
+        Heading for a place's views by the model leads nowhere as often as not, while the sweep
+        finds the goal (again, or where it has moved to) and the dwell then takes its panorama.
+        A place found before the robot knew a full turn (in its first actions) has no panorama;
+        one is taken on the next arrival.
+        """
+        if self._given_up:
+            return None  # homed on and given up: the goal has moved (or homing fell short)
+        views = super().targets(context)
+        if (
+            views is not None
+            and self._target not in self._panoramas
+            and any(context.roles.full_turn_of(way) is not None for way in (1, -1))
+        ):
+            return None
+        return views
+
     def steer(self, context: AgentContext, scene: Scene) -> str | None:
         """The next action of a homing try, or None (no panorama to home on, or given up)."""
         if self._queue:
@@ -574,7 +593,7 @@ class PanoramaHoming(RememberedPlaces):
         if home.tries >= self._homing.tries:
             if self._homing.give_up:
                 # A failure of the place; a place failed ``place_patience`` times is given up
-                # (the goal has moved). The planner heads for its views for the rest of the trial.
+                # (the goal has moved). The sweep searches for the rest of the trial.
                 self.memory.debit(home.place)
                 self._pending = PlaceMiss(moved=self.memory.goal_moved)
             self._home, self._queue, self._given_up = None, [], True
