@@ -86,7 +86,7 @@ def test_nan_scales_and_bad_counters_are_refused(tmp_path: Path, state: dict[str
         SblAgent.load(_write(tmp_path, broken, "scales.json"))
     broken = json.loads(json.dumps(state))
     broken["counters"]["actions"] = "many"
-    with pytest.raises(ModelError, match="counters: expected an object of counts"):
+    with pytest.raises(ModelError, match=r"counters\.actions: expected a whole number"):
         SblAgent.load(_write(tmp_path, broken, "counters.json"))
 
 
@@ -171,9 +171,12 @@ def test_sbl_run_with_a_bad_state_exits_2_with_one_line(
     assert not (tmp_path / "out").exists()
 
 
-def test_a_version_1_state_gets_one_line_saying_so(tmp_path: Path, state: dict[str, Any]) -> None:
-    old = {**state, "version": 1}
+@pytest.mark.parametrize("version", [1, 2])
+def test_an_older_state_gets_one_line_saying_so(
+    tmp_path: Path, state: dict[str, Any], version: int
+) -> None:
+    old = {**state, "version": version}
     path = _write(tmp_path, old)
-    with pytest.raises(ModelError, match=r"version 1 .*reads version 2") as info:
+    with pytest.raises(ModelError, match=rf"version {version} .*reads version 3") as info:
         SblAgent.load(path)
     assert str(path) in str(info.value) and "\n" not in str(info.value)

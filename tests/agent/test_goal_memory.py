@@ -116,12 +116,16 @@ def _good() -> dict[str, Any]:
 @pytest.mark.parametrize(
     ("mangle", "detail"),
     [
-        (lambda raw: raw.pop("views"), "KeyError"),
-        (lambda raw: raw.pop("places"), "KeyError"),
-        (lambda raw: raw["views"][0].pop("failures"), "KeyError"),
-        (lambda raw: raw["views"][0].update(place="north"), "ValueError"),
+        (lambda raw: raw.pop("views"), "state.goals.views: missing"),
+        (lambda raw: raw.pop("places"), "state.goals.places: missing"),
+        (lambda raw: raw["views"][0].pop("failures"), "state.goals.views[0].failures: missing"),
+        (lambda raw: raw["views"][0].update(place="north"), "views[0].place: expected a whole"),
+        (lambda raw: raw["views"][0].update(place=-1), "views[0].place: expected a whole"),
+        (lambda raw: raw["views"][0].update(place=7), "views[0].place: no such place"),
         (lambda raw: raw["views"][0].update(scene={"Red": {"size": -1, "x": 0, "y": 0}}), ""),
-        (lambda raw: raw.update(views=5), "TypeError"),
+        (lambda raw: raw.update(views=5), "state.goals.views: expected a list"),
+        (lambda raw: raw.update(extra=5), "state.goals.extra: unknown key"),
+        (lambda raw: raw.update(patience=0), "state.goals.patience: expected a whole number >= 1"),
     ],
 )
 def test_malformed_json_is_a_model_error_naming_where(mangle: Any, detail: str) -> None:
@@ -134,5 +138,5 @@ def test_malformed_json_is_a_model_error_naming_where(mangle: Any, detail: str) 
 
 @pytest.mark.parametrize("raw", [None, [], "views", 3])
 def test_json_that_is_not_an_object_is_a_model_error(raw: Any) -> None:
-    with pytest.raises(ModelError, match=r"^goals: malformed goal memory"):
+    with pytest.raises(ModelError, match=r"^goals: expected an object"):
         GoalMemory.from_json(raw)

@@ -3,9 +3,11 @@ stepped by script, each part's round trip, and an agent that resumes exactly fro
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import pickle
 from collections.abc import Iterator, Mapping
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -19,14 +21,16 @@ from sbl.agent import (
     AgentContext,
     SblAgent,
     build_agent,
+    register_explorer,
     register_planner,
     with_overrides,
 )
+from sbl.agent.explorers import SweepExplorer, _SweepState
 from sbl.agent.goal_sources import RememberedPlaces
 from sbl.agent.motion import ActionRoles
-from sbl.agent.parts import Info, Registry, Targets
+from sbl.agent.parts import Info, Planner, Registry, Targets
 from sbl.arena import ArenaConfig, ArenaEnv
-from sbl.errors import ConfigError
+from sbl.errors import ConfigError, ModelError
 from sbl.learner import Learner
 from sbl.percepts import Blob, Scene, Sensor
 from sbl.planner import FeatureScales
@@ -88,37 +92,17 @@ def test_every_planner_is_deterministic_for_a_seed(name: str) -> None:
     assert choices(4) == choices(4)
 
 
-class AlwaysForward:
+@dataclass(init=False, repr=False, eq=False)
+class _Calls:
+    calls: int = 0  # a field of the planner's state: saved and restored with no code
+
+
+class AlwaysForward(_Calls, Planner):
     """A planner of this test's own: forward, whatever the model says."""
-
-    chosen = 0
-
-    def __init__(self, config: AgentConfig, rng: np.random.Generator) -> None:
-        self.calls = 0
-
-    def begin_trial(self) -> None:
-        pass
 
     def choose(self, ctx: AgentContext, scene: Scene, targets: Targets, info: Info) -> str | None:
         self.calls += 1
         return "forward"
-
-    def observe(self, context: AgentContext, action: str, after: Scene) -> None:
-        pass
-
-    def drop(self) -> None:
-        pass
-
-    def state(self) -> dict[str, Any]:
-        return {"calls": self.calls}
-
-    @classmethod
-    def from_state(
-        cls, state: Any, config: AgentConfig, rng: np.random.Generator, *, where: str
-    ) -> AlwaysForward:
-        planner = cls(config, rng)
-        planner.calls = int(state["calls"])
-        return planner
 
 
 @pytest.fixture
@@ -144,6 +128,8 @@ def test_a_planner_registered_by_a_test_runs_a_trial(forward_planner: str) -> No
     assert agent.counters.planned == result.actions
     copy = SblAgent.from_json(json.loads(json.dumps(agent.to_json())))
     assert copy.to_json() == agent.to_json()  # its state went through from_state
+    assert isinstance(copy.parts["planner"], AlwaysForward)
+    assert copy.parts["planner"].calls == agent.parts["planner"].calls > 0
 
 
 def test_unknown_part_names_are_one_line_config_errors() -> None:
@@ -308,8 +294,50 @@ def test_each_part_round_trips_through_json(role: str, kind: str) -> None:
         part.burst(2)
         part.progress(1.0)
     saved = json.loads(json.dumps(part.state()))
-    again = registry[kind].from_state(saved, agent.config, np.random.default_rng(3), where="test")
+    again = registry[kind].from_state(
+        saved, agent.config, np.random.default_rng(3), where="test", actions=ACTIONS
+    )
     assert again.state() == part.state()
+    # The copy, not only its JSON: every field of the part's state came back as it was.
+    for item in dataclasses.fields(part) if dataclasses.is_dataclass(part) else ():
+        assert getattr(again, item.name) == getattr(part, item.name), item.name
+
+
+@dataclass(init=False, repr=False, eq=False)
+class _MoreSweepState(_SweepState):
+    _laps: int = 0  # the field this test adds to the sweep's state
+
+
+class LappingSweep(_MoreSweepState, SweepExplorer):
+    """The sweep explorer with one more field of state, and no other code of its own."""
+
+
+def test_a_field_added_to_a_parts_state_is_saved_and_restored_with_no_other_edit() -> None:
+    register_explorer("test-lapping", LappingSweep)
+    try:
+        agent = build_agent(ACTIONS, seed=0, explorer={"kind": "test-lapping"})
+        explorer = agent.parts["explorer"]
+        assert isinstance(explorer, LappingSweep)
+        explorer._laps = 7
+        saved = agent.to_json()
+        assert saved["parts"]["explorer"]["state"]["laps"] == 7
+        copy = SblAgent.from_json(json.loads(json.dumps(saved)))
+        again = copy.parts["explorer"]
+        assert isinstance(again, LappingSweep) and again._laps == 7
+        # A state without the new field is refused, by its key.
+        del saved["parts"]["explorer"]["state"]["laps"]
+        with pytest.raises(ModelError, match=r"parts\.explorer\.state\.laps: missing"):
+            SblAgent.from_json(saved)
+    finally:
+        EXPLORERS.unregister("test-lapping")
+
+
+def test_an_attribute_outside_the_state_dataclass_is_refused_when_saving() -> None:
+    agent = build_agent(ACTIONS, seed=0)
+    explorer: Any = agent.parts["explorer"]
+    explorer._forgotten = 1  # neither a field of the state nor excluded
+    with pytest.raises(TypeError, match=r"RandomExplorer\._forgotten: neither a field"):
+        agent.to_json()
 
 
 def test_the_explorer_resumes_its_run_exactly() -> None:

@@ -146,7 +146,11 @@ def test_bad_state_files_are_model_errors_naming_the_file(tmp_path: Path) -> Non
     raw = agent.to_json()
     for key, value, message in [
         ("version", 99, "unsupported version 99"),
-        ("counters", {"actions": 1, "bogus": 2}, "counters: expected an object of counts"),
+        ("counters", {**raw["counters"], "bogus": 2}, "counters.bogus: unknown key"),
+        ("counters", {**raw["counters"], "random": -1}, "counters.random: expected a whole"),
+        ("idle", ["jump"], "idle[0]: 'jump' is not one of the agent's actions"),
+        ("source", "elsewhere", "source: expected one of 'hidden', 'visible'"),
+        ("extra", 1, "extra: unknown key"),
         ("config", {**raw["config"], "extra": 1}, "config: unknown setting 'extra'"),
         (
             "config",
@@ -159,7 +163,7 @@ def test_bad_state_files_are_model_errors_naming_the_file(tmp_path: Path) -> Non
                 **raw["parts"],
                 "hidden_goal": {**raw["parts"]["hidden_goal"], "state": {"memory": {"places": 0}}},
             },
-            "hidden_goal.memory: malformed goal memory",
+            "parts.hidden_goal.state.memory.views: missing",
         ),
         ("learner", {"format": "nope"}, "learner"),
         (
@@ -175,7 +179,7 @@ def test_bad_state_files_are_model_errors_naming_the_file(tmp_path: Path) -> Non
         assert message in str(caught.value), key
     truncated = tmp_path / "truncated.json"
     truncated.write_text(json.dumps({k: v for k, v in raw.items() if k != "scales"}))
-    with pytest.raises(ModelError, match=rf"^{truncated}: malformed agent state"):
+    with pytest.raises(ModelError, match=rf"^{truncated}: scales: missing"):
         SblAgent.load(truncated)
 
 

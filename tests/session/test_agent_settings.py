@@ -260,6 +260,6 @@ def test_a_users_own_part_by_module_and_class(
     for args, expected in [
         (["--planner", "own_parts:Missing"], "--planner: planner.kind: module 'own_parts' has no"),
         (["--planner", "no_such_module:X"], "cannot import 'no_such_module'"),
-        (["--set", "explorer.kind=json:JSONDecoder"], "expected a class with from_state"),
+        (["--set", "explorer.kind=json:JSONDecoder"], "JSONDecoder has no begin_trial()"),
     ]:
         assert expected in _refused(["run", *args, "--out", str(tmp_path / "o")], capsys)

@@ -12,7 +12,7 @@ from __future__ import annotations
 import sys
 import warnings
 from collections.abc import Callable, Collection, Mapping, Sequence
-from dataclasses import asdict, dataclass, fields
+from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any
 
@@ -31,7 +31,7 @@ from sbl.agent.parts import (
     Planner,
     Registry,
 )
-from sbl.agent.state_io import state_object
+from sbl.agent.state_io import Action, decode, encode, state_object
 from sbl.contracts import ScenePredictor
 from sbl.errors import ConfigError, ModelError, SblWarning
 from sbl.io import atomic_write_json, gc_paused, loads_json, read_text, shown
@@ -48,7 +48,23 @@ PredictorFactory = Callable[[Mapping[str, Any]], ScenePredictor]
 __all__ = ["ARENA_AGENT", "AgentConfig", "PredictorFactory", "SblAgent"]
 
 STATE_FORMAT = "sbl-agent"
-STATE_VERSION = 2
+STATE_VERSION = 3
+
+#: The keys of a saved agent state (every one required, no other allowed).
+_STATE_KEYS = (
+    "format",
+    "version",
+    "actions",
+    "config",
+    "learner",
+    "scales",
+    "counters",
+    "idle",
+    "roles",
+    "source",
+    "parts",
+)
+_SOURCES = {"choices": ("hidden", "visible")}
 
 #: Scene distance under which an action counts as having changed nothing (it was blocked).
 IDLE_DISTANCE = 0.05
@@ -276,7 +292,10 @@ class SblAgent:
         """The agent's whole state: model, parts with their random streams, scales, counters.
 
         A state saved between trials (or at any step outside ``act`` → ``observe``) continues
-        exactly as the original would (format version 2).
+        exactly as the original would (format version 3). Not saved: the predictor plugged in
+        (a benchmark's, given again), ``decision`` (how the last action was chosen: a report,
+        not a state), the dwell under way (only inside ``dwell`` → ``observe``) and the cache of
+        controllable percepts (rebuilt from the model).
         """
         return {
             "format": STATE_FORMAT,
@@ -286,8 +305,8 @@ class SblAgent:
             "config": {**asdict(self.config), "learner": self.config.learner.to_json()},
             "learner": self.learner.to_json(),
             "scales": self.scales.to_json(),
-            "counters": asdict(self.counters),
-            "idle": sorted(self._idle),
+            "counters": encode(self.counters, _Counters),
+            "idle": encode(self._idle, set[str]),
             "roles": self._roles.to_json(),
             "source": "hidden" if self._source is self._hidden else "visible",
             "parts": {
@@ -298,18 +317,27 @@ class SblAgent:
 
     @classmethod
     def from_json(cls, raw: Any, *, where: str = "agent state") -> SblAgent:
-        """Rebuild an agent saved with :meth:`to_json`; it continues exactly as the original."""
+        """Rebuild an agent saved with :meth:`to_json`; it continues exactly as the original.
+
+        Strict: every key :meth:`to_json` writes is required and no other is allowed, and each
+        value is checked (types, signs, finiteness, the agent's own action names).
+
+        Raises:
+            ModelError: one line naming ``where`` and the key.
+        """
         if not isinstance(raw, dict) or raw.get("format") != STATE_FORMAT:
             raise ModelError(f"{where}: not an sbl agent state (format {STATE_FORMAT!r} expected)")
         version = raw.get("version")
-        if version == 1:
+        if version in (1, 2):
             raise ModelError(
-                f"{where}: an agent state of version 1 (an older sbl); this sbl reads version "
-                f"{STATE_VERSION}: adopt its model with sbl learn, or run again to save a new one"
+                f"{where}: an agent state of version {version} (an older sbl); this sbl reads "
+                f"version {STATE_VERSION}: adopt its model with sbl learn, or run again to save "
+                "a new one"
             )
         if version != STATE_VERSION:
             raise ModelError(f"{where}: unsupported version {version!r}")
-        actions = raw.get("actions")
+        _check_keys(raw, _STATE_KEYS, f"{where}: ")
+        actions = raw["actions"]
         if (
             not isinstance(actions, list)
             or not actions
@@ -318,35 +346,23 @@ class SblAgent:
         ):
             raise ModelError(f"{where}: actions: expected a list of distinct action names")
         try:
-            config = config_from_json(raw.get("config"))
+            config = config_from_json(raw["config"])
         except (ConfigError, ModelError) as exc:
             raise ModelError(f"{where}: config: {exc}") from None
-        counters = raw.get("counters")
-        names = {item.name for item in fields(_Counters)}
-        if (
-            not isinstance(counters, dict)
-            or set(counters) - names
-            or not all(
-                isinstance(v, int) and not isinstance(v, bool) and v >= 0 for v in counters.values()
-            )
-        ):
-            raise ModelError(f"{where}: counters: expected an object of counts >= 0")
-        idle = raw.get("idle", [])
-        if not isinstance(idle, list) or not all(a in actions for a in idle):
-            raise ModelError(f"{where}: idle: expected a list of the agent's actions")
-        if raw.get("source") not in ("hidden", "visible"):
-            raise ModelError(f"{where}: source: expected 'hidden' or 'visible'")
-        parts = state_object(raw.get("parts"), f"{where}.parts")
+        parts = state_object(raw["parts"], f"{where}: parts")
+        _check_keys(parts, PART_NAMES, f"{where}: parts.")
         try:
             agent = cls(actions, seed=0, config=config)
-            agent.learner = Learner.from_json(raw["learner"], where=f"{where}.learner")
+            agent.learner = Learner.from_json(raw["learner"], where=f"{where}: learner")
             agent.scales = FeatureScales.from_json(raw["scales"])
-            agent.counters = _Counters(**counters)
-            agent._idle = set(idle)
-            if "roles" in raw:
-                agent._roles = ActionRoles.from_json(raw["roles"], where=f"{where}.roles")
-            agent._restore_parts(parts, where=f"{where}.parts")
-            agent._source = agent._hidden if raw["source"] == "hidden" else agent._visible
+            agent.counters = decode(raw["counters"], _Counters, f"{where}: counters")
+            agent._idle = decode(raw["idle"], set[Action], f"{where}: idle", actions=actions)
+            agent._roles = ActionRoles.from_json(
+                raw["roles"], where=f"{where}: roles", actions=actions
+            )
+            agent._restore_parts(parts, where=f"{where}: parts")
+            source = decode(raw["source"], str, f"{where}: source", meta=_SOURCES)
+            agent._source = agent._hidden if source == "hidden" else agent._visible
         except ModelError as exc:
             message = str(exc)
             raise ModelError(
@@ -365,14 +381,16 @@ class SblAgent:
         }
         built: dict[str, Any] = {}
         for role, (registry, kind) in kinds.items():
-            saved = state_object(parts.get(role), f"{where}.{role}")
+            saved = state_object(parts[role], f"{where}.{role}")
+            _check_keys(saved, ("state", "rng"), f"{where}.{role}.")
             rng = self._rngs[role]
             try:  # numpy checks the state it is given
-                rng.bit_generator.state = saved.get("rng")  # type: ignore[assignment]
+                rng.bit_generator.state = saved["rng"]
             except (TypeError, ValueError, KeyError) as exc:
                 raise ModelError(f"{where}.{role}.rng: not a generator's state ({exc})") from None
+            at = f"{where}.{role}.state"
             built[role] = registry.get_part(kind).from_state(
-                saved.get("state"), self.config, rng, where=f"{where}.{role}"
+                saved["state"], self.config, rng, where=at, actions=self.actions
             )
         self._planner = built["planner"]
         self._visible = built["visible_goal"]
@@ -414,6 +432,16 @@ class SblAgent:
                 f"{shown(str(path))}: the agent knows actions {agent.actions}, not {actions}"
             )
         return agent
+
+
+def _check_keys(raw: Mapping[str, Any], keys: Sequence[str], prefix: str) -> None:
+    # Every key required, no other allowed; ``prefix`` names the object (``FILE: parts.``).
+    missing = [key for key in keys if key not in raw]
+    if missing:
+        raise ModelError(f"{prefix}{missing[0]}: missing")
+    extra = sorted(str(key) for key in set(raw) - set(keys))
+    if extra:
+        raise ModelError(f"{prefix}{shown(extra[0])}: unknown key (known: {', '.join(keys)})")
 
 
 def _streams(seed: int) -> dict[str, np.random.Generator]:

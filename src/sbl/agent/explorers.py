@@ -9,15 +9,16 @@ stuck: no step closer to the goal for a while.
 
 from __future__ import annotations
 
+import math
 import statistics
-from typing import TYPE_CHECKING, Any
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from sbl.agent.motion import below_reach
-from sbl.agent.parts import AgentContext
-from sbl.agent.state_io import count, state_object
-from sbl.errors import ModelError
+from sbl.agent.parts import AgentContext, Explorer
+from sbl.agent.state_io import INFINITE, Action
 from sbl.percepts import Scene, Sensor
 from sbl.planner import FeatureScales
 
@@ -27,18 +28,28 @@ if TYPE_CHECKING:
 __all__ = ["RandomExplorer", "SweepExplorer"]
 
 
-class RandomExplorer:
+@dataclass(init=False, repr=False, eq=False)
+class _RandomState:
+    _burst: int = 0
+    """Random actions still to take."""
+    _best_distance: float = field(default=math.inf, metadata=INFINITE)
+    """The least distance to the targets since progress was last judged."""
+    _no_progress: int = 0
+    """Steps since it last came closer."""
+    _run_action: Action | None = None
+    """The action of the run under way."""
+    _run_left: int = 0
+    """Actions of the run still to take."""
+    _last_random: Action | None = None
+    """The last random action (``persistence`` repeats it)."""
+
+
+class RandomExplorer(_RandomState, Explorer):
     """Run-and-tumble exploration, random actions and bursts, and a stuck detector."""
 
     def __init__(self, config: AgentConfig, rng: np.random.Generator) -> None:
+        super().__init__(config, rng)
         self._settings = config.explorer
-        self._rng = rng
-        self._burst = 0
-        self._best_distance = float("inf")
-        self._no_progress = 0
-        self._run_action: str | None = None
-        self._run_left = 0
-        self._last_random: str | None = None
 
     def begin_trial(self) -> None:
         """No burst, no progress measured yet; a run under way goes on."""
@@ -98,41 +109,38 @@ class RandomExplorer:
         self._burst = self._settings.stuck_burst
         return True
 
-    def state(self) -> dict[str, Any]:
-        """The burst, the progress measure and the run under way."""
-        best = self._best_distance
-        return {
-            "burst": self._burst,
-            "best_distance": None if best == float("inf") else best,
-            "no_progress": self._no_progress,
-            "run_action": self._run_action,
-            "run_left": self._run_left,
-            "last_random": self._last_random,
-        }
 
-    @classmethod
-    def from_state(
-        cls, state: Any, config: AgentConfig, rng: np.random.Generator, *, where: str
-    ) -> RandomExplorer:
-        """Rebuild an explorer saved with :meth:`state`."""
-        raw = state_object(state, where)
-        explorer = cls(config, rng)
-        explorer._burst = count(raw.get("burst", 0), f"{where}.burst")
-        best = raw.get("best_distance")
-        if best is not None and (isinstance(best, bool) or not isinstance(best, int | float)):
-            raise ModelError(f"{where}.best_distance: expected a number or null, got {best!r}")
-        explorer._best_distance = float("inf") if best is None else float(best)
-        explorer._no_progress = count(raw.get("no_progress", 0), f"{where}.no_progress")
-        explorer._run_left = count(raw.get("run_left", 0), f"{where}.run_left")
-        for name in ("run_action", "last_random"):
-            value = raw.get(name)
-            if value is not None and not isinstance(value, str):
-                raise ModelError(f"{where}.{name}: expected an action name or null")
-            setattr(explorer, f"_{name}", value)
-        return explorer
+@dataclass(init=False, repr=False, eq=False)
+class _SweepState(_RandomState):
+    _queue: list[Action] = field(default_factory=list)
+    """Actions decided on and still to take."""
+    _rounds: int = 0
+    """Rounds of trying every action so far."""
+    _scanned: int = 0
+    """Turns spent scanning for the period."""
+    _side: int = field(default=1, metadata={"choices": (1, -1)})
+    """The way of the next step aside."""
+    _aside: int | None = field(default=None, metadata={"choices": (1, -1)})
+    """The way of the step aside under way, or None."""
+    _lane_steps: int = 0
+    """Steps of the lane under way."""
+    _ahead: Action | None = None
+    """The step along a lane."""
+    _back: Action | None = None
+    """Its inverse, if there is one."""
+    _scan_turn: Action | None = None
+    """The turn the scan takes."""
+    _short_lanes: int = 0
+    """Lanes in a row of at most one step."""
+    _squared: bool = False
+    """Whether the lanes were squared to the walls."""
+    _frozen_period: int | None = field(default=None, metadata={"least": 1})
+    """The full turn, in turns, kept for good once learned."""
+    _frozen_turns: dict[str, Action] = field(default_factory=dict, metadata={"keys": ("1", "-1")})
+    """The finest turn each way (``"1"``, ``"-1"``), kept with the period."""
 
 
-class SweepExplorer(RandomExplorer):
+class SweepExplorer(_SweepState, RandomExplorer):
     """A boustrophedon sweep: lanes wall to wall, one step apart, found by learned actions.
 
     It first learns what its actions do (each taken three times in a row, in random order, until
@@ -158,22 +166,6 @@ class SweepExplorer(RandomExplorer):
     SHORT_LANES = 3
     #: Random actions that shake it loose.
     SHAKE = 4
-
-    def __init__(self, config: AgentConfig, rng: np.random.Generator) -> None:
-        super().__init__(config, rng)
-        self._queue: list[str] = []
-        self._rounds = 0
-        self._scanned = 0
-        self._side = 1
-        self._aside: int | None = None
-        self._lane_steps = 0
-        self._ahead: str | None = None
-        self._back: str | None = None
-        self._scan_turn: str | None = None
-        self._short_lanes = 0
-        self._squared = False
-        self._frozen_period: int | None = None
-        self._frozen_turns: dict[str, str] = {}
 
     def explore(self, context: AgentContext) -> str:
         """The sweep's next action."""
@@ -306,72 +298,6 @@ class SweepExplorer(RandomExplorer):
             return [turn] * turns
         other = self._frozen_turns.get(str(-way))
         return [] if other is None else [other] * ((period - turns) % period)
-
-    def state(self) -> dict[str, Any]:
-        """The random explorer's state and the sweep under way."""
-        return super().state() | {
-            "queue": list(self._queue),
-            "rounds": self._rounds,
-            "scanned": self._scanned,
-            "side": self._side,
-            "aside": self._aside,
-            "lane_steps": self._lane_steps,
-            "ahead": self._ahead,
-            "back": self._back,
-            "scan_turn": self._scan_turn,
-            "short_lanes": self._short_lanes,
-            "squared": self._squared,
-            "frozen_period": self._frozen_period,
-            "frozen_turns": dict(sorted(self._frozen_turns.items())),
-        }
-
-    @classmethod
-    def from_state(
-        cls, state: Any, config: AgentConfig, rng: np.random.Generator, *, where: str
-    ) -> SweepExplorer:
-        """Rebuild an explorer saved with :meth:`state`."""
-        raw = state_object(state, where)
-        base = RandomExplorer.from_state(raw, config, rng, where=where)
-        explorer = cls(config, rng)
-        for name in (
-            "burst",
-            "best_distance",
-            "no_progress",
-            "run_action",
-            "run_left",
-            "last_random",
-        ):
-            setattr(explorer, f"_{name}", getattr(base, f"_{name}"))
-        queue = raw.get("queue", [])
-        if not isinstance(queue, list) or not all(isinstance(a, str) for a in queue):
-            raise ModelError(f"{where}.queue: expected a list of action names")
-        explorer._queue = list(queue)
-        explorer._rounds = count(raw.get("rounds", 0), f"{where}.rounds")
-        explorer._scanned = count(raw.get("scanned", 0), f"{where}.scanned")
-        explorer._lane_steps = count(raw.get("lane_steps", 0), f"{where}.lane_steps")
-        side, aside = raw.get("side", 1), raw.get("aside")
-        if side not in (1, -1) or aside not in (None, 1, -1):
-            raise ModelError(f"{where}: side and aside: expected 1 or -1 (aside: or null)")
-        explorer._side, explorer._aside = side, aside
-        explorer._short_lanes = count(raw.get("short_lanes", 0), f"{where}.short_lanes")
-        squared = raw.get("squared")
-        if not isinstance(squared, bool):
-            raise ModelError(f"{where}.squared: expected true or false")
-        explorer._squared = squared
-        period = raw.get("frozen_period")
-        explorer._frozen_period = (
-            None if period is None else count(period, f"{where}.frozen_period", least=1)
-        )
-        frozen = state_object(raw.get("frozen_turns"), f"{where}.frozen_turns")
-        if not set(frozen) <= {"1", "-1"} or not all(isinstance(a, str) for a in frozen.values()):
-            raise ModelError(f"{where}.frozen_turns: expected action names by way (1, -1)")
-        explorer._frozen_turns = dict(frozen)
-        for name in ("ahead", "back", "scan_turn"):
-            value = raw.get(name)
-            if value is not None and not isinstance(value, str):
-                raise ModelError(f"{where}.{name}: expected an action name or null")
-            setattr(explorer, f"_{name}", value)
-        return explorer
 
 
 #: A sensor reads the same a full turn on within this share of its span (a range, not noise).

@@ -8,17 +8,15 @@ failure of that view; when every view has failed, the goal has moved.
 
 from __future__ import annotations
 
-from collections.abc import Mapping
-from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from sbl.agent.goals import GoalMemory, GoalScene
-from sbl.agent.parts import AgentContext
-from sbl.agent.state_io import count, scene_from_json, state_object
+from sbl.agent.parts import AgentContext, GoalSource
+from sbl.agent.state_io import Action
 from sbl.counting import success_ratio
-from sbl.errors import ModelError
 from sbl.percepts import Scene
 from sbl.planner import goal_distance
 
@@ -36,11 +34,14 @@ class PlaceMiss:
     """Every remembered place has now failed: the goal has moved."""
 
 
-class ShownGoal:
-    """Heads for the goal scene the trial shows (a visible goal)."""
+@dataclass(init=False, repr=False, eq=False)
+class _ShownState:
+    _goal: Scene | None = None
+    """The shown goal of the trial under way."""
 
-    def __init__(self, config: AgentConfig, rng: np.random.Generator) -> None:
-        self._goal: Scene | None = None
+
+class ShownGoal(_ShownState, GoalSource):
+    """Heads for the goal scene the trial shows (a visible goal)."""
 
     def begin_trial(self, goal: Scene | None) -> None:
         """Keep the shown goal."""
@@ -50,41 +51,22 @@ class ShownGoal:
         """The shown goal scene."""
         return None if self._goal is None else [self._goal]
 
-    def steer(self, context: AgentContext, scene: Scene) -> str | None:
-        """Never: the planner heads for the shown goal."""
-        return None
 
-    def signal(self, context: AgentContext, scene: Scene) -> None:
-        """Nothing to remember: the goal is shown."""
-
-    def check(self, context: AgentContext, after: Scene) -> PlaceMiss | None:
-        """Never a miss: the world judges arrival."""
-        return None
-
-    def dwell_action(self, context: AgentContext) -> str | None:
-        """No dwelling on a shown goal."""
-        return None
-
-    def dwelt(self, action: str, kept_signal: bool) -> None:
-        """Nothing to learn."""
-
-    def state(self) -> dict[str, Any]:
-        """The shown goal of the trial under way."""
-        return {"goal": None if self._goal is None else self._goal.to_json()}
-
-    @classmethod
-    def from_state(
-        cls, state: Any, config: AgentConfig, rng: np.random.Generator, *, where: str
-    ) -> ShownGoal:
-        """Rebuild a source saved with :meth:`state`."""
-        raw = state_object(state, where)
-        source = cls(config, rng)
-        goal = raw.get("goal")
-        source._goal = None if goal is None else scene_from_json(goal, f"{where}.goal")
-        return source
+@dataclass(init=False, repr=False, eq=False)
+class _PlacesState:
+    memory: GoalMemory = field(default_factory=GoalMemory)
+    """The goal views by place."""
+    _dwell_stats: dict[Action, tuple[int, int]] = field(default_factory=dict)
+    """By action: dwell actions taken, and how many of them kept the goal signal."""
+    _target: int | None = None
+    """The place headed for in this trial."""
+    _towards_target: int = 0
+    """Actions spent heading for it."""
+    _last_place: int | None = None
+    """The place the goal signal last came at, in this trial."""
 
 
-class RememberedPlaces:
+class RememberedPlaces(_PlacesState, GoalSource):
     """The hidden goal's memory: goal views by place, with success and failure counts.
 
     While dwelling on the goal it looks around with the action that has best kept the goal
@@ -92,13 +74,9 @@ class RememberedPlaces:
     """
 
     def __init__(self, config: AgentConfig, rng: np.random.Generator) -> None:
+        super().__init__(config, rng)
         self._settings = config.goal
-        self._rng = rng
         self.memory = GoalMemory(patience=config.goal.place_patience)
-        self._dwell_stats: dict[str, tuple[int, int]] = {}
-        self._target: int | None = None
-        self._towards_target = 0
-        self._last_place: int | None = None
 
     def begin_trial(self, goal: Scene | None) -> None:
         """No place chosen yet."""
@@ -125,10 +103,6 @@ class RememberedPlaces:
             if d < best[1]:
                 best = (view.place, d)
         return best
-
-    def steer(self, context: AgentContext, scene: Scene) -> str | None:
-        """Never: the planner heads for the remembered views."""
-        return None
 
     def signal(self, context: AgentContext, scene: Scene) -> None:
         """Credit the place the signal came at, or open a new one; keep the view if it is new."""
@@ -180,45 +154,3 @@ class RememberedPlaces:
         """Count whether ``action`` kept the goal signal."""
         tried, stayed = self._dwell_stats.get(action, (0, 0))
         self._dwell_stats[action] = (tried + 1, stayed + int(kept_signal))
-
-    def state(self) -> dict[str, Any]:
-        """The memory, the dwell counts and the trial's target."""
-        return {
-            "memory": self.memory.to_json(),
-            "dwell": {name: list(v) for name, v in sorted(self._dwell_stats.items())},
-            "target": self._target,
-            "towards_target": self._towards_target,
-            "last_place": self._last_place,
-        }
-
-    @classmethod
-    def from_state(
-        cls, state: Any, config: AgentConfig, rng: np.random.Generator, *, where: str
-    ) -> RememberedPlaces:
-        """Rebuild a source saved with :meth:`state`."""
-        raw = state_object(state, where)
-        source = cls(config, rng)
-        if "memory" not in raw:
-            raise ModelError(f"{where}: memory: missing")
-        source.memory = GoalMemory.from_json(raw["memory"], where=f"{where}.memory")
-        source._dwell_stats = _dwell_from_json(raw.get("dwell", {}), f"{where}.dwell")
-        source._target = _optional_count(raw.get("target"), f"{where}.target")
-        source._towards_target = count(raw.get("towards_target", 0), f"{where}.towards_target")
-        source._last_place = _optional_count(raw.get("last_place"), f"{where}.last_place")
-        return source
-
-
-def _optional_count(raw: Any, where: str) -> int | None:
-    return None if raw is None else count(raw, where)
-
-
-def _dwell_from_json(raw: Any, where: str) -> dict[str, tuple[int, int]]:
-    if not isinstance(raw, Mapping) or not all(
-        isinstance(v, list)
-        and len(v) == 2
-        and all(isinstance(n, int) and not isinstance(n, bool) and n >= 0 for n in v)
-        and v[1] <= v[0]
-        for v in raw.values()
-    ):
-        raise ModelError(f"{where}: expected an object of [tried, kept] counts by action")
-    return {str(name): (v[0], v[1]) for name, v in raw.items()}

@@ -10,10 +10,10 @@ has failed since its last success (``patience`` times), the goal has moved.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
 from dataclasses import dataclass, field, replace
 from typing import Any
 
+from sbl.agent.state_io import load_fields, save_fields
 from sbl.counting import success_ratio
 from sbl.errors import ModelError
 from sbl.percepts import Scene
@@ -118,41 +118,19 @@ class GoalMemory:
         return bool(self.views) and not self.live_places()
 
     def to_json(self) -> dict[str, Any]:
-        """The memory as JSON (inside an agent state)."""
-        return {
-            "places": self.places,
-            "patience": self.patience,
-            "views": [
-                {
-                    "scene": v.scene.to_json(),
-                    "place": v.place,
-                    "successes": v.successes,
-                    "failures": v.failures,
-                    "failures_since_success": v.failures_since_success,
-                }
-                for v in self.views
-            ],
-        }
+        """The memory as JSON (inside an agent state): its fields."""
+        return save_fields(self)
 
     @classmethod
     def from_json(cls, raw: Any, *, where: str = "goals") -> GoalMemory:
-        """Rebuild a memory saved with :meth:`to_json`; errors name ``where``."""
-        try:
-            views: Sequence[Any] = raw["views"]
-            memory = cls(
-                [
-                    GoalScene(
-                        Scene.from_json(v["scene"], where=f"{where}.views[{i}].scene"),
-                        int(v["place"]),
-                        int(v["successes"]),
-                        int(v["failures"]),
-                        int(v["failures_since_success"]),
-                    )
-                    for i, v in enumerate(views)
-                ],
-                int(raw["places"]),
-                int(raw["patience"]),
-            )
-        except (KeyError, TypeError, ValueError) as exc:
-            raise ModelError(f"{where}: malformed goal memory ({exc!r})") from exc
+        """Rebuild a memory saved with :meth:`to_json`; errors name ``where`` and the key."""
+        memory = cls()
+        load_fields(memory, raw, where)
+        if memory.patience < 1:
+            raise ModelError(f"{where}.patience: expected a whole number >= 1")
+        for i, view in enumerate(memory.views):
+            if view.place >= memory.places:
+                raise ModelError(f"{where}.views[{i}].place: no such place ({memory.places} known)")
+            if view.failures_since_success > view.failures:
+                raise ModelError(f"{where}.views[{i}]: more failures since success than failures")
         return memory

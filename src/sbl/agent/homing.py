@@ -33,15 +33,16 @@ from __future__ import annotations
 
 import math
 import statistics
-from dataclasses import asdict, dataclass, field
+from collections.abc import Collection
+from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from sbl.agent.goal_sources import PlaceMiss, RememberedPlaces
+from sbl.agent.goal_sources import PlaceMiss, RememberedPlaces, _PlacesState
 from sbl.agent.motion import clear_reading, full_turn, view_distance
 from sbl.agent.parts import AgentContext
-from sbl.agent.state_io import count, scene_from_json, state_object
+from sbl.agent.state_io import INFINITE, SIGNED, Action
 from sbl.errors import ModelError
 from sbl.percepts import Blob, Scene, Sensor
 
@@ -66,6 +67,8 @@ MOST_DRIVE = 2
 PROBE_USES = 3
 #: Probe runs of each action at most, a trial.
 PROBE_RUNS = 2
+#: The stages of a leg, in order.
+_STAGES = ("turn", "align", "sense", "drive")
 
 
 def compass_distance(scene: Scene, view: Scene, x_span: float) -> float:
@@ -85,8 +88,8 @@ def compass_distance(scene: Scene, view: Scene, x_span: float) -> float:
 
 @dataclass
 class _Line:
-    direction: int = 1  # +1: the step ahead; -1: the step back
-    best: float = 0.0
+    direction: int = field(default=1, metadata={"choices": (1, -1)})  # +1: ahead; -1: back
+    best: float = field(default=0.0, metadata=INFINITE)
     moved_since_best: int = 0
     fails: int = 0
     improved: bool = False
@@ -97,43 +100,63 @@ class _Line:
 @dataclass
 class _Homing:
     place: int
-    k: int
+    k: int = field(metadata=SIGNED)
     lines: int = 0
     tries: int = 0
     hits: int = 0
-    ahead: str = ""
-    back: str | None = None
-    plus: str | None = None  # the finest turn the panorama's way, frozen for the trial
-    minus: str | None = None  # and the other way
+    ahead: Action = ""
+    back: Action | None = None
+    plus: Action | None = None  # the finest turn the panorama's way, frozen for the trial
+    minus: Action | None = None  # and the other way
     axis: int | None = None  # the shown goal's panorama index: lines along its headings
     sensor: str | None = None  # the scalar sensor the legs drive by
     legs: list[int] = field(default_factory=list)  # panorama indices of the legs still to go
-    leg_stage: str = "turn"  # turn → align → sense (stepping while clipped) → drive
+    # turn → align → sense (stepping while clipped) → drive
+    leg_stage: str = field(default="turn", metadata={"choices": _STAGES})
     aligns: int = 0
     approach: int = 0
-    drive: int = 0  # steps of the leg's drive (negative: back)
+    drive: int = field(default=0, metadata=SIGNED)  # steps of the leg's drive (negative: back)
     driven: int = 0
     still: int = 0  # legs in a row that drove no step: the legs have converged
     line: _Line | None = None
 
 
-class PanoramaHoming(RememberedPlaces):
+@dataclass(init=False, repr=False, eq=False)
+class _PanoramaState(_PlacesState):
+    _panoramas: dict[int, list[Scene]] = field(
+        default_factory=dict, metadata={"values": {"non_empty": True}}
+    )
+    """By place: the panorama, one full turn of views from the arrival view on."""
+    _ways: dict[int, int] = field(default_factory=dict, metadata={"values": {"choices": (1, -1)}})
+    """By place: the way its panorama turns."""
+    _recording: list[Scene] = field(default_factory=list)
+    """The views of the dwell under way."""
+    _recording_turn: Action | None = None
+    """The turn the dwell under way records with."""
+    _dwell_step: Action | None = None
+    """The last dwell action, whose view comes next."""
+    _arrivals: list[float] = field(default_factory=list, metadata={"most": ARRIVALS_KEPT})
+    """How well the view matched the panorama at past arrivals by homing."""
+    _home: _Homing | None = None
+    """The homing try under way."""
+    _queue: list[Action] = field(default_factory=list)
+    """Actions decided on and still to take."""
+    _given_up: bool = False
+    """Homing was given up in this trial."""
+    _pending: PlaceMiss | None = None
+    """A miss to report at the next check."""
+    _probes: int = 0
+    """Probe runs taken in this trial."""
+
+
+class PanoramaHoming(_PanoramaState, RememberedPlaces):
     """Hidden-goal memory by place, with a panorama per place and homing by legs and lines."""
+
+    EXCLUDED = RememberedPlaces.EXCLUDED | {"_homing": "the source's homing settings: config"}
 
     def __init__(self, config: AgentConfig, rng: np.random.Generator) -> None:
         super().__init__(config, rng)
         self._homing: HomingSettings = self._homing_settings(config)
-        self._panoramas: dict[int, list[Scene]] = {}
-        self._ways: dict[int, int] = {}
-        self._recording: list[Scene] = []
-        self._recording_turn: str | None = None
-        self._dwell_step: str | None = None
-        self._arrivals: list[float] = []
-        self._home: _Homing | None = None
-        self._queue: list[str] = []
-        self._given_up = False
-        self._pending: PlaceMiss | None = None
-        self._probes = 0
 
     @staticmethod
     def _homing_settings(config: AgentConfig) -> HomingSettings:
@@ -593,88 +616,24 @@ class PanoramaHoming(RememberedPlaces):
             return None
         return super().check(context, after)
 
-    # -- state -----------------------------------------------------------------------------
-
-    def state(self) -> dict[str, Any]:
-        """The memory, the panoramas, the arrivals and the homing under way."""
-        home = self._home
-        return super().state() | {
-            "panoramas": {
-                str(place): {"way": self._ways[place], "views": [v.to_json() for v in views]}
-                for place, views in sorted(self._panoramas.items())
-            },
-            "recording": [view.to_json() for view in self._recording],
-            "recording_turn": self._recording_turn,
-            "dwell_step": self._dwell_step,
-            "arrivals": list(self._arrivals),
-            "home": None
-            if home is None
-            else asdict(home) | {"line": None if home.line is None else _line_json(home.line)},
-            "queue": list(self._queue),
-            "given_up": self._given_up,
-            "pending": None if self._pending is None else self._pending.moved,
-            "probes": self._probes,
-        }
-
-    @classmethod
-    def from_state(
-        cls, state: Any, config: AgentConfig, rng: np.random.Generator, *, where: str
-    ) -> PanoramaHoming:
-        """Rebuild a source saved with :meth:`state`."""
-        raw = state_object(state, where)
-        # The memory, dwell counts and target, read by the parent into a source of this class.
-        source = super().from_state(raw, config, rng, where=where)
-        assert isinstance(source, PanoramaHoming)
-        try:
-            for place, entry in state_object(raw["panoramas"], where).items():
-                at = f"{where}.panoramas.{place}"
-                views = entry["views"]
-                if not isinstance(views, list) or not views:
-                    raise ModelError(f"{at}.views: expected a non-empty list of scenes")
-                source._panoramas[int(place)] = [
-                    scene_from_json(v, f"{at}.views[{i}]") for i, v in enumerate(views)
-                ]
-                way = entry["way"]
-                if way not in (1, -1):
-                    raise ModelError(f"{at}.way: expected 1 or -1")
-                source._ways[int(place)] = way
-            source._recording = [
-                scene_from_json(v, f"{where}.recording[{i}]")
-                for i, v in enumerate(raw["recording"])
-            ]
-            source._recording_turn = _name(raw["recording_turn"], f"{where}.recording_turn")
-            source._dwell_step = _name(raw["dwell_step"], f"{where}.dwell_step")
-            arrivals = raw["arrivals"]
-            if not isinstance(arrivals, list) or not all(
-                isinstance(d, int | float) and not isinstance(d, bool) and math.isfinite(d)
-                for d in arrivals
-            ):
-                raise ModelError(f"{where}.arrivals: expected a list of finite numbers")
-            source._arrivals = [float(d) for d in arrivals]
-            home = raw["home"]
-            if home is not None:
-                line = home.get("line")
-                if line is not None:
-                    line = _Line(**(line | {"best": _finite(line["best"])}))
-                source._home = _Homing(**(home | {"line": line}))
-                if source._home.place not in source._panoramas:
-                    raise ModelError(f"{where}.home.place: no panorama of that place")
-            queue = raw["queue"]
-            if not isinstance(queue, list) or not all(isinstance(a, str) for a in queue):
-                raise ModelError(f"{where}.queue: expected a list of action names")
-            source._queue = list(queue)
-            source._given_up = bool(raw["given_up"])
-            pending = raw["pending"]
-            source._pending = None if pending is None else PlaceMiss(moved=bool(pending))
-            source._probes = count(raw["probes"], f"{where}.probes")
-        except KeyError as exc:
-            raise ModelError(f"{where}: {exc.args[0]}: missing") from None
-        except (TypeError, ValueError, AttributeError) as exc:
-            raise ModelError(f"{where}: malformed panorama state ({exc!r})") from None
-        return source
+    def load_state(self, state: Any, *, where: str, actions: Collection[str] | None = None) -> None:
+        """Read the state back; a homing try must be on a place with a panorama."""
+        super().load_state(state, where=where, actions=actions)
+        if set(self._ways) != set(self._panoramas):
+            raise ModelError(f"{where}.ways: expected a way for each panorama's place")
+        if self._home is not None and self._home.place not in self._panoramas:
+            raise ModelError(f"{where}.home.place: no panorama of that place")
 
 
-class ShownPanorama(PanoramaHoming):
+@dataclass(init=False, repr=False, eq=False)
+class _ShownPanoramaState(_PanoramaState):
+    _goal: Scene | None = None
+    """The shown goal of the trial under way."""
+    _trial_actions: int = 0
+    """Actions of the trial so far."""
+
+
+class ShownPanorama(_ShownPanoramaState, PanoramaHoming):
     """The shown goal by homing on the panorama taken where it was last reached.
 
     Until a panorama is known it heads for the shown goal scene (the planner), for
@@ -686,11 +645,11 @@ class ShownPanorama(PanoramaHoming):
     dwells_on_shown_goal = True
     """The runner lets the robot dwell on a reached shown goal (to take the panorama)."""
 
+    EXCLUDED = PanoramaHoming.EXCLUDED | {"_patience": "the shown_patience setting: config"}
+
     def __init__(self, config: AgentConfig, rng: np.random.Generator) -> None:
         super().__init__(config, rng)
-        self._goal: Scene | None = None
         self._patience = config.goal.shown_patience
-        self._trial_actions = 0
 
     @staticmethod
     def _homing_settings(config: AgentConfig) -> HomingSettings:
@@ -729,29 +688,6 @@ class ShownPanorama(PanoramaHoming):
         goal, x_span = self._goal, context.scales.x_span
         return min(range(len(views)), key=lambda i: (compass_distance(goal, views[i], x_span), i))
 
-    def state(self) -> dict[str, Any]:
-        """The panorama source's state, the shown goal and the trial's actions so far."""
-        return super().state() | {
-            "goal": None if self._goal is None else self._goal.to_json(),
-            "trial_actions": self._trial_actions,
-        }
-
-    @classmethod
-    def from_state(
-        cls, state: Any, config: AgentConfig, rng: np.random.Generator, *, where: str
-    ) -> ShownPanorama:
-        """Rebuild a source saved with :meth:`state`."""
-        raw = state_object(state, where)
-        source = super().from_state(raw, config, rng, where=where)
-        assert isinstance(source, ShownPanorama)
-        try:
-            goal = raw["goal"]
-            source._trial_actions = count(raw["trial_actions"], f"{where}.trial_actions")
-        except KeyError as exc:
-            raise ModelError(f"{where}: {exc.args[0]}: missing") from None
-        source._goal = None if goal is None else scene_from_json(goal, f"{where}.goal")
-        return source
-
 
 def _signed(turns: int, period: int) -> int:
     """``turns`` as the short way round a full turn of ``period``: in (-period/2, period/2]."""
@@ -767,19 +703,3 @@ def _looks_larger(scene: Scene, view: Scene) -> bool:
         if isinstance(have, Blob) and isinstance(want := view.get(name), Blob)
     ]
     return bool(ratios) and statistics.fmean(ratios) > 0
-
-
-def _line_json(line: _Line) -> dict[str, Any]:
-    raw = asdict(line)
-    raw["best"] = None if line.best == float("inf") else line.best  # JSON has no infinity
-    return raw
-
-
-def _finite(raw: Any) -> float:
-    return float("inf") if raw is None else float(raw)
-
-
-def _name(raw: Any, where: str) -> str | None:
-    if raw is not None and not isinstance(raw, str):
-        raise ModelError(f"{where}: expected an action name or null")
-    return raw

@@ -17,12 +17,11 @@ from __future__ import annotations
 
 import math
 import statistics
-from collections.abc import Sequence
+from collections.abc import Collection, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
-from sbl.agent.state_io import count, scene_from_json, state_object
-from sbl.errors import ModelError
+from sbl.agent.state_io import Action, load_fields, save_fields
 from sbl.percepts import Blob, Scene, Sensor
 from sbl.planner import FeatureScales
 
@@ -146,9 +145,9 @@ def full_turn(views: Sequence[Scene], scales: FeatureScales) -> int | None:
 class ActionEffect:
     """What one action did to the view at its latest uses (medians: odd views do not count)."""
 
-    shifts: list[float] = field(default_factory=list)
+    shifts: list[float] = field(default_factory=list, metadata={"most": LONG})
     """Sideways moves of the blobs seen before and after, in image widths (signed), latest last."""
-    growths: list[float] = field(default_factory=list)
+    growths: list[float] = field(default_factory=list, metadata={"most": RECENT})
     """Log ratios of the sizes of the blobs in the middle of the image (signed)."""
     samples: int = 0
     """Transitions that changed the scene."""
@@ -200,17 +199,23 @@ class ActionEffect:
         self.samples += 1
 
 
+_PERIODS = {"values": {"least": 1}}
+_CHANGES = {"values": {"values": {"most": RECENT}}}
+
+
 @dataclass
 class ActionRoles:
     """Which actions turn (and which way), which step forward or back, and full turns."""
 
-    effects: dict[str, ActionEffect] = field(default_factory=dict)
-    periods: dict[str, int] = field(default_factory=dict)
-    evidence: dict[str, int] = field(default_factory=dict)
+    effects: dict[Action, ActionEffect] = field(default_factory=dict)
+    periods: dict[Action, int] = field(default_factory=dict, metadata=_PERIODS)
+    evidence: dict[Action, int] = field(default_factory=dict)
     """How many pairs of views a full turn was learned from: a longer run's period wins."""
-    run_action: str | None = None
+    run_action: Action | None = None
     run_views: list[Scene] = field(default_factory=list)
-    sensor_changes: dict[str, dict[str, list[float]]] = field(default_factory=dict)
+    sensor_changes: dict[Action, dict[str, list[float]]] = field(
+        default_factory=dict, metadata=_CHANGES
+    )
     """Per action and scalar sensor, the latest changes of the reading (both readings clear)."""
 
     def observe(
@@ -387,71 +392,17 @@ class ActionRoles:
         return None if period is None else (turn, period)
 
     def to_json(self) -> dict[str, Any]:
-        """The roles as JSON (inside an agent state)."""
-        return {
-            "effects": {
-                a: {"shifts": e.shifts, "growths": e.growths, "samples": e.samples}
-                for a, e in sorted(self.effects.items())
-            },
-            "periods": {a: [p, self.evidence.get(a, 0)] for a, p in sorted(self.periods.items())},
-            "run_action": self.run_action,
-            "run_views": [view.to_json() for view in self.run_views],
-            "sensor_changes": {
-                a: dict(sorted(by_sensor.items()))
-                for a, by_sensor in sorted(self.sensor_changes.items())
-            },
-        }
+        """The roles as JSON (inside an agent state): every field."""
+        return save_fields(self)
 
     @classmethod
-    def from_json(cls, raw: Any, *, where: str) -> ActionRoles:
-        """Rebuild roles saved with :meth:`to_json`; errors name ``where``."""
-        data = state_object(raw, where)
-        effects = state_object(data.get("effects", {}), f"{where}.effects")
+    def from_json(
+        cls, raw: Any, *, where: str, actions: Collection[str] | None = None
+    ) -> ActionRoles:
+        """Rebuild roles saved with :meth:`to_json`, strictly; errors name ``where`` and the key.
+
+        Action names are checked against ``actions`` where they are given.
+        """
         roles = cls()
-        for action, value in effects.items():
-            at = f"{where}.effects.{action}"
-            entry = state_object(value, at)
-            lists = [entry.get("shifts"), entry.get("growths")]
-            if not all(
-                isinstance(xs, list)
-                and len(xs) <= LONG
-                and all(isinstance(v, int | float) and not isinstance(v, bool) for v in xs)
-                for xs in lists
-            ):
-                raise ModelError(f"{at}: expected lists of at most {LONG} numbers")
-            roles.effects[action] = ActionEffect(
-                [float(v) for v in entry["shifts"]],
-                [float(v) for v in entry["growths"]],
-                count(entry.get("samples", 0), f"{at}.samples"),
-            )
-        periods = state_object(data.get("periods", {}), f"{where}.periods")
-        for action, value in periods.items():
-            if not isinstance(value, list) or len(value) != 2:
-                raise ModelError(f"{where}.periods.{action}: expected [period, pairs]")
-            roles.periods[action] = count(value[0], f"{where}.periods.{action}", least=1)
-            roles.evidence[action] = count(value[1], f"{where}.periods.{action}")
-        run_action = data.get("run_action")
-        if run_action is not None and not isinstance(run_action, str):
-            raise ModelError(f"{where}.run_action: expected an action name or null")
-        roles.run_action = run_action
-        views = data.get("run_views", [])
-        if not isinstance(views, list):
-            raise ModelError(f"{where}.run_views: expected a list of scenes")
-        roles.run_views = [
-            scene_from_json(v, f"{where}.run_views[{i}]") for i, v in enumerate(views)
-        ]
-        changes = state_object(data.get("sensor_changes", {}), f"{where}.sensor_changes")
-        for action, by_sensor in changes.items():
-            at = f"{where}.sensor_changes.{action}"
-            for sensor, values in state_object(by_sensor, at).items():
-                if not (
-                    isinstance(values, list)
-                    and len(values) <= RECENT
-                    and all(
-                        isinstance(v, int | float) and not isinstance(v, bool) and math.isfinite(v)
-                        for v in values
-                    )
-                ):
-                    raise ModelError(f"{at}.{sensor}: expected at most {RECENT} finite numbers")
-                roles.sensor_changes.setdefault(action, {})[sensor] = [float(v) for v in values]
+        load_fields(roles, raw, where, actions=actions)
         return roles

@@ -26,6 +26,7 @@ from typing import TYPE_CHECKING, Any, Protocol, TypeVar
 
 import numpy as np
 
+from sbl.agent.state_io import StatefulPart, reset_fields
 from sbl.contracts import ScenePredictor
 from sbl.errors import ConfigError
 from sbl.percepts import Scene
@@ -107,8 +108,17 @@ class AgentContext(Protocol):
         ...
 
 
-class Planner(Protocol):
-    """Chooses the next action towards target scenes from the learned model."""
+class Planner(StatefulPart):
+    """Chooses the next action towards target scenes from the learned model.
+
+    Every hook but :meth:`choose` does nothing by default; a planner writes only what differs.
+    A part's mutable state is the fields of a dataclass its class inherits
+    (:class:`~sbl.agent.state_io.StatefulPart`): saved and restored with no code of its own.
+    """
+
+    def __init__(self, config: AgentConfig, rng: np.random.Generator) -> None:
+        reset_fields(self)
+        self._rng = rng
 
     def begin_trial(self) -> None:
         """A trial starts: no plan yet."""
@@ -118,7 +128,7 @@ class Planner(Protocol):
 
         ``ctx`` is the agent (what the part may read of it), ``info`` the step's ``info``.
         """
-        ...
+        return None
 
     def observe(self, context: AgentContext, action: str, after: Scene) -> None:
         """What came of ``action``: keep the plan if it is on course, else drop it."""
@@ -126,71 +136,81 @@ class Planner(Protocol):
     def drop(self) -> None:
         """Forget the current plan."""
 
-    def state(self) -> dict[str, Any]:
-        """The part's whole state as JSON."""
-        ...
-
 
 class Miss(Protocol):
     """What a goal source reports when a remembered place was reached without the signal."""
 
-    moved: bool
-    """Every remembered place has now failed: the goal has moved."""
+    @property
+    def moved(self) -> bool:
+        """Every remembered place has now failed: the goal has moved."""
+        ...
 
 
-class GoalSource(Protocol):
-    """Says what to head for, learns from the goal signal, and chooses dwell actions."""
+class GoalSource(StatefulPart):
+    """Says what to head for, learns from the goal signal, and chooses dwell actions.
+
+    Every hook does nothing by default (no target: the explorer acts; no steering, no miss,
+    no dwell action of its own); a source writes only what differs.
+    """
+
+    def __init__(self, config: AgentConfig, rng: np.random.Generator) -> None:
+        reset_fields(self)
+        self._rng = rng
 
     def begin_trial(self, goal: Scene | None) -> None:
         """A trial starts; ``goal`` is the shown goal scene, or None for a hidden goal."""
 
     def targets(self, context: AgentContext) -> list[Scene] | None:
-        """The scenes to head for now, or None: nothing known, explore."""
-        ...
+        """The scenes to head for now, or None: nothing known, explore. A query: no change."""
+        return None
 
     def steer(self, context: AgentContext, scene: Scene) -> str | None:
         """An action of the source's own (homing on what it remembers), or None: ask the planner.
 
         Asked first at every step; a source that steers keeps the robot until it returns None.
         """
-        ...
+        return None
 
     def signal(self, context: AgentContext, scene: Scene) -> None:
         """The goal signal came in ``scene``."""
 
     def check(self, context: AgentContext, after: Scene) -> Miss | None:
         """A step without the signal: did heading for a remembered place fail?"""
-        ...
+        return None
 
     def dwell_action(self, context: AgentContext) -> str | None:
         """The action to take while dwelling on the goal, or None to leave it to the explorer."""
-        ...
+        return None
 
     def dwelt(self, action: str, kept_signal: bool) -> None:
         """What came of a dwell action: whether the goal signal stayed on."""
 
-    def state(self) -> dict[str, Any]:
-        """The part's whole state as JSON."""
-        ...
 
+class Explorer(StatefulPart):
+    """Acts where nothing is known, interjects random actions, and notices being stuck.
 
-class Explorer(Protocol):
-    """Acts where nothing is known, interjects random actions, and notices being stuck."""
+    Only :meth:`explore` must be written: by default nothing is interjected, the fallback is
+    :meth:`explore`, bursts and outcomes are ignored and the robot is never stuck.
+    """
+
+    def __init__(self, config: AgentConfig, rng: np.random.Generator) -> None:
+        reset_fields(self)
+        self._rng = rng
 
     def begin_trial(self) -> None:
         """A trial starts."""
 
     def explore(self, context: AgentContext) -> str:
         """An action where there is nothing to head for."""
-        ...
+        raise NotImplementedError(f"{type(self).__name__}.explore")
 
     def interject(self, context: AgentContext) -> str | None:
         """A random action instead of the plan's (a burst, or by chance), or None."""
-        ...
+        return None
 
     def fallback(self, context: AgentContext) -> str:
         """An action where the planner has none."""
-        ...
+        return self.explore(context)
 
     def burst(self, actions: int) -> None:
         """Take ``actions`` random actions next."""
@@ -200,11 +220,7 @@ class Explorer(Protocol):
 
     def progress(self, distance: float) -> bool:
         """The distance to the targets after a step; True when stuck (the plan is then dropped)."""
-        ...
-
-    def state(self) -> dict[str, Any]:
-        """The part's whole state as JSON."""
-        ...
+        return False
 
 
 Part = TypeVar("Part")
@@ -218,17 +234,27 @@ class PartClass(Protocol[Part]):  # type: ignore[misc]
         ...
 
     def from_state(
-        self, state: Any, config: AgentConfig, rng: np.random.Generator, *, where: str
+        self,
+        state: Any,
+        config: AgentConfig,
+        rng: np.random.Generator,
+        *,
+        where: str,
+        actions: Collection[str],
     ) -> Part:
-        """Rebuild the part saved by ``state()``; errors name ``where``."""
+        """Rebuild the part saved by ``state()``, its action names among ``actions``.
+
+        Errors (one :class:`~sbl.errors.ModelError` line) name ``where`` and the key.
+        """
         ...
 
 
 class Registry(Mapping[str, "PartClass[Part]"]):
     """Parts by name. The built-in ones are named by ``module:Class`` and imported when used."""
 
-    def __init__(self, what: str, builtins: Mapping[str, str]) -> None:
+    def __init__(self, what: str, kind: type, builtins: Mapping[str, str]) -> None:
         self._what = what
+        self._kind = kind
         self._entries: dict[str, PartClass[Part] | str] = dict(builtins)
 
     def __getitem__(self, name: str) -> PartClass[Part]:
@@ -261,14 +287,27 @@ class Registry(Mapping[str, "PartClass[Part]"]):
         """Make ``part`` the one called ``name`` (replacing any of that name); return it.
 
         Raises:
-            ConfigError: the name is empty or not printable, or ``part`` has no ``from_state``.
+            ConfigError: the name is empty or not printable, or ``part`` is not a class with
+                every method of its kind (:class:`Planner`, :class:`GoalSource`,
+                :class:`Explorer`: subclass it to have them all).
         """
         if not isinstance(name, str) or not name or not name.isprintable():
             raise ConfigError(f"a {self._what} name must be printable and not empty, got {name!r}")
-        if not callable(part) or not callable(getattr(part, "from_state", None)):
-            raise ConfigError(f"{self._what} {name!r}: expected a class with from_state")
+        problem = self.problem(part)
+        if problem is not None:
+            raise ConfigError(f"{self._what} {name!r}: {problem}")
         self._entries[name] = part
         return part
+
+    def problem(self, part: object) -> str | None:
+        """What keeps ``part`` from being a part of this kind, or None."""
+        kind = self._kind.__name__
+        if not isinstance(part, type):
+            return f"expected a class (a subclass of {kind}), got {type(part).__name__}"
+        for method in _methods(self._kind):
+            if not callable(getattr(part, method, None)):
+                return f"{part.__name__} has no {method}() (subclass {kind} for its defaults)"
+        return None
 
     def unregister(self, name: str) -> None:
         """Forget the part called ``name`` (a test's own, say); a missing name is no error."""
@@ -277,6 +316,7 @@ class Registry(Mapping[str, "PartClass[Part]"]):
 
 PLANNERS: Registry[Planner] = Registry(
     "planner",
+    Planner,
     {
         "search": "sbl.agent.planners:SearchPlanner",
         "regression": "sbl.agent.planners:RegressionPlanner",
@@ -286,6 +326,7 @@ PLANNERS: Registry[Planner] = Registry(
 
 GOAL_SOURCES: Registry[GoalSource] = Registry(
     "goal source",
+    GoalSource,
     {
         "shown": "sbl.agent.goal_sources:ShownGoal",
         "places": "sbl.agent.goal_sources:RememberedPlaces",
@@ -297,9 +338,15 @@ GOAL_SOURCES: Registry[GoalSource] = Registry(
 
 EXPLORERS: Registry[Explorer] = Registry(
     "explorer",
+    Explorer,
     {"random": "sbl.agent.explorers:RandomExplorer", "sweep": "sbl.agent.explorers:SweepExplorer"},
 )
 """The explorers, by name (``AgentConfig.explorer.kind``)."""
+
+
+def _methods(kind: type) -> list[str]:
+    # The public methods of a part's kind, with state() and from_state().
+    return sorted(n for n in dir(kind) if not n.startswith("_") and callable(getattr(kind, n)))
 
 
 def register_planner(name: str, part: PartClass[Planner]) -> PartClass[Planner]:

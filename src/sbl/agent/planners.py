@@ -7,13 +7,13 @@ chooses one action at a time (§IV.C).
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Any
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 
-from sbl.agent.parts import AgentContext, Info, Targets
-from sbl.agent.state_io import scene_from_json, state_object
-from sbl.errors import ModelError
+from sbl.agent.parts import AgentContext, Info, Planner, Targets
+from sbl.agent.state_io import Action
 from sbl.percepts import Scene
 from sbl.planner import goal_distance, plan
 from sbl.planner.regression import regression_action
@@ -24,16 +24,24 @@ if TYPE_CHECKING:
 __all__ = ["RegressionPlanner", "SearchPlanner"]
 
 
-class SearchPlanner:
+@dataclass(init=False, repr=False, eq=False)
+class _SearchState:
+    _plan: list[tuple[Action, Scene]] = field(default_factory=list)
+    """The plan left: actions and the scenes they are expected to bring."""
+
+
+class SearchPlanner(_SearchState, Planner):
     """Best-first search over the scenes the model predicts (:func:`sbl.planner.plan`).
 
     The first ``commit_steps`` actions of a plan are followed, the plan dropped when what came
     is further than ``replan_distance`` from what it expected.
     """
 
+    EXCLUDED = Planner.EXCLUDED | {"_config": "the agent's config: saved with the agent"}
+
     def __init__(self, config: AgentConfig, rng: np.random.Generator) -> None:
+        super().__init__(config, rng)
         self._config = config
-        self._plan: list[tuple[str, Scene]] = []
 
     def begin_trial(self) -> None:
         """No plan yet."""
@@ -74,40 +82,18 @@ class SearchPlanner:
         """Forget the plan."""
         self._plan = []
 
-    def state(self) -> dict[str, Any]:
-        """The plan left: actions and the scenes they are expected to bring."""
-        return {"plan": [[action, scene.to_json()] for action, scene in self._plan]}
 
-    @classmethod
-    def from_state(
-        cls, state: Any, config: AgentConfig, rng: np.random.Generator, *, where: str
-    ) -> SearchPlanner:
-        """Rebuild a planner saved with :meth:`state`."""
-        raw = state_object(state, where)
-        planner = cls(config, rng)
-        steps = raw.get("plan")
-        if not isinstance(steps, list) or not all(
-            isinstance(s, list) and len(s) == 2 and isinstance(s[0], str) for s in steps
-        ):
-            raise ModelError(f"{where}: plan: expected a list of [action, scene] pairs")
-        planner._plan = [
-            (action, scene_from_json(scene, f"{where}.plan[{i}]"))
-            for i, (action, scene) in enumerate(steps)
-        ]
-        return planner
-
-
-class RegressionPlanner:
+class RegressionPlanner(Planner):
     """The paper's goal regression over abstracted rules (:func:`~sbl.planner.regression`).
 
     Greedy and without a plan: one action is chosen at a time, to ``regression_depth``.
     """
 
-    def __init__(self, config: AgentConfig, rng: np.random.Generator) -> None:
-        self._config = config
+    EXCLUDED = SearchPlanner.EXCLUDED
 
-    def begin_trial(self) -> None:
-        """Nothing to reset: there is no plan."""
+    def __init__(self, config: AgentConfig, rng: np.random.Generator) -> None:
+        super().__init__(config, rng)
+        self._config = config
 
     def choose(self, ctx: AgentContext, scene: Scene, targets: Targets, info: Info) -> str | None:
         """The action of the most reliable rule that achieves the largest wanted change."""
@@ -120,21 +106,3 @@ class RegressionPlanner:
             avoid=ctx.idle,
             depth=self._config.planner.regression_depth,
         )
-
-    def observe(self, context: AgentContext, action: str, after: Scene) -> None:
-        """Nothing to follow up: the next action is chosen anew."""
-
-    def drop(self) -> None:
-        """There is no plan to drop."""
-
-    def state(self) -> dict[str, Any]:
-        """No state of its own."""
-        return {}
-
-    @classmethod
-    def from_state(
-        cls, state: Any, config: AgentConfig, rng: np.random.Generator, *, where: str
-    ) -> RegressionPlanner:
-        """Rebuild a planner saved with :meth:`state`."""
-        state_object(state, where)
-        return cls(config, rng)

@@ -211,7 +211,7 @@ def register_part(registry: Registry[Any], entry: str, where: str = "") -> None:
 
     Raises:
         ConfigError: one line starting with ``where``: not ``module:Class``, the module cannot
-            be imported, it has no such class, or that is not a part (no ``from_state``).
+            be imported, it has no such class, or that is not a part of its kind.
     """
     module, _, name = entry.partition(":")
     if not module or not name or ":" in name:
