@@ -210,6 +210,11 @@ def test_no_import_cycle_between_modules_counting_package_inits() -> None:
     assert cycles(RUN_TIME_GRAPH) == []
 
 
+def test_no_import_cycle_even_counting_type_checking_imports() -> None:
+    # A circle that only the type checker walks is still a circle a reader has to untangle.
+    assert cycles(GRAPH) == []
+
+
 def test_the_cycle_check_counts_edges_through_package_inits() -> None:
     through_inits = sum(1 for ts in RUN_TIME_GRAPH.values() for t in ts if t in PACKAGES)
     assert through_inits > 0 and "sbl.arena" in RUN_TIME_GRAPH["sbl.session"]

@@ -12,6 +12,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from sbl.agent import AgentConfig, PlannerSettings, SblAgent
+from sbl.agent.planners import SearchSettings
 from sbl.cli import main
 from sbl.errors import ConfigError, ModelError
 from sbl.planner import PlannerConfig
@@ -32,11 +33,16 @@ def _write(tmp_path: Path, obj: Any, name: str = "state.json") -> Path:
 @pytest.mark.parametrize(
     ("section", "key", "value", "message"),
     [
-        ("planner", "commit_steps", 0, "planner.commit_steps: expected an integer from 1"),
-        ("explorer", "rate", "0.5", "explorer.rate: expected a number in [0, 1]"),
-        ("explorer", "rate", True, "explorer.rate: expected a number in [0, 1]"),
-        ("goal", "tolerance", -1, "goal.tolerance: expected a finite number > 0"),
-        ("explorer", "run", 2.5, "explorer.run: expected an integer"),
+        (
+            "planner.search",
+            "commit_steps",
+            0,
+            "planner.search.commit_steps: expected an integer from 1",
+        ),
+        ("explorer.random", "rate", "0.5", "explorer.random.rate: expected a number in [0, 1]"),
+        ("explorer.random", "rate", True, "explorer.random.rate: expected a number in [0, 1]"),
+        ("goal.places", "tolerance", -1, "goal.places.tolerance: expected a finite number > 0"),
+        ("explorer.random", "run", 2.5, "explorer.random.run: expected an integer"),
         ("planner", "kind", "astar", "planner.kind: unknown planner 'astar' (known: regression"),
         ("goal", "hidden", "nowhere", "goal.hidden: unknown goal source 'nowhere'"),
         (
@@ -46,19 +52,29 @@ def _write(tmp_path: Path, obj: Any, name: str = "state.json") -> Path:
             "explorer.kind: unknown explorer 'spiral' (known: random, sweep)",
         ),
         ("planner", "bogus", 1, "unknown setting 'bogus' in planner"),
-        (None, "bogus", 1, "unknown setting 'bogus'"),
+        ("planner.search", "bogus", 1, "unknown setting 'bogus' in planner.search"),
+        ("", "bogus", 1, "unknown setting 'bogus'"),
+        ("goal", "places", None, "setting 'places' in goal: missing"),
+        ("planner.search", "max_depth", None, "setting 'max_depth' in planner.search: missing"),
+        ("goal", "search_burst", None, "setting 'search_burst' in goal: missing"),
     ],
 )
 def test_bad_agent_settings_in_a_state_name_the_file_and_the_key(
     tmp_path: Path,
     state: dict[str, Any],
-    section: str | None,
+    section: str,
     key: str,
     value: Any,
     message: str,
 ) -> None:
     broken = json.loads(json.dumps(state))
-    (broken["config"] if section is None else broken["config"][section])[key] = value
+    inner = broken["config"]
+    for name in filter(None, section.split(".")):
+        inner = inner[name]
+    if value is None:
+        del inner[key]  # a setting left out: refused, the saved agent would act otherwise
+    else:
+        inner[key] = value
     path = _write(tmp_path, broken)
     with pytest.raises(ModelError, match=rf"{path}: config: ") as info:
         SblAgent.load(path)
@@ -106,10 +122,14 @@ def test_state_files_that_are_not_what_they_claim(tmp_path: Path) -> None:
 
 
 def test_the_parameters_are_checked_in_python_too() -> None:
-    with pytest.raises(ConfigError, match=r"planner\.commit_steps"):
-        PlannerSettings(commit_steps=0)
-    with pytest.raises(ConfigError, match=r"planner\.replan_distance"):
-        PlannerSettings(replan_distance=math.nan)
+    with pytest.raises(ConfigError, match=r"planner\.search\.commit_steps"):
+        SearchSettings(commit_steps=0)
+    with pytest.raises(ConfigError, match=r"planner\.search\.replan_distance"):
+        SearchSettings(replan_distance=math.nan)
+    with pytest.raises(ConfigError, match=r"planner\.search: expected a SearchSettings"):
+        PlannerSettings(parts={"search": PlannerConfig()})
+    with pytest.raises(ConfigError, match=r"planner: unknown planner 'astar'"):
+        PlannerSettings(parts={"astar": PlannerConfig()})
     with pytest.raises(ConfigError, match=r"agent config\.planner: expected a PlannerSettings"):
         AgentConfig(planner=PlannerConfig())  # type: ignore[arg-type]
     with pytest.raises(ConfigError, match="expansions"):
@@ -161,13 +181,13 @@ def test_sbl_run_with_a_bad_state_exits_2_with_one_line(
     tmp_path: Path, state: dict[str, Any], capsys: pytest.CaptureFixture[str]
 ) -> None:
     broken = json.loads(json.dumps(state))
-    broken["config"]["planner"]["commit_steps"] = 0
+    broken["config"]["planner"]["search"]["commit_steps"] = 0
     path = _write(tmp_path, broken)
     with pytest.raises(SystemExit) as info:
         main(["run", "--model-in", str(path), "--out", str(tmp_path / "out")])
     assert info.value.code == 2
     err = capsys.readouterr().err.strip().splitlines()
-    assert len(err) == 1 and "planner.commit_steps" in err[0] and str(path) in err[0]
+    assert len(err) == 1 and "planner.search.commit_steps" in err[0] and str(path) in err[0]
     assert not (tmp_path / "out").exists()
 
 

@@ -17,7 +17,6 @@ from sbl.agent import (
     EXPLORERS,
     GOAL_SOURCES,
     PLANNERS,
-    AgentConfig,
     AgentContext,
     SblAgent,
     build_agent,
@@ -26,7 +25,7 @@ from sbl.agent import (
     with_overrides,
 )
 from sbl.agent.explorers import SweepExplorer, _SweepState
-from sbl.agent.goal_sources import RememberedPlaces
+from sbl.agent.goal_sources import PlacesSettings, RememberedPlaces
 from sbl.agent.motion import ActionRoles
 from sbl.agent.parts import Info, Planner, Registry, Targets
 from sbl.arena import ArenaConfig, ArenaEnv
@@ -46,7 +45,7 @@ def cell(k: int) -> Scene:
 
 def corridor_learner() -> SblAgent:
     """An agent whose model learned the corridor: forward goes one cell on, backward one back."""
-    agent = build_agent(ACTIONS, seed=0, explorer={"rate": 0.0})
+    agent = build_agent(ACTIONS, seed=0, explorer={"random": {"rate": 0.0}})
     agent.begin_trial(cell(0), {}, cell(3))
     for k in range(3):
         for before, action, after in [(k, "forward", k + 1), (k + 1, "backward", k)] * 3:
@@ -61,7 +60,7 @@ def corridor_learner() -> SblAgent:
 @pytest.mark.parametrize("name", sorted(PLANNERS))
 def test_every_planner_heads_the_known_way_on_a_hand_built_model(name: str) -> None:
     agent = corridor_learner()
-    planner = PLANNERS[name](agent.config, np.random.default_rng(0))
+    planner = PLANNERS[name](PLANNERS[name].Settings(), np.random.default_rng(0))
     planner.begin_trial()
     assert planner.choose(agent, cell(1), [cell(3)], {}) == "forward"
     planner.drop()
@@ -72,7 +71,7 @@ def test_every_planner_heads_the_known_way_on_a_hand_built_model(name: str) -> N
 def test_every_planner_offers_nothing_without_rules(name: str) -> None:
     agent = build_agent(ACTIONS, seed=0)
     agent.begin_trial(cell(0), {}, cell(3))
-    planner = PLANNERS[name](agent.config, np.random.default_rng(0))
+    planner = PLANNERS[name](PLANNERS[name].Settings(), np.random.default_rng(0))
     planner.begin_trial()
     assert planner.choose(agent, cell(1), [cell(3)], {}) is None
 
@@ -81,7 +80,7 @@ def test_every_planner_offers_nothing_without_rules(name: str) -> None:
 def test_every_planner_is_deterministic_for_a_seed(name: str) -> None:
     def choices(seed: int) -> list[str | None]:
         agent = corridor_learner()
-        planner = PLANNERS[name](agent.config, np.random.default_rng(seed))
+        planner = PLANNERS[name](PLANNERS[name].Settings(), np.random.default_rng(seed))
         planner.begin_trial()
         out = []
         for k in (0, 1, 2, 3, 2, 1):
@@ -119,7 +118,7 @@ def test_a_planner_registered_by_a_test_runs_a_trial(forward_planner: str) -> No
         seed=0,
         preset="arena",
         planner={"kind": forward_planner},
-        explorer={"rate": 0.0},
+        explorer={"sweep": {"rate": 0.0}},
         goal={"visible": "shown"},  # the planner alone heads for the shown goal
     )
     result = run_trial(env, agent, max_actions=8, visible=True, seed=0)
@@ -132,26 +131,100 @@ def test_a_planner_registered_by_a_test_runs_a_trial(forward_planner: str) -> No
     assert copy.parts["planner"].calls == agent.parts["planner"].calls > 0
 
 
+@dataclass(frozen=True, slots=True)
+class StrideSettings:
+    """The settings of this test's own planner."""
+
+    stride: int = 1
+
+
+class Striding(Planner):
+    """A planner of this test's own that brings its own settings: ``stride`` forwards a choice."""
+
+    Settings = StrideSettings
+
+    def __init__(self, settings: StrideSettings, rng: np.random.Generator) -> None:
+        super().__init__(settings, rng)
+        self._settings = settings
+
+    def choose(self, ctx: AgentContext, scene: Scene, targets: Targets, info: Info) -> str | None:
+        return "forward" if self._settings.stride > 0 else None
+
+
+def test_a_part_registered_from_python_brings_its_settings() -> None:
+    from sbl.cli.agent_settings import agent_overrides, setting_keys
+
+    register_planner("test-striding", Striding)
+    try:
+        assert "planner.test-striding.stride" in setting_keys()
+        overrides = agent_overrides(
+            build_agent(ACTIONS, seed=0).config,
+            sets=["planner.kind=test-striding", "planner.test-striding.stride=3"],
+        )
+        agent = build_agent(ACTIONS, seed=0, **_sections(overrides))
+        planner = agent.parts["planner"]
+        assert isinstance(planner, Striding)
+        assert planner._settings == StrideSettings(stride=3)  # its own settings, and only them
+        copy = SblAgent.from_json(json.loads(json.dumps(agent.to_json())))
+        assert copy.config == agent.config
+        assert copy.to_json()["config"]["planner"]["test-striding"] == {"stride": 3}
+        with pytest.raises(ConfigError, match=r"did you mean planner\.test-striding\.stride"):
+            agent_overrides(agent.config, sets=["planner.test-striding.strides=2"])
+    finally:
+        PLANNERS.unregister("test-striding")
+
+
+def _sections(overrides: Mapping[str, Any]) -> dict[str, Any]:
+    # Dotted keys as build_agent's overrides by section: {"planner": {"kind": ...}}.
+    nested: dict[str, Any] = {}
+    for key, value in overrides.items():
+        *heads, last = key.split(".")
+        inner = nested
+        for head in heads:
+            inner = inner.setdefault(head, {})
+        inner[last] = value
+    return nested
+
+
+def test_registering_checks_the_class_against_its_kind() -> None:
+    class NoChoice:
+        Settings = StrideSettings
+
+    with pytest.raises(ConfigError, match=r"planner 'x': NoChoice has no begin_trial\(\)"):
+        register_planner("x", NoChoice)  # type: ignore[arg-type]
+    with pytest.raises(ConfigError, match="expected a class"):
+        register_planner("x", Striding(StrideSettings(), np.random.default_rng(0)))  # type: ignore[arg-type]
+
+    class Unset(Striding):
+        Settings = int
+
+    with pytest.raises(ConfigError, match=r"Unset\.Settings: expected a dataclass"):
+        register_planner("x", Unset)
+    assert "x" not in PLANNERS
+
+
 def test_unknown_part_names_are_one_line_config_errors() -> None:
     with pytest.raises(ConfigError, match=r"planner.kind: unknown planner 'astar' \(known: "):
         build_agent(ACTIONS, seed=0, planner={"kind": "astar"})
     with pytest.raises(ConfigError, match="unknown setting 'depth'"):
-        build_agent(ACTIONS, seed=0, planner={"depth": 2})
+        build_agent(ACTIONS, seed=0, planner={"depth": 2})  # the regression planner's own
+    assert build_agent(ACTIONS, seed=0, planner={"regression": {"depth": 2}})
     with pytest.raises(ConfigError, match="unknown agent preset 'maze'"):
         build_agent(ACTIONS, seed=0, preset="maze")
-    with pytest.raises(ConfigError, match=r"explorer\.run: expected an integer from 1"):
-        build_agent(ACTIONS, seed=0, explorer={"run": 0})
+    with pytest.raises(ConfigError, match=r"explorer\.random\.run: expected an integer from 1"):
+        build_agent(ACTIONS, seed=0, explorer={"random": {"run": 0}})
 
 
 def test_build_agent_presets_and_overrides() -> None:
     arena = build_agent(ACTIONS, seed=0, preset="arena")
     general = build_agent(ACTIONS, seed=0)
-    assert arena.config.explorer.run == 8 and general.config.explorer.run == 1
-    assert arena.config.planner.search.gain_counts_steps
-    assert not general.config.planner.search.gain_counts_steps
+    assert arena.config.explorer.of("sweep").run == 8
+    assert general.config.explorer.of("random").run == 1
+    assert arena.config.planner.of("search").gain_counts_steps
+    assert not general.config.planner.of("search").gain_counts_steps
     deep = build_agent(ACTIONS, seed=0, preset="arena", planner={"search": {"expansions": 7}})
-    assert deep.config.planner.search.expansions == 7
-    assert deep.config.planner.search.step_cost == arena.config.planner.search.step_cost
+    assert deep.config.planner.of("search").expansions == 7
+    assert deep.config.planner.of("search").step_cost == arena.config.planner.of("search").step_cost
     dotted = with_overrides(arena.config, {"planner.search.expansions": 7})
     assert dotted == deep.config
 
@@ -188,8 +261,7 @@ class Context:
 
 
 def places(**goal: Any) -> RememberedPlaces:
-    config = with_overrides(AgentConfig(), {f"goal.{k}": v for k, v in goal.items()})
-    return RememberedPlaces(config, np.random.default_rng(0))
+    return RememberedPlaces(PlacesSettings(**goal), np.random.default_rng(0))
 
 
 def test_the_signal_opens_a_place_and_its_view_becomes_the_target() -> None:
@@ -248,7 +320,7 @@ def test_the_goal_moved_when_every_place_has_failed() -> None:
 def test_every_goal_source_steers_only_with_something_to_home_on(kind: str) -> None:
     # The agent asks steer first at every step; with nothing remembered, no source steers but
     # to learn what its actions do (a few runs of each, where the source homes on a shown goal).
-    source: Any = GOAL_SOURCES[kind](AgentConfig(), np.random.default_rng(0))
+    source: Any = GOAL_SOURCES[kind](GOAL_SOURCES[kind].Settings(), np.random.default_rng(0))
     source.begin_trial(None if kind != "shown-panorama" else cell(4))
     context = Context()
     probes = [source.steer(context, cell(0)) for _ in range(3 * 2 * len(context.actions))]
@@ -279,7 +351,8 @@ def test_each_part_round_trips_through_json(role: str, kind: str) -> None:
         role
     ]  # type: ignore[assignment]
     agent = corridor_learner()
-    part: Any = registry[kind](agent.config, np.random.default_rng(3))
+    settings = registry[kind].Settings()
+    part: Any = registry[kind](settings, np.random.default_rng(3))
     # Give the part some state of its own first.
     if role == "planner":
         part.begin_trial()
@@ -295,7 +368,7 @@ def test_each_part_round_trips_through_json(role: str, kind: str) -> None:
         part.progress(1.0)
     saved = json.loads(json.dumps(part.state()))
     again = registry[kind].from_state(
-        saved, agent.config, np.random.default_rng(3), where="test", actions=ACTIONS
+        saved, settings, np.random.default_rng(3), where="test", actions=ACTIONS
     )
     assert again.state() == part.state()
     # The copy, not only its JSON: every field of the part's state came back as it was.
@@ -343,7 +416,8 @@ def test_an_attribute_outside_the_state_dataclass_is_refused_when_saving() -> No
 def test_the_explorer_resumes_its_run_exactly() -> None:
     # The case that failed at 3a9120d: one exploring action, a copy, six more each.
     env = ArenaEnv()
-    agent = build_agent(env.action_names, seed=0, preset="arena", explorer={"kind": "random"})
+    explorer = {"kind": "random", "random": {"run": 8}}
+    agent = build_agent(env.action_names, seed=0, preset="arena", explorer=explorer)
     _, info = env.reset(seed=0)
     scene = info["scene"]
     agent.begin_trial(scene, info, None)

@@ -154,8 +154,8 @@ def test_bad_state_files_are_model_errors_naming_the_file(tmp_path: Path) -> Non
         ("config", {**raw["config"], "extra": 1}, "config: unknown setting 'extra'"),
         (
             "config",
-            {**raw["config"], "explorer": {"rate": None}},
-            "config: explorer.rate: expected a number",
+            {**raw["config"], "explorer": {"kind": "random", "random": {"rate": None}}},
+            "config: setting 'persistence' in explorer.random: missing",
         ),
         (
             "parts",
@@ -198,8 +198,8 @@ def cell(k: int) -> Scene:
 def corridor_agent(**config: Any) -> tuple[SblAgent, Learner]:
     """An agent that walked the corridor and got the goal signal on entering cell 4.
 
-    ``config`` overrides settings by path (``explorer__rate`` for ``explorer.rate``). Returns
-    the agent and a bare learner fed the same transitions.
+    ``config`` overrides settings by path (``explorer__random__rate`` for
+    ``explorer.random.rate``). Returns the agent and a bare learner fed the same transitions.
     """
     overrides = {key.replace("__", "."): value for key, value in config.items()}
     agent = SblAgent(ACTIONS, seed=1, config=with_overrides(AgentConfig(), overrides))
@@ -231,7 +231,7 @@ def arrive_without_signal(agent: SblAgent, twin: Learner | None = None) -> None:
 
 
 def test_reaching_the_goal_scene_without_the_signal_means_the_goal_moved() -> None:
-    agent, twin = corridor_agent(explorer__rate=0.0)
+    agent, twin = corridor_agent(explorer__random__rate=0.0)
     assert agent.learner.rules
     agent.begin_trial(cell(0), {}, None)
     for k in range(3):
@@ -259,7 +259,7 @@ def test_reaching_the_goal_scene_without_the_signal_means_the_goal_moved() -> No
     expected: list[str] = []
     while len(expected) < 12:
         action = ACTIONS[int(rng.integers(len(ACTIONS)))]
-        expected += [action] * int(rng.integers(1, agent.config.explorer.run + 1))
+        expected += [action] * int(rng.integers(1, agent.config.explorer.of("random").run + 1))
     expected = expected[:12]
     planned, random = agent.counters.planned, agent.counters.random
     chosen = [agent.act(cell(4), {}) for _ in range(12)]
@@ -297,7 +297,7 @@ def test_the_signal_at_a_known_place_is_a_success_for_it() -> None:
 
 
 def test_heading_for_a_place_too_long_counts_as_a_failure() -> None:
-    agent, _ = corridor_agent(goal__give_up_after=3)
+    agent, _ = corridor_agent(goal__places__give_up_after=3)
     agent.begin_trial(cell(0), {}, None)
     agent.act(cell(0), {})  # picks place 0 as the target
     wandering = [(0, "forward", 1), (1, "backward", 0)] * 3

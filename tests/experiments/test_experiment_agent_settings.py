@@ -45,11 +45,13 @@ def test_settings_reach_the_sbl_agent_and_key_its_runs(
         "progress": False,
         "params": TINY,
     }
-    settings = {"explorer.rate": 0.5, "goal.homing.lines": 3}
+    settings = {"explorer.sweep.rate": 0.5, "goal.panorama.lines": 3}
     first = run_experiment(experiment, agent_settings=settings, **kwargs)
     assert first.ran == 2 * len(experiment.configs)
-    assert built and all(c.explorer.rate == 0.5 and c.goal.homing.lines == 3 for c in built)
-    assert all(c.explorer.run == 8 for c in built)  # over the arena preset
+    assert built and all(
+        c.explorer.of("sweep").rate == 0.5 and c.goal.of("panorama").lines == 3 for c in built
+    )
+    assert all(c.explorer.of("sweep").run == 8 for c in built)  # over the arena preset
     config = experiment.configs[0]
     sbl_part = json.loads(
         (tmp_path / "fig6a" / "runs" / config / "sbl" / "seed-0.json").read_text()
@@ -60,9 +62,11 @@ def test_settings_reach_the_sbl_agent_and_key_its_runs(
     # The same settings reuse every run; other settings redo the SBL agent's runs only.
     built.clear()
     assert run_experiment(experiment, agent_settings=settings, **kwargs).ran == 0
-    again = run_experiment(experiment, agent_settings={"explorer.rate": 0.25}, **kwargs)
+    again = run_experiment(experiment, agent_settings={"explorer.sweep.rate": 0.25}, **kwargs)
     assert (again.ran, again.reused) == (len(experiment.configs), len(experiment.configs))
-    assert built and all(c.explorer.rate == 0.25 and c.goal.homing.lines == 6 for c in built)
+    assert built and all(
+        c.explorer.of("sweep").rate == 0.25 and c.goal.of("panorama").lines == 6 for c in built
+    )
 
 
 def test_settings_without_the_sbl_agent_are_refused(tmp_path: Path) -> None:
@@ -74,7 +78,7 @@ def test_settings_without_the_sbl_agent_are_refused(tmp_path: Path) -> None:
             agents=("random",),
             progress=False,
             params=TINY,
-            agent_settings={"explorer.rate": 0.5},
+            agent_settings={"explorer.sweep.rate": 0.5},
         )
     assert not (tmp_path / "fig6a").exists()
 
@@ -83,12 +87,15 @@ def test_settings_without_the_sbl_agent_are_refused(tmp_path: Path) -> None:
     ("args", "expected"),
     [
         (
-            ["--set", "explorer.rat=0.5"],
-            "--set explorer.rat=0.5: unknown agent setting "
-            "'explorer.rat'; did you mean explorer.rate?",
+            ["--set", "explorer.sweep.rat=0.5"],
+            "--set explorer.sweep.rat=0.5: unknown agent setting "
+            "'explorer.sweep.rat'; did you mean explorer.sweep.rate?",
         ),
-        (["--set", "explorer.rate=2"], "--set explorer.rate=2: explorer.rate: expected a number"),
-        (["--agents", "random", "--set", "explorer.rate=0.5"], "it runs only random"),
+        (
+            ["--set", "explorer.sweep.rate=2"],
+            "--set explorer.sweep.rate=2: explorer.sweep.rate: expected a number",
+        ),
+        (["--agents", "random", "--set", "explorer.sweep.rate=0.5"], "it runs only random"),
     ],
 )
 def test_the_command_refuses_in_one_line(
@@ -113,20 +120,28 @@ def test_the_command_reads_an_agent_config(tmp_path: Path, monkeypatch: pytest.M
 
     monkeypatch.setattr("sbl.cli.experiment_cmd.run_experiment", fake)
     file = tmp_path / "agent.toml"
-    file.write_text("[explorer]\nrate = 0.2\n[planner.search]\nexpansions = 30\n")
+    file.write_text("[explorer.sweep]\nrate = 0.2\n[planner.search]\nexpansions = 30\n")
     with pytest.raises(SystemExit):
         main(
             [
                 *("experiment", "fig6a", "--agent-config", str(file)),
-                *("--set", "explorer.rate=0.1", "--out", str(tmp_path / "out"), "--no-progress"),
+                *(
+                    "--set",
+                    "explorer.sweep.rate=0.1",
+                    "--out",
+                    str(tmp_path / "out"),
+                    "--no-progress",
+                ),
             ]
         )
-    assert handed == {"explorer.rate": 0.1, "planner.search.expansions": 30}
+    assert handed == {"explorer.sweep.rate": 0.1, "planner.search.expansions": 30}
 
 
 def test_all_refuses_settings_no_experiment_uses(tmp_path: Path) -> None:
     from sbl.experiments.report import run_all
 
     with pytest.raises(ConfigError, match="no experiment runs it with these --agents"):
-        run_all(seeds=1, out=tmp_path, agents=("random",), agent_settings={"explorer.rate": 0.5})
+        run_all(
+            seeds=1, out=tmp_path, agents=("random",), agent_settings={"explorer.sweep.rate": 0.5}
+        )
     assert not any(tmp_path.iterdir())

@@ -96,10 +96,10 @@ def _saved_config(tmp_path: Path, *source: str) -> dict[str, Any]:
 def test_planner_with_an_adopted_model_is_honoured_with_the_arena_preset(tmp_path: Path) -> None:
     main(["run", "--trials", "1", "--max-actions", "20", "--out", str(tmp_path / "first")])
     config = _saved_config(tmp_path, "--model-in", str(tmp_path / "first" / "model.json"))
-    assert config["explorer"]["run"] == 8  # the arena's preset, not the general one
+    assert config["explorer"]["sweep"]["run"] == 8  # the arena's preset, not the general one
 
 
 def test_planner_with_env_is_honoured(tmp_path: Path) -> None:
     pytest.importorskip("minigrid")
     config = _saved_config(tmp_path, "--env", "MiniGrid-Empty-5x5-v0")
-    assert config["explorer"]["run"] == 1  # the general preset
+    assert config["explorer"]["random"]["run"] == 1  # the general preset

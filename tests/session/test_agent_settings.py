@@ -57,41 +57,47 @@ def test_set_reaches_the_saved_agent(tmp_path: Path) -> None:
     config = _saved_config(
         tmp_path,
         "--set",
-        "explorer.rate=0.5",
+        "explorer.sweep.rate=0.5",
         "--set",
-        "goal.shown_homing.patience=2",
+        "goal.shown-panorama.patience=2",
         "--set",
         "planner.search.expansions=40",
         "--set",
         "planner.kind=regression",  # a bare word is a string
     )
-    assert config["explorer"]["rate"] == 0.5
-    assert config["goal"]["shown_homing"]["patience"] == 2
+    assert config["explorer"]["sweep"]["rate"] == 0.5
+    assert config["goal"]["shown-panorama"]["patience"] == 2
     assert config["planner"]["search"]["expansions"] == 40
     assert config["planner"]["kind"] == "regression"
-    assert config["explorer"]["run"] == 8  # the rest is the arena preset's
+    assert config["explorer"]["sweep"]["run"] == 8  # the rest is the arena preset's
 
 
 def test_agent_config_file_then_planner_then_set(tmp_path: Path) -> None:
     file = tmp_path / "agent.toml"
     file.write_text(
-        '[planner]\nkind = "regression"\n[explorer]\nlane = 12\nrate = 0.2\n'
-        "[goal.homing]\nlines = 4\n",
+        '[planner]\nkind = "regression"\n[explorer.sweep]\nlane = 12\nrate = 0.2\n'
+        "[goal.panorama]\nlines = 4\n",
         encoding="utf-8",
     )
     config = _saved_config(
-        tmp_path, "--agent-config", str(file), "--planner", "search", "--set", "explorer.rate=0.3"
+        tmp_path,
+        "--agent-config",
+        str(file),
+        "--planner",
+        "search",
+        "--set",
+        "explorer.sweep.rate=0.3",
     )
-    assert config["goal"]["homing"]["lines"] == 4
-    assert config["explorer"]["lane"] == 12
-    assert config["explorer"]["rate"] == 0.3  # --set after the file
+    assert config["goal"]["panorama"]["lines"] == 4
+    assert config["explorer"]["sweep"]["lane"] == 12
+    assert config["explorer"]["sweep"]["rate"] == 0.3  # --set after the file
     assert config["planner"]["kind"] == "search"  # --planner after the file
 
 
 def test_agent_config_json(tmp_path: Path) -> None:
     file = tmp_path / "agent.json"
-    file.write_text(json.dumps({"goal": {"shown_homing": {"tries": 7}}}), encoding="utf-8")
-    assert agent_overrides(preset("arena"), file=file) == {"goal.shown_homing.tries": 7}
+    file.write_text(json.dumps({"goal": {"shown-panorama": {"tries": 7}}}), encoding="utf-8")
+    assert agent_overrides(preset("arena"), file=file) == {"goal.shown-panorama.tries": 7}
 
 
 @pytest.mark.parametrize(
@@ -100,11 +106,11 @@ def test_agent_config_json(tmp_path: Path) -> None:
         (
             ["--set", "explorer.lanes=3"],
             "--set explorer.lanes=3: unknown agent setting "
-            "'explorer.lanes'; did you mean explorer.lane?",
+            "'explorer.lanes'; did you mean explorer.sweep.lane?",
         ),
         (
             ["--set", "patience=2"],
-            "did you mean goal.homing.patience or goal.shown_homing.patience?",
+            "did you mean goal.panorama.patience or goal.shown-panorama.patience?",
         ),
         (
             ["--set", "planner.kind=regresion"],
@@ -112,12 +118,12 @@ def test_agent_config_json(tmp_path: Path) -> None:
             "'regresion' for planner.kind; did you mean regression?",
         ),
         (
-            ["--set", "goal.homing.lines=0"],
-            "--set goal.homing.lines=0: goal.homing.lines: expected an integer from 1",
+            ["--set", "goal.panorama.lines=0"],
+            "--set goal.panorama.lines=0: goal.panorama.lines: expected an integer from 1",
         ),
-        (["--set", "goal.homing.legs=yes"], "goal.homing.legs: expected true or false"),
-        (["--set", "explorer.rate"], "--set explorer.rate: expected KEY=VALUE"),
-        (["--set", "explorer.rate=[0.1,"], "is not a TOML value"),
+        (["--set", "goal.panorama.legs=yes"], "goal.panorama.legs: expected true or false"),
+        (["--set", "explorer.sweep.rate"], "--set explorer.sweep.rate: expected KEY=VALUE"),
+        (["--set", "explorer.sweep.rate=[0.1,"], "is not a TOML value"),
         (["--set", "goal=3"], "--set goal=3: goal: is a table of settings"),
     ],
 )
@@ -134,13 +140,13 @@ def test_a_bad_file_key_names_the_file_and_the_key(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
     file = tmp_path / "agent.toml"
-    file.write_text("[goal.homing]\nline = 4\n", encoding="utf-8")
+    file.write_text("[goal.panorama]\nline = 4\n", encoding="utf-8")
     line = _refused(["run", "--agent-config", str(file)], capsys)
-    assert f"--agent-config {file}: unknown agent setting 'goal.homing.line'" in line
-    assert "did you mean goal.homing.lines?" in line
-    file.write_text("[explorer]\nrate = 2\n", encoding="utf-8")
+    assert f"--agent-config {file}: unknown agent setting 'goal.panorama.line'" in line
+    assert "did you mean goal.panorama.lines?" in line
+    file.write_text("[explorer.sweep]\nrate = 2\n", encoding="utf-8")
     line = _refused(["run", "--agent-config", str(file)], capsys)
-    assert line.startswith(f"sbl: error: --agent-config {file}: explorer.rate: expected")
+    assert line.startswith(f"sbl: error: --agent-config {file}: explorer.sweep.rate: expected")
     file.write_text("[explorer\n", encoding="utf-8")
     assert "not valid TOML" in _refused(["run", "--agent-config", str(file)], capsys)
     other = tmp_path / "agent.yaml"
@@ -174,13 +180,13 @@ def test_set_with_a_saved_agent_is_refused(
             "--model-in",
             str(state),
             "--set",
-            "explorer.rate=0.5",
+            "explorer.sweep.rate=0.5",
             "--out",
             str(tmp_path / "b"),
         ],
         capsys,
     )
-    assert "saved agent" in line and "explorer.rate" in line
+    assert "saved agent" in line and "explorer.sweep.rate" in line
 
 
 @pytest.mark.parametrize("args", [[], ["--env", "MiniGrid-Empty-5x5-v0"]])
@@ -188,11 +194,19 @@ def test_printed_config_reads_back_to_the_same_config(
     args: list[str], tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
     name = "general" if args else "arena"
-    sets = ["--set", "explorer.rate=0.5", "--set", "goal.homing.lines=3", "--planner", "regression"]
+    sets = [
+        "--set",
+        "explorer.sweep.rate=0.5",
+        "--set",
+        "goal.panorama.lines=3",
+        "--planner",
+        "regression",
+    ]
     text = _printed([*args, *sets], capsys)
     tomllib.loads(text)  # valid TOML
     expected = with_overrides(
-        preset(name), {"explorer.rate": 0.5, "goal.homing.lines": 3, "planner.kind": "regression"}
+        preset(name),
+        {"explorer.sweep.rate": 0.5, "goal.panorama.lines": 3, "planner.kind": "regression"},
     )
     assert text == agent_config_toml(expected, name)
     file = tmp_path / "printed.toml"

@@ -12,14 +12,14 @@ from __future__ import annotations
 import sys
 import warnings
 from collections.abc import Callable, Collection, Mapping, Sequence
-from dataclasses import asdict, dataclass
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from sbl.agent.config import ARENA_AGENT, GENERAL_AGENT, AgentConfig
-from sbl.agent.config_io import config_from_json
+from sbl.agent.config_io import config_from_json, config_to_json
 from sbl.agent.goals import GoalMemory
 from sbl.agent.motion import ActionRoles
 from sbl.agent.parts import (
@@ -120,18 +120,10 @@ class SblAgent:
         self.counters = _Counters()
         self._predictor = predictor
         self._rngs = _streams(seed)
-        self._planner: Planner = PLANNERS.get_part(self.config.planner.kind)(
-            self.config, self._rngs["planner"]
-        )
-        self._visible: GoalSource = GOAL_SOURCES.get_part(self.config.goal.visible)(
-            self.config, self._rngs["visible_goal"]
-        )
-        self._hidden: GoalSource = GOAL_SOURCES.get_part(self.config.goal.hidden)(
-            self.config, self._rngs["hidden_goal"]
-        )
-        self._explorer: Explorer = EXPLORERS.get_part(self.config.explorer.kind)(
-            self.config, self._rngs["explorer"]
-        )
+        self._planner: Planner = self._built("planner")
+        self._visible: GoalSource = self._built("visible_goal")
+        self._hidden: GoalSource = self._built("hidden_goal")
+        self._explorer: Explorer = self._built("explorer")
         self._source: GoalSource = self._hidden
         self._idle: set[str] = set()
         self._roles = ActionRoles()
@@ -139,6 +131,22 @@ class SblAgent:
         self.decision = ""
         """How the last action was chosen: homing, plan, explore, random (or dwell)."""
         self._controllable_cache: tuple[tuple[int, int], set[str]] = ((0, -1), set())
+
+    def _kind(self, role: str) -> tuple[Registry[Any], str, Any]:
+        # The registry, the part's name and its own settings, for one of PART_NAMES.
+        config = self.config
+        kinds: dict[str, tuple[Registry[Any], Any, str]] = {
+            "planner": (PLANNERS, config.planner, config.planner.kind),
+            "visible_goal": (GOAL_SOURCES, config.goal, config.goal.visible),
+            "hidden_goal": (GOAL_SOURCES, config.goal, config.goal.hidden),
+            "explorer": (EXPLORERS, config.explorer, config.explorer.kind),
+        }
+        registry, section, name = kinds[role]
+        return registry, name, section.of(name)
+
+    def _built(self, role: str) -> Any:
+        registry, name, settings = self._kind(role)
+        return registry.get_part(name)(settings, self._rngs[role])
 
     # -- what the parts see of the agent (sbl.agent.parts.AgentContext) ------------------------
 
@@ -302,7 +310,7 @@ class SblAgent:
             "version": STATE_VERSION,
             "actions": list(self.actions),
             # The learner's own JSON: it leaves out later settings at their defaults.
-            "config": {**asdict(self.config), "learner": self.config.learner.to_json()},
+            "config": config_to_json(self.config),
             "learner": self.learner.to_json(),
             "scales": self.scales.to_json(),
             "counters": encode(self.counters, _Counters),
@@ -373,14 +381,8 @@ class SblAgent:
         return agent
 
     def _restore_parts(self, parts: Mapping[str, Any], *, where: str) -> None:
-        kinds: dict[str, tuple[Registry[Any], str]] = {
-            "planner": (PLANNERS, self.config.planner.kind),
-            "visible_goal": (GOAL_SOURCES, self.config.goal.visible),
-            "hidden_goal": (GOAL_SOURCES, self.config.goal.hidden),
-            "explorer": (EXPLORERS, self.config.explorer.kind),
-        }
         built: dict[str, Any] = {}
-        for role, (registry, kind) in kinds.items():
+        for role in PART_NAMES:
             saved = state_object(parts[role], f"{where}.{role}")
             _check_keys(saved, ("state", "rng"), f"{where}.{role}.")
             rng = self._rngs[role]
@@ -388,9 +390,10 @@ class SblAgent:
                 rng.bit_generator.state = saved["rng"]
             except (TypeError, ValueError, KeyError) as exc:
                 raise ModelError(f"{where}.{role}.rng: not a generator's state ({exc})") from None
+            registry, name, settings = self._kind(role)
             at = f"{where}.{role}.state"
-            built[role] = registry.get_part(kind).from_state(
-                saved["state"], self.config, rng, where=at, actions=self.actions
+            built[role] = registry.get_part(name).from_state(
+                saved["state"], settings, rng, where=at, actions=self.actions
             )
         self._planner = built["planner"]
         self._visible = built["visible_goal"]

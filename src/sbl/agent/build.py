@@ -35,12 +35,12 @@ def build_agent(
 
     ``preset`` names a configuration of :data:`~sbl.agent.PRESETS` (``arena`` for the built-in
     arena, ``general`` for any other environment) or is an :class:`AgentConfig`. Each override
-    replaces one section or some of its fields, by the section's name: ``planner={"kind":
-    "regression"}``, ``explorer={"run": 4}``, ``goal=GoalSettings(...)``; a nested field is
-    reached with a mapping (``planner={"search": {"expansions": 200}}``).
+    replaces one section or some of its settings, by the section's name: ``planner={"kind":
+    "regression"}``, ``goal=GoalSettings(...)``; a part's own settings are reached by its name
+    (``planner={"search": {"expansions": 200}}``, ``explorer={"sweep": {"lane": 4}}``).
 
     >>> agent = build_agent(["forward", "left"], seed=0, preset="arena", planner={"kind": "search"})
-    >>> agent.config.planner.kind, agent.config.explorer.run
+    >>> agent.config.planner.kind, agent.config.explorer.of("sweep").run
     ('search', 8)
 
     Raises:

@@ -12,20 +12,55 @@ from __future__ import annotations
 import math
 import statistics
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING
 
 import numpy as np
 
 from sbl.agent.motion import below_reach
 from sbl.agent.parts import AgentContext, Explorer
+from sbl.agent.settings import check_fields, count_field, rate_field
 from sbl.agent.state_io import INFINITE, Action
 from sbl.percepts import Scene, Sensor
 from sbl.planner import FeatureScales
 
-if TYPE_CHECKING:
-    from sbl.agent.config import AgentConfig
+__all__ = ["RandomExplorer", "RandomSettings", "SweepExplorer", "SweepSettings"]
 
-__all__ = ["RandomExplorer", "SweepExplorer"]
+
+@dataclass(frozen=True, slots=True)
+class RandomSettings:
+    """The ``random`` explorer's settings: random actions, runs, and being stuck.
+
+    Attributes:
+        rate: Chance of a random action even when a plan exists, so that learning goes on.
+        persistence: Chance that a random action repeats the previous random action.
+        run: The longest run of one action while exploring with nothing to head for (each
+            run's length is drawn from 1 to this; a run ends early when blocked). 1 is a coin
+            flip per step.
+        stuck_patience: Actions without getting closer to the goal before a random burst.
+        stuck_burst: How many random actions that burst takes.
+    """
+
+    rate: float = rate_field(0.05)
+    persistence: float = rate_field(0.0)
+    run: int = count_field(1, 1)
+    stuck_patience: int = count_field(8, 1)
+    stuck_burst: int = count_field(2, 0)
+
+    def __post_init__(self) -> None:
+        check_fields(self, "explorer.random")
+
+
+@dataclass(frozen=True, slots=True)
+class SweepSettings(RandomSettings):
+    """The ``sweep`` explorer's settings: the random explorer's, and its lanes.
+
+    Attributes:
+        lane: The longest lane, in steps (a lane ends at a wall).
+    """
+
+    lane: int = count_field(30, 1)
+
+    def __post_init__(self) -> None:
+        check_fields(self, "explorer.sweep")
 
 
 @dataclass(init=False, repr=False, eq=False)
@@ -47,9 +82,11 @@ class _RandomState:
 class RandomExplorer(_RandomState, Explorer):
     """Run-and-tumble exploration, random actions and bursts, and a stuck detector."""
 
-    def __init__(self, config: AgentConfig, rng: np.random.Generator) -> None:
-        super().__init__(config, rng)
-        self._settings = config.explorer
+    Settings = RandomSettings
+
+    def __init__(self, settings: RandomSettings, rng: np.random.Generator) -> None:
+        super().__init__(settings, rng)
+        self._settings = settings
 
     def begin_trial(self) -> None:
         """No burst, no progress measured yet; a run under way goes on."""
@@ -155,6 +192,9 @@ class SweepExplorer(_SweepState, RandomExplorer):
     head for it is :class:`RandomExplorer`; where its actions cannot be learned it explores as
     that does.
     """
+
+    Settings = SweepSettings
+    _settings: SweepSettings
 
     #: Rounds of trying every action before the sweep gives up learning them.
     ROUNDS = 3

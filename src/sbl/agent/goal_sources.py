@@ -9,21 +9,43 @@ failure of that view; when every view has failed, the goal has moved.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING
 
 import numpy as np
 
 from sbl.agent.goals import GoalMemory, GoalScene
 from sbl.agent.parts import AgentContext, GoalSource
+from sbl.agent.settings import check_fields, count_field, distance_field
 from sbl.agent.state_io import Action
 from sbl.counting import success_ratio
 from sbl.percepts import Scene
 from sbl.planner import goal_distance
 
-if TYPE_CHECKING:
-    from sbl.agent.config import AgentConfig
+__all__ = ["PlaceMiss", "PlacesSettings", "RememberedPlaces", "ShownGoal"]
 
-__all__ = ["PlaceMiss", "RememberedPlaces", "ShownGoal"]
+
+@dataclass(frozen=True, slots=True)
+class PlacesSettings:
+    """The ``places`` source's settings: when a view counts as reached, and when a place fails.
+
+    Attributes:
+        tolerance: Scene distance under which the robot counts a goal scene as reached.
+            It must be wide relative to how far one turn moves a blob.
+        similarity: A new goal view this close to a listed one is not added again.
+        arrival_tolerance: Scene distance under which a hidden-goal view counts as reached; the
+            goal signal must come there, so it is tighter than ``tolerance``.
+        place_patience: Failed arrivals at a hidden-goal place, since the goal was last found
+            there, before the place is given up.
+        give_up_after: Actions spent heading for one hidden-goal place before it counts as failed.
+    """
+
+    tolerance: float = distance_field(0.6)
+    similarity: float = distance_field(0.3)
+    arrival_tolerance: float = distance_field(0.35)
+    place_patience: int = count_field(2, 1)
+    give_up_after: int = count_field(60, 1)
+
+    def __post_init__(self) -> None:
+        check_fields(self, "goal.places")
 
 
 @dataclass(frozen=True, slots=True)
@@ -73,10 +95,12 @@ class RememberedPlaces(_PlacesState, GoalSource):
     signal (an untried one first, at random): turning on the spot, as it turns out.
     """
 
-    def __init__(self, config: AgentConfig, rng: np.random.Generator) -> None:
-        super().__init__(config, rng)
-        self._settings = config.goal
-        self.memory = GoalMemory(patience=config.goal.place_patience)
+    Settings = PlacesSettings
+
+    def __init__(self, settings: PlacesSettings, rng: np.random.Generator) -> None:
+        super().__init__(settings, rng)
+        self._settings = settings
+        self.memory = GoalMemory(patience=settings.place_patience)
 
     def begin_trial(self, goal: Scene | None) -> None:
         """No place chosen yet."""

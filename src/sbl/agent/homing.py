@@ -35,21 +35,25 @@ import math
 import statistics
 from collections.abc import Collection
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import numpy as np
 
-from sbl.agent.goal_sources import PlaceMiss, RememberedPlaces, _PlacesState
+from sbl.agent.goal_sources import PlaceMiss, PlacesSettings, RememberedPlaces, _PlacesState
 from sbl.agent.motion import clear_reading, full_turn, view_distance
 from sbl.agent.parts import AgentContext
+from sbl.agent.settings import check_fields, count_field, flag_field
 from sbl.agent.state_io import INFINITE, SIGNED, Action
 from sbl.errors import ModelError
 from sbl.percepts import Blob, Scene, Sensor
 
-if TYPE_CHECKING:
-    from sbl.agent.config import AgentConfig, HomingSettings
-
-__all__ = ["PanoramaHoming", "ShownPanorama", "compass_distance"]
+__all__ = [
+    "PanoramaHoming",
+    "PanoramaSettings",
+    "ShownPanorama",
+    "ShownPanoramaSettings",
+    "compass_distance",
+]
 
 #: A line step must come this much closer to the view to count as better.
 BETTER = 1e-6
@@ -69,6 +73,64 @@ PROBE_USES = 3
 PROBE_RUNS = 2
 #: The stages of a leg, in order.
 _STAGES = ("turn", "align", "sense", "drive")
+
+
+@dataclass(frozen=True, slots=True)
+class PanoramaSettings(PlacesSettings):
+    """The ``panorama`` source's settings: the remembered places', and how it homes on them.
+
+    Attributes:
+        legs: Before the line searches of a try, drive legs by a scalar sensor (the range):
+            face a panorama view that holds a wall within the sensor's reach and drive until
+            the sensor reads as it did there; two such views a quarter turn apart, in turn.
+        lines: Line searches in one homing try.
+        patience: Steps of a line that come no closer to the view before it ends.
+        line_share: Lines are a full turn over this many turns apart (6: a sixth of a turn).
+        shift_lattice: Every second line turns one turn more, so the lattice of steps shifts.
+        goal_axes: Lines only along the headings of the shown goal's view (and ``line_share``
+            apart from it); a hidden goal has none.
+        first_guess: Where what the robot faces looks larger than from the goal, a line starts
+            with the step back.
+        tries: Homing tries a trial (2 random actions between two).
+        hits: Views as close to the panorama as past arrivals were, without the goal signal,
+            before a try ends (the goal has moved, or the line missed it); 0: never.
+        give_up: A place whose last try failed is debited (failed once): a moved goal.
+    """
+
+    legs: bool = flag_field(True)
+    lines: int = count_field(6, 1)
+    patience: int = count_field(1, 1)
+    line_share: int = count_field(6, 2)
+    shift_lattice: bool = flag_field(False)
+    goal_axes: bool = flag_field(False)
+    first_guess: bool = flag_field(True)
+    tries: int = count_field(1, 1)
+    hits: int = count_field(2, 0)
+    give_up: bool = flag_field(True)
+
+    def __post_init__(self) -> None:
+        check_fields(self, "goal.panorama")
+
+
+@dataclass(frozen=True, slots=True)
+class ShownPanoramaSettings(PanoramaSettings):
+    """The ``shown-panorama`` source's settings: by default, those of a goal that does not move.
+
+    Its lines run on the goal's axes, it tries until the trial's cap and never gives up.
+
+    Attributes:
+        shown_patience: Actions of a trial the source heads for the shown goal while it has no
+            panorama; then it gives no target and the explorer searches.
+    """
+
+    goal_axes: bool = flag_field(True)
+    tries: int = count_field(20, 1)
+    hits: int = count_field(0, 0)
+    give_up: bool = flag_field(False)
+    shown_patience: int = count_field(60, 1)
+
+    def __post_init__(self) -> None:
+        check_fields(self, "goal.shown-panorama")
 
 
 def compass_distance(scene: Scene, view: Scene, x_span: float) -> float:
@@ -152,15 +214,12 @@ class _PanoramaState(_PlacesState):
 class PanoramaHoming(_PanoramaState, RememberedPlaces):
     """Hidden-goal memory by place, with a panorama per place and homing by legs and lines."""
 
-    EXCLUDED = RememberedPlaces.EXCLUDED | {"_homing": "the source's homing settings: config"}
+    Settings = PanoramaSettings
+    EXCLUDED = RememberedPlaces.EXCLUDED | {"_homing": "the settings again, as homing's"}
 
-    def __init__(self, config: AgentConfig, rng: np.random.Generator) -> None:
-        super().__init__(config, rng)
-        self._homing: HomingSettings = self._homing_settings(config)
-
-    @staticmethod
-    def _homing_settings(config: AgentConfig) -> HomingSettings:
-        return config.goal.homing
+    def __init__(self, settings: PanoramaSettings, rng: np.random.Generator) -> None:
+        super().__init__(settings, rng)
+        self._homing = settings
 
     def begin_trial(self, goal: Scene | None) -> None:
         """No homing under way; the last dwell's recording is over."""
@@ -645,15 +704,12 @@ class ShownPanorama(_ShownPanoramaState, PanoramaHoming):
     dwells_on_shown_goal = True
     """The runner lets the robot dwell on a reached shown goal (to take the panorama)."""
 
-    EXCLUDED = PanoramaHoming.EXCLUDED | {"_patience": "the shown_patience setting: config"}
+    Settings = ShownPanoramaSettings
+    EXCLUDED = PanoramaHoming.EXCLUDED | {"_patience": "the shown_patience setting"}
 
-    def __init__(self, config: AgentConfig, rng: np.random.Generator) -> None:
-        super().__init__(config, rng)
-        self._patience = config.goal.shown_patience
-
-    @staticmethod
-    def _homing_settings(config: AgentConfig) -> HomingSettings:
-        return config.goal.shown_homing
+    def __init__(self, settings: ShownPanoramaSettings, rng: np.random.Generator) -> None:
+        super().__init__(settings, rng)
+        self._patience = settings.shown_patience
 
     def begin_trial(self, goal: Scene | None) -> None:
         """Keep the shown goal; no homing under way."""

@@ -20,19 +20,20 @@ chosen by that name in the agent's config, with no edit to the agent.
 
 from __future__ import annotations
 
+import dataclasses
 import importlib
 from collections.abc import Collection, Iterator, Mapping, Sequence
-from typing import TYPE_CHECKING, Any, Protocol, TypeVar
+from typing import TYPE_CHECKING, Any, ClassVar, Protocol, TypeVar
 
 import numpy as np
 
+from sbl.agent.settings import NoSettings
 from sbl.agent.state_io import StatefulPart, reset_fields
 from sbl.contracts import ScenePredictor
-from sbl.errors import ConfigError
+from sbl.errors import ConfigError, SblError
 from sbl.percepts import Scene
 
 if TYPE_CHECKING:
-    from sbl.agent.config import AgentConfig
     from sbl.agent.motion import ActionRoles
     from sbl.learner import Learner
     from sbl.planner import FeatureScales
@@ -116,7 +117,10 @@ class Planner(StatefulPart):
     (:class:`~sbl.agent.state_io.StatefulPart`): saved and restored with no code of its own.
     """
 
-    def __init__(self, config: AgentConfig, rng: np.random.Generator) -> None:
+    Settings: ClassVar[type] = NoSettings
+    """The part's settings dataclass: the agent's config holds one per part name."""
+
+    def __init__(self, settings: Any, rng: np.random.Generator) -> None:
         reset_fields(self)
         self._rng = rng
 
@@ -153,7 +157,10 @@ class GoalSource(StatefulPart):
     no dwell action of its own); a source writes only what differs.
     """
 
-    def __init__(self, config: AgentConfig, rng: np.random.Generator) -> None:
+    Settings: ClassVar[type] = NoSettings
+    """The part's settings dataclass: the agent's config holds one per part name."""
+
+    def __init__(self, settings: Any, rng: np.random.Generator) -> None:
         reset_fields(self)
         self._rng = rng
 
@@ -193,7 +200,10 @@ class Explorer(StatefulPart):
     :meth:`explore`, bursts and outcomes are ignored and the robot is never stuck.
     """
 
-    def __init__(self, config: AgentConfig, rng: np.random.Generator) -> None:
+    Settings: ClassVar[type] = NoSettings
+    """The part's settings dataclass: the agent's config holds one per part name."""
+
+    def __init__(self, settings: Any, rng: np.random.Generator) -> None:
         reset_fields(self)
         self._rng = rng
 
@@ -227,16 +237,19 @@ Part = TypeVar("Part")
 
 
 class PartClass(Protocol[Part]):  # type: ignore[misc]
-    """A registered part: built from the config and a generator, or rebuilt from its state."""
+    """A registered part: built from its own settings and a generator, or rebuilt from its state."""
 
-    def __call__(self, config: AgentConfig, rng: np.random.Generator) -> Part:
-        """A new part for an agent of ``config``, drawing from ``rng`` only."""
+    Settings: type
+    """The part's settings dataclass (every field with a default)."""
+
+    def __call__(self, settings: Any, rng: np.random.Generator) -> Part:
+        """A new part with ``settings`` (of its ``Settings``), drawing from ``rng`` only."""
         ...
 
     def from_state(
         self,
         state: Any,
-        config: AgentConfig,
+        settings: Any,
         rng: np.random.Generator,
         *,
         where: str,
@@ -256,6 +269,11 @@ class Registry(Mapping[str, "PartClass[Part]"]):
         self._what = what
         self._kind = kind
         self._entries: dict[str, PartClass[Part] | str] = dict(builtins)
+
+    @property
+    def what(self) -> str:
+        """What the parts are called in messages (``planner``, ``goal source``, ``explorer``)."""
+        return self._what
 
     def __getitem__(self, name: str) -> PartClass[Part]:
         entry = self._entries[name]
@@ -307,6 +325,13 @@ class Registry(Mapping[str, "PartClass[Part]"]):
         for method in _methods(self._kind):
             if not callable(getattr(part, method, None)):
                 return f"{part.__name__} has no {method}() (subclass {kind} for its defaults)"
+        settings = getattr(part, "Settings", None)
+        if not (isinstance(settings, type) and dataclasses.is_dataclass(settings)):
+            return f"{part.__name__}.Settings: expected a dataclass of the part's settings"
+        try:
+            settings()
+        except (TypeError, SblError) as exc:
+            return f"{part.__name__}.Settings(): every setting needs a valid default ({exc})"
         return None
 
     def unregister(self, name: str) -> None:
@@ -346,7 +371,13 @@ EXPLORERS: Registry[Explorer] = Registry(
 
 def _methods(kind: type) -> list[str]:
     # The public methods of a part's kind, with state() and from_state().
-    return sorted(n for n in dir(kind) if not n.startswith("_") and callable(getattr(kind, n)))
+    return sorted(
+        name
+        for name in dir(kind)
+        if not name.startswith("_")
+        and callable(getattr(kind, name))
+        and not isinstance(getattr(kind, name), type)  # Settings is checked on its own
+    )
 
 
 def register_planner(name: str, part: PartClass[Planner]) -> PartClass[Planner]:

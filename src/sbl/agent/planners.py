@@ -8,20 +8,52 @@ chooses one action at a time (§IV.C).
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING
 
 import numpy as np
 
 from sbl.agent.parts import AgentContext, Info, Planner, Targets
+from sbl.agent.settings import check_fields, count_field, distance_field
 from sbl.agent.state_io import Action
 from sbl.percepts import Scene
-from sbl.planner import goal_distance, plan
+from sbl.planner import PlannerConfig, goal_distance, plan
 from sbl.planner.regression import regression_action
 
-if TYPE_CHECKING:
-    from sbl.agent.config import AgentConfig
+__all__ = ["RegressionPlanner", "RegressionSettings", "SearchPlanner", "SearchSettings"]
 
-__all__ = ["RegressionPlanner", "SearchPlanner"]
+
+@dataclass(frozen=True, slots=True)
+class SearchSettings(PlannerConfig):
+    """The ``search`` planner's settings: the search's, and how its plans are followed.
+
+    The search's are those of :class:`sbl.planner.PlannerConfig`.
+
+    Attributes:
+        commit_steps: How many actions of a plan are taken before planning again from what is
+            then seen; the rest of a plan is a prediction that slip and model errors spoil.
+        replan_distance: How far (scene distance) what came may be from what the plan expected
+            before the rest of the plan is dropped and a new one made.
+    """
+
+    commit_steps: int = count_field(12, 1)
+    replan_distance: float = distance_field(0.6)
+
+    def __post_init__(self) -> None:
+        PlannerConfig.__post_init__(self)
+        check_fields(self, "planner.search")
+
+
+@dataclass(frozen=True, slots=True)
+class RegressionSettings:
+    """The ``regression`` planner's settings.
+
+    Attributes:
+        depth: How many times the regression planner may regress a wanted change.
+    """
+
+    depth: int = count_field(3, 0)
+
+    def __post_init__(self) -> None:
+        check_fields(self, "planner.regression")
 
 
 @dataclass(init=False, repr=False, eq=False)
@@ -37,11 +69,11 @@ class SearchPlanner(_SearchState, Planner):
     is further than ``replan_distance`` from what it expected.
     """
 
-    EXCLUDED = Planner.EXCLUDED | {"_config": "the agent's config: saved with the agent"}
+    Settings = SearchSettings
 
-    def __init__(self, config: AgentConfig, rng: np.random.Generator) -> None:
-        super().__init__(config, rng)
-        self._config = config
+    def __init__(self, settings: SearchSettings, rng: np.random.Generator) -> None:
+        super().__init__(settings, rng)
+        self._settings = settings
 
     def begin_trial(self) -> None:
         """No plan yet."""
@@ -56,14 +88,14 @@ class SearchPlanner(_SearchState, Planner):
                 targets,
                 ctx.actions,
                 ctx.scales,
-                self._config.planner.search,
+                self._settings,
                 percepts=ctx.controllable(),
                 predictor=ctx.predictor(info),
             )
             if found is None:
                 return None
             steps = list(zip(found.actions, found.predicted, strict=True))
-            self._plan = steps[: self._config.planner.commit_steps]
+            self._plan = steps[: self._settings.commit_steps]
         return self._plan[0][0]
 
     def observe(self, context: AgentContext, action: str, after: Scene) -> None:
@@ -75,7 +107,7 @@ class SearchPlanner(_SearchState, Planner):
         # A surprise revises the model, but the plan stands while what came is what the plan
         # expected: replanning on every surprise replanned on most steps, at great cost.
         off_course = goal_distance(after, [expected], context.scales, context.controllable())
-        if off_course > self._config.planner.replan_distance:
+        if off_course > self._settings.replan_distance:
             self._plan = []
 
     def drop(self) -> None:
@@ -89,11 +121,11 @@ class RegressionPlanner(Planner):
     Greedy and without a plan: one action is chosen at a time, to ``regression_depth``.
     """
 
-    EXCLUDED = SearchPlanner.EXCLUDED
+    Settings = RegressionSettings
 
-    def __init__(self, config: AgentConfig, rng: np.random.Generator) -> None:
-        super().__init__(config, rng)
-        self._config = config
+    def __init__(self, settings: RegressionSettings, rng: np.random.Generator) -> None:
+        super().__init__(settings, rng)
+        self._settings = settings
 
     def choose(self, ctx: AgentContext, scene: Scene, targets: Targets, info: Info) -> str | None:
         """The action of the most reliable rule that achieves the largest wanted change."""
@@ -104,5 +136,5 @@ class RegressionPlanner(Planner):
             ctx.scales,
             percepts=ctx.controllable(),
             avoid=ctx.idle,
-            depth=self._config.planner.regression_depth,
+            depth=self._settings.depth,
         )

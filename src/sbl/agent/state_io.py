@@ -371,14 +371,14 @@ class StatefulPart:
     def from_state(
         cls: type[Self],
         state: Any,
-        config: Any,
+        settings: Any,
         rng: np.random.Generator,
         *,
         where: str,
         actions: Collection[str] | None = None,
     ) -> Self:
-        """A part built for ``config`` and ``rng``, its state read from ``state``."""
-        part = cls(config, rng)  # type: ignore[call-arg]
+        """A part built with ``settings`` and ``rng``, its state read from ``state``."""
+        part = cls(settings, rng)  # type: ignore[call-arg]
         part.load_state(state, where=where, actions=actions)
         return part
 

@@ -1,32 +1,32 @@
 """Every agent setting from the command line: ``--set KEY=VALUE``, ``--agent-config FILE``.
 
-A setting is named by its dotted path in :class:`~sbl.agent.AgentConfig`
-(``goal.shown_homing.patience``, ``planner.search.expansions``); :func:`setting_keys` lists them
-all, walked from the dataclasses. A ``--set`` value is a TOML value (``2``, ``0.5``, ``true``,
-``"text"``), a bare word falling back to a string (``--set planner.kind=regression``). A file
-(``.toml`` or ``.json``) holds a table per section (``[goal.homing]`` then ``lines = 4``).
-:func:`agent_overrides` reads both, over a preset, the file first, then ``--planner``, then each
-``--set`` in order, and checks every key and value as it goes: an unknown key or a bad value is
-one :class:`~sbl.errors.ConfigError` line naming the option (or the file and key), with "did you
-mean" where a known key or name is close. :func:`agent_config_toml` prints a config as a
-commented TOML file that reads back (``--agent-config``) to the same config.
+A setting is named by its dotted path in :class:`~sbl.agent.AgentConfig` (a part's own settings
+under its name: ``goal.shown-panorama.patience``, ``planner.search.expansions``,
+``explorer.sweep.lane``); :func:`setting_keys` lists them all, walked from the dataclasses. A
+``--set`` value is a TOML value (``2``, ``0.5``, ``true``, ``"text"``), a bare word falling back to
+a string (``--set planner.kind=regression``). A file (``.toml`` or ``.json``) holds a table per
+section (``[goal.panorama]`` then ``lines = 4``). :func:`agent_overrides` reads both, over a preset,
+the file first, then ``--planner``, then each ``--set`` in order, and checks every key and value as
+it goes: an unknown key or a bad value is one :class:`~sbl.errors.ConfigError` line naming the
+option (or the file and key), with "did you mean" where a known key or name is close.
+:func:`agent_config_toml` prints a config as a commented TOML file that reads back
+(``--agent-config``) to the same config.
 
 >>> from sbl.agent.build import preset
 >>> config = preset("arena")
->>> overrides = agent_overrides(config, sets=["explorer.rate=0.5", "planner.kind=regression"])
+>>> overrides = agent_overrides(config, sets=["explorer.sweep.rate=0.5", "planner.kind=regression"])
 >>> overrides
-{'explorer.rate': 0.5, 'planner.kind': 'regression'}
+{'explorer.sweep.rate': 0.5, 'planner.kind': 'regression'}
 >>> agent_overrides(config, sets=["explorer.lanes=3"])  # doctest: +ELLIPSIS
 Traceback (most recent call last):
 ...
-sbl.errors.ConfigError: --set explorer.lanes=3: ...; did you mean explorer.lane?
+sbl.errors.ConfigError: --set explorer.lanes=3: ...; did you mean explorer.sweep.lane?
 """
 
 from __future__ import annotations
 
 import dataclasses
 import difflib
-import functools
 import importlib
 import inspect
 import re
@@ -35,7 +35,7 @@ from collections.abc import Iterable, Mapping
 from pathlib import Path
 from typing import Any
 
-from sbl.agent.config import AgentConfig, with_overrides
+from sbl.agent.config import AgentConfig, settings_tree, with_overrides
 from sbl.agent.parts import Registry
 from sbl.arena.config_files import loads_toml
 from sbl.arena.config_toml import field_docs, toml_comment, toml_value
@@ -55,51 +55,48 @@ __all__ = [
 _WORD = re.compile(r"[A-Za-z_][A-Za-z0-9_.:\-]*")
 
 
-def _sections(settings: Any) -> Iterable[dataclasses.Field[Any]]:
-    return (
-        f
-        for f in dataclasses.fields(settings)
-        if dataclasses.is_dataclass(getattr(settings, f.name))
-    )
+def _sections(settings: Any) -> Iterable[tuple[str, Any]]:
+    # The sections right under ``settings``: nested settings, and each part's own by its name.
+    return ((n, v) for n, v, _ in settings_tree(settings) if dataclasses.is_dataclass(v))
 
 
 def _leaves(settings: Any) -> Iterable[dataclasses.Field[Any]]:
     return (
-        f
-        for f in dataclasses.fields(settings)
-        if not dataclasses.is_dataclass(getattr(settings, f.name))
+        item
+        for _, value, item in settings_tree(settings)
+        if item is not None and not dataclasses.is_dataclass(value)
     )
 
 
 def setting_keys(config: AgentConfig | None = None) -> dict[str, dataclasses.Field[Any]]:
     """Every setting's dotted key, with its dataclass field, in the order of the classes.
 
+    A part's own settings are under its name, for every part registered (``sbl.agent.PLANNERS``
+    and the like): a part registered from Python brings its keys.
+
     >>> keys = setting_keys()
-    >>> "goal.shown_homing.patience" in keys, "planner.search.expansions" in keys
+    >>> "goal.shown-panorama.patience" in keys, "planner.search.expansions" in keys
     (True, True)
     """
     keys: dict[str, dataclasses.Field[Any]] = {}
 
     def walk(settings: Any, prefix: str) -> None:
-        for item in dataclasses.fields(settings):
-            value = getattr(settings, item.name)
-            if dataclasses.is_dataclass(value):
-                walk(value, f"{prefix}{item.name}.")
-            else:
-                keys[prefix + item.name] = item
+        for item in _leaves(settings):
+            keys[prefix + item.name] = item
+        for name, value in _sections(settings):
+            walk(value, f"{prefix}{name}.")
 
     walk(AgentConfig() if config is None else config, "")
     return keys
 
 
-@functools.cache
 def _section_names() -> frozenset[str]:
     names: set[str] = set()
 
     def walk(settings: Any, prefix: str) -> None:
-        for item in _sections(settings):
-            names.add(prefix + item.name)
-            walk(getattr(settings, item.name), f"{prefix}{item.name}.")
+        for name, value in _sections(settings):
+            names.add(prefix + name)
+            walk(value, f"{prefix}{name}.")
 
     walk(AgentConfig(), "")
     return frozenset(names)
@@ -126,8 +123,8 @@ def _unknown(key: str) -> str:
 def parse_set(text: str) -> tuple[str, Any]:
     """``KEY=VALUE`` of ``--set`` as ``(key, value)``, the value read as TOML (or one word).
 
-    >>> parse_set("goal.shown_homing.patience=2"), parse_set("planner.kind=regression")
-    (('goal.shown_homing.patience', 2), ('planner.kind', 'regression'))
+    >>> parse_set("goal.shown-panorama.patience=2"), parse_set("planner.kind=regression")
+    (('goal.shown-panorama.patience', 2), ('planner.kind', 'regression'))
 
     Raises:
         ConfigError: no ``=``, no key, or a value that is neither TOML nor one word.
@@ -135,7 +132,7 @@ def parse_set(text: str) -> tuple[str, Any]:
     key, equals, raw = text.partition("=")
     key, raw = key.strip(), raw.strip()
     if not equals or not key:
-        raise ConfigError(f"--set {text}: expected KEY=VALUE, e.g. --set explorer.rate=0.1")
+        raise ConfigError(f"--set {text}: expected KEY=VALUE, e.g. --set explorer.sweep.rate=0.1")
     try:
         return key, tomllib.loads(f"v = {raw}")["v"]
     except (ValueError, RecursionError):  # TOMLDecodeError, thousands of digits, of brackets
@@ -281,9 +278,19 @@ def _nested(raw: Mapping[str, Any]) -> dict[str, Any]:
 
 
 def _docs(cls: type) -> dict[str, str]:
-    # ``field -> text`` from the class's ``Attributes:`` section, or from docstrings under fields.
+    # ``field -> text`` from the ``Attributes:`` sections of the class and of the classes it
+    # extends (a part's settings extend another's), or from docstrings under fields.
+    docs: dict[str, str] = {}
+    for base in reversed(cls.__mro__[:-1]):
+        if dataclasses.is_dataclass(base):
+            docs |= _own_docs(base)
+    return docs
+
+
+def _own_docs(cls: type) -> dict[str, str]:
     docs = dict(field_docs(cls))
-    text = inspect.getdoc(cls) or ""
+    text = cls.__doc__ or ""
+    text = inspect.cleandoc(text)
     if "Attributes:" in text:
         name = None
         for line in text.split("Attributes:", 1)[1].splitlines():
@@ -311,6 +318,8 @@ def agent_config_toml(config: AgentConfig, name: str) -> str:
     ]
 
     def table(settings: Any, prefix: str, doc: str) -> None:
+        if not dataclasses.fields(settings):
+            return  # a part with no settings
         lines.append("")
         lines.extend(toml_comment(doc))
         lines.append(f"[{prefix}]")
@@ -318,10 +327,21 @@ def agent_config_toml(config: AgentConfig, name: str) -> str:
         for item in _leaves(settings):
             lines.extend(toml_comment(docs.get(item.name, "")))
             lines.append(f"{item.name} = {toml_value(getattr(settings, item.name))}")
-        for item in _sections(settings):
-            table(getattr(settings, item.name), f"{prefix}.{item.name}", docs.get(item.name, ""))
+        for name, value in _sections(settings):
+            inner = docs.get(name) or _summary(type(value))
+            table(value, f"{prefix}.{_toml_key(name)}", inner)
 
     top = _docs(AgentConfig)
-    for item in _sections(config):
-        table(getattr(config, item.name), item.name, top.get(item.name, ""))
+    for name, value in _sections(config):
+        table(value, name, top.get(name, ""))
     return "\n".join(lines) + "\n"
+
+
+def _summary(cls: type) -> str:
+    # The first line of a class's docstring: what a part's own table of settings is.
+    return (inspect.getdoc(cls) or "").split("\n", 1)[0]
+
+
+def _toml_key(name: str) -> str:
+    # A part's name as a TOML key: bare where it can be (``search``, ``shown-panorama``).
+    return name if re.fullmatch(r"[A-Za-z0-9_-]+", name) else toml_value(name)

@@ -114,8 +114,8 @@ __all__ = ["experiment"]
     multiple=True,
     metavar="KEY=VALUE",
     help="A setting of the SBL agent by its dotted key, as sbl run --set (e.g. "
-    "explorer.rate=0.1); may be repeated, applied after --agent-config. Part of each sbl run's "
-    "stored key: use one --out per value swept.",
+    "explorer.sweep.rate=0.1); may be repeated, applied after --agent-config. Part of each sbl "
+    "run's stored key: use one --out per value swept.",
 )
 @click.option(
     "--agent-config",

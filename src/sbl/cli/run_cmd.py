@@ -112,14 +112,14 @@ from sbl.session import (
     multiple=True,
     metavar="KEY=VALUE",
     help="An agent setting by its dotted key, the value in TOML (a bare word is a string), e.g. "
-    "goal.shown_homing.patience=2 or planner.kind=regression; may be repeated, applied after "
+    "goal.shown-panorama.patience=2 or planner.kind=regression; may be repeated, applied after "
     "--agent-config and --planner. For a new agent or an adopted model.",
 )
 @click.option(
     "--agent-config",
     "agent_config_path",
     type=click.Path(exists=True, dir_okay=False, path_type=Path),
-    help="Agent settings (TOML or JSON, a table per section: [goal.homing] lines = 4) over the "
+    help="Agent settings (TOML or JSON, a table per section: [goal.panorama] lines = 4) over the "
     "preset (arena, or general with --env).",
 )
 @click.option(

@@ -111,7 +111,7 @@ def run_experiment(
         formats: the figures' file formats (``png``, ``pdf``, ``svg``), the first one's paths
             returned; see :mod:`sbl.experiments.plots`.
         dpi: the figures' resolution (raster formats, and images inside vector ones).
-        agent_settings: settings of the SBL agent by dotted key (``{"explorer.rate": 0.1}``,
+        agent_settings: settings of the SBL agent by dotted key (``{"explorer.random.rate": 0.1}``,
             :func:`sbl.agent.with_overrides` over its preset), given to every ``sbl`` job and
             part of its stored run's key (the other agents' runs are reused as they are).
 
