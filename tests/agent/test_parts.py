@@ -260,6 +260,12 @@ class Context:
         self.bursts.append(actions)
 
 
+def aim(source: RememberedPlaces, context: Context) -> list[Scene] | None:
+    """What the agent asks of a source before heading anywhere: choose, then say the targets."""
+    source.retarget(context)
+    return source.targets(context)
+
+
 def places(**goal: Any) -> RememberedPlaces:
     return RememberedPlaces(PlacesSettings(**goal), np.random.default_rng(0))
 
@@ -267,11 +273,24 @@ def places(**goal: Any) -> RememberedPlaces:
 def test_the_signal_opens_a_place_and_its_view_becomes_the_target() -> None:
     source, context = places(), Context()
     source.begin_trial(None)
-    assert source.targets(context) is None  # nothing known: explore
+    assert aim(source, context) is None  # nothing known: explore
     source.signal(context, cell(4))
     assert source.memory.live_places() == [0]
-    assert source.targets(context) == [cell(4)]
+    assert aim(source, context) == [cell(4)]
     assert context.dropped == 1  # a new target: the old plan is dropped
+
+
+def test_targets_is_a_query_that_changes_nothing() -> None:
+    source, context = places(), Context()
+    source.begin_trial(None)
+    source.signal(context, cell(4))
+    before = source.state()
+    assert source.targets(context) is None  # no place headed for yet: retarget chooses one
+    assert source.state() == before and context.dropped == 0
+    assert aim(source, context) == [cell(4)] and context.dropped == 1
+    chosen = source.state()
+    assert source.targets(context) == source.targets(context) == [cell(4)]
+    assert source.state() == chosen and context.dropped == 1
 
 
 def test_arriving_without_the_signal_is_a_miss_of_that_view() -> None:
@@ -279,7 +298,7 @@ def test_arriving_without_the_signal_is_a_miss_of_that_view() -> None:
     source.begin_trial(None)
     source.signal(context, cell(4))
     source.begin_trial(None)
-    assert source.targets(context) == [cell(4)]
+    assert aim(source, context) == [cell(4)]
     assert source.check(context, cell(1)) is None  # far from the view: go on
     miss = source.check(context, cell(4))
     assert miss is not None and not miss.moved
@@ -292,7 +311,7 @@ def test_heading_for_a_place_too_long_is_giving_up() -> None:
     source.begin_trial(None)
     source.signal(context, cell(4))
     source.begin_trial(None)
-    source.targets(context)
+    aim(source, context)
     outcomes = [source.check(context, cell(k % 2)) for k in range(4)]
     assert outcomes[:3] == [None, None, None]
     assert outcomes[3] is not None
@@ -306,12 +325,12 @@ def test_the_goal_moved_when_every_place_has_failed() -> None:
     moved = []
     for _ in range(2):
         source.begin_trial(None)
-        assert source.targets(context) == [cell(4)]
+        assert aim(source, context) == [cell(4)]
         miss = source.check(context, cell(4))
         assert miss is not None
         moved.append(miss.moved)
     assert moved == [False, True]
-    assert source.targets(context) is None  # explore again
+    assert aim(source, context) is None  # explore again
     source.signal(context, cell(0))  # found elsewhere: a new place, live
     assert source.memory.live_places() == [1]
 

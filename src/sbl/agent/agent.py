@@ -218,6 +218,7 @@ class SblAgent:
             self._planner.drop()
             self.decision = "homing"
             return steered
+        self._source.retarget(self)
         targets = self._source.targets(self)
         if targets is None:
             self.decision = "explore"
@@ -284,6 +285,7 @@ class SblAgent:
                 self._explorer.burst(self.config.goal.search_burst)
                 if miss.moved:
                     self.counters.goal_moves_noticed += 1
+        self._source.retarget(self)
         targets = self._source.targets(self)
         if targets is not None:
             distance = goal_distance(after, targets, self.scales, self.controllable())

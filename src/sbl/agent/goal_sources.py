@@ -108,15 +108,18 @@ class RememberedPlaces(_PlacesState, GoalSource):
         self._towards_target = 0
         self._last_place = None
 
-    def targets(self, context: AgentContext) -> list[Scene] | None:
-        """The live views of the best live place; None while no place is known."""
+    def retarget(self, context: AgentContext) -> None:
+        """Head for the best live place if the one headed for is no longer live (drop the plan)."""
         live = self.memory.live_places()
-        if not live:
-            return None
-        if self._target not in live:
+        if live and self._target not in live:
             self._target = live[0]
             self._towards_target = 0
             context.drop_plan()
+
+    def targets(self, context: AgentContext) -> list[Scene] | None:
+        """The live views of the place headed for; None while no live place is headed for."""
+        if self._target is None or self._target not in self.memory.live_places():
+            return None
         views = self.memory.live_views_of(self._target)
         return views or None
 

@@ -717,6 +717,9 @@ class ShownPanorama(_ShownPanoramaState, PanoramaHoming):
         self._goal = goal
         self._trial_actions = 0
 
+    def retarget(self, context: AgentContext) -> None:
+        """Nothing to choose: the shown goal is the target."""
+
     def targets(self, context: AgentContext) -> list[Scene] | None:
         """The shown goal, until ``shown_patience`` actions of a trial without a panorama."""
         if self._goal is None:

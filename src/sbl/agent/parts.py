@@ -167,8 +167,14 @@ class GoalSource(StatefulPart):
     def begin_trial(self, goal: Scene | None) -> None:
         """A trial starts; ``goal`` is the shown goal scene, or None for a hidden goal."""
 
+    def retarget(self, context: AgentContext) -> None:
+        """Choose what to head for now (the agent asks just before :meth:`targets`)."""
+
     def targets(self, context: AgentContext) -> list[Scene] | None:
-        """The scenes to head for now, or None: nothing known, explore. A query: no change."""
+        """The scenes to head for now, or None: nothing known, explore.
+
+        A query: it changes nothing (what to head for is chosen in :meth:`retarget`).
+        """
         return None
 
     def steer(self, context: AgentContext, scene: Scene) -> str | None:
