@@ -203,6 +203,31 @@ def test_registering_checks_the_class_against_its_kind() -> None:
     assert "x" not in PLANNERS
 
 
+def test_an_installed_package_adds_parts_by_entry_point(monkeypatch: pytest.MonkeyPatch) -> None:
+    import importlib.metadata
+
+    points = importlib.metadata.EntryPoints(
+        [
+            importlib.metadata.EntryPoint("striding", f"{__name__}:Striding", "sbl.test"),
+            importlib.metadata.EntryPoint("broken", f"{__name__}:StrideSettings", "sbl.test"),
+            importlib.metadata.EntryPoint("search", "nowhere:Shadowed", "sbl.test"),
+        ]
+    )
+    monkeypatch.setattr(
+        importlib.metadata,
+        "entry_points",
+        lambda group: points.select(group=group),  # type: ignore[attr-defined]
+    )
+    registry: Registry[Planner] = Registry(
+        "planner", Planner, {"search": "sbl.agent.planners:SearchPlanner"}, "sbl.test"
+    )
+    assert sorted(registry) == ["broken", "search", "striding"]
+    assert registry.get_part("striding") is Striding
+    assert registry["search"].__name__ == "SearchPlanner"  # a built-in name wins
+    with pytest.raises(ConfigError, match=r"planner 'broken' \(entry point .*has no begin_trial"):
+        registry.get_part("broken")
+
+
 def test_unknown_part_names_are_one_line_config_errors() -> None:
     with pytest.raises(ConfigError, match=r"planner.kind: unknown planner 'astar' \(known: "):
         build_agent(ACTIONS, seed=0, planner={"kind": "astar"})

@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import dataclasses
 import importlib
+import importlib.metadata
 from collections.abc import Collection, Iterator, Mapping, Sequence
 from typing import TYPE_CHECKING, Any, ClassVar, Protocol, TypeVar
 
@@ -269,32 +270,67 @@ class PartClass(Protocol[Part]):  # type: ignore[misc]
 
 
 class Registry(Mapping[str, "PartClass[Part]"]):
-    """Parts by name. The built-in ones are named by ``module:Class`` and imported when used."""
+    """Parts by name. The built-in ones are named by ``module:Class`` and imported when used.
 
-    def __init__(self, what: str, kind: type, builtins: Mapping[str, str]) -> None:
+    An installed package adds parts through the entry-point group ``group``
+    (``sbl.planners``, ``sbl.goal_sources``, ``sbl.explorers``): in its ``pyproject.toml``,
+    ``[project.entry-points."sbl.planners"]`` then ``mine = "mypkg.parts:MyPlanner"``. They are
+    found the first time the registry is read, imported when used and checked against their
+    kind then; a built-in name or one registered from Python wins over an entry point's.
+    """
+
+    def __init__(self, what: str, kind: type, builtins: Mapping[str, str], group: str) -> None:
         self._what = what
         self._kind = kind
+        self._group = group
         self._entries: dict[str, PartClass[Part] | str] = dict(builtins)
+        self._installed: set[str] | None = None  # names from entry points, once looked up
 
     @property
     def what(self) -> str:
         """What the parts are called in messages (``planner``, ``goal source``, ``explorer``)."""
         return self._what
 
+    def _found(self) -> dict[str, PartClass[Part] | str]:
+        if self._installed is None:
+            self._installed = set()
+            for point in importlib.metadata.entry_points(group=self._group):
+                if point.name not in self._entries:
+                    self._entries[point.name] = point.value
+                    self._installed.add(point.name)
+        return self._entries
+
     def __getitem__(self, name: str) -> PartClass[Part]:
-        entry = self._entries[name]
+        entry = self._found()[name]
         if isinstance(entry, str):
             module, _, attr = entry.partition(":")
-            entry = getattr(importlib.import_module(module), attr)
+            try:
+                loaded: Any = importlib.import_module(module)
+                for part in attr.split("."):
+                    loaded = getattr(loaded, part)
+            except Exception as exc:  # an installed package's part that fails to load
+                if name not in (self._installed or ()):
+                    raise
+                raise ConfigError(
+                    f"{self._what} {name!r} (entry point {entry!r} of {self._group}): "
+                    f"{type(exc).__name__}: {exc}"
+                ) from None
+            problem = self.problem(loaded) if name in (self._installed or ()) else None
+            if problem is not None:
+                raise ConfigError(f"{self._what} {name!r} (entry point {entry!r}): {problem}")
+            entry = loaded
             assert not isinstance(entry, str)
             self._entries[name] = entry
         return entry
 
+    def __contains__(self, name: object) -> bool:
+        return name in self._found()
+
     def __iter__(self) -> Iterator[str]:
-        return iter(self._entries)
+        return iter(self._found())
 
     def __len__(self) -> int:
-        return len(self._entries)
+        return len(self._found())
 
     def get_part(self, name: str) -> PartClass[Part]:
         """The part called ``name``.
@@ -302,7 +338,7 @@ class Registry(Mapping[str, "PartClass[Part]"]):
         Raises:
             ConfigError: no part has that name.
         """
-        if name not in self._entries:
+        if name not in self._found():
             known = ", ".join(sorted(self._entries))
             raise ConfigError(f"unknown {self._what} {name!r} (known: {known})")
         return self[name]
@@ -352,6 +388,7 @@ PLANNERS: Registry[Planner] = Registry(
         "search": "sbl.agent.planners:SearchPlanner",
         "regression": "sbl.agent.planners:RegressionPlanner",
     },
+    "sbl.planners",
 )
 """The planners, by name (``AgentConfig.planner.kind``; ``sbl run --planner``)."""
 
@@ -364,6 +401,7 @@ GOAL_SOURCES: Registry[GoalSource] = Registry(
         "panorama": "sbl.agent.homing:PanoramaHoming",
         "shown-panorama": "sbl.agent.homing:ShownPanorama",
     },
+    "sbl.goal_sources",
 )
 """The goal sources, by name (``AgentConfig.goal.visible``, ``AgentConfig.goal.hidden``)."""
 
@@ -371,6 +409,7 @@ EXPLORERS: Registry[Explorer] = Registry(
     "explorer",
     Explorer,
     {"random": "sbl.agent.explorers:RandomExplorer", "sweep": "sbl.agent.explorers:SweepExplorer"},
+    "sbl.explorers",
 )
 """The explorers, by name (``AgentConfig.explorer.kind``)."""
 
