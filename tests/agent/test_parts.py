@@ -5,9 +5,13 @@ from __future__ import annotations
 
 import dataclasses
 import json
+import os
 import pickle
+import subprocess
+import sys
 from collections.abc import Iterator, Mapping
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -76,19 +80,42 @@ def test_every_planner_offers_nothing_without_rules(name: str) -> None:
     assert planner.choose(agent, cell(1), [cell(3)], {}) is None
 
 
-@pytest.mark.parametrize("name", sorted(PLANNERS))
-def test_every_planner_is_deterministic_for_a_seed(name: str) -> None:
-    def choices(seed: int) -> list[str | None]:
-        agent = corridor_learner()
-        planner = PLANNERS[name](PLANNERS[name].Settings(), np.random.default_rng(seed))
-        planner.begin_trial()
-        out = []
-        for k in (0, 1, 2, 3, 2, 1):
-            out.append(planner.choose(agent, cell(k), [cell(3 - k % 2)], {}))
-            planner.drop()
-        return out
+def planner_choices(name: str, seed: int) -> list[str | None]:
+    """The choices of planner ``name`` over the corridor, with a generator seeded ``seed``."""
+    agent = corridor_learner()
+    planner = PLANNERS[name](PLANNERS[name].Settings(), np.random.default_rng(seed))
+    planner.begin_trial()
+    out = []
+    for k in (0, 1, 2, 3, 2, 1):
+        out.append(planner.choose(agent, cell(k), [cell(3 - k % 2)], {}))
+        planner.drop()
+    return out
 
-    assert choices(4) == choices(4)
+
+_CHOICES_IN_A_PROCESS = """
+import importlib.util, json, sys
+spec = importlib.util.spec_from_file_location("parts_test", sys.argv[1])
+module = sys.modules["parts_test"] = importlib.util.module_from_spec(spec)
+spec.loader.exec_module(module)
+print(json.dumps(module.planner_choices(sys.argv[2], 4)))
+"""
+
+
+@pytest.mark.parametrize("name", sorted(PLANNERS))
+def test_every_planner_is_deterministic_for_a_seed_across_processes(name: str) -> None:
+    # Inside one process a planner that iterates a set of strings repeats itself; in processes
+    # with other hash seeds it would not (the order of such a set is the hash seed's).
+    runs = [
+        subprocess.run(
+            [sys.executable, "-c", _CHOICES_IN_A_PROCESS, __file__, name],
+            env=os.environ | {"PYTHONHASHSEED": hash_seed},
+            capture_output=True,
+            text=True,
+            check=True,
+        ).stdout
+        for hash_seed in ("1", "2")
+    ]
+    assert [json.loads(run) for run in runs] == [planner_choices(name, 4)] * 2
 
 
 @dataclass(init=False, repr=False, eq=False)
@@ -489,20 +516,30 @@ def _trial(env: ArenaEnv, agent: SblAgent, spec: TrialSpec) -> tuple[Any, ...]:
     return (result.reached, result.actions, [e.action for e in result.log], result.poses)
 
 
-@pytest.mark.parametrize(("config", "cap"), [(ArenaConfig(), 30), (WORLD2, 55)])
-def test_a_saved_agent_continues_exactly_as_the_original(config: ArenaConfig, cap: int) -> None:
+@pytest.mark.parametrize(
+    ("preset", "config", "cap"),
+    [("arena", ArenaConfig(), 30), ("arena", WORLD2, 55), ("general", ArenaConfig(), 30)],
+)
+def test_a_saved_agent_continues_exactly_as_the_original(
+    preset: str, config: ArenaConfig, cap: int, tmp_path: Path
+) -> None:
     # Hidden goal, trial 1 ends unreached in the middle of exploring; the original and its
-    # reloaded copy then run the next trials in identical worlds and must do the same.
+    # copy, saved to a file and loaded, then run the next trials in identical worlds and must
+    # do the same. (The copy is compared with the original, never with another copy.)
     env = ArenaEnv(config)
-    agent = build_agent(env.action_names, seed=1, preset="arena")
+    agent = build_agent(env.action_names, seed=1, preset=preset)
     first = run_trial(env, agent, TrialSpec(max_actions=cap, seed=1, dwell=12))
     assert not first.reached
     state = agent.to_json()
     explorer = state["parts"]["explorer"]["state"]
-    assert explorer["run_left"] > 0 or explorer["queue"]  # mid-run or mid-sweep: the hard case
-    copy = SblAgent.from_json(json.loads(json.dumps(state)))
+    if preset == "arena":  # mid-run or mid-sweep: the hard case (the general run is of 1)
+        assert explorer["run_left"] > 0 or explorer["queue"]
+    copy = SblAgent.load(agent.save(tmp_path / "agent.json"))
+    assert copy.to_json() == state
+    assert copy.config == agent.config and copy.counters == agent.counters
     twin_env: ArenaEnv = pickle.loads(pickle.dumps(env))
     for spec in (TrialSpec(max_actions=60, dwell=12), TrialSpec(max_actions=60, dwell=12)):
         assert _trial(env, agent, spec) == _trial(twin_env, copy, spec)
     assert copy.to_json() == agent.to_json()
+    assert agent.learner.to_json() != state["learner"]  # it did go on learning
     assert agent.counters.actions > cap + 20  # it did go on

@@ -14,6 +14,8 @@ from __future__ import annotations
 
 import statistics
 
+import pytest
+
 from sbl.session import run_session
 
 SEEDS = range(6)
@@ -21,6 +23,7 @@ MOST_TIMES_THE_ORACLE = 14.0
 LEAST_REACHED = 12
 
 
+@pytest.mark.slow  # 18 trials of up to 300 actions: over half of tests/agent's time
 def test_sbl_reaches_a_visible_goal_within_a_multiple_of_the_oracle() -> None:
     ratios: list[float] = []
     reached = 0

@@ -97,37 +97,12 @@ def _continue(agent: SblAgent) -> tuple[list[str | None], dict[str, Any], dict[s
     return actions_of(results), agent.learner.to_json(), agent.to_json()
 
 
-def _copy(agent: SblAgent) -> SblAgent:
-    return SblAgent.from_json(json.loads(json.dumps(agent.to_json())))
-
-
-def test_to_json_from_json_continues_exactly(learned: SblAgent) -> None:
-    original, reloaded = _copy(learned), _copy(learned)
-    assert reloaded.to_json() == learned.to_json()
-    assert reloaded.goals == learned.goals
-    assert reloaded.counters == learned.counters
-    actions, learner, state = _continue(original)
-    again_actions, again_learner, again_state = _continue(reloaded)
-    assert len(actions) >= 30
-    assert again_actions == actions
-    assert again_learner == learner
-    assert again_state == state
-    assert learner != learned.learner.to_json()  # it did go on learning
-
-
-def test_save_load_continues_exactly(learned: SblAgent, tmp_path: Path) -> None:
-    original = _copy(learned)
-    path = original.save(tmp_path / "agent.json")
-    assert path == tmp_path / "agent.json"
-    reloaded = SblAgent.load(path)
-    assert reloaded.config == original.config
-    assert _continue(reloaded) == _continue(original)
-
-
 def test_a_fresh_agent_with_the_same_seed_does_not_continue_the_same(learned: SblAgent) -> None:
-    # What the round trip preserves matters: starting over from the seed acts otherwise.
+    # What a saved state keeps matters: starting over from the seed acts otherwise. (That a
+    # saved agent continues exactly as the original: tests/agent/test_parts.py.)
     fresh = SblAgent(learned.actions, seed=7)
-    assert _continue(fresh)[0] != _continue(_copy(learned))[0]
+    copy = SblAgent.from_json(json.loads(json.dumps(learned.to_json())))
+    assert _continue(fresh)[0] != _continue(copy)[0]
 
 
 def test_bad_state_files_are_model_errors_naming_the_file(tmp_path: Path) -> None:
