@@ -40,7 +40,6 @@ from sbl.percepts import Scene
 from sbl.runlog import LogEntry
 
 __all__ = [
-    "LogEntry",
     "MemoryRecorder",
     "OracleFn",
     "StepRecord",

@@ -18,7 +18,7 @@ from typing import Any
 
 import numpy as np
 
-from sbl.agent.config import ARENA_AGENT, GENERAL_AGENT, AgentConfig
+from sbl.agent.config import GENERAL_AGENT, AgentConfig
 from sbl.agent.config_io import config_from_json, config_to_json
 from sbl.agent.goals import GoalMemory
 from sbl.agent.motion import ActionRoles
@@ -45,7 +45,7 @@ from sbl.seeds import checked_seed
 #: (benchmarks plug in the true next scene to measure the planner apart from the model).
 PredictorFactory = Callable[[Mapping[str, Any]], ScenePredictor]
 
-__all__ = ["ARENA_AGENT", "AgentConfig", "PredictorFactory", "SblAgent"]
+__all__ = ["PredictorFactory", "SblAgent"]
 
 STATE_FORMAT = "sbl-agent"
 STATE_VERSION = 3

@@ -1,8 +1,7 @@
 """The world: the arena without faults as a Gymnasium env (:class:`World`); checks of input.
 
 The world is the room, the camera, perception, the range sensor and the platform; the robot's
-poses and motions are :mod:`sbl.arena.motion`'s (this module held them once and still re-exports
-them, so that ``from sbl.arena.world import Pose`` keeps working).
+poses and motions are :mod:`sbl.arena.motion`'s.
 
 :class:`~sbl.arena.env.ArenaEnv` wraps a :class:`World` in the fault wrappers of
 :mod:`sbl.wrappers`; use that. What a caller passes is checked here, each mistake one
@@ -23,10 +22,8 @@ import numpy as np
 from gymnasium import spaces
 from numpy.typing import NDArray
 
-from sbl.arena import motion
 from sbl.arena.camera import Camera
 from sbl.arena.config import ArenaConfig
-from sbl.arena.motion import *  # noqa: F403  (the names this module held before motion.py did)
 from sbl.arena.motion import (
     Motion,
     Pose,
@@ -47,9 +44,7 @@ from sbl.errors import ConfigError
 from sbl.percepts import Percept, Scene, Sensor
 from sbl.wrappers import ImageTransform
 
-# sbl.arena.motion's names stay importable from here, as they were before that module existed.
-__all__ = ["World", "action_index"]
-__all__ += motion.__all__
+__all__ = ["MAX_TRACE_POSES", "Trace", "World", "action_index"]
 
 MAX_TRACE_POSES = 100_000
 """The episode's trace (for the top-down view) keeps at most this many of its latest poses, so a

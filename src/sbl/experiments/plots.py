@@ -46,7 +46,6 @@ __all__ = [
     "parse_formats",
     "plot_lines",
     "save_figure",
-    "save_png",
 ]
 
 #: The file formats a figure can be written in.
@@ -143,12 +142,6 @@ def save_figure(fig: Figure, path: Path) -> Path:
         with writing("a plot", target):
             written.append(atomic_write_bytes(target, buffer.getvalue()))
     return written[0]
-
-
-def save_png(fig: Figure, path: Path, *, dpi: int | None = None) -> Path:
-    """:func:`save_figure` (kept for older callers; ``dpi`` is the current format's)."""
-    del dpi
-    return save_figure(fig, path)
 
 
 def _stats(points: Mapping[float, Sequence[float]]) -> tuple[list[float], list[Any], int]:
