@@ -11,7 +11,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from sbl.agent import AgentConfig, PlannerSettings, SblAgent
+from sbl.agent import AgentConfig, PlannerSettings, SblAgent, build_agent
 from sbl.agent.planners import SearchSettings
 from sbl.cli import main
 from sbl.errors import ConfigError, ModelError
@@ -200,3 +200,47 @@ def test_an_older_state_gets_one_line_saying_so(
     with pytest.raises(ModelError, match=rf"version {version} .*reads version 3") as info:
         SblAgent.load(path)
     assert str(path) in str(info.value) and "\n" not in str(info.value)
+
+
+@pytest.fixture(scope="module")
+def arena_state() -> dict[str, Any]:
+    agent = build_agent(("forward", "backward", "left", "right"), seed=0, preset="arena")
+    return agent.to_json()
+
+
+@pytest.mark.parametrize(
+    ("mangle", "message"),
+    [
+        (lambda s: s["parts"]["explorer"]["state"].pop("lane_steps"), "lane_steps: missing"),
+        (lambda s: s["parts"]["explorer"]["state"].update(extra=1), "extra: unknown key"),
+        (lambda s: s["parts"]["explorer"]["state"].update(rounds="3"), "rounds: expected a whole"),
+        (lambda s: s["parts"]["explorer"]["state"].update(rounds=-3), "rounds: expected a whole"),
+        (lambda s: s["parts"]["explorer"]["state"].update(side=0), "side: expected one of 1, -1"),
+        (
+            lambda s: s["parts"]["explorer"]["state"].update(queue=["jump"]),
+            "queue[0]: 'jump' is not one of the agent's actions",
+        ),
+        (
+            lambda s: s["parts"]["hidden_goal"]["state"].update(arrivals=[1e308, None]),
+            "arrivals[1]: expected a finite number",
+        ),
+        (
+            lambda s: s["parts"]["hidden_goal"]["state"].update(panoramas={"0": []}),
+            "panoramas.0: expected a non-empty list",
+        ),
+        (lambda s: s["parts"].pop("planner"), "parts.planner: missing"),
+        (lambda s: s["parts"]["planner"].pop("rng"), "parts.planner.rng: missing"),
+        (lambda s: s.pop("roles"), "roles: missing"),
+        (lambda s: s["roles"].pop("periods"), "roles.periods: missing"),
+        (lambda s: s["counters"].pop("random"), "counters.random: missing"),
+    ],
+)
+def test_a_saved_state_is_complete_or_refused_naming_the_key(
+    tmp_path: Path, arena_state: dict[str, Any], mangle: Any, message: str
+) -> None:
+    broken = json.loads(json.dumps(arena_state))
+    mangle(broken)
+    path = _write(tmp_path, broken)
+    with pytest.raises(ModelError, match=rf"^{path}: ") as info:
+        SblAgent.load(path)
+    assert message in str(info.value) and "\n" not in str(info.value)

@@ -91,19 +91,3 @@ def test_distance_ahead_and_platform() -> None:
     assert on_platform(1.0, 1.0, (1.05, 1.05, 0.1))
     assert not on_platform(1.0, 1.0, (1.2, 1.0, 0.1))
     assert not on_platform(1.0, 1.0, None)
-
-
-def test_the_old_import_paths_still_work() -> None:
-    # sbl.arena.world held the motions before sbl.arena.motion did, sbl.arena.simulator the World,
-    # sbl.arena.goal the visible goal's view.
-    import sbl.arena.goal as goal
-    import sbl.arena.goal_view as goal_view
-    import sbl.arena.motion as motion
-    import sbl.arena.simulator as simulator
-    import sbl.arena.world as world
-
-    for name in motion.__all__:
-        assert getattr(world, name) is getattr(motion, name)
-    assert simulator.World is world.World
-    assert simulator.action_index is world.action_index
-    assert (goal.goal_pose, goal.goal_heading) == (goal_view.goal_pose, goal_view.goal_heading)

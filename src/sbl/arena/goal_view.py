@@ -3,8 +3,7 @@
 The visible goal is a scene: what the robot sees from the platform facing its nearest corner
 (:func:`goal_pose`, :func:`goal_heading`). The world owns what its goal looks like
 (:meth:`sbl.arena.ArenaEnv.goal_scene`), so that every trial of every caller (``sbl run``, the
-runner, the experiments) is shown the same goal. (This module was ``sbl.arena.goal``, a name
-that claimed every meaning of "goal"; that path still imports.)
+runner, the experiments) is shown the same goal.
 """
 
 from __future__ import annotations
