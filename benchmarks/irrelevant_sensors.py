@@ -44,7 +44,7 @@ from sbl.experiments import fig5b
 from sbl.experiments.worlds import seeds_for
 from sbl.learner import Learner
 from sbl.percepts import Scene, Sensor
-from sbl.planner.prediction import CompiledModel
+from sbl.planner.compiled import CompiledModel
 from sbl.runner import StepRecord, run_trial
 from worlds import Walk, random_walk, world
 

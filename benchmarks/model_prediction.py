@@ -11,8 +11,8 @@ scored, without learning, on the next ``--test`` transitions, in the mean scene 
 predicts to what came. Each figure is printed as the median over seeds with a 95% bootstrap
 interval (each seed's figure is a mean over its held-out transitions). On the arena:
 
-- ``one step``: the model (``sbl``: :class:`~sbl.planner.prediction.OutcomeModel`) against
-  the planner's default (``sbl_means``: :class:`~sbl.planner.prediction.CompiledModel`, the
+- ``one step``: the model (``sbl``: :class:`~sbl.planner.outcomes.OutcomeModel`) against
+  the planner's default (``sbl_means``: :class:`~sbl.planner.compiled.CompiledModel`, the
   means over successes), "nothing changes" (the scene before), a per-action ridge regression
   over every feature (no rule model, only a yardstick), and the noise floor: the simulator's
   noise-free scene after the noise-free motion from the true pose (what a perfect model
@@ -55,7 +55,8 @@ from sbl.arena.motion import Pose, action_motion, apply_motion
 from sbl.learner import Learner, LearnerConfig
 from sbl.percepts import Blob, Scene, Sensor
 from sbl.planner import FeatureScales, scene_distance
-from sbl.planner.prediction import CompiledModel, OutcomeModel
+from sbl.planner.compiled import CompiledModel
+from sbl.planner.outcomes import OutcomeModel
 from worlds import WORLDS, world
 
 Transition = tuple[Scene, str, Scene]

@@ -13,7 +13,9 @@ from hypothesis import strategies as st
 from sbl.learner import Learner, LearnerConfig
 from sbl.learner.rules import OwnFit, apply_change, outcome_change, own_inputs
 from sbl.percepts import Blob, Feature, Scene, Sensor
-from sbl.planner.prediction import CompiledModel, OutcomeModel, _applied, _own_inputs
+from sbl.planner.compiled import CompiledModel
+from sbl.planner.outcomes import OutcomeModel
+from sbl.planner.prediction import _applied, _own_inputs
 
 
 def red(x: float, size: float = 300.0) -> Scene:

@@ -65,7 +65,7 @@ class LearnerConfig:
 
     record_outcomes: bool = False
     """Whether every rule also records what its action did to each percept in view where the
-    rule matched (``Rule.outcomes``, what :class:`sbl.planner.prediction.OutcomeModel` predicts
+    rule matched (``Rule.outcomes``, what :class:`sbl.planner.outcomes.OutcomeModel` predicts
     from). Off by default: the planner's default model does not use them, and recording them
     triples the cost of a step (``benchmarks/model_prediction.py`` measures both models)."""
 

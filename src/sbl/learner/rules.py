@@ -501,7 +501,7 @@ class Rule:
             creation included (see :class:`ChangeStats`).
         outcomes: Per feature of every percept seen where it matched since it was made, held
             or not, what the action did (the outcome fields of :class:`ChangeStats`;
-            :func:`fold_outcomes`): what :class:`sbl.planner.prediction.OutcomeModel` pools.
+            :func:`fold_outcomes`): what :class:`sbl.planner.outcomes.OutcomeModel` pools.
     """
 
     id: int

@@ -6,8 +6,8 @@ The planner's contracts (what it needs of a model: :class:`~sbl.contracts.Predic
 """
 
 from sbl.contracts import PredictiveModel, RuleLike, ScenePredictor
+from sbl.planner.compiled import predict_scene
 from sbl.planner.distance import FeatureScales, scene_distance
-from sbl.planner.prediction import predict_scene
 from sbl.planner.search import Plan, PlannerConfig, goal_distance, plan
 
 __all__ = [

@@ -21,8 +21,8 @@ from dataclasses import dataclass
 from sbl.contracts import PredictiveModel, ScenePredictor
 from sbl.errors import ConfigError
 from sbl.percepts import Blob, Scene
+from sbl.planner.compiled import CompiledModel
 from sbl.planner.distance import FeatureScales, scene_distance
-from sbl.planner.prediction import CompiledModel
 
 __all__ = ["Plan", "PlannerConfig", "goal_distance", "plan"]
 
@@ -61,13 +61,22 @@ class PlannerConfig:
     gain_counts_steps: bool = False
 
     def __post_init__(self) -> None:
-        for name, most in (("expansions", MAX_EXPANSIONS), ("max_depth", MAX_PLAN_DEPTH)):
+        for name, most in (
+            ("expansions", MAX_EXPANSIONS),
+            ("max_depth", MAX_PLAN_DEPTH),
+        ):
             value = getattr(self, name)
             if not (isinstance(value, int) and not isinstance(value, bool) and 1 <= value <= most):
                 raise ConfigError(
                     f"planner config {name}: expected an integer from 1 to {most:,}, got {value!r}"
                 )
-        for name in ("step_cost", "min_gain", "grid_size", "grid_position", "grid_value"):
+        for name in (
+            "step_cost",
+            "min_gain",
+            "grid_size",
+            "grid_position",
+            "grid_value",
+        ):
             value = getattr(self, name)
             low_ok = value >= 0 if name in ("step_cost", "min_gain") else value > 0
             if (

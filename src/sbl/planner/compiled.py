@@ -1,0 +1,143 @@
+"""The compiled model, the planner's default predictor: each rule's running means where it held.
+
+See :mod:`sbl.planner.prediction` for what the predictors read and how they differ.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+
+from sbl.contracts import ChangeLike, PredictiveModel, RuleLike
+from sbl.percepts import BLOB_ATTRIBUTES, Blob, Percept, Scene, Sensor
+from sbl.planner.prediction import (
+    _PresencePredictor,
+)
+
+__all__ = ["CompiledModel", "predict_scene"]
+
+
+def _mean_reliability(rule: RuleLike) -> float:
+    # Laplace-smoothed success rate: a new rule counts, a rule that keeps failing counts little.
+    return (rule.successes + 1.0) / (rule.successes + rule.failures + 2.0)
+
+
+# One rule's effects, ready to pool: (percept, attribute, weight, statistics).
+_MeanEffect = tuple[str, str, float, ChangeLike]
+
+
+class CompiledModel(_PresencePredictor):
+    """A snapshot of a model's rules with their effects weighed once, for many predictions.
+
+    Planning predicts hundreds of scenes with a model that does not change meanwhile; weighing
+    each rule's effects once per plan instead of once per prediction is what makes it cheap.
+    """
+
+    def __init__(self, model: PredictiveModel, *, evidence_cap: int = 10) -> None:
+        self._model = model
+        self._evidence_cap = evidence_cap
+        self._effects: dict[int, list[_MeanEffect]] = {}
+
+    def _weighed(self, rule: RuleLike) -> list[_MeanEffect]:
+        key = id(rule)
+        effects = self._effects.get(key)
+        if effects is None:
+            reliability = _mean_reliability(rule)
+            effects = [
+                (
+                    feature.percept,
+                    feature.attr,
+                    reliability * min(stats.n, self._evidence_cap),
+                    stats,
+                )
+                for feature, stats in sorted(rule.effects.items())
+                if stats.n > 0
+            ]
+            self._effects[key] = effects
+        return effects
+
+    def predict_with_presence(
+        self, scene: Scene, action: str
+    ) -> tuple[Scene, dict[str, float]] | None:
+        """The expected scene, and for each percept the rules speak of, how likely it is there.
+
+        The scene keeps a percept whose chance is at least one half; the chances let a planner
+        prefer actions that may bring a wanted percept into view although they rarely do.
+        """
+        rules = self._model.matching(scene, action)
+        if not rules:
+            return None
+        pooled: dict[str, dict[str, list[float]]] = {}
+        for rule in rules:
+            for percept, attr, weight, stats in self._weighed(rule):
+                acc = pooled.setdefault(percept, {}).setdefault(attr, [0.0, 0.0, 0.0])
+                now = scene.get(percept)
+                start = None if now is None else now.get(attr)
+                delta = stats.mean_delta if start is None else stats.expected_delta(start)
+                acc[0] += weight
+                acc[1] += weight * delta
+                acc[2] += weight * stats.mean_after
+        if not pooled:
+            return scene, {}
+        percepts: dict[str, Percept] = dict(scene.items())
+        presence: dict[str, float] = {}
+        for name in sorted(pooled):
+            exists = pooled[name].get("exists")
+            if exists is not None:
+                presence[name] = exists[2] / exists[0]
+            _mean_apply(percepts, name, pooled[name])
+        return Scene(percepts), presence
+
+
+def predict_scene(
+    model: PredictiveModel, scene: Scene, action: str, *, evidence_cap: int = 10
+) -> Scene | None:
+    """The scene the model expects after ``action`` in ``scene``; ``None`` if no rule applies.
+
+    Effects of several matching rules on one feature are pooled, each weighted by the rule's
+    smoothed success rate times its evidence (``n``, capped at ``evidence_cap``).
+    """
+    return CompiledModel(model, evidence_cap=evidence_cap).predict(scene, action)
+
+
+# Pooled statistics of one attribute: [total weight, weighted change, weighted after value].
+_MeanPool = list[float]
+
+
+def _mean_apply(percepts: dict[str, Percept], name: str, attrs: Mapping[str, _MeanPool]) -> None:
+    current = percepts.get(name)
+    exists = attrs.get("exists")
+    present = exists[2] / exists[0] >= 0.5 if exists is not None else current is not None
+    if not present:
+        percepts.pop(name, None)
+        return
+    if current is not None:
+        percepts[name] = _mean_shifted(current, attrs)
+        return
+    appeared = _mean_appearing(attrs)
+    if appeared is not None:
+        percepts[name] = appeared
+
+
+def _mean_shifted(current: Percept, attrs: Mapping[str, _MeanPool]) -> Percept:
+    def moved(attr: str, value: float) -> float:
+        acc = attrs.get(attr)
+        return value if acc is None else value + acc[1] / acc[0]
+
+    if isinstance(current, Sensor):
+        return Sensor(moved("value", current.value))
+    return Blob.trusted(
+        max(0.0, moved("size", current.size)),
+        moved("x", current.x),
+        moved("y", current.y),
+    )
+
+
+def _mean_appearing(attrs: Mapping[str, _MeanPool]) -> Percept | None:
+    # A percept that comes into view takes the mean values it had when it appeared before.
+    if "value" in attrs:
+        acc = attrs["value"]
+        return Sensor(acc[2] / acc[0])
+    if all(attr in attrs for attr in BLOB_ATTRIBUTES):
+        size, x, y = (attrs[a][2] / attrs[a][0] for a in BLOB_ATTRIBUTES)
+        return Blob.trusted(max(0.0, size), x, y)
+    return None
