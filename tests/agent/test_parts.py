@@ -543,3 +543,23 @@ def test_a_saved_agent_continues_exactly_as_the_original(
     assert copy.to_json() == agent.to_json()
     assert agent.learner.to_json() != state["learner"]  # it did go on learning
     assert agent.counters.actions > cap + 20  # it did go on
+
+
+def test_the_outcome_model_is_reachable_as_a_setting(monkeypatch: pytest.MonkeyPatch) -> None:
+    import sbl.agent.planners as planners
+    from sbl.planner.outcomes import OutcomeModel
+
+    built: list[OutcomeModel] = []
+
+    def counted(model: Any) -> OutcomeModel:
+        built.append(OutcomeModel(model))
+        return built[-1]
+
+    monkeypatch.setattr(planners, "OutcomeModel", counted)
+    agent = corridor_learner()
+    for predictor, uses in (("compiled", 0), ("outcomes", 1)):
+        config = with_overrides(agent.config, {"planner.search.predictor": predictor})
+        planner = PLANNERS["search"](config.planner.of("search"), np.random.default_rng(0))
+        planner.begin_trial()
+        assert planner.choose(agent, cell(1), [cell(3)], {}) in (*ACTIONS, None)
+        assert len(built) == uses

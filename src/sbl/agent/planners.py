@@ -12,10 +12,12 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from sbl.agent.parts import AgentContext, Info, Planner, Targets
-from sbl.agent.settings import check_fields, count_field, distance_field
+from sbl.agent.settings import check_fields, choice_field, count_field, distance_field
 from sbl.agent.state_io import Action
+from sbl.contracts import ScenePredictor
 from sbl.percepts import Scene
 from sbl.planner import PlannerConfig, goal_distance, plan
+from sbl.planner.outcomes import OutcomeModel
 from sbl.planner.regression import regression_action
 
 __all__ = ["RegressionPlanner", "RegressionSettings", "SearchPlanner", "SearchSettings"]
@@ -32,10 +34,14 @@ class SearchSettings(PlannerConfig):
             then seen; the rest of a plan is a prediction that slip and model errors spoil.
         replan_distance: How far (scene distance) what came may be from what the plan expected
             before the rest of the plan is dropped and a new one made.
+        predictor: What predicts the scenes searched: ``compiled`` (each rule's running means
+            where it held, :class:`sbl.planner.compiled.CompiledModel`) or ``outcomes`` (every
+            matching rule's recorded outcomes, :class:`sbl.planner.outcomes.OutcomeModel`).
     """
 
     commit_steps: int = count_field(12, 1)
     replan_distance: float = distance_field(0.6)
+    predictor: str = choice_field("compiled", "outcomes")
 
     def __post_init__(self) -> None:
         PlannerConfig.__post_init__(self)
@@ -90,13 +96,20 @@ class SearchPlanner(_SearchState, Planner):
                 ctx.scales,
                 self._settings,
                 percepts=ctx.controllable(),
-                predictor=ctx.predictor(info),
+                predictor=self._predictor(ctx, info),
             )
             if found is None:
                 return None
             steps = list(zip(found.actions, found.predicted, strict=True))
             self._plan = steps[: self._settings.commit_steps]
         return self._plan[0][0]
+
+    def _predictor(self, ctx: AgentContext, info: Info) -> ScenePredictor | None:
+        # A benchmark's predictor first; else the one of the settings (None: the compiled model).
+        plugged = ctx.predictor(info)
+        if plugged is None and self._settings.predictor == "outcomes":
+            return OutcomeModel(ctx.learner)
+        return plugged
 
     def observe(self, context: AgentContext, action: str, after: Scene) -> None:
         """Keep the rest of the plan while what came is what it expected."""

@@ -1,9 +1,10 @@
 """What a setting may be, said by its field: the checks every settings dataclass of the agent uses.
 
-A part declares its settings as a frozen dataclass whose fields say in their metadata what they
-may be (:func:`flag_field`, :func:`rate_field`, :func:`distance_field`, :func:`count_field`, or
-:data:`SECTION` for a nested one) and whose ``__post_init__`` calls :func:`check_fields`. This
-module depends on no other of the agent's, so parts and the agent's config both build on it.
+A part declares its settings as a frozen dataclass whose fields say in their metadata what they may
+be (:func:`flag_field`, :func:`choice_field`, :func:`rate_field`, :func:`distance_field`,
+:func:`count_field`, or :data:`SECTION` for a nested one) and whose ``__post_init__`` calls
+:func:`check_fields`. This module depends on no other of the agent's, so parts and the agent's
+config both build on it.
 """
 
 from __future__ import annotations
@@ -20,6 +21,7 @@ __all__ = [
     "SECTION",
     "NoSettings",
     "check_fields",
+    "choice_field",
     "count_field",
     "distance_field",
     "flag_field",
@@ -53,6 +55,11 @@ def flag_field(default: bool) -> Any:
     return field(default=default, metadata={"check": "flag"})
 
 
+def choice_field(default: str, *choices: str) -> Any:
+    """A field for one of ``choices`` (strings)."""
+    return field(default=default, metadata={"check": "choice", "choices": (default, *choices)})
+
+
 def _is_number(value: object) -> bool:
     return isinstance(value, int | float) and not isinstance(value, bool) and not math.isnan(value)
 
@@ -80,6 +87,9 @@ def check_fields(settings: Any, where: str) -> None:
                 raise ConfigError(
                     f"{name}: expected an integer from {least} to {MAX_COUNT:,}, got {value!r}"
                 )
+        if check == "choice" and value not in meta["choices"]:
+            known = ", ".join(repr(c) for c in meta["choices"])
+            raise ConfigError(f"{name}: expected one of {known}, got {value!r}")
         if check == "part" and value not in meta["registry"]:
             known = ", ".join(sorted(meta["registry"]))
             raise ConfigError(f"{name}: unknown {meta['what']} {value!r} (known: {known})")

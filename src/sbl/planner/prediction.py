@@ -21,8 +21,9 @@ times its evidence), as it always has. :class:`~sbl.planner.outcomes.OutcomeMode
 outcomes as described above: on 40 seeds of ``benchmarks/model_prediction.py`` it predicts the arena
 at 0.68 after 1,000 actions where ``CompiledModel`` scores 1.07 ("nothing changes" 1.06), but the
 planner as it is, tuned on the old model, did worse with it (visible goal 7.40x the oracle against
-4.42x, 69 of 80 later trials reached against 76), so it is not yet the default: the planner work of
-issue 20 is to follow it.
+4.42x, 69 of 80 later trials reached against 76), so it is not yet the default
+(``planner.search.predictor = "outcomes"`` chooses it): the planner work of issue 20 is to follow
+it.
 
 In :class:`OutcomeModel` the rules that match, not the scene, decide which estimates are
 pooled, so the pooling of each (action, matching rules) is laid out once as numpy rows and reused
