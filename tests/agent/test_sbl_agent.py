@@ -97,37 +97,12 @@ def _continue(agent: SblAgent) -> tuple[list[str | None], dict[str, Any], dict[s
     return actions_of(results), agent.learner.to_json(), agent.to_json()
 
 
-def _copy(agent: SblAgent) -> SblAgent:
-    return SblAgent.from_json(json.loads(json.dumps(agent.to_json())))
-
-
-def test_to_json_from_json_continues_exactly(learned: SblAgent) -> None:
-    original, reloaded = _copy(learned), _copy(learned)
-    assert reloaded.to_json() == learned.to_json()
-    assert reloaded.goals == learned.goals
-    assert reloaded.counters == learned.counters
-    actions, learner, state = _continue(original)
-    again_actions, again_learner, again_state = _continue(reloaded)
-    assert len(actions) >= 30
-    assert again_actions == actions
-    assert again_learner == learner
-    assert again_state == state
-    assert learner != learned.learner.to_json()  # it did go on learning
-
-
-def test_save_load_continues_exactly(learned: SblAgent, tmp_path: Path) -> None:
-    original = _copy(learned)
-    path = original.save(tmp_path / "agent.json")
-    assert path == tmp_path / "agent.json"
-    reloaded = SblAgent.load(path)
-    assert reloaded.config == original.config
-    assert _continue(reloaded) == _continue(original)
-
-
 def test_a_fresh_agent_with_the_same_seed_does_not_continue_the_same(learned: SblAgent) -> None:
-    # What the round trip preserves matters: starting over from the seed acts otherwise.
+    # What a saved state keeps matters: starting over from the seed acts otherwise. (That a
+    # saved agent continues exactly as the original: tests/agent/test_parts.py.)
     fresh = SblAgent(learned.actions, seed=7)
-    assert _continue(fresh)[0] != _continue(_copy(learned))[0]
+    copy = SblAgent.from_json(json.loads(json.dumps(learned.to_json())))
+    assert _continue(fresh)[0] != _continue(copy)[0]
 
 
 def test_bad_state_files_are_model_errors_naming_the_file(tmp_path: Path) -> None:
@@ -146,12 +121,16 @@ def test_bad_state_files_are_model_errors_naming_the_file(tmp_path: Path) -> Non
     raw = agent.to_json()
     for key, value, message in [
         ("version", 99, "unsupported version 99"),
-        ("counters", {"actions": 1, "bogus": 2}, "counters: expected an object of counts"),
+        ("counters", {**raw["counters"], "bogus": 2}, "counters.bogus: unknown key"),
+        ("counters", {**raw["counters"], "random": -1}, "counters.random: expected a whole"),
+        ("idle", ["jump"], "idle[0]: 'jump' is not one of the agent's actions"),
+        ("source", "elsewhere", "source: expected one of 'hidden', 'visible'"),
+        ("extra", 1, "extra: unknown key"),
         ("config", {**raw["config"], "extra": 1}, "config: unknown setting 'extra'"),
         (
             "config",
-            {**raw["config"], "explorer": {"rate": None}},
-            "config: explorer.rate: expected a number",
+            {**raw["config"], "explorer": {"kind": "random", "random": {"rate": None}}},
+            "config: setting 'persistence' in explorer.random: missing",
         ),
         (
             "parts",
@@ -159,7 +138,7 @@ def test_bad_state_files_are_model_errors_naming_the_file(tmp_path: Path) -> Non
                 **raw["parts"],
                 "hidden_goal": {**raw["parts"]["hidden_goal"], "state": {"memory": {"places": 0}}},
             },
-            "hidden_goal.memory: malformed goal memory",
+            "parts.hidden_goal.state.memory.views: missing",
         ),
         ("learner", {"format": "nope"}, "learner"),
         (
@@ -175,7 +154,7 @@ def test_bad_state_files_are_model_errors_naming_the_file(tmp_path: Path) -> Non
         assert message in str(caught.value), key
     truncated = tmp_path / "truncated.json"
     truncated.write_text(json.dumps({k: v for k, v in raw.items() if k != "scales"}))
-    with pytest.raises(ModelError, match=rf"^{truncated}: malformed agent state"):
+    with pytest.raises(ModelError, match=rf"^{truncated}: scales: missing"):
         SblAgent.load(truncated)
 
 
@@ -194,8 +173,8 @@ def cell(k: int) -> Scene:
 def corridor_agent(**config: Any) -> tuple[SblAgent, Learner]:
     """An agent that walked the corridor and got the goal signal on entering cell 4.
 
-    ``config`` overrides settings by path (``explorer__rate`` for ``explorer.rate``). Returns
-    the agent and a bare learner fed the same transitions.
+    ``config`` overrides settings by path (``explorer__random__rate`` for
+    ``explorer.random.rate``). Returns the agent and a bare learner fed the same transitions.
     """
     overrides = {key.replace("__", "."): value for key, value in config.items()}
     agent = SblAgent(ACTIONS, seed=1, config=with_overrides(AgentConfig(), overrides))
@@ -227,7 +206,7 @@ def arrive_without_signal(agent: SblAgent, twin: Learner | None = None) -> None:
 
 
 def test_reaching_the_goal_scene_without_the_signal_means_the_goal_moved() -> None:
-    agent, twin = corridor_agent(explorer__rate=0.0)
+    agent, twin = corridor_agent(explorer__random__rate=0.0)
     assert agent.learner.rules
     agent.begin_trial(cell(0), {}, None)
     for k in range(3):
@@ -255,7 +234,7 @@ def test_reaching_the_goal_scene_without_the_signal_means_the_goal_moved() -> No
     expected: list[str] = []
     while len(expected) < 12:
         action = ACTIONS[int(rng.integers(len(ACTIONS)))]
-        expected += [action] * int(rng.integers(1, agent.config.explorer.run + 1))
+        expected += [action] * int(rng.integers(1, agent.config.explorer.of("random").run + 1))
     expected = expected[:12]
     planned, random = agent.counters.planned, agent.counters.random
     chosen = [agent.act(cell(4), {}) for _ in range(12)]
@@ -293,7 +272,7 @@ def test_the_signal_at_a_known_place_is_a_success_for_it() -> None:
 
 
 def test_heading_for_a_place_too_long_counts_as_a_failure() -> None:
-    agent, _ = corridor_agent(goal__give_up_after=3)
+    agent, _ = corridor_agent(goal__places__give_up_after=3)
     agent.begin_trial(cell(0), {}, None)
     agent.act(cell(0), {})  # picks place 0 as the target
     wandering = [(0, "forward", 1), (1, "backward", 0)] * 3

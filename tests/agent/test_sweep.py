@@ -118,6 +118,7 @@ def test_a_place_found_before_a_full_turn_was_known_is_searched_for_not_planned_
     agent.scales.observe(scene)
     source.begin_trial(None)
     source.signal(agent, scene)  # found, with no panorama taken
+    source.retarget(agent)
     assert source.targets(agent) is not None  # no full turn known: head for its views
     agent.roles.effects["left"] = ActionEffect(shifts=[0.15] * 9, growths=[0.0] * 9, samples=9)
     agent.roles.effects["right"] = ActionEffect(shifts=[-0.15] * 9, growths=[0.0] * 9, samples=9)

@@ -10,36 +10,84 @@ stuck: no step closer to the goal for a while.
 from __future__ import annotations
 
 import itertools
+import math
 import statistics
-from typing import TYPE_CHECKING, Any
+from dataclasses import dataclass, field
 
 import numpy as np
 
 from sbl.agent.motion import below_reach, stalled, view_distance
-from sbl.agent.parts import AgentContext
-from sbl.agent.state_io import count, scene_from_json, state_object
-from sbl.errors import ModelError
+from sbl.agent.parts import AgentContext, Explorer
+from sbl.agent.settings import check_fields, count_field, rate_field
+from sbl.agent.state_io import INFINITE, Action
 from sbl.percepts import Scene, Sensor
 from sbl.planner import FeatureScales
 
-if TYPE_CHECKING:
-    from sbl.agent.config import AgentConfig
-
-__all__ = ["RandomExplorer", "SweepExplorer"]
+__all__ = ["RandomExplorer", "RandomSettings", "SweepExplorer", "SweepSettings"]
 
 
-class RandomExplorer:
+@dataclass(frozen=True, slots=True)
+class RandomSettings:
+    """The ``random`` explorer's settings: random actions, runs, and being stuck.
+
+    Attributes:
+        rate: Chance of a random action even when a plan exists, so that learning goes on.
+        persistence: Chance that a random action repeats the previous random action.
+        run: The longest run of one action while exploring with nothing to head for (each
+            run's length is drawn from 1 to this; a run ends early when blocked). 1 is a coin
+            flip per step.
+        stuck_patience: Actions without getting closer to the goal before a random burst.
+        stuck_burst: How many random actions that burst takes.
+    """
+
+    rate: float = rate_field(0.05)
+    persistence: float = rate_field(0.0)
+    run: int = count_field(1, 1)
+    stuck_patience: int = count_field(8, 1)
+    stuck_burst: int = count_field(2, 0)
+
+    def __post_init__(self) -> None:
+        check_fields(self, "explorer.random")
+
+
+@dataclass(frozen=True, slots=True)
+class SweepSettings(RandomSettings):
+    """The ``sweep`` explorer's settings: the random explorer's, and its lanes.
+
+    Attributes:
+        lane: The longest lane, in steps (a lane ends at a wall).
+    """
+
+    lane: int = count_field(30, 1)
+
+    def __post_init__(self) -> None:
+        check_fields(self, "explorer.sweep")
+
+
+@dataclass(init=False, repr=False, eq=False)
+class _RandomState:
+    _burst: int = 0
+    """Random actions still to take."""
+    _best_distance: float = field(default=math.inf, metadata=INFINITE)
+    """The least distance to the targets since progress was last judged."""
+    _no_progress: int = 0
+    """Steps since it last came closer."""
+    _run_action: Action | None = None
+    """The action of the run under way."""
+    _run_left: int = 0
+    """Actions of the run still to take."""
+    _last_random: Action | None = None
+    """The last random action (``persistence`` repeats it)."""
+
+
+class RandomExplorer(_RandomState, Explorer):
     """Run-and-tumble exploration, random actions and bursts, and a stuck detector."""
 
-    def __init__(self, config: AgentConfig, rng: np.random.Generator) -> None:
-        self._settings = config.explorer
-        self._rng = rng
-        self._burst = 0
-        self._best_distance = float("inf")
-        self._no_progress = 0
-        self._run_action: str | None = None
-        self._run_left = 0
-        self._last_random: str | None = None
+    Settings = RandomSettings
+
+    def __init__(self, settings: RandomSettings, rng: np.random.Generator) -> None:
+        super().__init__(settings, rng)
+        self._settings = settings
 
     def begin_trial(self) -> None:
         """No burst, no progress measured yet; a run under way goes on."""
@@ -99,41 +147,58 @@ class RandomExplorer:
         self._burst = self._settings.stuck_burst
         return True
 
-    def state(self) -> dict[str, Any]:
-        """The burst, the progress measure and the run under way."""
-        best = self._best_distance
-        return {
-            "burst": self._burst,
-            "best_distance": None if best == float("inf") else best,
-            "no_progress": self._no_progress,
-            "run_action": self._run_action,
-            "run_left": self._run_left,
-            "last_random": self._last_random,
-        }
 
-    @classmethod
-    def from_state(
-        cls, state: Any, config: AgentConfig, rng: np.random.Generator, *, where: str
-    ) -> RandomExplorer:
-        """Rebuild an explorer saved with :meth:`state`."""
-        raw = state_object(state, where)
-        explorer = cls(config, rng)
-        explorer._burst = count(raw.get("burst", 0), f"{where}.burst")
-        best = raw.get("best_distance")
-        if best is not None and (isinstance(best, bool) or not isinstance(best, int | float)):
-            raise ModelError(f"{where}.best_distance: expected a number or null, got {best!r}")
-        explorer._best_distance = float("inf") if best is None else float(best)
-        explorer._no_progress = count(raw.get("no_progress", 0), f"{where}.no_progress")
-        explorer._run_left = count(raw.get("run_left", 0), f"{where}.run_left")
-        for name in ("run_action", "last_random"):
-            value = raw.get(name)
-            if value is not None and not isinstance(value, str):
-                raise ModelError(f"{where}.{name}: expected an action name or null")
-            setattr(explorer, f"_{name}", value)
-        return explorer
+@dataclass(init=False, repr=False, eq=False)
+class _SweepState(_RandomState):
+    _queue: list[Action] = field(default_factory=list)
+    """Actions decided on and still to take."""
+    _rounds: int = 0
+    """Rounds of trying every action so far."""
+    _scanned: int = 0
+    """Turns spent scanning for the period."""
+    _side: int = field(default=1, metadata={"choices": (1, -1)})
+    """The way of the next step aside."""
+    _aside: int | None = field(default=None, metadata={"choices": (1, -1)})
+    """The way of the step aside under way, or None."""
+    _lane_steps: int = 0
+    """Steps of the lane under way."""
+    _ahead: Action | None = None
+    """The step along a lane."""
+    _back: Action | None = None
+    """Its inverse, if there is one."""
+    _scan_turn: Action | None = None
+    """The turn the scan takes."""
+    _short_lanes: int = 0
+    """Lanes in a row of at most one step."""
+    _squared: bool = False
+    """Whether the lanes were squared to the walls."""
+    _frozen_period: int | None = field(default=None, metadata={"least": 1})
+    """The full turn, in turns, kept for good once learned."""
+    _frozen_turns: dict[str, Action] = field(default_factory=dict, metadata={"keys": ("1", "-1")})
+    """The finest turn each way (``"1"``, ``"-1"``), kept with the period."""
+    _stalled: list[Action] = field(default_factory=list)
+    """"Turns" whose scan stalled: steps pressed against a wall, not turns."""
+    _probe_views: list[Scene] = field(default_factory=list)
+    """The scan's views of a full turn, the other turns are probed against."""
+    _probe_at: int = 0
+    """Which of them the robot faces."""
+    _probe_way: int | None = field(default=None, metadata={"choices": (1, -1)})
+    """The way the scan's turn turns, while or once the others are probed."""
+    _probes: list[Action] = field(default_factory=list)
+    """Turns still to probe."""
+    _probing: Action | None = None
+    """The turn just taken as a probe."""
+    _units: dict[Action, int] = field(default_factory=dict, metadata={"values": {"least": None}})
+    """Each probed turn in scan turns (signed: the scan's way is positive; 0: none matched)."""
+    _square_to: int | None = None
+    """The probe view to square the lanes to once the probes are over."""
+    _rescanned: bool = False
+    """Whether the scan was taken again with a finer turn than the first one's."""
+    _anchoring: int = 0
+    """Scan turns taken to find the heading again after a probe lost it."""
 
 
-class SweepExplorer(RandomExplorer):
+class SweepExplorer(_SweepState, RandomExplorer):
     """A boustrophedon sweep: lanes wall to wall, one step apart, found by learned actions.
 
     It first learns what its actions do (each taken three times in a row, in random order, until
@@ -150,6 +215,9 @@ class SweepExplorer(RandomExplorer):
     that does.
     """
 
+    Settings = SweepSettings
+    _settings: SweepSettings
+
     #: Rounds of trying every action before the sweep gives up learning them.
     ROUNDS = 3
     #: Each action is tried this many times in a row in a round.
@@ -162,33 +230,6 @@ class SweepExplorer(RandomExplorer):
     SHAKE = 4
     #: Scan turns taken at most to find the heading again after a probe lost it.
     ANCHORING = 4
-
-    def __init__(self, config: AgentConfig, rng: np.random.Generator) -> None:
-        super().__init__(config, rng)
-        self._queue: list[str] = []
-        self._rounds = 0
-        self._scanned = 0
-        self._side = 1
-        self._aside: int | None = None
-        self._lane_steps = 0
-        self._ahead: str | None = None
-        self._back: str | None = None
-        self._scan_turn: str | None = None
-        self._short_lanes = 0
-        self._squared = False
-        self._frozen_period: int | None = None
-        self._frozen_turns: dict[str, str] = {}
-        self._stalled: list[str] = []  # "turns" whose scan stalled: steps, not turns
-        # Probes of the other turns against the scan's views (see _begin_probes).
-        self._probe_views: list[Scene] = []
-        self._probe_at = 0
-        self._probe_way: int | None = None
-        self._probes: list[str] = []
-        self._probing: str | None = None
-        self._units: dict[str, int] = {}
-        self._square_to: int | None = None
-        self._rescanned = False
-        self._anchoring = 0  # scan turns taken to find the heading again after a probe lost it
 
     def explore(self, context: AgentContext) -> str:
         """The sweep's next action."""
@@ -472,87 +513,6 @@ class SweepExplorer(RandomExplorer):
         other = self._frozen_turns.get(str(-way))
         return [] if other is None else [other] * ((period - turns) % period)
 
-    def state(self) -> dict[str, Any]:
-        """The random explorer's state and the sweep under way."""
-        return super().state() | {
-            "queue": list(self._queue),
-            "rounds": self._rounds,
-            "scanned": self._scanned,
-            "side": self._side,
-            "aside": self._aside,
-            "lane_steps": self._lane_steps,
-            "ahead": self._ahead,
-            "back": self._back,
-            "scan_turn": self._scan_turn,
-            "short_lanes": self._short_lanes,
-            "squared": self._squared,
-            "frozen_period": self._frozen_period,
-            "frozen_turns": dict(sorted(self._frozen_turns.items())),
-            "stalled": list(self._stalled),
-            "probe_views": [view.to_json() for view in self._probe_views],
-            "probe_at": self._probe_at,
-            "probe_way": self._probe_way,
-            "probes": list(self._probes),
-            "probing": self._probing,
-            "units": dict(sorted(self._units.items())),
-            "square_to": self._square_to,
-            "rescanned": self._rescanned,
-            "anchoring": self._anchoring,
-        }
-
-    @classmethod
-    def from_state(
-        cls, state: Any, config: AgentConfig, rng: np.random.Generator, *, where: str
-    ) -> SweepExplorer:
-        """Rebuild an explorer saved with :meth:`state`."""
-        raw = state_object(state, where)
-        base = RandomExplorer.from_state(raw, config, rng, where=where)
-        explorer = cls(config, rng)
-        for name in (
-            "burst",
-            "best_distance",
-            "no_progress",
-            "run_action",
-            "run_left",
-            "last_random",
-        ):
-            setattr(explorer, f"_{name}", getattr(base, f"_{name}"))
-        queue = raw.get("queue", [])
-        if not isinstance(queue, list) or not all(isinstance(a, str) for a in queue):
-            raise ModelError(f"{where}.queue: expected a list of action names")
-        explorer._queue = list(queue)
-        stalls = raw.get("stalled", [])
-        if not isinstance(stalls, list) or not all(isinstance(a, str) for a in stalls):
-            raise ModelError(f"{where}.stalled: expected a list of action names")
-        explorer._stalled = list(stalls)
-        _probes_from_state(explorer, raw, where)
-        explorer._rounds = count(raw.get("rounds", 0), f"{where}.rounds")
-        explorer._scanned = count(raw.get("scanned", 0), f"{where}.scanned")
-        explorer._lane_steps = count(raw.get("lane_steps", 0), f"{where}.lane_steps")
-        side, aside = raw.get("side", 1), raw.get("aside")
-        if side not in (1, -1) or aside not in (None, 1, -1):
-            raise ModelError(f"{where}: side and aside: expected 1 or -1 (aside: or null)")
-        explorer._side, explorer._aside = side, aside
-        explorer._short_lanes = count(raw.get("short_lanes", 0), f"{where}.short_lanes")
-        squared = raw.get("squared")
-        if not isinstance(squared, bool):
-            raise ModelError(f"{where}.squared: expected true or false")
-        explorer._squared = squared
-        period = raw.get("frozen_period")
-        explorer._frozen_period = (
-            None if period is None else count(period, f"{where}.frozen_period", least=1)
-        )
-        frozen = state_object(raw.get("frozen_turns"), f"{where}.frozen_turns")
-        if not set(frozen) <= {"1", "-1"} or not all(isinstance(a, str) for a in frozen.values()):
-            raise ModelError(f"{where}.frozen_turns: expected action names by way (1, -1)")
-        explorer._frozen_turns = dict(frozen)
-        for name in ("ahead", "back", "scan_turn"):
-            value = raw.get(name)
-            if value is not None and not isinstance(value, str):
-                raise ModelError(f"{where}.{name}: expected an action name or null")
-            setattr(explorer, f"_{name}", value)
-        return explorer
-
 
 def _fewest_turns(units: dict[str, int], wanted: int, period: int) -> list[str]:
     """The fewest actions of ``units`` (scan turns each, signed) that turn ``wanted`` of them.
@@ -574,37 +534,6 @@ def _fewest_turns(units: dict[str, int], wanted: int, period: int) -> list[str]:
                     reached.append(nxt)
         frontier = reached
     return paths.get(target, [])
-
-
-def _probes_from_state(explorer: SweepExplorer, raw: dict[str, Any], where: str) -> None:
-    views = raw.get("probe_views", [])
-    if not isinstance(views, list):
-        raise ModelError(f"{where}.probe_views: expected a list of scenes")
-    explorer._probe_views = [
-        scene_from_json(view, f"{where}.probe_views[{i}]") for i, view in enumerate(views)
-    ]
-    explorer._probe_at = count(raw.get("probe_at", 0), f"{where}.probe_at")
-    way = raw.get("probe_way")
-    if way not in (None, 1, -1):
-        raise ModelError(f"{where}.probe_way: expected 1, -1 or null")
-    explorer._probe_way = way
-    probes, probing = raw.get("probes", []), raw.get("probing")
-    if not isinstance(probes, list) or not all(isinstance(a, str) for a in probes):
-        raise ModelError(f"{where}.probes: expected a list of action names")
-    if probing is not None and not isinstance(probing, str):
-        raise ModelError(f"{where}.probing: expected an action name or null")
-    explorer._probes, explorer._probing = list(probes), probing
-    units = state_object(raw.get("units", {}), f"{where}.units")
-    if not all(isinstance(u, int) and not isinstance(u, bool) for u in units.values()):
-        raise ModelError(f"{where}.units: expected whole numbers of turns by action")
-    explorer._units = dict(units)
-    square = raw.get("square_to")
-    explorer._square_to = None if square is None else count(square, f"{where}.square_to")
-    rescanned = raw.get("rescanned", False)
-    if not isinstance(rescanned, bool):
-        raise ModelError(f"{where}.rescanned: expected true or false")
-    explorer._rescanned = rescanned
-    explorer._anchoring = count(raw.get("anchoring", 0), f"{where}.anchoring")
 
 
 #: A probe's view is one of the scan's when it is this close to it, as a share of the scan's
