@@ -8,16 +8,17 @@ while the trials run (``recorder=`` a :class:`sbl.runfiles.RunFolder`), so memor
 
 from __future__ import annotations
 
+import bisect
 import contextlib
 import contextvars
 import io
+import itertools
 import math
 import os
-from array import array
 from collections.abc import Callable, Iterator, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Literal
+from typing import Any, Literal, overload
 
 import numpy as np
 
@@ -391,10 +392,11 @@ def _plot_traces(
     return _png(figure, path)
 
 
-def _thinned(values: Sequence[int], steps: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    # A curve of a million actions looks the same drawn from 20,000 of them.
+def _thinned(values: Sequence[int], steps: Sequence[int]) -> tuple[np.ndarray, np.ndarray]:
+    # A curve of a million actions looks the same drawn from 20,000 of them (sliced first: a
+    # long run's column is never copied whole).
     every = max(1, math.ceil(len(values) / 20_000))
-    return steps[::every], np.asarray(values)[::every]
+    return np.asarray(steps[::every], dtype=np.int64), np.asarray(values[::every])
 
 
 def _plot_learning(result: SessionResult, path: Path) -> Path:
@@ -415,14 +417,24 @@ def draw_learning(ax: Any, table: Mapping[str, Sequence[int]]) -> None:
     ends (the next row is another trial's), and a green line, "goal signal", at each step
     whose ``goal`` is 1: the action with which the goal signal came.
     """
-    steps, trials, goals = (np.asarray(table[k], dtype=np.int64) for k in ("step", "trial", "goal"))
+    steps, trials, goals = (table[k] for k in ("step", "trial", "goal"))
     ax.plot(*_thinned(table["rules"], steps), label="active rules")
     ax.plot(*_thinned(table["surprises"], steps), label="surprises (total)")
-    for end in steps[:-1][np.diff(trials) != 0]:
+    # One pass over the columns, keeping only the trials' ends and the goal steps.
+    ends: list[int] = []
+    goal_steps: list[int] = []
+    last: tuple[int, int] | None = None
+    for step, trial, goal in zip(steps, trials, goals, strict=True):
+        if last is not None and trial != last[1]:
+            ends.append(last[0])
+        if goal:
+            goal_steps.append(step)
+        last = (step, trial)
+    for end in ends:
         ax.axvline(end, color="grey", linewidth=0.8, linestyle=":")
-    if goals.any():
+    if goal_steps:
         ax.vlines(
-            steps[goals != 0],
+            np.asarray(goal_steps, dtype=np.int64),
             0.0,
             1.0,
             transform=ax.get_xaxis_transform(),
@@ -441,12 +453,55 @@ LEARNING_CSV = "learning.csv"
 LEARNING_COLUMNS = ("step", "trial", "rules", "surprises", "rejected", "goal")
 
 
-def _learning_table(result: SessionResult) -> dict[str, array[int]]:
+class _TrialColumn(Sequence[int]):
+    """A column of ``learning.csv`` made from the trials' lengths, a value a row, never stored.
+
+    The trial's number (``goal=False``), or 1 at a reached trial's last row (``goal=True``).
+    """
+
+    def __init__(self, lengths: Sequence[int], reached: Sequence[bool], *, goal: bool) -> None:
+        self._ends = list(itertools.accumulate(lengths))
+        self._reached = list(reached)
+        self._goal = goal
+
+    def __len__(self) -> int:
+        return self._ends[-1] if self._ends else 0
+
+    def _value(self, row: int, trial: int) -> int:
+        if not self._goal:
+            return trial + 1
+        return int(self._reached[trial] and row == self._ends[trial] - 1)
+
+    def __iter__(self) -> Iterator[int]:
+        start = 0
+        for trial, end in enumerate(self._ends):
+            for row in range(start, end):
+                yield self._value(row, trial)
+            start = end
+
+    @overload
+    def __getitem__(self, index: int) -> int: ...
+
+    @overload
+    def __getitem__(self, index: slice) -> list[int]: ...
+
+    def __getitem__(self, index: int | slice) -> int | list[int]:
+        if isinstance(index, slice):
+            return [self[k] for k in range(*index.indices(len(self)))]
+        row = index + len(self) if index < 0 else index
+        if not 0 <= row < len(self):
+            raise IndexError(index)
+        return self._value(row, bisect.bisect_right(self._ends, row))
+
+
+def _learning_table(result: SessionResult) -> dict[str, Sequence[int]]:
     """The columns of ``learning.csv`` (:data:`LEARNING_COLUMNS`): one value per counted action.
 
     Columns: step (from 1, over all trials), trial (from 1), the learner's counts after that
     action, and ``goal``: 1 where the goal signal came on with it (a trial's last action, when
-    the trial reached its goal; a trial goes on only while the signal is off).
+    the trial reached its goal; a trial goes on only while the signal is off). Nothing a step is
+    copied: the counts are the run's own arrays (4 bytes a value), the other columns are made
+    from the trials' lengths as they are read.
     """
     rules = result.rules_over_time
     surprises = result.surprises_over_time
@@ -455,19 +510,21 @@ def _learning_table(result: SessionResult) -> dict[str, array[int]]:
         if result.folder is not None
         else tuple(n for trial in result.trials for n in trial.rejected)
     )
-    # Four bytes a value (a C int), not a Python int in a list: a long run's table stays small.
-    table: dict[str, array[int]] = {name: array("i") for name in LEARNING_COLUMNS}
-    step = 0
-    for number, trial in enumerate(result.trials, start=1):
-        for k in range(trial.actions):
-            if step >= len(rules):
-                break
-            row = (step + 1, number, rules[step], surprises[step], rejected[step])
-            goal = int(trial.reached and k == trial.actions - 1)
-            for name, value in zip(LEARNING_COLUMNS, (*row, goal), strict=True):
-                table[name].append(int(value))
-            step += 1
-    return table
+    lengths: list[int] = []
+    left = len(rules)
+    for trial in result.trials:  # each trial's counted actions, as far as the counts go
+        lengths.append(min(trial.actions, left))
+        left -= lengths[-1]
+    rows = sum(lengths)
+    reached = [trial.reached for trial in result.trials]
+    return {
+        "step": range(1, rows + 1),
+        "trial": _TrialColumn(lengths, reached, goal=False),
+        "rules": rules[:rows] if len(rules) != rows else rules,
+        "surprises": surprises[:rows] if len(surprises) != rows else surprises,
+        "rejected": rejected[:rows] if len(rejected) != rows else rejected,
+        "goal": _TrialColumn(lengths, reached, goal=True),
+    }
 
 
 def _write_learning_csv(table: Mapping[str, Sequence[int]], path: Path) -> Path:

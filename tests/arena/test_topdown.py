@@ -73,3 +73,47 @@ def test_a_labelled_trace_picture_has_units_and_a_legend_beside_the_arena() -> N
     box, arena = legend.get_window_extent(renderer), ax.get_window_extent(renderer)
     assert box.y1 < arena.y0  # wholly below the arena
     plt.close(figure)
+
+
+def test_a_long_trace_is_drawn_as_lines_of_bounded_length() -> None:
+    # Agg's memory grows with a drawn line's length (issue 32): a long run's trace is cut into
+    # lines of at most LINE_LENGTH arena sides, each starting where the last ended, one colour.
+    from sbl.arena.topdown import LINE_LENGTH
+
+    config = ArenaConfig()
+    side = config.arena.size
+    corners = [(0.2, 0.2), (side - 0.2, 0.2)] * int(3 * LINE_LENGTH / (side - 0.4))
+    short = [(0.2, 0.2), (1.0, 1.0), (1.5, 0.5)]
+    figure, ax = plt.subplots()
+    draw_arena(ax, config, traces=[corners, short], labels=["long", "short"])
+    lines = [line for line in ax.get_lines() if len(line.get_xdata()) > 1]
+    lines = lines[4:]  # the four walls
+    longest = LINE_LENGTH * side
+    pieces = [line for line in lines if line.get_color() == lines[0].get_color()]
+    assert len(pieces) >= 3
+    for piece in pieces:
+        xy = piece.get_xydata()
+        assert np.hypot(*np.diff(xy, axis=0).T).sum() <= longest + 1e-9
+    joined = np.concatenate([pieces[0].get_xydata(), *(p.get_xydata()[1:] for p in pieces[1:])])
+    assert np.array_equal(joined, np.asarray(corners))  # no point lost, none doubled
+    assert pieces[0].get_label() == "long"
+    assert all(p.get_label().startswith("_") for p in pieces[1:])  # one legend entry
+    others = [line for line in lines if line.get_color() != lines[0].get_color()]
+    assert len(others) == 1 and len(others[0].get_xdata()) == 3  # a short trace: one line
+    plt.close(figure)
+
+
+def test_homing_steps_are_one_collection_a_trial() -> None:
+    # A line artist a step took kilobytes each (issue 32): a trial's homing steps are one
+    # collection of segments, however many.
+    from matplotlib.collections import LineCollection
+
+    steps = [(0.1 * (k % 10), 0.5, 0.1 * (k % 10) + 0.05, 0.55) for k in range(5000)]
+    figure, ax = plt.subplots()
+    draw_arena(ax, ArenaConfig(), traces=[[(0.5, 0.5), (1.0, 1.0)]], homing=[steps], labels=["t"])
+    collections = [c for c in ax.collections if isinstance(c, LineCollection)]
+    assert len(collections) == 1
+    assert len(collections[0].get_segments()) == 5000
+    assert len(ax.get_lines()) < 10
+    assert "homing steps" in [text.get_text() for text in ax.get_legend().get_texts()]
+    plt.close(figure)

@@ -136,3 +136,36 @@ def test_the_learning_plot_marks_each_goal_step_of_a_table() -> None:
     session.draw_learning(ax, unreached)
     assert goal_lines(ax) == []
     assert "goal signal" not in legend_of(ax)
+
+
+def test_the_learning_table_copies_nothing_a_step() -> None:
+    # Issue 32: a long run's learning.csv and learning.png are made from the run's own count
+    # arrays and the trials' lengths; the trial and goal columns are computed as read.
+    from array import array
+
+    from sbl.session import SessionResult, _learning_table
+
+    class Trial:
+        def __init__(self, actions: int, reached: bool) -> None:
+            self.actions, self.reached = actions, reached
+            self.rules = self.rejected = self.surprises = [0] * actions
+
+    trials = (Trial(3, True), Trial(2, False), Trial(4, True))
+
+    class Folder:
+        rules = array("i", range(9))
+        surprises = array("i", range(10, 19))
+        rejected = array("i", [0] * 9)
+
+    result = SessionResult.__new__(SessionResult)
+    object.__setattr__(result, "trials", trials)
+    object.__setattr__(result, "folder", Folder())
+    table = _learning_table(result)
+    assert list(table["step"]) == list(range(1, 10))
+    assert list(table["trial"]) == [1, 1, 1, 2, 2, 3, 3, 3, 3]
+    assert list(table["goal"]) == [0, 0, 1, 0, 0, 0, 0, 0, 1]
+    assert [table["trial"][k] for k in range(9)] == list(table["trial"])
+    assert table["trial"][-1] == 3 and table["goal"][2:9:3] == [1, 0, 1]
+    assert table["rules"] is Folder.rules  # the run's own array, not a copy
+    with pytest.raises(IndexError):
+        table["trial"][9]

@@ -29,6 +29,23 @@ _PLATFORM_RGB = (170, 170, 170)
 _ROBOT_RGB = (20, 20, 20)
 _TRACE_RGB = (90, 90, 230)
 
+LINE_LENGTH = 100.0
+"""Longest drawn line, in arena sides: a longer trace is drawn as lines of at most this length,
+each starting where the last ended. Agg keeps a cell for every pixel a line's outline crosses
+until the whole line is drawn, so a long run's trace as one line (20,000 points, thinned, each
+some steps apart) took memory growing with the run: 28 MiB more at 40,000 steps than at 10,000,
+137 MiB at 200,000. A trial of a few hundred actions is one line, as before."""
+
+
+def _pieces(points: NDArray[np.float64], longest: float) -> list[NDArray[np.float64]]:
+    # The trace cut where its length passes each multiple of ``longest``; a piece starts at the
+    # point the one before ends at, so the line has no gap.
+    lengths = np.hypot(*np.diff(points, axis=0).T)
+    piece = np.floor(np.concatenate([[0.0], np.cumsum(lengths)]) / longest)
+    cuts = (np.flatnonzero(np.diff(piece)) + 1).tolist()
+    ends = [*cuts, len(points)]
+    return [points[max(0, start - 1) : end] for start, end in zip([0, *cuts], ends, strict=True)]
+
 
 def topdown_image(
     config: ArenaConfig,
@@ -113,6 +130,7 @@ def draw_arena(
         panoramas: ``(x, y, heading)`` poses where a panorama was taken (a dwell on the goal):
             a star, and an arrow for the heading of its first view.
     """
+    from matplotlib.collections import LineCollection
     from matplotlib.lines import Line2D
     from matplotlib.patches import Circle, Patch
 
@@ -133,12 +151,20 @@ def draw_arena(
             continue
         points = np.asarray(trace, dtype=np.float64)
         label = labels[index] if labels is not None else None
-        (line,) = ax.plot(points[:, 0], points[:, 1], linewidth=1.2, label=label)
+        pieces = _pieces(points, LINE_LENGTH * size)
+        (line,) = ax.plot(pieces[0][:, 0], pieces[0][:, 1], linewidth=1.2, label=label)
+        for piece in pieces[1:]:
+            ax.plot(piece[:, 0], piece[:, 1], linewidth=1.2, color=line.get_color())
         ax.plot(points[0, 0], points[0, 1], "o", color=line.get_color(), markersize=5)
         ax.plot(points[-1, 0], points[-1, 1], "x", color=line.get_color(), markersize=6)
     for steps in homing:
-        for x0, y0, x1, y1 in steps:
-            ax.plot([x0, x1], [y0, y1], color="black", linewidth=0.9, linestyle=":")
+        # One collection a trial, not a line a step (each line an artist of a few kilobytes:
+        # 20,000 steps took tens of megabytes); drawn the same, pixel for pixel.
+        if steps:
+            segments = [((x0, y0), (x1, y1)) for x0, y0, x1, y1 in steps]
+            ax.add_collection(
+                LineCollection(segments, colors="black", linewidths=0.9, linestyles=":")
+            )
     arrow = 0.08 * size
     for x, y, heading in panoramas:
         ax.plot(x, y, "*", color="black", markersize=9)
