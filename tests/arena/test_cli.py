@@ -51,3 +51,37 @@ def test_bad_config_exits_2_with_one_line(
     error = capsys.readouterr().err
     assert error.strip() == f"sbl: error: {config}: camera.width: expected an integer, got 'abc'"
     assert not (tmp_path / "run").exists()
+
+
+@pytest.mark.parametrize("name", ["frames.jsonl", "camera.png", "topdown.png"])
+@pytest.mark.parametrize("how", ["same", "dotdot", "symlink", "hardlink"])
+def test_a_config_that_is_an_output_is_refused_before_any_work(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], name: str, how: str
+) -> None:
+    # Issue 32: no input is ever an output, through `..`, symbolic or hard links.
+    out = tmp_path / "walk"
+    out.mkdir()
+    original = tmp_path / "arena.toml"
+    original.write_text("[robot]\nturn_deg = 30.0\n")
+    config = {
+        "same": out / name,
+        "dotdot": out / "sub" / ".." / name,
+        "symlink": out / name,
+        "hardlink": out / name,
+    }[how]
+    if how == "same" or how == "dotdot":
+        (out / name).write_text(original.read_text())
+        (out / "sub").mkdir()
+    elif how == "symlink":
+        (out / name).symlink_to(original)
+    else:
+        (out / name).hardlink_to(original)
+    before = {p.name: p.read_bytes() for p in out.iterdir() if p.is_file()}
+    with pytest.raises(SystemExit) as caught:
+        main(["arena", "--config", str(config), "--out", str(out), "--steps", "3"])
+    assert caught.value.code == 2
+    error = capsys.readouterr().err
+    assert error.count("\n") == 1
+    assert "an output never replaces an input" in error and "--config" in error
+    assert {p.name: p.read_bytes() for p in out.iterdir() if p.is_file()} == before
+    assert original.read_text() == "[robot]\nturn_deg = 30.0\n"

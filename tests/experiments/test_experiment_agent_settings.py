@@ -130,3 +130,35 @@ def test_all_refuses_settings_no_experiment_uses(tmp_path: Path) -> None:
     with pytest.raises(ConfigError, match="no experiment runs it with these --agents"):
         run_all(seeds=1, out=tmp_path, agents=("random",), agent_settings={"explorer.rate": 0.5})
     assert not any(tmp_path.iterdir())
+
+
+@pytest.mark.parametrize("where", ["REPORT.md", "fig6a/settings.toml", "link", "dotdot", "hard"])
+def test_an_agent_config_among_the_outputs_is_refused_before_any_work(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], where: str
+) -> None:
+    # Issue 32: no input is ever an output (through `..`, symbolic or hard links), one line.
+    out = tmp_path / "exp"
+    (out / "fig6a").mkdir(parents=True)
+    kept = tmp_path / "kept.toml"
+    kept.write_text("[explorer]\nrate = 0.1\n")
+    if where == "link":
+        config = tmp_path / "link.toml"
+        config.symlink_to(out / "fig6a" / "fig6a.csv")
+        (out / "fig6a" / "fig6a.csv").write_text(kept.read_text())
+    elif where == "dotdot":
+        config = out / "fig6a" / ".." / "fig6a" / "a.toml"
+        (out / "fig6a" / "a.toml").write_text(kept.read_text())
+    elif where == "hard":
+        config = kept
+        (out / "fig6a" / "summary.md").hardlink_to(kept)
+    else:
+        config = out / where
+        config.write_text(kept.read_text())
+    with pytest.raises(SystemExit) as caught:
+        name = "all" if where == "REPORT.md" else "fig6a"
+        main(["experiment", name, "--seeds", "1", "--out", str(out), "--agent-config", str(config)])
+    assert caught.value.code == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "--agent-config" in err, err
+    assert "an output never replaces an input" in err
+    assert not (out / "fig6a" / "INCOMPLETE").exists()  # no work began

@@ -10,7 +10,8 @@ With ``--json`` standard output holds one JSON line, ``{"seed", "steps", "goal_f
 (:func:`sbl.arena.config_toml.config_toml`). The walk ignores termination: it is one unbroken
 run, so every line's scene is the one its action was taken in.
 
-A bad ``--config`` (or ``--out`` that is a file) ends before any work with one line and exit
+A bad ``--config`` (or ``--out`` that is a file, or a ``--config`` that is one of the files the
+walk writes, through ``..``, symbolic or hard links) ends before any work with one line and exit
 status 2. ``--steps`` is at most :data:`MAX_STEPS`; ``frames.jsonl`` is streamed to a temporary
 file as the walk goes (memory does not grow with it), and every output is renamed into place
 only once all are written (:class:`sbl.io.Staging`), so a failure leaves no file half-written
@@ -33,10 +34,13 @@ from numpy.typing import NDArray
 
 from sbl.io import Staging, create_temporary, named_os_error, shown
 
-__all__ = ["MAX_STEPS", "arena"]
+__all__ = ["MAX_STEPS", "OUTPUT_NAMES", "arena"]
 
 MAX_STEPS = 1_000_000
 """Most actions of one walk (``--steps``)."""
+
+OUTPUT_NAMES = ("frames.jsonl", "camera.png", "topdown.png")
+"""The files ``sbl arena`` writes into ``--out``."""
 # The trace drawn in topdown.png: at most this many points (a longer walk is thinned evenly).
 _TRACE_POINTS = 20_000
 
@@ -140,12 +144,19 @@ def arena(config_path: Path | None, seed: int, steps: int, out: Path, as_json: b
     from sbl.arena.config import ArenaConfig
     from sbl.arena.env import ArenaEnv
     from sbl.errors import ConfigError
-    from sbl.runfiles import check_output_folder
+    from sbl.runfiles import check_output_folder, check_outputs_apart
 
     if not 0 <= seed < 2**63:
         raise ConfigError(f"--seed must be between 0 and 2**63 - 1, got {seed}")
-    config = ArenaConfig.from_file(config_path) if config_path is not None else ArenaConfig()
     check_output_folder(out, option="--out")
+    # No input is an output: the config is none of the files the walk writes (through `..`,
+    # symbolic or hard links), checked before it is read and before any work.
+    if config_path is not None:
+        check_outputs_apart(
+            [(f"--out {shown(str(out))}:", out / name) for name in OUTPUT_NAMES],
+            [("the --config arena config", config_path)],
+        )
+    config = ArenaConfig.from_file(config_path) if config_path is not None else ArenaConfig()
     out.mkdir(parents=True, exist_ok=True)
     env = ArenaEnv(config, render_mode="rgb_array")
     fd, frames_tmp = create_temporary(out, "frames.jsonl")

@@ -148,6 +148,8 @@ def experiment(
 ) -> None:
     """Run NAME and print where its outputs went."""
     look = FigureFormat(parse_formats(formats), dpi)
+    if agent_config_path is not None:
+        _check_input_apart(name, out, agent_config_path)
     settings = _agent_settings(agent_config_path, set_texts)
     try:
         with sigterm_unwinds(), holding(out):  # one writer per --out folder
@@ -177,6 +179,34 @@ def experiment(
         raise ConfigError(f"{where}{reason(exc)}") from None
     if as_json:  # the last line, once the folder is whole and released
         click.echo(json.dumps(obj, ensure_ascii=False))
+
+
+def _check_input_apart(name: str, out: str, agent_config: Path) -> None:
+    # No input is an output: the agent config is not the lock in --out (nor, for all, REPORT.md
+    # and its marker), nor in the folder of an experiment this command writes (its CSV, plots,
+    # summary and stored runs), through `..` or symbolic links, nor a hard link to a file there.
+    import os
+
+    from sbl.folderlock import LOCK_NAME
+    from sbl.io import INCOMPLETE
+    from sbl.runfiles import check_outputs_apart, same_file
+
+    names = EXPERIMENT_NAMES if name == "all" else (get_experiment(name).name,)
+    root = Path(out)
+    what = ("the --agent-config agent config", agent_config)
+    files = [root / LOCK_NAME, *((root / "REPORT.md", root / INCOMPLETE) if name == "all" else ())]
+    check_outputs_apart([(f"--out {shown(out)}:", file) for file in files], [what])
+    real = Path(os.path.realpath(agent_config))
+    for folder in (root / n for n in names):
+        inside = real.is_relative_to(os.path.realpath(folder))
+        linked = folder.is_dir() and any(
+            same_file(child, agent_config) for child in folder.iterdir() if child.is_file()
+        )
+        if inside or linked:
+            raise ConfigError(
+                f"--agent-config {shown(str(agent_config))}: is in {shown(str(folder))}, which "
+                "the experiment writes; an output never replaces an input, keep it elsewhere"
+            )
 
 
 def _agent_settings(file: Path | None, sets: tuple[str, ...]) -> dict[str, Any]:
