@@ -112,3 +112,75 @@ def test_sbl_run_prints_paths_on_an_8_bit_standard_output(tmp_path: Path) -> Non
     assert (out / "rules.txt").is_file()
     spelled = str(tmp_path).encode("cp1252") + b"/run \\u2184\\ud83d\\ude00/rules.txt"
     assert b"    rules: " + spelled + b"\n" in done.stdout
+
+
+# Issue 32's audit: every count option of every command, and the check that bounds it.
+_CHECKED_IN_CODE = {
+    ("arena", "--seed"),
+    ("experiment", "--seeds"),
+    ("experiment", "--jobs"),
+    ("experiment", "--dpi"),
+    ("run", "--seed"),
+    ("run", "--max-actions"),
+    ("run", "--trials"),
+    ("run", "--dwell"),  # at most --max-actions
+}
+
+
+def _number_options() -> list[tuple[str, str, object]]:
+    import importlib
+
+    import click
+
+    from sbl.cli import _COMMANDS
+
+    found = []
+    for name, (module, attr, _) in sorted(_COMMANDS.items()):
+        command = getattr(importlib.import_module(module), attr)
+        for param in command.params:
+            if isinstance(param.type, click.types.IntParamType | click.types.FloatParamType):
+                found.append((name, param.opts[0], param.type))
+    return found
+
+
+def test_every_count_option_has_a_maximum_and_every_float_is_finite() -> None:
+    import click
+
+    from sbl.bags.command import _FiniteFloat
+
+    for name, option, kind in _number_options():
+        if isinstance(kind, click.types.FloatParamType):
+            assert isinstance(kind, _FiniteFloat), (name, option)
+        elif (name, option) not in _CHECKED_IN_CODE:
+            assert isinstance(kind, click.IntRange) and kind.max is not None, (name, option)
+
+
+@pytest.mark.parametrize(
+    ("name", "option"),
+    sorted(
+        (n, o)
+        for n, o, kind in _number_options()
+        if "seed" not in o and "Int" in type(kind).__name__
+    ),
+)
+def test_a_huge_count_is_one_line_before_any_work(
+    name: str, option: str, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    bag = tmp_path / "run.bag"
+    bag.write_bytes(b"")
+    model = tmp_path / "model.json"
+    from sbl.learner import Learner
+
+    Learner().save(model)
+    lead = {
+        "learn": ["learn", str(bag)],
+        "rules": ["rules", str(model)],
+        "run": ["run", "--goal", "hidden"],
+        "arena": ["arena"],
+        "experiment": ["experiment", "fig6a"],
+    }[name]
+    out = ["--out", str(tmp_path / "out")] if name in ("run", "arena", "experiment") else []
+    code, _, err = _sbl([*lead, option, str(10**30), *out], capsys)
+    assert code == 2 and len(err) == 1, err
+    assert option in err[0], err
+    assert not (tmp_path / "out").exists()

@@ -57,6 +57,10 @@ BAG_OPTION_NAMES: Final[dict[str, Any]] = {
 }
 
 
+MAX_MIN_PIXELS = 100_000_000
+"""Largest ``--min-pixels``: more pixels than any camera's frame (a count option has a maximum)."""
+
+
 class _FiniteFloat(click.FloatRange):
     # A float option's range, NaN and infinities refused: a NaN passes every comparison a range
     # makes (a --linear-threshold nan made 48 commands one action), and no threshold, sector or
@@ -97,10 +101,10 @@ def bag_options(command: F) -> F:
         ),
         click.option(
             "--min-pixels",
-            type=click.IntRange(1),
+            type=click.IntRange(1, MAX_MIN_PIXELS),
             default=defaults["min_pixels"],
             show_default=True,
-            help="Smallest colour region that is a percept, in pixels.",
+            help="Smallest colour region that is a percept, in pixels (at most 10^8).",
         ),
         click.option(
             "--linear-threshold",

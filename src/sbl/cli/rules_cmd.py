@@ -26,6 +26,9 @@ from sbl.learner.rules import evidence
 
 __all__ = ["rules"]
 
+MAX_TESTED = 10**12
+"""Largest ``--min-tested``: more tests than any run makes (10^5 trials of 10^7 actions)."""
+
 #: How a saved agent state (``sbl run --model-out``) begins, as :meth:`SblAgent.save` writes it.
 _AGENT_HEAD = b'{"format": "sbl-agent"'
 
@@ -46,10 +49,10 @@ _AGENT_HEAD = b'{"format": "sbl-agent"'
 )
 @click.option(
     "--min-tested",
-    type=click.IntRange(min=0),
+    type=click.IntRange(min=0, max=MAX_TESTED),
     default=0,
     show_default=True,
-    help="Only the rules whose prediction was tested at least this many times.",
+    help="Only the rules whose prediction was tested at least this many times (at most 10^12).",
 )
 @click.option(
     "--sort",
