@@ -641,6 +641,167 @@ cases += [
 ]
 
 
+# Issue 32, second round: no input is an output for sbl arena, sbl experiment and sbl run's other
+# inputs; a maximum for every count option; special files where any command reads.
+A32 = D / "a32"
+(A32 / "sub").mkdir(parents=True)
+for name in ("frames.jsonl", "camera.png", "topdown.png"):
+    shutil.copy(D / "c32.toml", A32 / name)
+(D / "c32-link.toml").symlink_to(A32 / "topdown.png")
+(D / "c32-hard.toml").hardlink_to(A32 / "camera.png")
+E32 = D / "e32"
+(E32 / "fig6a").mkdir(parents=True)
+w("e32/fig6a/fig6a.csv", "[explorer]\nrate = 0.1\n")
+w("e32/fig6a/a.toml", "[explorer]\nrate = 0.1\n")
+w("e32/REPORT.md", "[explorer]\nrate = 0.1\n")
+w("s32.toml", "[explorer]\nrate = 0.1\n")
+(E32 / "fig6a" / "summary.md").hardlink_to(D / "s32.toml")
+(D / "e32-link.toml").symlink_to(E32 / "fig6a" / "a.toml")
+(D / "trace-link.toml").symlink_to(D / "base" / "trace.csv")
+os.mkfifo(D / "fifo32.toml")
+os.mkfifo(D / "fifo32.json")
+EXP = ["experiment", "fig6a", "--seeds", "1", "--no-progress"]
+cases += [
+    (
+        "input is output",
+        "arena --config OUT/frames.jsonl",
+        ["arena", "--config", str(A32 / "frames.jsonl"), "--out", str(A32)],
+    ),
+    (
+        "input is output",
+        "arena --config OUT/sub/../frames.jsonl",
+        ["arena", "--config", str(A32 / "sub" / ".." / "frames.jsonl"), "--out", str(A32)],
+    ),
+    (
+        "input is output",
+        "arena --config a symlink to OUT/topdown.png",
+        ["arena", "--config", str(D / "c32-link.toml"), "--out", str(A32)],
+    ),
+    (
+        "input is output",
+        "arena --config a hard link to OUT/camera.png",
+        ["arena", "--config", str(D / "c32-hard.toml"), "--out", str(A32)],
+    ),
+    (
+        "input is output",
+        "experiment --agent-config OUT/fig6a/fig6a.csv",
+        [*EXP, "--agent-config", str(E32 / "fig6a" / "fig6a.csv"), "--out", str(E32)],
+    ),
+    (
+        "input is output",
+        "experiment --agent-config in OUT/fig6a/ via ..",
+        [*EXP, "--agent-config", str(E32 / "fig6a" / ".." / "fig6a" / "a.toml"), "--out", str(E32)],
+    ),
+    (
+        "input is output",
+        "experiment --agent-config a symlink into OUT/fig6a/",
+        [*EXP, "--agent-config", str(D / "e32-link.toml"), "--out", str(E32)],
+    ),
+    (
+        "input is output",
+        "experiment --agent-config a hard link to OUT/fig6a/summary.md",
+        [*EXP, "--agent-config", str(D / "s32.toml"), "--out", str(E32)],
+    ),
+    (
+        "input is output",
+        "experiment all --agent-config OUT/REPORT.md",
+        [
+            "experiment",
+            "all",
+            "--seeds",
+            "1",
+            "--agent-config",
+            str(E32 / "REPORT.md"),
+            "--out",
+            str(E32),
+        ],
+    ),
+    (
+        "input is output",
+        "run --agent-config OUT/summary.json",
+        ["run", "--agent-config", str(D / "base" / "summary.json"), "--out", str(D / "base")],
+    ),
+    (
+        "input is output",
+        "run --config a symlink to OUT/trace.csv",
+        ["run", "--config", str(D / "trace-link.toml"), "--out", str(D / "base")],
+    ),
+    (
+        "input is output",
+        "learn BAG --model-in M --log-out M",
+        [
+            "learn",
+            str(D / "fake.bag"),
+            "--model-in",
+            str(D / "m32.json"),
+            "--log-out",
+            str(D / "m32.json"),
+        ],
+    ),
+    (
+        "bounds",
+        "learn --min-pixels 10^9",
+        ["learn", str(D / "fake.bag"), "--min-pixels", "1000000000"],
+    ),
+    ("bounds", "learn --min-pixels 0", ["learn", str(D / "fake.bag"), "--min-pixels", "0"]),
+    (
+        "bounds",
+        "rules --min-tested 10^13",
+        ["rules", str(D / "m32.json"), "--min-tested", "10000000000000"],
+    ),
+    ("bounds", "rules --min-tested -1", ["rules", str(D / "m32.json"), "--min-tested", "-1"]),
+    ("bounds", "arena --steps 10^7", ["arena", "--steps", "10000000", "--out", str(D / "o38")]),
+    ("bounds", "arena --seed 2^63", ["arena", "--seed", str(2**63), "--out", str(D / "o38")]),
+    (
+        "bounds",
+        "experiment --seeds 0",
+        ["experiment", "fig6a", "--seeds", "0", "--out", str(D / "o38")],
+    ),
+    ("bounds", "experiment --jobs 10^6", [*EXP, "--jobs", "1000000", "--out", str(D / "o38")]),
+    ("bounds", "experiment --dpi 10^6", [*EXP, "--dpi", "1000000", "--out", str(D / "o38")]),
+    ("bounds", "experiment --dpi 0", [*EXP, "--dpi", "0", "--out", str(D / "o38")]),
+    ("bounds", "run --trials 10^6", ["run", "--trials", "1000000", "--out", str(D / "o38")]),
+    (
+        "bounds",
+        "run --max-actions 10^8",
+        ["run", "--max-actions", "100000000", "--out", str(D / "o38")],
+    ),
+    ("bounds", "run --dwell -1", [*HIDDEN, "--dwell", "-1", "--out", str(D / "o38")]),
+    (
+        "bounds",
+        "run --set explorer.rate=nan",
+        ["run", "--set", "explorer.rate=nan", "--out", str(D / "o38")],
+    ),
+    (
+        "bounds",
+        "run --set explorer.run=10^9",
+        ["run", "--set", "explorer.run=1000000000", "--out", str(D / "o38")],
+    ),
+    (
+        "special files",
+        "arena --config a FIFO",
+        ["arena", "--config", str(D / "fifo32.toml"), "--out", str(D / "o38")],
+    ),
+    (
+        "special files",
+        "arena --config /dev/zero",
+        ["arena", "--config", "/dev/zero", "--out", str(D / "o38")],
+    ),
+    (
+        "special files",
+        "experiment --agent-config a FIFO",
+        [*EXP, "--agent-config", str(D / "fifo32.toml"), "--out", str(D / "o38")],
+    ),
+    (
+        "special files",
+        "run --agent-config a FIFO",
+        ["run", "--agent-config", str(D / "fifo32.toml"), "--out", str(D / "o38")],
+    ),
+    ("special files", "rules MODEL a FIFO", ["rules", str(D / "fifo32.json")]),
+    ("special files", "rules MODEL /dev/zero", ["rules", "/dev/zero"]),
+]
+
+
 def _full_disk() -> None:
     resource.setrlimit(resource.RLIMIT_FSIZE, (20000, 20000))
 
@@ -970,6 +1131,18 @@ def env_failure_keeps_log():
     return ok, f"INCOMPLETE, {lines} steps in the partial log; {done.stderr.strip()[:60]}"
 
 
+def inputs_kept():
+    # Every refusal above left its inputs as they were (they are outputs' names: checked first).
+    kept = [A32 / n for n in ("frames.jsonl", "camera.png", "topdown.png")]
+    same = all(p.read_text() == "# the built-in arena\n" for p in kept)
+    same = same and (E32 / "fig6a" / "fig6a.csv").read_text() == "[explorer]\nrate = 0.1\n"
+    same = same and (D / "s32.toml").read_text() == "[explorer]\nrate = 0.1\n"
+    same = (
+        same and not (A32 / "INCOMPLETE").exists() and not (E32 / "fig6a" / "INCOMPLETE").exists()
+    )
+    return same, "sbl arena's and sbl experiment's refused inputs byte for byte, no work begun"
+
+
 promises = [
     (
         "one writer",
@@ -998,6 +1171,7 @@ promises = [
         "an env failing at step 5 keeps its 4 steps, INCOMPLETE",
         env_failure_keeps_log,
     ),
+    ("input is output", "refused inputs of sbl arena and sbl experiment kept", inputs_kept),
 ]
 print()
 print("| family | promise | as promised | detail |")
