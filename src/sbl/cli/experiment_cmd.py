@@ -203,8 +203,9 @@ def _check_input_apart(name: str, out: str, agent_config: Path) -> None:
             same_file(child, agent_config) for child in folder.iterdir() if child.is_file()
         )
         if inside or linked:
+            where = "is in" if inside else "is a hard link to a file in"
             raise ConfigError(
-                f"--agent-config {shown(str(agent_config))}: is in {shown(str(folder))}, which "
+                f"--agent-config {shown(str(agent_config))}: {where} {shown(str(folder))}, which "
                 "the experiment writes; an output never replaces an input, keep it elsewhere"
             )
 
