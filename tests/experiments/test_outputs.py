@@ -40,6 +40,7 @@ from sbl.experiments.stats import median
 from sbl.experiments.sweep import MAX_JOBS, MAX_SEEDS, run_experiment
 from sbl.experiments.watermaze import WaterMazeParams
 from sbl.experiments.worlds import seeds_for
+from sbl.io import Staging
 
 TINY = WaterMazeParams(trials=2, block=1, max_actions=6)
 RUN: dict[str, Any] = {"seeds": 2, "agents": ("random",), "progress": False, "params": TINY}
@@ -212,10 +213,14 @@ def test_a_full_disk_while_writing_exits_2_and_leaves_the_folder_incomplete(
     run_experiment(_tiny("fig6a"), out=tmp_path, **RUN)
     csv = (tmp_path / "fig6a" / "fig6a.csv").read_bytes()
 
-    def full(path: Any, data: bytes) -> Path:
-        raise OSError(errno.ENOSPC, "No space left on device")
+    real = Staging.write_bytes
 
-    monkeypatch.setattr("sbl.experiments.plots.atomic_write_bytes", full)
+    def full(self: Staging, path: Any, data: bytes) -> Path:
+        if str(path).endswith(".png"):
+            raise OSError(errno.ENOSPC, "No space left on device")
+        return real(self, path, data)
+
+    monkeypatch.setattr(Staging, "write_bytes", full)
     code, err = _cli(
         [*_FIG6A, "--out", str(tmp_path)],
         capsys,
@@ -226,6 +231,35 @@ def test_a_full_disk_while_writing_exits_2_and_leaves_the_folder_incomplete(
     monkeypatch.undo()
     run_experiment(_tiny("fig6a"), out=tmp_path, **RUN)
     assert is_complete(tmp_path / "fig6a")
+
+
+def test_a_failed_writing_leaves_every_previous_output_byte_for_byte(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    # Issue 32, all or nothing: the CSV, the plots and the summary are staged and put in place
+    # together; a run of other data failing at its last file (the summary) leaves the previous
+    # run's files exactly as they were, and no temporary behind.
+    run_experiment(_tiny("fig6a"), out=tmp_path, **{**RUN, "seeds": 1})
+    folder = tmp_path / "fig6a"
+    before = {p.name: p.read_bytes() for p in folder.iterdir() if p.is_file()}
+    real = Staging.write_bytes
+
+    def full(self: Staging, path: Any, data: bytes) -> Path:
+        if Path(path).name == "summary.md":
+            raise OSError(errno.ENOSPC, "No space left on device")
+        return real(self, path, data)
+
+    monkeypatch.setattr(Staging, "write_bytes", full)
+    with pytest.raises(ConfigError, match=r"summary\.md"):
+        run_experiment(_tiny("fig6a"), out=tmp_path, **RUN)  # two seeds: another CSV
+    after = {p.name: p.read_bytes() for p in folder.iterdir() if p.is_file()}
+    assert INCOMPLETE in after
+    del after[INCOMPLETE]
+    assert after == {k: v for k, v in before.items() if k != INCOMPLETE}
+    assert not [p for p in folder.iterdir() if p.name.endswith(".tmp")]
+    monkeypatch.undo()
+    run_experiment(_tiny("fig6a"), out=tmp_path, **RUN)
+    assert (folder / "fig6a.csv").read_bytes() != before["fig6a.csv"]
 
 
 def _fsize_limit(limit: int) -> Callable[[], None]:

@@ -12,7 +12,17 @@ from typing import Any
 from sbl.errors import ConfigError
 from sbl.io import atomic_write_text, read_text
 
-__all__ = ["MAX_CSV_BYTES", "as_bool", "as_float", "cell", "group_by", "read_csv", "write_csv"]
+__all__ = [
+    "MAX_CSV_BYTES",
+    "as_bool",
+    "as_float",
+    "cell",
+    "csv_rows",
+    "csv_text",
+    "group_by",
+    "read_csv",
+    "write_csv",
+]
 
 
 def cell(value: Any) -> str:
@@ -39,6 +49,15 @@ def write_csv(path: Path, rows: Iterable[Mapping[str, Any]], columns: Sequence[s
     Raises:
         ConfigError: a row has a column that is not listed.
     """
+    return atomic_write_text(path, csv_text(path, rows, columns))
+
+
+def csv_text(path: Path, rows: Iterable[Mapping[str, Any]], columns: Sequence[str]) -> str:
+    """The text :func:`write_csv` writes to ``path`` (named in its error).
+
+    Raises:
+        ConfigError: a row has a column that is not listed.
+    """
     buffer = io.StringIO()
     writer = csv.writer(buffer, lineterminator="\n")
     writer.writerow(columns)
@@ -47,7 +66,7 @@ def write_csv(path: Path, rows: Iterable[Mapping[str, Any]], columns: Sequence[s
         if extra:
             raise ConfigError(f"{path.name}: row has unlisted columns {sorted(extra)}")
         writer.writerow([cell(row.get(column)) for column in columns])
-    return atomic_write_text(path, buffer.getvalue())
+    return buffer.getvalue()
 
 
 MAX_CSV_BYTES = 1 << 30
@@ -61,6 +80,11 @@ def read_csv(path: Path) -> list[dict[str, str]]:
         ConfigError: the file cannot be read or is not UTF-8 text.
     """
     text = read_text(path, what="CSV file", error=ConfigError, limit=MAX_CSV_BYTES)
+    return csv_rows(text)
+
+
+def csv_rows(text: str) -> list[dict[str, str]]:
+    """The rows of a CSV's ``text``, as :func:`read_csv` gives them."""
     return list(csv.DictReader(io.StringIO(text, newline="")))
 
 

@@ -31,7 +31,7 @@ from typing import TYPE_CHECKING, Any
 from sbl.errors import ConfigError
 from sbl.experiments.outputs import writing
 from sbl.experiments.stats import MIN_SEEDS, mean_ci
-from sbl.io import atomic_write_bytes
+from sbl.io import Staging, atomic_write_bytes
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
@@ -47,6 +47,7 @@ __all__ = [
     "plot_lines",
     "save_figure",
     "save_png",
+    "staged_plots",
 ]
 
 #: The file formats a figure can be written in.
@@ -112,6 +113,19 @@ def figure_format(fmt: FigureFormat) -> Iterator[FigureFormat]:
         _FORMAT.reset(token)
 
 
+_STAGE: contextvars.ContextVar[Staging | None] = contextvars.ContextVar("_STAGE", default=None)
+
+
+@contextlib.contextmanager
+def staged_plots(stage: Staging) -> Iterator[None]:
+    """Within: :func:`save_figure` stages its files in ``stage`` instead of writing them."""
+    token = _STAGE.set(stage)
+    try:
+        yield
+    finally:
+        _STAGE.reset(token)
+
+
 def figure(width: float, height: float) -> Figure:
     """A new figure of ``width`` x ``height`` inches, attached to no backend."""
     from matplotlib.figure import Figure
@@ -140,8 +154,12 @@ def save_figure(fig: Figure, path: Path) -> Path:
         metadata: dict[str, Any] = {"png": {"Software": None}, "pdf": {"CreationDate": None}}
         metadata["svg"] = {"Date": None}
         fig.savefig(buffer, format=name, dpi=current.dpi, metadata=metadata[name])
+        stage = _STAGE.get()
         with writing("a plot", target):
-            written.append(atomic_write_bytes(target, buffer.getvalue()))
+            if stage is None:
+                written.append(atomic_write_bytes(target, buffer.getvalue()))
+            else:  # put in place with the experiment's other outputs (staged_plots)
+                written.append(stage.write_bytes(target, buffer.getvalue()))
     return written[0]
 
 

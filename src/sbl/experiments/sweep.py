@@ -7,7 +7,9 @@
 (:mod:`sbl.experiments.backends`), so an interrupted run resumes where it stopped. Then it writes
 ``DIR/NAME/NAME.csv`` (one row per configuration, agent, seed and trial or step, in job order
 whatever the order results arrive in, so both backends write the same bytes), the plots drawn
-from that CSV and ``summary.md``. The folder holds the marker
+from that CSV and ``summary.md``, all three staged and put in place together once the last is
+written (:class:`sbl.io.Staging`: a failure, a full disk, leaves the previous ones byte for
+byte). The folder holds the marker
 :data:`~sbl.experiments.outputs.INCOMPLETE` from before its first file until after its last.
 """
 
@@ -35,7 +37,7 @@ from sbl.experiments.backends import (
     run_on_ray,
 )
 from sbl.experiments.cache import load_part, part_path, store_part
-from sbl.experiments.csvio import read_csv, write_csv
+from sbl.experiments.csvio import csv_rows, csv_text
 from sbl.experiments.outputs import (
     is_complete,
     mark_complete,
@@ -45,11 +47,11 @@ from sbl.experiments.outputs import (
     sweep_temporaries,
     writing,
 )
-from sbl.experiments.plots import FigureFormat, figure_format
+from sbl.experiments.plots import FigureFormat, figure_format, staged_plots
 from sbl.experiments.progress import REPORT_INTERVAL_S, FileSink, SweepBar, read_file_sinks
 from sbl.experiments.spec import Experiment, ExperimentResult, Job, Row, Summary
 from sbl.experiments.stats import too_few_seeds
-from sbl.io import atomic_write_text
+from sbl.io import Staging
 
 __all__ = ["MAX_JOBS", "MAX_SEEDS", "check_counts", "run_experiment"]
 
@@ -176,16 +178,21 @@ def run_experiment(
         else:
             rows_of[job] = stored
     stored_any = len(todo) < len(all_jobs)
+    stage: Staging | None = None
     try:
         if todo:
             _run(experiment, todo, rows_of, out_dir, jobs, progress, backend, address)
         ordered = [row for job in all_jobs for row in rows_of[job]]
         csv_path = out_dir / f"{experiment.name}.csv"
+        # The CSV, the plots and the summary are staged and put in place together, once the
+        # last is written: a failure (a full disk) leaves the previous ones exactly as they were.
+        stage = Staging()
+        text = csv_text(csv_path, ordered, experiment.columns)
         with writing("the CSV", csv_path):
-            write_csv(csv_path, ordered, experiment.columns)
-        table = read_csv(csv_path)
+            stage.write_text(csv_path, text)
+        table = csv_rows(text)  # what read_csv would read back from it
         try:
-            with writing("a plot", out_dir), figure_format(look):
+            with writing("a plot", out_dir), figure_format(look), staged_plots(stage):
                 plots = experiment.plot(table, out_dir)
             summary = experiment.summarize(table, experiment.params)
             if len(experiment.seeds_used(seeds)) == seeds:  # fig7 draws one seed's traces
@@ -200,9 +207,13 @@ def run_experiment(
             ) from None
         summary_path = out_dir / "summary.md"
         with writing("the summary", summary_path):
-            atomic_write_text(summary_path, summary.markdown + "\n")
+            stage.write_text(summary_path, summary.markdown + "\n")
+        with writing("the outputs", out_dir):
+            stage.commit()
         mark_complete(out_dir)
     finally:
+        if stage is not None:
+            stage.discard()  # what was staged and not put in place (a failure)
         # After a failure or an interruption: the temporaries of killed workers' stores.
         sweep_temporaries(out_dir)
     return ExperimentResult(
