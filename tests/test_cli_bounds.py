@@ -134,7 +134,7 @@ def _number_options() -> list[tuple[str, str, object]]:
 
     from sbl.cli import _COMMANDS
 
-    found = []
+    found: list[tuple[str, str, object]] = []
     for name, (module, attr, _) in sorted(_COMMANDS.items()):
         command = getattr(importlib.import_module(module), attr)
         for param in command.params:

@@ -86,7 +86,7 @@ def test_a_long_trace_is_drawn_as_lines_of_bounded_length() -> None:
     short = [(0.2, 0.2), (1.0, 1.0), (1.5, 0.5)]
     figure, ax = plt.subplots()
     draw_arena(ax, config, traces=[corners, short], labels=["long", "short"])
-    lines = [line for line in ax.get_lines() if len(line.get_xdata()) > 1]
+    lines = [line for line in ax.get_lines() if len(np.asarray(line.get_xdata())) > 1]
     lines = lines[4:]  # the four walls
     longest = LINE_LENGTH * side
     pieces = [line for line in lines if line.get_color() == lines[0].get_color()]
@@ -94,12 +94,13 @@ def test_a_long_trace_is_drawn_as_lines_of_bounded_length() -> None:
     for piece in pieces:
         xy = piece.get_xydata()
         assert np.hypot(*np.diff(xy, axis=0).T).sum() <= longest + 1e-9
-    joined = np.concatenate([pieces[0].get_xydata(), *(p.get_xydata()[1:] for p in pieces[1:])])
+    parts = [np.asarray(p.get_xydata()) for p in pieces]
+    joined = np.concatenate([parts[0], *(part[1:] for part in parts[1:])])
     assert np.array_equal(joined, np.asarray(corners))  # no point lost, none doubled
     assert pieces[0].get_label() == "long"
-    assert all(p.get_label().startswith("_") for p in pieces[1:])  # one legend entry
+    assert all(str(p.get_label()).startswith("_") for p in pieces[1:])  # one legend entry
     others = [line for line in lines if line.get_color() != lines[0].get_color()]
-    assert len(others) == 1 and len(others[0].get_xdata()) == 3  # a short trace: one line
+    assert len(others) == 1 and len(np.asarray(others[0].get_xdata())) == 3  # one line
     plt.close(figure)
 
 
@@ -115,5 +116,7 @@ def test_homing_steps_are_one_collection_a_trial() -> None:
     assert len(collections) == 1
     assert len(collections[0].get_segments()) == 5000
     assert len(ax.get_lines()) < 10
-    assert "homing steps" in [text.get_text() for text in ax.get_legend().get_texts()]
+    legend = ax.get_legend()
+    assert legend is not None
+    assert "homing steps" in [text.get_text() for text in legend.get_texts()]
     plt.close(figure)
