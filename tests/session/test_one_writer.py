@@ -212,6 +212,11 @@ def test_no_input_of_a_run_is_one_of_its_outputs(
             "is the --model-in",
         ),
     ]
+    # The lock file is written in place (its holder's pid): a state there would be overwritten.
+    lock = out / ".sbl-lock"
+    lock.write_bytes(state.read_bytes())
+    before[lock] = lock.read_bytes()
+    cases.append((["--model-in", str(lock)], f"--out {out}: {lock}", "is the --model-in"))
     for argv, option, what in cases:
         code, err = sbl_run(["--out", str(out), *argv, *SHORT], capsys)
         assert code == 2 and len(err) == 1, err

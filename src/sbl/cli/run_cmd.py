@@ -216,7 +216,10 @@ def run(
         )
         if path is not None
     ]
-    outputs = [(f"--out {shown(out_text)}:", path) for path in run_outputs(out_text)]
+    outputs = [
+        (f"--out {shown(out_text)}:", path)
+        for path in [*run_outputs(out_text), Path(out_text) / LOCK_NAME]  # the lock is written
+    ]
     for output in [*([("--model-out", model_out)] if model_out is not None else []), *outputs]:
         check_outputs_apart([output], inputs)  # (the run's own files: _check_not_an_output)
     if dwell is not None and env_id is not None:
