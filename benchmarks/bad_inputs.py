@@ -658,6 +658,8 @@ w("s32.toml", "[explorer]\nrate = 0.1\n")
 (E32 / "fig6a" / "summary.md").hardlink_to(D / "s32.toml")
 (D / "e32-link.toml").symlink_to(E32 / "fig6a" / "a.toml")
 (D / "trace-link.toml").symlink_to(D / "base" / "trace.csv")
+(D / "l32").mkdir()
+shutil.copy(D / "state.json", D / "l32" / ".sbl-lock")
 os.mkfifo(D / "fifo32.toml")
 os.mkfifo(D / "fifo32.json")
 EXP = ["experiment", "fig6a", "--seeds", "1", "--no-progress"]
@@ -725,6 +727,11 @@ cases += [
         "input is output",
         "run --config a symlink to OUT/trace.csv",
         ["run", "--config", str(D / "trace-link.toml"), "--out", str(D / "base")],
+    ),
+    (
+        "input is output",
+        "run --model-in OUT/.sbl-lock (written in place)",
+        ["run", "--model-in", str(D / "l32" / ".sbl-lock"), "--out", str(D / "l32")],
     ),
     (
         "input is output",
