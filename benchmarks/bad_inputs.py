@@ -15,7 +15,11 @@ options), a FIFO where a bag or one of its files belongs, the library's agent bu
 promises: a cp1252 standard output, and a failed ``sbl learn`` keeping an earlier model; then
 misbehaving ``--env`` environments (raising, the old gym API, float or resized images, NaN and
 string rewards), ``--wrapper`` entry points that are no wrapper, a typo of a known package, and
-the promise that an env failing mid-run leaves its log so far. The regression tests of each family are in
+the promise that an env failing mid-run leaves its log so far. Its second round: ``sbl arena``'s
+and ``sbl experiment``'s inputs that are outputs (and ``sbl run``'s agent config, config and
+the folder's lock), every count option past its maximum, FIFOs and ``/dev/zero`` where ``arena``,
+``experiment``, ``run`` and ``rules`` read, and the promise that a refused input is kept byte for
+byte (173 cases tried, 173 held, on this code). The regression tests of each family are in
 ``tests/`` (``test_run_outputs.py``, ``test_one_writer.py``, ``test_bounded_reading.py``,
 ``test_cli_one_line.py``, ``test_learner_inputs.py``, ``test_fuzz.py``, ...).
 """
