@@ -20,6 +20,13 @@ keeps a cell for every pixel a line's outline crosses until the line is drawn; t
 thinned trace lie more steps apart the longer the run, so the drawn length, and the memory, grew
 with it (~750 bytes a step: 119 MiB at 20,000 steps, 256 MiB at 200,000). The trace is now drawn
 as lines of a bounded length (:data:`sbl.arena.topdown.LINE_LENGTH`).
+
+Measured on this code (2 shared cores): arena preset, hidden goal 103.9 MiB at 20,000 steps and
+108.0 MiB at 200,000 (1.04x, +24 bytes a step: the counts' 12 and the arena's trace ring, full at
+100,000 poses); visible goal 103.6 and 107.8 MiB (1.04x); general preset, hidden goal 103.3 MiB
+at 10,000 and 104.2 at 30,000 (+51 bytes a step, the trace picture still filling to its 20,000
+points: 1.09x implied at 200,000). Past 100,000 steps the growth is the counts' 12 bytes a step
+(about 1.1x from 10^5 to 10^6, extrapolated, not run).
 """
 
 from __future__ import annotations
