@@ -139,7 +139,7 @@ def compass_distance(scene: Scene, view: Scene, x_span: float) -> float:
     Sizes change with where the robot stands; which way it faces shows in where the blobs are.
     """
     total = 0.0
-    for name in set(scene) | set(view):
+    for name in sorted(set(scene) | set(view)):  # in order: the same sum in every process
         have, want = scene.get(name), view.get(name)
         if isinstance(have, Blob) and isinstance(want, Blob):
             total += abs(have.x - want.x) / x_span

@@ -85,7 +85,7 @@ def view_distance(scene: Scene, goal: Scene, scales: FeatureScales) -> float:
     no slope to follow; without it, a wall's size and place keep telling how far off it is.
     """
     total = 0.0
-    for name in set(goal) | set(scene):
+    for name in sorted(set(goal) | set(scene)):  # in order: a sum the same in every process
         want, have = goal.get(name), scene.get(name)
         if want is None:
             total += 0.5
