@@ -24,7 +24,7 @@ from typing import Any
 
 from sbl.agent.state_io import Action, load_fields, save_fields
 from sbl.percepts import Blob, Scene, Sensor
-from sbl.planner import FeatureScales
+from sbl.planner import FeatureScales, scene_distance
 
 __all__ = [
     "ActionEffect",
@@ -84,24 +84,7 @@ def view_distance(scene: Scene, goal: Scene, scales: FeatureScales) -> float:
     With the cap, every far-off blob costs 1 wherever the robot stands and a line of steps has
     no slope to follow; without it, a wall's size and place keep telling how far off it is.
     """
-    total = 0.0
-    for name in sorted(set(goal) | set(scene)):  # in order: a sum the same in every process
-        want, have = goal.get(name), scene.get(name)
-        if want is None:
-            total += 0.5
-        elif have is None:
-            total += 1.0
-        elif isinstance(want, Blob) and isinstance(have, Blob):
-            total += (
-                abs(have.x - want.x) / scales.x_span
-                + abs(have.y - want.y) / scales.y_span
-                + abs(math.log((have.size + 1.0) / (want.size + 1.0))) / 2.0
-            )
-        elif isinstance(want, Sensor) and isinstance(have, Sensor):
-            total += abs(have.value - want.value) / scales.value_span(name)
-        else:
-            total += 1.0
-    return total
+    return scene_distance(scene, goal, scales, cap=None)
 
 
 def clear_reading(name: str, value: float, scales: FeatureScales) -> bool:

@@ -87,13 +87,15 @@ def scene_distance(
     *,
     percepts: Collection[str] | None = None,
     presence: Mapping[str, float] | None = None,
+    cap: float | None = 1.0,
 ) -> float:
-    """A sum over percepts of how unlike the goal each one is, each term in [0, 1].
+    """A sum over percepts of how unlike the goal each one is, each term in [0, ``cap``].
 
     A percept of the goal that is not seen costs 1, a seen one the goal lacks 0.5; a blob seen in
     both costs its normalised offset in x and y and the log ratio of its sizes; a scalar its
     normalised difference. Only ``percepts`` count, where given (the ones the model can change).
     ``presence`` gives, for percepts a prediction was unsure of, the chance that they are there.
+    With ``cap`` None a blob's or a scalar's term is not capped (a slope far from the goal).
     """
     names = set(goal) | set(scene)
     if percepts is not None:
@@ -111,9 +113,11 @@ def scene_distance(
             dx = abs(have.x - want.x) / scales.x_span
             dy = abs(have.y - want.y) / scales.y_span
             ds = abs(math.log((have.size + 1.0) / (want.size + 1.0))) / 2.0
-            total += min(1.0, dx + dy + ds)
+            term = dx + dy + ds
+            total += term if cap is None else min(cap, term)
         elif isinstance(want, Sensor) and isinstance(have, Sensor):
-            total += min(1.0, abs(have.value - want.value) / scales.value_span(name))
+            term = abs(have.value - want.value) / scales.value_span(name)
+            total += term if cap is None else min(cap, term)
         else:
             total += MISSING_PENALTY
     return total
