@@ -362,13 +362,10 @@ class SweepExplorer(_SweepState, RandomExplorer):
         nearest = self._nearest_wall(context, views, period)
         if nearest is None:
             return []
-        turns = (nearest - now) % period  # the scan's way
         way = roles.turns().get(turn)
         if way is None:
             return []
-        if turns > period / 2:
-            return self._turn(context, -way, period - turns, period)
-        return self._turn(context, way, turns, period)
+        return self._turn_by(context, way, (nearest - now) % period, period)
 
     def _begin_probes(self, context: AgentContext, period: int) -> None:
         """Where turns of two sizes are known, try each other turn once against the scan.
@@ -390,9 +387,8 @@ class SweepExplorer(_SweepState, RandomExplorer):
             return
         self._probe_views = list(roles.run_views[-period:])
         self._probe_at = period - 1
-        self._probe_way = turns[turn]
+        self._probe_way = way = turns[turn]
         # The other way's first: it is what a U-turn needs; then the finest first.
-        way = turns[turn]
         self._probes = sorted(others, key=lambda a: (turns[a] == way, roles.effects[a].size, a))
         self._units = {turn: 1}
         # The squaring is taken from the scan's views, and done once the probes are over.
@@ -447,7 +443,10 @@ class SweepExplorer(_SweepState, RandomExplorer):
         return best if distances[best] < MATCH_SHARE * typical else None
 
     def _end_probes(self, context: AgentContext, period: int) -> None:
-        """Keep the turns the probes found (or scan again with a finer one); queue the squaring."""
+        """Queue the squaring (or scan again with a finer turn); the probed turns make U-turns.
+
+        From here on :meth:`_turn` takes the fewest probed turns, never the frozen ones.
+        """
         way = self._probe_way
         assert way is not None
         finer = [
@@ -460,19 +459,9 @@ class SweepExplorer(_SweepState, RandomExplorer):
             self._frozen_period, self._frozen_turns, self._squared = None, {}, False
             self._scan_turn, self._scanned = finer[0], 0
             return
-        for want, key in ((1, str(way)), (-1, str(-way))):
-            exact = [a for a, u in self._units.items() if u == want]
-            if exact:
-                self._frozen_turns[key] = exact[0]
-            else:
-                self._frozen_turns.pop(key, None)  # turned the other way round
         if self._square_to is not None:
             turns = (self._square_to - self._probe_at) % period
-            self._queue = (
-                self._turn(context, -way, period - turns, period)
-                if turns > period / 2
-                else self._turn(context, way, turns, period)
-            )
+            self._queue = self._turn_by(context, way, turns, period)
 
     @staticmethod
     def _nearest_wall(context: AgentContext, views: list[Scene], period: int) -> int | None:
@@ -502,6 +491,12 @@ class SweepExplorer(_SweepState, RandomExplorer):
             if known is not None and context.roles.evidence.get(known[0], 0) >= 3:
                 return known[1]
         return None
+
+    def _turn_by(self, context: AgentContext, way: int, turns: int, period: int) -> list[str]:
+        """``turns`` turns ``way``, or the rest of a full turn the other way where that is less."""
+        if turns > period / 2:
+            return self._turn(context, -way, period - turns, period)
+        return self._turn(context, way, turns, period)
 
     def _turn(self, context: AgentContext, way: int, turns: int, period: int) -> list[str]:
         if self._probe_way is not None and len(self._units) > 1 and not self._probes:
