@@ -261,6 +261,8 @@ class SblAgent:
     ) -> None:
         """Learn from the transition, then tell the parts what came of it."""
         self.learner.observe(before, action, after)
+        self._visible.transition(self, before, action, after)
+        self._hidden.transition(self, before, action, after)
         if self._dwelling:
             self._source.dwelt(action, reward > 0)
             self._dwelling = False

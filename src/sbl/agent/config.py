@@ -218,9 +218,12 @@ def _replaced(settings: Any, path: list[str], value: Any, where: str) -> Any:
         raise ConfigError(f"{where}.{head}: {exc}") from None
 
 
-GENERAL_AGENT = AgentConfig()
-"""The SBL agent's parameters for any environment (``sbl run --env``): MiniGrid's small grid
-wants a coin flip per step and a 150-expansion search."""
+GENERAL_AGENT = with_overrides(AgentConfig(), {"goal.hidden": "routes"})
+"""The SBL agent's parameters for any environment (``sbl run --env``): a hidden goal is
+remembered as the scenes where the signal came and reached by the shortest route through the
+scenes seen before where they repeat exactly, as on a grid (``routes``; elsewhere as ``places``);
+MiniGrid's small grid wants a coin flip per step and a 150-expansion search. Measured by
+``benchmarks/minigrid_transfer.py``."""
 
 ARENA_AGENT = with_overrides(
     AgentConfig(),

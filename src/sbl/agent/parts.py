@@ -185,6 +185,9 @@ class GoalSource(StatefulPart):
         """
         return None
 
+    def transition(self, context: AgentContext, before: Scene, action: str, after: Scene) -> None:
+        """A step was taken: ``action`` in ``before`` led to ``after`` (told to both sources)."""
+
     def signal(self, context: AgentContext, scene: Scene) -> None:
         """The goal signal came in ``scene``."""
 
@@ -400,6 +403,7 @@ GOAL_SOURCES: Registry[GoalSource] = Registry(
         "places": "sbl.agent.goal_sources:RememberedPlaces",
         "panorama": "sbl.agent.homing:PanoramaHoming",
         "shown-panorama": "sbl.agent.homing:ShownPanorama",
+        "routes": "sbl.agent.routes:Routes",
     },
     "sbl.goal_sources",
 )
