@@ -4,11 +4,13 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
 import pytest
 
 from sbl.arena import ArenaConfig, ArenaEnv
 from sbl.arena.oracle import arena_oracle
 from sbl.baselines import AGENTS, make_agent, parse_agents
+from sbl.baselines.dynaq import DynaQConfig
 from sbl.baselines.qlearning import QLEARNING, QLEARNING_POSE, QLearningAgent, QLearningConfig
 from sbl.contracts import Agent
 from sbl.errors import ConfigError
@@ -114,13 +116,72 @@ def test_an_optimistic_start_tries_every_action_before_repeating_one() -> None:
     assert all(value < config.q_init for value in agent.q["here"])  # each tried once, and lowered
 
 
+def _chain(config: QLearningConfig, taken: list[str]) -> QLearningAgent:
+    # A corridor of states 0, 1, 2, ...: every step moves one state on, the last reaches the
+    # platform (reward 1). ``taken`` collects the actions chosen.
+    agent = QLearningAgent(
+        ["forward", "left"], seed=0, states=lambda scene, info: info["at"], config=config
+    )
+    agent.begin_trial(Scene(), {"at": 0}, None)
+    for at in range(3):
+        taken.append(agent.act(Scene(), {"at": at}))
+        agent.observe(Scene(), taken[-1], Scene(), 1.0 if at == 2 else 0.0, {"at": at + 1})
+    return agent
+
+
+def test_eligibility_traces_carry_the_reward_back_along_the_trial() -> None:
+    greedy = {"epsilon_start": 0.0, "epsilon_end": 0.0, "step_cost": 0.0, "gamma": 0.9}
+    one_step = _chain(QLearningConfig(alpha=1.0, **greedy), [])
+    assert one_step.q[0].max() == 0.0 and one_step.q[2].max() == 1.0  # one step back only
+    taken: list[str] = []
+    traced = _chain(QLearningConfig(alpha=1.0, trace_decay=0.5, **greedy), taken)
+    # The final error (1) reaches the pair one step back weighted γλ, two steps back (γλ)².
+    first, second = (traced._index[a] for a in taken[:2])
+    assert traced.q[1][second] == pytest.approx(0.45)
+    assert traced.q[0][first] == pytest.approx(0.45**2)
+    assert not traced._traces  # the platform ended the trial's traces
+
+
+def test_watkins_traces_end_at_an_exploratory_action() -> None:
+    # ε 1: every action is random; where it is not a greedy one, Watkins's Q(λ) drops the traces
+    # and the earlier pairs learn nothing from the reward, while naive Q(λ) keeps them.
+    explore = {"epsilon_start": 1.0, "epsilon_end": 1.0, "step_cost": 0.0, "alpha": 1.0}
+    for seed in range(20):
+        config = QLearningConfig(trace_decay=0.9, **explore)
+        watkins = QLearningAgent(
+            ["forward", "left"], seed=seed, states=lambda scene, info: info["at"], config=config
+        )
+        watkins.q[0] = np.array([0.0, 0.5])  # "left" greedy in state 0 ...
+        watkins.q[1] = np.array([0.0, 0.5])  # ... and in state 1
+        watkins.begin_trial(Scene(), {"at": 0}, None)
+        first = watkins.act(Scene(), {"at": 0})
+        watkins.observe(Scene(), first, Scene(), 0.0, {"at": 1})
+        second = watkins.act(Scene(), {"at": 1})
+        assert bool(watkins._traces) == (second == "left")
+    assert QLearningConfig(trace_decay=0.9, cut_traces=False).cut_traces is False
+    with pytest.raises(ConfigError, match="trace_decay"):
+        QLearningConfig(trace_decay=1.5)
+    with pytest.raises(ConfigError, match="trace_decay must be 0 for Dyna-Q"):
+        DynaQConfig(trace_decay=0.9)
+
+
+def test_without_traces_q_learning_is_one_step() -> None:
+    # trace_decay 0 (dynaq's, and the default) is the one-step update, choice for choice.
+    assert QLearningConfig().trace_decay == 0.0
+    a, b = _chain(QLearningConfig(alpha=0.5), []), _chain(QLearningConfig(alpha=0.5), [])
+    assert all((a.q[s] == b.q[s]).all() for s in a.q) and not a._traces
+
+
 def test_the_tuned_values_are_the_sweeps_picks() -> None:
-    # benchmarks/baselines_sweep.py chose them (seeds 100-104); the module's docstring says so.
-    assert (QLEARNING.alpha, QLEARNING.epsilon_start, QLEARNING.epsilon_end) == (0.1, 0.5, 0.5)
-    assert QLEARNING.q_init == 0.0 and QLEARNING.gamma == 0.95
-    pose = QLEARNING_POSE
-    assert (pose.alpha, pose.gamma, pose.q_init) == (0.1, 0.9, 0.5)
-    assert (pose.epsilon_start, pose.epsilon_end, pose.epsilon_decay_steps) == (0.3, 0.05, 2000)
+    # benchmarks/baselines_sweep.py chose them (seeds 100-107); the module's docstring says so.
+    for config, gamma in ((QLEARNING, 0.95), (QLEARNING_POSE, 0.9)):
+        assert (config.alpha, config.gamma, config.q_init) == (0.1, gamma, 0.0)
+        assert (config.epsilon_start, config.epsilon_end, config.epsilon_decay_steps) == (
+            0.3,
+            0.05,
+            2000,
+        )
+        assert (config.trace_decay, config.cut_traces) == (0.9, True)
 
 
 def test_the_registry_builds_the_real_sbl_agent() -> None:

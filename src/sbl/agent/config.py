@@ -239,7 +239,8 @@ ARENA_AGENT = with_overrides(
 while dwelling on it and homed on by line searches (``panorama``), searched for by a sweep
 (``sweep``; runs of up to 8 random actions where the sweep cannot learn its actions); it plans
 with 60 expansions and a plan must gain more than its step cost, 0.03 an action. Why, and what each
-changes, is measured by ``benchmarks/agent_quality.py`` (see the README's design choices)."""
+changes, is measured by ``benchmarks/agent_quality.py`` (see ``docs/design.md``, the design
+choices beyond the paper)."""
 
 PRESETS: Mapping[str, AgentConfig] = {"arena": ARENA_AGENT, "general": GENERAL_AGENT}
 """The named configurations :func:`sbl.agent.build_agent` starts from."""

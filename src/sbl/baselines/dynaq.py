@@ -4,7 +4,8 @@ Dyna-Q (Sutton & Barto, *Reinforcement Learning: An Introduction*, 2nd ed., §8.
 Dyna-Q") is the Q-learning of :mod:`sbl.baselines.qlearning` plus a learned model of the world.
 At every real step it
 
-1. updates ``Q(s, a)`` from the transition it just made, exactly as Q-learning does;
+1. updates ``Q(s, a)`` from the transition it just made, as one-step Q-learning does (no
+   eligibility traces: ``trace_decay`` stays 0, the replays are what spread the reward);
 2. records the transition in a **deterministic model**: ``(s, a) -> (reward, s')``, the last
    outcome seen (``s'`` is None where the platform ended the trial);
 3. replays ``planning_steps`` transitions drawn uniformly from the model, each a one-step Q update
@@ -22,7 +23,7 @@ and the real updates correct what the replays get wrong.
 
 Hyper-parameters: :class:`DynaQConfig` (Q-learning's, plus ``planning_steps``); each agent has one
 set of values, the same in every experiment (:data:`DYNAQ`, :data:`DYNAQ_POSE`). They are the
-values Q-learning had before ``benchmarks/baselines_sweep.py`` tuned it (α 0.5, ε 0.3 on
+values Q-learning had before ``benchmarks/baselines_sweep.py`` tuned it (one-step, α 0.5, ε 0.3 on
 percepts and 0.3 → 0.05 on the pose, Q-values from 0), with two choices of Dyna-Q's own: 10
 replays a step (more, and the last-outcome model's mistakes outweigh the real steps) and, on the
 pose, a learning rate of 0.2, which averages the outcomes that slip makes differ; both were chosen
@@ -61,6 +62,10 @@ class DynaQConfig(QLearningConfig):
         QLearningConfig.__post_init__(self)
         if self.planning_steps < 0:
             raise ConfigError(f"planning_steps must be >= 0, got {self.planning_steps}")
+        if self.trace_decay != 0.0:
+            raise ConfigError(
+                f"trace_decay must be 0 for Dyna-Q (one-step updates), got {self.trace_decay}"
+            )
 
 
 #: ``dynaq``'s values: as ``qlearning``'s, ε staying at 0.3 on percepts.

@@ -16,40 +16,45 @@ They differ in what they call a state:
 The Q-table starts at ``q_init`` and is kept across trials, so the agent learns over trials as
 SBL does. The reward is the world's (1.0 on the platform) minus ``step_cost``; reaching the
 platform is terminal. Actions are ε-greedy with random tie-breaking, ε going linearly from
-``epsilon_start`` to ``epsilon_end`` over the agent's first ``epsilon_decay_steps`` steps.
+``epsilon_start`` to ``epsilon_end`` over the agent's first ``epsilon_decay_steps`` steps. The
+update is one-step Q-learning, or with ``trace_decay`` λ above 0 Watkins's Q(λ) (Watkins 1989;
+Sutton & Barto 1998, §7.6): replacing eligibility traces, cleared at each trial's start and
+after every action that is not a greedy one, so that each step's error also reaches the pairs
+that led to it (``cut_traces`` False: "naive" Q(λ), never cleared). Both agents use Q(λ).
 
 **The values, and why.** ``benchmarks/baselines_sweep.py`` chose the learning rate, the
-exploration schedule and the start of the Q-values of each agent by a small sweep (α 0.1 or 0.5;
-ε 0.3 or 0.5 throughout, 0.3 → 0.05 or 1.0 → 0.1; ``q_init`` 0 or 0.5) on the training experiment
-(``sbl experiment training``'s task, 30 trials) over seeds 100-104, which the report does not
-use: of the values that beat the random walk on most seeds, those with the fewest actions in all.
-``qlearning``: α 0.1, ε 0.5 throughout, ``q_init`` 0 (0.75× random's actions, fewer on 5 of 5
-seeds; the values before the sweep, α 0.5 and ε 0.3, took 1.02× random's, fewer on 2 of 5).
-``qlearning-pose``: α 0.1, ε 0.3 → 0.05 over 2,000 steps, ``q_init`` 0.5 (0.90×, 4 of 5; before,
-α 0.5 and ``q_init`` 0: 0.91×, 4 of 5). Both picks held on seeds 100-109 (0.77×, 9 of 10; 0.90×,
-8 of 10); on the report's seeds 0-3 the margin is smaller (0.96×, 2 of 4; 0.99×, 3 of 4).
-The discount and the states were not swept: on the
-pose a discount of 0.9 (0.95 on percepts) keeps the values of neighbouring cells apart where slip
-and the grid blur them (from a fixed start, ``dynaq-pose``'s last 30 of 300 trials took 1.9× the
-oracle's actions with 0.9, 2.5× with 0.95); blob centres fall into 5 image columns (3 left
-``qlearning`` with fewer views to tell places apart). A step cost on a table that starts at 0 is
-a little optimism already (every action tried looks worse than one never tried); an optimistic
-start of 0.5 is more: on the pose it changed the total by 4% at most, either way, over the sweep;
-on percepts it made things worse (1.02× to 1.10× random's actions), since one view stands for
-many places, so an action tried in a view is not tried in the place.
+exploration schedule, the start of the Q-values and the traces of each agent on the training
+experiment (``sbl experiment training``'s task, 30 trials) over seeds the report does not use,
+by each agent's total actions over the 30 trials against the random walk's on the same seed. A
+first stage of one-step Q-learning (α 0.1 or 0.5; ε 0.3 or 0.5 throughout, 0.3 → 0.05 or 1.0 →
+0.1; ``q_init`` 0 or 0.5; seeds 100-104, then 100-109) got no further than 0.77× random's actions
+on percepts and 0.90× on the pose, and on the report's seeds 0-3 to 0.96× (fewer than random's
+on 2 of 4 seeds) and 0.99× (3 of 4). A second stage added the traces (λ 0.9, Watkins's or
+naive; α 0.1; ε 0.5 throughout or 0.3 → 0.05 over 2,000 steps; ``q_init`` 0 or 0.5; seeds
+100-107): the same values won on both agents, α 0.1, ε 0.3 → 0.05, ``q_init`` 0 and Watkins's
+Q(λ) at λ 0.9 -- 0.51× random's actions on percepts and 0.59× on the pose, fewer than random's
+on 8 of 8 seeds each (``docs/experiments.md`` has every figure). One-step Q-learning backs the
+platform's reward up one step per visit, and a trial's path is a few hundred steps long; the
+traces carry it back along the path in one go. A step cost on a table that starts at 0 is a
+little optimism already (every action tried looks worse than one never tried); an optimistic
+start of 0.5 made both agents worse with the traces (0.69× to 0.95×): it sends the agent to
+every untried action of a state, and there are many. The discount and the states were not
+swept: on the pose a discount of 0.9 (0.95 on percepts) keeps the values of neighbouring cells
+apart where slip and the grid blur them (from a fixed start, ``dynaq-pose``'s last 30 of 300
+trials took 1.9× the oracle's actions with 0.9, 2.5× with 0.95); blob centres fall into 5 image
+columns (3 left ``qlearning`` with fewer views to tell places apart).
 
 **What the percept learners cannot do, and what they keep.** A view stands for many places: over
 a grid of poses (every 5 cm and 15°, noise-free), two in five of the poses more than 0.5 m from the
 platform show a view also seen on it, so no policy on these states can head for the platform from
-everywhere (``benchmarks/baselines_soundness.py`` measures it). A nearly greedy policy on such
-states is worse than a random walk: it repeats the one action it prefers in a view wherever the
-view is seen, and gets stuck. Without state, a stochastic policy can do better than any
-deterministic one (Singh, Jaakkola & Jordan, *Learning without state-estimation in partially
-observable Markovian decision processes*, ICML 1994), so on percepts ε stays at 0.5, and a slow
-learning rate keeps one lucky or unlucky step from swinging a view's preference. On the 9 trials
-of the water maze ``qlearning`` is about as good as a random walk whatever its values;
-``dynaq``, on the same states with its own values (``qlearning``'s before the sweep), does
-better, its replays spreading the little it learns further.
+everywhere (``benchmarks/baselines_soundness.py`` measures it). A nearly greedy one-step learner
+on such states is worse than a random walk: a view's values mix the places it stands for, it
+repeats the one action it prefers in a view wherever the view is seen, and gets stuck. Without
+state, returns backed up over many steps do better than one-step bootstrapping from an aliased
+next state (Loch & Singh, *Using eligibility traces to find the best memoryless policy in
+partially observable Markov decision processes*, ICML 1998; Singh, Jaakkola & Jordan, ICML 1994,
+on why), which is what the traces give ``qlearning``. ``dynaq``, on the same states with its own
+values (one-step, α 0.5, ε 0.3), replays its model instead.
 """
 
 from __future__ import annotations
@@ -100,6 +105,14 @@ class QLearningConfig:
     q_init: float = 0.0
     """Every Q-value's start (an optimistic start above 0 makes each untried action look worth
     that much until it is tried: exploration directed at what has not been done yet)."""
+    trace_decay: float = 0.0
+    """λ of Q(λ)'s eligibility traces (replacing traces, cleared at every trial's start): each
+    step's error also updates the pairs visited before it in the trial, the one ``k`` steps back
+    weighted ``(γλ)^k``. 0: one-step Q-learning, no traces."""
+    cut_traces: bool = True
+    """Watkins's Q(λ): the traces are cleared when the action taken is not a greedy one (the
+    backed-up greedy return stops there). False: "naive" Q(λ), never cleared (Sutton & Barto,
+    1998, §7.6)."""
     x_bins: int = 5
     """Columns of the image a blob centre is binned into."""
     size_split: float = 0.1
@@ -116,7 +129,7 @@ class QLearningConfig:
             raise ConfigError(f"alpha must be in (0, 1], got {self.alpha}")
         if not 0.0 <= self.gamma <= 1.0:
             raise ConfigError(f"gamma must be in [0, 1], got {self.gamma}")
-        for name in ("epsilon_start", "epsilon_end"):
+        for name in ("epsilon_start", "epsilon_end", "trace_decay"):
             if not 0.0 <= getattr(self, name) <= 1.0:
                 raise ConfigError(f"{name} must be in [0, 1], got {getattr(self, name)}")
         if self.step_cost < 0.0:
@@ -128,12 +141,17 @@ class QLearningConfig:
                 raise ConfigError(f"{name} must be >= 1, got {getattr(self, name)}")
 
 
-#: ``qlearning``'s values: a slow learning rate and ε at 0.5 throughout on aliased percepts
+#: ``qlearning``'s values: Watkins's Q(λ) at λ 0.9, a slow learning rate, ε 0.3 → 0.05 over the
+#: first 2,000 steps (``benchmarks/baselines_sweep.py`` chose them; see the module's docstring).
+QLEARNING: Final = QLearningConfig(alpha=0.1, trace_decay=0.9)
+#: ``qlearning-pose``'s values: as ``qlearning``'s, with a discount of 0.9
 #: (``benchmarks/baselines_sweep.py`` chose them; see the module's docstring).
-QLEARNING: Final = QLearningConfig(alpha=0.1, epsilon_start=0.5, epsilon_end=0.5)
-#: ``qlearning-pose``'s values: a discount of 0.9, a slow learning rate and an optimistic start
-#: (``benchmarks/baselines_sweep.py`` chose them; see the module's docstring).
-QLEARNING_POSE: Final = QLearningConfig(alpha=0.1, gamma=0.9, q_init=0.5)
+QLEARNING_POSE: Final = QLearningConfig(alpha=0.1, gamma=0.9, trace_decay=0.9)
+
+
+#: Eligibility traces smaller than this are dropped (their updates would be below a thousandth of
+#: the error's).
+TRACE_FLOOR: Final = 1e-3
 
 
 def _bin(value: float, lo: float, hi: float, bins: int) -> int:
@@ -228,6 +246,8 @@ class QLearningAgent:
         self._rng = np.random.default_rng(seed)
         self._index = {a: i for i, a in enumerate(self.action_names)}
         self._state: State | None = None
+        #: Q(λ)'s eligibility traces of this trial, ``(state, action index) -> trace``
+        self._traces: dict[tuple[State, int], float] = {}
 
     def _row(self, state: State) -> np.ndarray:
         row = self.q.get(state)
@@ -245,6 +265,7 @@ class QLearningAgent:
     def begin_trial(self, scene: Scene, info: Mapping[str, Any], goal: Scene | None) -> None:
         """Start a trial (the goal scene is not used: the reward is the only goal signal)."""
         self._state = None
+        self._traces.clear()
 
     def act(self, scene: Scene, info: Mapping[str, Any]) -> str:
         """ε-greedy on the Q-row of the current state, ties broken at random."""
@@ -255,15 +276,21 @@ class QLearningAgent:
         else:
             best = np.flatnonzero(row == row.max())
             choice = int(best[self._rng.integers(len(best))])
+        if self.config.cut_traces and self._traces and row[choice] < row.max():
+            self._traces.clear()  # Watkins's Q(λ): a non-greedy action ends the greedy return
         return self.action_names[choice]
 
     def observe(
         self, before: Scene, action: str, after: Scene, reward: float, info: Mapping[str, Any]
     ) -> None:
-        """One-step Q update; reaching the platform (reward >= 1) is terminal."""
+        """Q update (one-step, or Q(λ)'s); reaching the platform (reward >= 1) is terminal."""
         state = self._state if self._state is not None else self.states(before, info)
         self.steps += 1
-        self._update(state, self._index[action], reward, self._next_state(after, reward, info))
+        after_state = self._next_state(after, reward, info)
+        if self.config.trace_decay > 0.0:
+            self._update_traced(state, self._index[action], reward, after_state)
+        else:
+            self._update(state, self._index[action], reward, after_state)
         self._state = None
 
     def _next_state(self, after: Scene, reward: float, info: Mapping[str, Any]) -> State | None:
@@ -277,6 +304,24 @@ class QLearningAgent:
             target += c.gamma * float(self._row(after).max())
         row = self._row(state)
         row[action] += c.alpha * (target - row[action])
+
+    def _update_traced(self, state: State, action: int, reward: float, after: State | None) -> None:
+        # Watkins's Q(λ) (Sutton & Barto 1998, §7.6; the cut is in act): the one-step error,
+        # applied to every pair of the trial in proportion to its trace, the pair just taken's
+        # set to 1 (a replacing trace, §7.8); traces below TRACE_FLOOR are dropped.
+        c = self.config
+        target = reward - c.step_cost
+        if after is not None:
+            target += c.gamma * float(self._row(after).max())
+        error = target - float(self._row(state)[action])
+        self._traces[(state, action)] = 1.0
+        decay = c.gamma * c.trace_decay
+        kept: dict[tuple[State, int], float] = {}
+        for (s, a), trace in self._traces.items():
+            self.q[s][a] += c.alpha * error * trace
+            if trace * decay >= TRACE_FLOOR:
+                kept[(s, a)] = trace * decay
+        self._traces = kept if after is not None else {}
 
     def end_trial(self, reached: bool) -> None:
         """Nothing to close: the table is kept for the next trial."""

@@ -331,13 +331,15 @@ def _summarize(rows: list[dict[str, str]], params: TrainingParams) -> Summary:
             shared = sorted(set(runs[agent]) & set(floor))
             spent = sum(runs[agent][s].total for s in shared)
             walked = sum(floor[s].total for s in shared)
+            fewer = sum(runs[agent][s].total < floor[s].total for s in shared)
             checks.append(
                 Check(
                     f"{agent}: over the {trials} trials at most random's actions (a sound "
                     "baseline)",
                     spent <= walked,
                     f"{spent:.0f} vs {walked:.0f} actions over {len(shared)} seeds "
-                    f"({spent / walked if walked else math.nan:.2f}×)",
+                    f"({spent / walked if walked else math.nan:.2f}×); fewer than random's on "
+                    f"{fewer} of them",
                 )
             )
     return Summary("\n".join(lines), tuple(checks))
