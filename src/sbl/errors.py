@@ -25,8 +25,12 @@ class ConfigError(SblError, ValueError):
     """A configuration value is unknown, of the wrong type or out of range."""
 
 
-class ModelError(SblError, ValueError):
-    """A saved model or agent state cannot be read (bad version, unknown operator, truncated)."""
+class ModelError(ConfigError):
+    """A saved model or agent state cannot be read (bad version, unknown operator, truncated).
+
+    A :class:`ConfigError` too: what is saved configures the learner or agent rebuilt from it, so
+    a bad one is refused as a bad config is, in one line naming the file and the key.
+    """
 
 
 class LogError(SblError, ValueError):

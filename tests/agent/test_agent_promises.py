@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 
 from sbl.agent import SblAgent, build_agent
-from sbl.errors import ConfigError, ModelError, SblError
+from sbl.errors import ConfigError, SblError
 
 ACTIONS = ["forward", "backward", "left", "right"]
 
@@ -41,7 +41,7 @@ def test_action_names_the_reader_would_refuse_are_refused(
     if isinstance(names, list) and names:
         # The reader refuses the same names in a saved state: nothing built could not reload.
         state = build_agent(ACTIONS, seed=0).to_json()
-        with pytest.raises(ModelError, match="actions"):
+        with pytest.raises(ConfigError, match="actions"):
             SblAgent.from_json({**state, "actions": names})
 
 

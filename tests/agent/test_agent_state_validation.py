@@ -14,7 +14,7 @@ from hypothesis import strategies as st
 from sbl.agent import AgentConfig, PlannerSettings, SblAgent, build_agent
 from sbl.agent.planners import SearchSettings
 from sbl.cli import main
-from sbl.errors import ConfigError, ModelError
+from sbl.errors import ConfigError
 from sbl.planner import PlannerConfig
 
 
@@ -76,7 +76,7 @@ def test_bad_agent_settings_in_a_state_name_the_file_and_the_key(
     else:
         inner[key] = value
     path = _write(tmp_path, broken)
-    with pytest.raises(ModelError, match=rf"{path}: config: ") as info:
+    with pytest.raises(ConfigError, match=rf"{path}: config: ") as info:
         SblAgent.load(path)
     assert message in str(info.value)
 
@@ -86,7 +86,7 @@ def test_planner_expansions_that_would_hang_are_refused(
 ) -> None:
     broken = json.loads(json.dumps(state))
     broken["config"]["planner"]["search"]["expansions"] = 1e9
-    with pytest.raises(ModelError, match="expansions: expected an integer from 1 to 100,000"):
+    with pytest.raises(ConfigError, match="expansions: expected an integer from 1 to 100,000"):
         SblAgent.load(_write(tmp_path, broken))
 
 
@@ -94,30 +94,30 @@ def test_nan_scales_and_bad_counters_are_refused(tmp_path: Path, state: dict[str
     text = json.dumps(state).replace('"x_span": 1.0', '"x_span": NaN')
     nan_path = tmp_path / "nan.json"
     nan_path.write_text(text)
-    with pytest.raises(ModelError, match=f"{nan_path}: NaN is not a number"):
+    with pytest.raises(ConfigError, match=f"{nan_path}: NaN is not a number"):
         SblAgent.load(nan_path)
     broken = json.loads(json.dumps(state))
     broken["scales"]["x_span"] = -1
-    with pytest.raises(ModelError, match="x_span and y_span must be finite numbers > 0"):
+    with pytest.raises(ConfigError, match="x_span and y_span must be finite numbers > 0"):
         SblAgent.load(_write(tmp_path, broken, "scales.json"))
     broken = json.loads(json.dumps(state))
     broken["counters"]["actions"] = "many"
-    with pytest.raises(ModelError, match=r"counters\.actions: expected a whole number"):
+    with pytest.raises(ConfigError, match=r"counters\.actions: expected a whole number"):
         SblAgent.load(_write(tmp_path, broken, "counters.json"))
 
 
 def test_state_files_that_are_not_what_they_claim(tmp_path: Path) -> None:
     latin = tmp_path / "latin.json"
     latin.write_bytes(b'{"format": "sbl-agent\xff"}')
-    with pytest.raises(ModelError, match="not UTF-8"):
+    with pytest.raises(ConfigError, match="not UTF-8"):
         SblAgent.load(latin)
     deep = tmp_path / "deep.json"
     deep.write_text("[" * 10_000 + "]" * 10_000)
-    with pytest.raises(ModelError, match="nested more than"):
+    with pytest.raises(ConfigError, match="nested more than"):
         SblAgent.load(deep)
     digits = tmp_path / "digits.json"
     digits.write_text('{"version": ' + "9" * 5000 + "}")
-    with pytest.raises(ModelError, match="digits"):
+    with pytest.raises(ConfigError, match="digits"):
         SblAgent.load(digits)
 
 
@@ -160,7 +160,7 @@ _PARTS = ["planner", "visible_goal", "hidden_goal", "explorer"]
     ),
     value=_JSON,
 )
-def test_any_value_in_a_state_loads_or_is_a_model_error(
+def test_any_value_in_a_state_loads_or_is_a_config_error(
     tmp_path_factory: pytest.TempPathFactory, place: tuple[str, ...], value: Any
 ) -> None:
     agent = SblAgent(("forward", "left"), seed=0)
@@ -173,7 +173,7 @@ def test_any_value_in_a_state_loads_or_is_a_model_error(
     path.write_text(json.dumps(broken))
     try:
         SblAgent.load(path)
-    except ModelError as exc:
+    except ConfigError as exc:
         assert str(path) in str(exc) and "\n" not in str(exc)
 
 
@@ -197,7 +197,7 @@ def test_an_older_state_gets_one_line_saying_so(
 ) -> None:
     old = {**state, "version": version}
     path = _write(tmp_path, old)
-    with pytest.raises(ModelError, match=rf"version {version} .*reads version 3") as info:
+    with pytest.raises(ConfigError, match=rf"version {version} .*reads version 3") as info:
         SblAgent.load(path)
     assert str(path) in str(info.value) and "\n" not in str(info.value)
 
@@ -241,6 +241,6 @@ def test_a_saved_state_is_complete_or_refused_naming_the_key(
     broken = json.loads(json.dumps(arena_state))
     mangle(broken)
     path = _write(tmp_path, broken)
-    with pytest.raises(ModelError, match=rf"^{path}: ") as info:
+    with pytest.raises(ConfigError, match=rf"^{path}: ") as info:
         SblAgent.load(path)
     assert message in str(info.value) and "\n" not in str(info.value)

@@ -8,7 +8,7 @@ from typing import Any
 import pytest
 
 from sbl.agent import GoalMemory, GoalScene
-from sbl.errors import ModelError
+from sbl.errors import ConfigError
 from sbl.percepts import Blob, Scene, Sensor
 
 
@@ -128,15 +128,15 @@ def _good() -> dict[str, Any]:
         (lambda raw: raw.update(patience=0), "state.goals.patience: expected a whole number >= 1"),
     ],
 )
-def test_malformed_json_is_a_model_error_naming_where(mangle: Any, detail: str) -> None:
+def test_malformed_json_is_a_config_error_naming_where(mangle: Any, detail: str) -> None:
     raw = _good()
     mangle(raw)
-    with pytest.raises(ModelError, match=r"^state\.goals") as caught:
+    with pytest.raises(ConfigError, match=r"^state\.goals") as caught:
         GoalMemory.from_json(raw, where="state.goals")
     assert detail in str(caught.value)
 
 
 @pytest.mark.parametrize("raw", [None, [], "views", 3])
-def test_json_that_is_not_an_object_is_a_model_error(raw: Any) -> None:
-    with pytest.raises(ModelError, match=r"^goals: expected an object"):
+def test_json_that_is_not_an_object_is_a_config_error(raw: Any) -> None:
+    with pytest.raises(ConfigError, match=r"^goals: expected an object"):
         GoalMemory.from_json(raw)

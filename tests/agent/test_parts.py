@@ -34,7 +34,7 @@ from sbl.agent.goal_sources import PlacesSettings, RememberedPlaces
 from sbl.agent.motion import ActionRoles
 from sbl.agent.parts import Info, Planner, Registry, Targets
 from sbl.arena import ArenaConfig, ArenaEnv
-from sbl.errors import ConfigError, ModelError
+from sbl.errors import ConfigError
 from sbl.learner import Learner
 from sbl.percepts import Blob, Scene, Sensor
 from sbl.planner import FeatureScales
@@ -471,7 +471,7 @@ def test_a_field_added_to_a_parts_state_is_saved_and_restored_with_no_other_edit
         assert isinstance(again, LappingSweep) and again._laps == 7
         # A state without the new field is refused, by its key.
         del saved["parts"]["explorer"]["state"]["laps"]
-        with pytest.raises(ModelError, match=r"parts\.explorer\.state\.laps: missing"):
+        with pytest.raises(ConfigError, match=r"parts\.explorer\.state\.laps: missing"):
             SblAgent.from_json(saved)
     finally:
         EXPLORERS.unregister("test-lapping")

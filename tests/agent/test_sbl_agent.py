@@ -13,7 +13,7 @@ import pytest
 from sbl.agent import AgentConfig, GoalScene, SblAgent, with_overrides
 from sbl.arena import ArenaConfig, ArenaEnv
 from sbl.contracts import Agent
-from sbl.errors import ModelError
+from sbl.errors import ConfigError
 from sbl.learner import Learner
 from sbl.percepts import Blob, Scene, Sensor
 from sbl.runner import TrialResult, run_trials
@@ -105,18 +105,18 @@ def test_a_fresh_agent_with_the_same_seed_does_not_continue_the_same(learned: Sb
     assert _continue(fresh)[0] != _continue(copy)[0]
 
 
-def test_bad_state_files_are_model_errors_naming_the_file(tmp_path: Path) -> None:
+def test_bad_state_files_are_config_errors_naming_the_file(tmp_path: Path) -> None:
     agent = SblAgent(ACTIONS, seed=0)
     missing = tmp_path / "missing.json"
-    with pytest.raises(ModelError, match=rf"^{missing}: cannot read"):
+    with pytest.raises(ConfigError, match=rf"^{missing}: cannot read"):
         SblAgent.load(missing)
     broken = tmp_path / "broken.json"
     broken.write_text('{"format": "sbl-agent", ')
-    with pytest.raises(ModelError, match=rf"^{broken}: not valid JSON \(.* at line 1 column"):
+    with pytest.raises(ConfigError, match=rf"^{broken}: not valid JSON \(.* at line 1 column"):
         SblAgent.load(broken)
     other = tmp_path / "other.json"
     other.write_text(json.dumps({"format": "sbl-model", "version": 1}))
-    with pytest.raises(ModelError, match=rf"^{other}: not an sbl agent state"):
+    with pytest.raises(ConfigError, match=rf"^{other}: not an sbl agent state"):
         SblAgent.load(other)
     raw = agent.to_json()
     for key, value, message in [
@@ -149,12 +149,12 @@ def test_bad_state_files_are_model_errors_naming_the_file(tmp_path: Path) -> Non
     ]:
         path = tmp_path / f"bad-{key}.json"
         path.write_text(json.dumps({**raw, key: value}))
-        with pytest.raises(ModelError, match=rf"^{path}") as caught:
+        with pytest.raises(ConfigError, match=rf"^{path}") as caught:
             SblAgent.load(path)
         assert message in str(caught.value), key
     truncated = tmp_path / "truncated.json"
     truncated.write_text(json.dumps({k: v for k, v in raw.items() if k != "scales"}))
-    with pytest.raises(ModelError, match=rf"^{truncated}: scales: missing"):
+    with pytest.raises(ConfigError, match=rf"^{truncated}: scales: missing"):
         SblAgent.load(truncated)
 
 

@@ -357,7 +357,7 @@ class SblAgent:
             raise ModelError(f"{where}: actions: expected a list of distinct action names")
         try:
             config = config_from_json(raw["config"])
-        except (ConfigError, ModelError) as exc:
+        except ConfigError as exc:  # a ModelError is one too
             raise ModelError(f"{where}: config: {exc}") from None
         parts = state_object(raw["parts"], f"{where}: parts")
         _check_keys(parts, PART_NAMES, f"{where}: parts.")
