@@ -29,12 +29,12 @@ from typing import Any
 
 from joblib import Parallel, delayed
 
-from sbl.agent import SblAgent
+from sbl.agent import build_agent
 from sbl.arena import ArenaConfig, ArenaEnv
 from sbl.arena.oracle import arena_oracle
 from sbl.io import atomic_write_json
 from sbl.runner import TrialResult, run_trial
-from sbl.session import run_session
+from sbl.session import DWELL, run_session
 
 CAP = 300
 PLATFORMS = ((1.5, 1.5), (0.5, 1.5))  # before and after the move (the water maze's first two)
@@ -75,7 +75,7 @@ def moved_job(seed: int) -> dict[str, Any]:
     started = time.perf_counter()
     config = ArenaConfig()
     env = ArenaEnv(config)
-    agent = SblAgent(env.action_names, seed=seed)
+    agent = build_agent(env.action_names, seed=seed, preset="arena")  # as run_session's
     oracle = arena_oracle(config)
     results = []
     for k in range(6):
@@ -89,6 +89,7 @@ def moved_job(seed: int) -> dict[str, Any]:
                 options=options,
                 seed=seed if k == 0 else None,
                 oracle=oracle,
+                dwell=DWELL,
             )
         )
     return {

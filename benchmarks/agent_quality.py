@@ -33,7 +33,7 @@ import numpy as np
 from joblib import Parallel, delayed
 
 sys.path.insert(0, str(Path(__file__).parent))
-from sbl.agent import AgentConfig, SblAgent, preset, with_overrides
+from sbl.agent import AgentConfig, SblAgent, build_agent, preset, with_overrides
 from sbl.arena import ArenaEnv
 from sbl.io import atomic_write_json
 from sbl.session import run_session
@@ -49,22 +49,30 @@ def agent_config(settings: list[str]) -> AgentConfig:
     return with_overrides(preset("arena"), overrides)
 
 
-class TimedAgent(SblAgent):
-    """The SBL agent, timing its own decisions (planning in ``act``, learning in ``observe``)."""
+class TimedAgent:
+    """An SBL agent that times its decisions (planning in ``act``, learning in ``observe``).
 
-    decision_seconds = 0.0
+    It wraps the agent :func:`build_agent` built and hands every other attribute through.
+    """
+
+    def __init__(self, agent: SblAgent) -> None:
+        self.agent = agent
+        self.decision_seconds = 0.0
+
+    def __getattr__(self, name: str) -> Any:
+        return getattr(self.agent, name)
 
     def act(self, scene: Any, info: Any) -> str:
         started = time.process_time()
         try:
-            return super().act(scene, info)
+            return self.agent.act(scene, info)
         finally:
             self.decision_seconds += time.process_time() - started
 
     def observe(self, *args: Any) -> None:
         started = time.process_time()
         try:
-            super().observe(*args)
+            self.agent.observe(*args)
         finally:
             self.decision_seconds += time.process_time() - started
 
@@ -83,10 +91,12 @@ def job(
     env = ArenaEnv(config)
     factory = perfect_factory(config) if model == "perfect" else None
     agent = TimedAgent(
-        env.action_names,
-        seed=seed + agent_seed_offset,
-        config=agent_config(settings),
-        predictor=factory,
+        build_agent(
+            env.action_names,
+            seed=seed + agent_seed_offset,
+            preset=agent_config(settings),
+            predictor=factory,
+        )
     )
     started = time.process_time()
     result = run_session(

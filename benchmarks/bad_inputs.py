@@ -39,7 +39,7 @@ from pathlib import Path
 
 import numpy as np
 
-from sbl.agent import SblAgent, build_agent
+from sbl.agent import build_agent
 from sbl.arena import ArenaEnv
 from sbl.errors import SblError
 from sbl.io import atomic_write_text, shown
@@ -871,7 +871,7 @@ lib = [
     ('build_agent("forward")', lambda: build_agent("forward", seed=0)),
     ("build_agent(seed=-1)", lambda: build_agent(["f", "l"], seed=-1)),
     ("build_agent(seed=1.5)", lambda: build_agent(["f", "l"], seed=1.5)),
-    ('SblAgent(seed="3")', lambda: SblAgent(["f", "l"], seed="3")),
+    ('build_agent(seed="3")', lambda: build_agent(["f", "l"], seed="3")),
 ]
 tally: Counter[tuple[str, bool]] = Counter((family, ok) for family, _, _, _, ok, _ in rows)
 for what, call in lib:

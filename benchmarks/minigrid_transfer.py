@@ -33,7 +33,7 @@ import gymnasium as gym
 from joblib import Parallel, delayed
 
 from sbl.adapters import SceneAdapter, make_env
-from sbl.agent import AgentConfig, SblAgent, preset, with_overrides
+from sbl.agent import AgentConfig, build_agent, preset, with_overrides
 from sbl.baselines import make_agent
 from sbl.contracts import Agent
 from sbl.io import atomic_write_json
@@ -52,7 +52,7 @@ def job(
     env: gym.Env[Any, Any] = SceneAdapter(make_env(env_id), actions=ACTIONS)
     names = env.get_wrapper_attr("action_names")
     agent: Agent = (
-        SblAgent(names, seed=seed, config=_config(settings))
+        build_agent(names, seed=seed, preset=_config(settings))
         if agent_name == "sbl"
         else make_agent(agent_name, names, seed=seed, env_config=None)
     )

@@ -18,7 +18,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from sbl.agent import SblAgent
+from sbl.agent import SblAgent, build_agent
 from sbl.arena import ArenaConfig
 from sbl.errors import ConfigError, LogError, ModelError, SblError
 from sbl.io import atomic_write_bytes, atomic_write_text, loads_json, read_text
@@ -107,7 +107,7 @@ def test_a_hand_merged_model_with_a_second_rules_list_is_refused(tmp_path: Path)
     with pytest.raises(ModelError, match=r"merged\.json:\d+: the key 'rules' is given twice"):
         Learner.load(merged)
     state = tmp_path / "state.json"
-    agent = SblAgent(("forward", "left"), seed=0)
+    agent = build_agent(("forward", "left"), seed=0)
     raw = json.dumps(agent.to_json())
     state.write_text(raw[:-1] + ', "format": "sbl-agent"}')
     with pytest.raises(ModelError, match="the key 'format' is given twice"):

@@ -1,13 +1,16 @@
 """Issue 32: the library builds only agents it can reload.
 
-``build_agent`` and ``SblAgent`` refuse what the state reader (``SblAgent.from_json``) refuses —
-action names duplicated, empty or not strings — and a seed that is negative, too large or not an
-integer, as ``ArenaEnv.reset`` does: a ``ConfigError`` (an ``SblError``) or a ``TypeError``
-naming the argument, never numpy's ``ValueError`` from deep inside.
+``build_agent`` (the one way to build an agent) refuses what the state reader
+(``SblAgent.from_json``) refuses — action names duplicated, empty or not strings — and a seed that
+is negative, too large or not an integer, as ``ArenaEnv.reset`` does: a ``ConfigError`` (an
+``SblError``) or a ``TypeError`` naming the argument, never numpy's ``ValueError`` from deep
+inside.
 """
 
 from __future__ import annotations
 
+import re
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -34,10 +37,9 @@ ACTIONS = ["forward", "backward", "left", "right"]
 def test_action_names_the_reader_would_refuse_are_refused(
     names: Any, error: type[Exception], message: str
 ) -> None:
-    for build in (build_agent, SblAgent):
-        with pytest.raises(error) as raised:
-            build(names, seed=0)
-        assert message in str(raised.value) and "\n" not in str(raised.value)
+    with pytest.raises(error) as raised:
+        build_agent(names, seed=0)
+    assert message in str(raised.value) and "\n" not in str(raised.value)
     if isinstance(names, list) and names:
         # The reader refuses the same names in a saved state: nothing built could not reload.
         state = build_agent(ACTIONS, seed=0).to_json()
@@ -75,3 +77,24 @@ def test_what_is_built_saves_and_loads_exactly() -> None:
         assert again.actions == tuple(names) and again.to_json() == state
     # A numpy integer seed is the same seed as the int.
     assert build_agent(ACTIONS, seed=numpy_seed).to_json() == build_agent(ACTIONS, seed=7).to_json()
+
+
+def test_build_agent_is_the_one_way_to_build_an_agent() -> None:
+    # SblAgent's constructor is the builder's: nothing else calls it (its own class reads saved
+    # states with cls(...)), not a test, a benchmark, an example, the README nor the docs.
+    root = Path(__file__).resolve().parents[2]
+    builder = root / "src" / "sbl" / "agent" / "build.py"
+    direct = re.compile(r"(?<![\w.])SblAgent\(")
+    paths = [root / "README.md"] + [
+        path
+        for folder in ("src", "tests", "benchmarks", "examples", "docs")
+        for path in sorted((root / folder).rglob("*"))
+        if path.suffix in {".py", ".md"} and path != builder
+    ]
+    found = [
+        f"{path.relative_to(root)}:{number}"
+        for path in paths
+        for number, line in enumerate(path.read_text(encoding="utf-8").splitlines(), 1)
+        if direct.search(line)
+    ]
+    assert found == []

@@ -20,7 +20,7 @@ from sbl.planner import PlannerConfig
 
 @pytest.fixture(scope="module")
 def state() -> dict[str, Any]:
-    agent = SblAgent(("forward", "backward", "left", "right"), seed=0)
+    agent = build_agent(("forward", "backward", "left", "right"), seed=0)
     return agent.to_json()
 
 
@@ -137,7 +137,7 @@ def test_the_parameters_are_checked_in_python_too() -> None:
     with pytest.raises(ConfigError, match="step_cost"):
         PlannerConfig(step_cost=math.inf)
     with pytest.raises(ConfigError, match="at least one action"):
-        SblAgent((), seed=0)
+        build_agent((), seed=0)
 
 
 _JSON = st.recursive(
@@ -163,7 +163,7 @@ _PARTS = ["planner", "visible_goal", "hidden_goal", "explorer"]
 def test_any_value_in_a_state_loads_or_is_a_config_error(
     tmp_path_factory: pytest.TempPathFactory, place: tuple[str, ...], value: Any
 ) -> None:
-    agent = SblAgent(("forward", "left"), seed=0)
+    agent = build_agent(("forward", "left"), seed=0)
     broken = agent.to_json()
     inner = broken
     for key in place[:-1]:

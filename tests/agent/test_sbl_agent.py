@@ -10,7 +10,7 @@ from typing import Any
 import numpy as np
 import pytest
 
-from sbl.agent import AgentConfig, GoalScene, SblAgent, with_overrides
+from sbl.agent import AgentConfig, GoalScene, SblAgent, build_agent
 from sbl.arena import ArenaConfig, ArenaEnv
 from sbl.contracts import Agent
 from sbl.errors import ConfigError
@@ -49,7 +49,7 @@ def actions_of(results: list[TrialResult]) -> list[str | None]:
 
 
 def test_implements_the_agent_protocol() -> None:
-    agent = SblAgent(ACTIONS, seed=0)
+    agent = build_agent(ACTIONS, seed=0)
     assert isinstance(agent, Agent)
     assert agent.name == "sbl"
     assert agent.actions == ACTIONS
@@ -57,13 +57,13 @@ def test_implements_the_agent_protocol() -> None:
 
 def test_needs_actions() -> None:
     with pytest.raises(ValueError, match="at least one action"):
-        SblAgent((), seed=0)
+        build_agent((), seed=0)
 
 
 def test_same_seed_same_actions_in_the_arena() -> None:
     runs = []
     for _ in range(2):
-        agent = SblAgent(ArenaEnv().action_names, seed=3)
+        agent = build_agent(ArenaEnv().action_names, seed=3)
         results = visible_run(agent, env_seed=5, max_actions=20)
         runs.append((agent, results))
     (first, one), (second, two) = runs
@@ -77,8 +77,8 @@ def test_same_seed_same_actions_in_the_arena() -> None:
 
 def test_another_seed_acts_otherwise() -> None:
     # The determinism test above can fail: the agent's seed does change what it does.
-    a = SblAgent(ACTIONS, seed=3)
-    b = SblAgent(ACTIONS, seed=4)
+    a = build_agent(ACTIONS, seed=3)
+    b = build_agent(ACTIONS, seed=4)
     one = visible_run(a, env_seed=5, max_actions=10, trials=1)
     two = visible_run(b, env_seed=5, max_actions=10, trials=1)
     assert actions_of(one) != actions_of(two)
@@ -86,7 +86,7 @@ def test_another_seed_acts_otherwise() -> None:
 
 @pytest.fixture(scope="module")
 def learned() -> SblAgent:
-    agent = SblAgent(ArenaEnv().action_names, seed=7)
+    agent = build_agent(ArenaEnv().action_names, seed=7)
     visible_run(agent, env_seed=2, max_actions=15)
     assert agent.learner.rules
     return agent
@@ -100,13 +100,13 @@ def _continue(agent: SblAgent) -> tuple[list[str | None], dict[str, Any], dict[s
 def test_a_fresh_agent_with_the_same_seed_does_not_continue_the_same(learned: SblAgent) -> None:
     # What a saved state keeps matters: starting over from the seed acts otherwise. (That a
     # saved agent continues exactly as the original: tests/agent/test_parts.py.)
-    fresh = SblAgent(learned.actions, seed=7)
+    fresh = build_agent(learned.actions, seed=7)
     copy = SblAgent.from_json(json.loads(json.dumps(learned.to_json())))
     assert _continue(fresh)[0] != _continue(copy)[0]
 
 
 def test_bad_state_files_are_config_errors_naming_the_file(tmp_path: Path) -> None:
-    agent = SblAgent(ACTIONS, seed=0)
+    agent = build_agent(ACTIONS, seed=0)
     missing = tmp_path / "missing.json"
     with pytest.raises(ConfigError, match=rf"^{missing}: cannot read"):
         SblAgent.load(missing)
@@ -177,7 +177,7 @@ def corridor_agent(**config: Any) -> tuple[SblAgent, Learner]:
     ``explorer.random.rate``). Returns the agent and a bare learner fed the same transitions.
     """
     overrides = {key.replace("__", "."): value for key, value in config.items()}
-    agent = SblAgent(ACTIONS, seed=1, config=with_overrides(AgentConfig(), overrides))
+    agent = build_agent(ACTIONS, seed=1, preset=AgentConfig(), **overrides)
     twin = Learner(agent.config.learner)
     agent.begin_trial(cell(0), {}, None)
     for k in range(3):

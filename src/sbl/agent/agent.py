@@ -18,7 +18,7 @@ from typing import Any
 
 import numpy as np
 
-from sbl.agent.config import GENERAL_AGENT, AgentConfig
+from sbl.agent.config import AgentConfig
 from sbl.agent.config_io import config_from_json, config_to_json
 from sbl.agent.goals import GoalMemory
 from sbl.agent.motion import ActionRoles
@@ -88,6 +88,10 @@ class SblAgent:
 
     It is also a :class:`~sbl.contracts.LearningAgent` (the runner reports its learner) and a
     :class:`~sbl.contracts.DwellingAgent` (on a found hidden goal it looks around).
+
+    Build a new one with :func:`sbl.agent.build_agent` (the one public way: a preset and its
+    overrides); read a saved one with :meth:`load`. The constructor is the builder's, not a
+    second way: it takes a whole :class:`AgentConfig` and no preset of its own.
     """
 
     name = "sbl"
@@ -97,7 +101,7 @@ class SblAgent:
         action_names: Sequence[str],
         *,
         seed: int,
-        config: AgentConfig | None = None,
+        config: AgentConfig,
         predictor: PredictorFactory | None = None,
     ) -> None:
         # What the state reader (from_json) refuses is refused here too: what is saved loads.
@@ -114,7 +118,7 @@ class SblAgent:
             if not name or name in self.actions[:k]:
                 why = "is empty" if not name else "is given twice"
                 raise ConfigError(f"SblAgent: action_names[{k}] {name!r} {why}")
-        self.config = config or GENERAL_AGENT
+        self.config = config
         self.learner = Learner(self.config.learner)
         self.scales = FeatureScales()
         self.counters = _Counters()
@@ -418,7 +422,7 @@ class SblAgent:
         actions: Sequence[str],
         *,
         seed: int,
-        config: AgentConfig | None = None,
+        config: AgentConfig,
     ) -> SblAgent:
         """Read an agent state, or adopt a learner model (``sbl learn --model-out``).
 
