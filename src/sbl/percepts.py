@@ -45,7 +45,10 @@ __all__ = [
     "Percept",
     "Scene",
     "Sensor",
+    "apply_change",
     "name_problem",
+    "outcome_change",
+    "own_inputs",
 ]
 
 Attribute = Literal["exists", "size", "x", "y", "value"]
@@ -340,3 +343,47 @@ class Scene(Mapping[str, Percept]):
     def loads(cls, text: str, *, where: str = "scene") -> Scene:
         """Parse a scene from JSON text (:func:`sbl.io.loads_json`'s limits apply)."""
         return cls.from_json(loads_json(text, where=where, error=SceneError), where=where)
+
+
+# -- a percept's change, as the learner measures it and the planner applies it ---------------
+
+
+def own_inputs(percept: Percept) -> tuple[float, ...]:
+    """A percept's own values, what its change is regressed on: a blob's ``(x, x², size)``.
+
+    A sensor's are ``(value,)``. ``x²`` lets a change differ between the middle of the view and
+    its edges (a blob there is cut off by the frame), which no straight line in ``x`` can. The
+    learner fits its rules' outcomes on them (``sbl.learner.rules.OwnFit``), the planner's
+    predictors read the fits with them.
+
+    >>> own_inputs(Blob(100.0, 2.0, 5.0)), own_inputs(Sensor(0.5))
+    ((2.0, 4.0, 100.0), (0.5,))
+    """
+    if isinstance(percept, Blob):
+        return (percept.x, percept.x * percept.x, percept.size)
+    return (percept.value,)
+
+
+def outcome_change(attr: str, before: float, after: float) -> float:
+    """The change of ``attr`` from ``before`` to ``after``: the log ratio for sizes.
+
+    A blob grows by a share of its size as the robot nears it, and the planner's scene distance
+    compares sizes by their log ratio: in logs the change is one number for near and far.
+
+    >>> outcome_change("x", 3.0, 5.0), round(outcome_change("size", 9.0, 19.0), 4)
+    (2.0, 0.6931)
+    """
+    if attr == "size":
+        return math.log((after + 1.0) / (before + 1.0))
+    return after - before
+
+
+def apply_change(attr: str, before: float, change: float) -> float:
+    """The value of ``attr`` after ``change`` (:func:`outcome_change`'s inverse).
+
+    >>> apply_change("size", 9.0, outcome_change("size", 9.0, 19.0))
+    19.0
+    """
+    if attr == "size":
+        return (before + 1.0) * math.exp(change) - 1.0
+    return before + change

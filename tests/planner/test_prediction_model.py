@@ -11,11 +11,12 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from sbl.learner import Learner, LearnerConfig
-from sbl.learner.rules import OwnFit, apply_change, outcome_change, own_inputs
-from sbl.percepts import Blob, Feature, Scene, Sensor
+from sbl.learner import rules as learner_rules
+from sbl.learner.rules import OwnFit
+from sbl.percepts import Blob, Feature, Scene, Sensor, apply_change, outcome_change, own_inputs
+from sbl.planner import outcomes
 from sbl.planner.compiled import CompiledModel
 from sbl.planner.outcomes import OutcomeModel
-from sbl.planner.prediction import _applied, _own_inputs
 
 
 def red(x: float, size: float = 300.0) -> Scene:
@@ -35,13 +36,18 @@ def strip_walk(steps: int, seed: int = 0) -> Learner:
     return learner
 
 
-def test_the_fitted_inputs_and_changes_agree_with_the_learners() -> None:
-    for percept in (Blob(120.0, 17.0, 9.0), Sensor(0.25)):
-        assert _own_inputs(percept) == own_inputs(percept)
+def test_the_learner_and_the_planner_share_one_change_rule() -> None:
+    # One definition, in sbl.percepts: the learner measures a change with it, the planner's
+    # predictors apply it, so the two cannot drift apart.
+    assert learner_rules.own_inputs is own_inputs is outcomes.own_inputs
+    assert learner_rules.outcome_change is outcome_change
+    assert outcomes.apply_change is apply_change
+    assert own_inputs(Blob(120.0, 17.0, 9.0)) == (17.0, 289.0, 120.0)
+    assert own_inputs(Sensor(0.25)) == (0.25,)
     for attr, before, after in (("size", 300.0, 450.0), ("x", 10.0, 18.5), ("value", 0.2, 0.1)):
         change = outcome_change(attr, before, after)
         assert apply_change(attr, before, change) == pytest.approx(after)
-        assert _applied(attr, before, change) == pytest.approx(after)
+    assert outcome_change("size", 300.0, 450.0) == pytest.approx(math.log(451.0 / 301.0))
 
 
 @settings(max_examples=40, deadline=None)

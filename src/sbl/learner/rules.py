@@ -23,7 +23,15 @@ from sbl.learner.expressions import (
     prediction_atoms,
 )
 from sbl.learner.operators import Tolerance
-from sbl.percepts import BLOB_ATTRIBUTES, SENSOR_ATTRIBUTES, Blob, Feature, Percept, Scene
+from sbl.percepts import (
+    BLOB_ATTRIBUTES,
+    SENSOR_ATTRIBUTES,
+    Blob,
+    Feature,
+    Scene,
+    outcome_change,
+    own_inputs,
+)
 
 __all__ = [
     "RULES_KEY",
@@ -32,11 +40,9 @@ __all__ = [
     "OwnFit",
     "Rule",
     "RuleKind",
-    "apply_change",
     "complementary",
     "evidence",
     "format_rule",
-    "outcome_change",
     "rule_line",
     "rules_json",
     "rules_text",
@@ -232,35 +238,6 @@ def _solve(system: list[list[float]]) -> list[float]:
 
 
 _NO_FIT = OwnFit()
-
-
-def own_inputs(percept: Percept) -> tuple[float, ...]:
-    """What an :class:`OwnFit` regresses on: a blob's ``(x, x², size)``, a sensor's ``(value,)``.
-
-    ``x²`` lets a change differ between the middle of the view and its edges (a blob there is
-    cut off by the frame), which no straight line in ``x`` can.
-    """
-    if isinstance(percept, Blob):
-        return (percept.x, percept.x * percept.x, percept.size)
-    return (percept.value,)
-
-
-def outcome_change(attr: str, before: float, after: float) -> float:
-    """The change an :class:`OwnFit` of ``attr`` measures: the log ratio for sizes.
-
-    A blob grows by a share of its size as the robot nears it, and the planner's scene distance
-    compares sizes by their log ratio: in logs the change is one number for near and far.
-    """
-    if attr == "size":
-        return math.log((after + 1.0) / (before + 1.0))
-    return after - before
-
-
-def apply_change(attr: str, before: float, change: float) -> float:
-    """The value after ``change`` (:func:`outcome_change`'s inverse)."""
-    if attr == "size":
-        return (before + 1.0) * math.exp(change) - 1.0
-    return before + change
 
 
 @dataclass(frozen=True, slots=True)

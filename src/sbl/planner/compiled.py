@@ -8,17 +8,13 @@ from __future__ import annotations
 from collections.abc import Mapping
 
 from sbl.contracts import ChangeLike, PredictiveModel, RuleLike
+from sbl.counting import success_ratio
 from sbl.percepts import BLOB_ATTRIBUTES, Blob, Percept, Scene, Sensor
 from sbl.planner.prediction import (
     _PresencePredictor,
 )
 
 __all__ = ["CompiledModel", "predict_scene"]
-
-
-def _mean_reliability(rule: RuleLike) -> float:
-    # Laplace-smoothed success rate: a new rule counts, a rule that keeps failing counts little.
-    return (rule.successes + 1.0) / (rule.successes + rule.failures + 2.0)
 
 
 # One rule's effects, ready to pool: (percept, attribute, weight, statistics).
@@ -41,7 +37,7 @@ class CompiledModel(_PresencePredictor):
         key = id(rule)
         effects = self._effects.get(key)
         if effects is None:
-            reliability = _mean_reliability(rule)
+            reliability = success_ratio(rule.successes, rule.failures)
             effects = [
                 (
                     feature.percept,

@@ -16,16 +16,22 @@ import numpy as np
 from numpy.typing import NDArray
 
 from sbl.contracts import ChangeLike, PredictiveModel, RuleLike
-from sbl.percepts import BLOB_ATTRIBUTES, Blob, Percept, Scene, Sensor
+from sbl.percepts import (
+    BLOB_ATTRIBUTES,
+    Blob,
+    Percept,
+    Scene,
+    Sensor,
+    apply_change,
+    own_inputs,
+)
 from sbl.planner.prediction import (
     SHRINK,
     _Appear,
-    _applied,
     _Effect,
     _Fit,
     _fitted,
     _Legacy,
-    _own_inputs,
     _PresencePredictor,
     _reliability,
 )
@@ -273,7 +279,7 @@ class OutcomeModel(_PresencePredictor):
             for percept, attr, fit, legacy, appear in self._weighed(rule):
                 if percept not in inputs:
                     now = scene.get(percept)
-                    inputs[percept] = None if now is None else _own_inputs(now)
+                    inputs[percept] = None if now is None else own_inputs(now)
                 own = inputs[percept]
                 if own is not None:
                     if fit is not None and self._precision > 0.0:
@@ -346,7 +352,7 @@ class OutcomeModel(_PresencePredictor):
 def _shifted(current: Percept, attrs: dict[str, list[float]]) -> Percept:
     def moved(attr: str, value: float) -> float:
         acc = attrs.get(attr)
-        return value if acc is None or acc[0] <= 0.0 else _applied(attr, value, acc[1] / acc[0])
+        return value if acc is None or acc[0] <= 0.0 else apply_change(attr, value, acc[1] / acc[0])
 
     if isinstance(current, Sensor):
         return Sensor(moved("value", current.value))
@@ -404,7 +410,7 @@ def _apply_plan(plan: _Plan, scene: Scene) -> tuple[Scene, dict[str, float]]:
     inputs = np.zeros((len(names), _INPUTS))
     for index, percept in enumerate(current):
         if percept is not None:
-            own = _own_inputs(percept)
+            own = own_inputs(percept)
             inputs[index, : len(own)] = own
     z = np.clip(inputs[plan.row_percept], plan.low, plan.high)
     estimates = plan.mean + ((z - plan.mean_in) * plan.slopes).sum(axis=1)
@@ -436,7 +442,7 @@ def _apply_plan(plan: _Plan, scene: Scene) -> tuple[Scene, dict[str, float]]:
             continue
         size, x, y = now.size, now.x, now.y
         if spoken[base + 1]:
-            size = (size + 1.0) * math.exp(pooled[base + 1]) - 1.0
+            size = apply_change("size", size, pooled[base + 1])
         if spoken[base + 2]:
             x += pooled[base + 2]
         if spoken[base + 3]:

@@ -34,11 +34,9 @@ they were: each rule weighted by its smoothed success rate times its evidence.
 
 from __future__ import annotations
 
-import math
-
 from sbl.contracts import ChangeLike, RuleLike
 from sbl.counting import success_ratio
-from sbl.percepts import Blob, Percept, Scene
+from sbl.percepts import Scene
 
 __all__ = ["SHRINK"]
 
@@ -59,21 +57,6 @@ _Fit = tuple[float, float, tuple[float, ...], tuple[float, ...], tuple[float, ..
 _Legacy = tuple[float, ChangeLike]
 _Appear = tuple[float, float]
 _Effect = tuple[str, str, _Fit | None, _Legacy | None, _Appear | None]
-
-
-def _own_inputs(percept: Percept) -> tuple[float, ...]:
-    # The inputs ChangeStats' regressions were fitted on (sbl.learner.rules.own_inputs; a test
-    # checks that the two agree).
-    if isinstance(percept, Blob):
-        return (percept.x, percept.x * percept.x, percept.size)
-    return (percept.value,)
-
-
-def _applied(attr: str, before: float, change: float) -> float:
-    # A change as ChangeStats' outcomes measure it (sbl.learner.rules.apply_change): sizes in logs.
-    if attr == "size":
-        return (before + 1.0) * math.exp(change) - 1.0
-    return before + change
 
 
 def _fitted(fit: _Fit, inputs: tuple[float, ...]) -> float:
