@@ -43,7 +43,6 @@ __all__ = [
     "MemoryRecorder",
     "OracleFn",
     "StepRecord",
-    "TrialEnv",
     "TrialRecorder",
     "TrialResult",
     "TrialSpec",
@@ -404,7 +403,6 @@ def run_trial(
             raise ConfigError(f"run_trial: {exc}") from None
     elif fields:
         raise ConfigError(f"run_trial: give a spec or its fields, not both ({sorted(fields)})")
-    disk = _extra(env, "platform")
     dwells = (
         spec.dwell > 0
         and isinstance(agent, DwellingAgent)
