@@ -58,7 +58,7 @@ from sbl.baselines.qlearning import (
 )
 from sbl.contracts import Agent
 from sbl.experiments.training import TrainingParams, starts
-from sbl.experiments.worlds import arena_config, build, seeds_for
+from sbl.experiments.worlds import arena_config, build
 from sbl.io import atomic_write_json
 from sbl.runner import run_trials
 
@@ -104,7 +104,6 @@ def config_of(agent: str, alpha: float, schedule: str, q_init: float) -> QLearni
 def _agent(agent: str, config: QLearningConfig | None, seed: int, env: Any) -> Agent:
     env_config = env.config
     if config is None:  # the random walk, as the experiment builds it
-        seed = seeds_for(seed, "agent")
         return make_agent(agent, env.action_names, seed=seed, env_config=env_config)
     if agent == "qlearning":
         states: Any = PerceptStates(
@@ -118,9 +117,7 @@ def _agent(agent: str, config: QLearningConfig | None, seed: int, env: Any) -> A
     else:
         size = float(env_config.arena.size)
         states = PoseStates(size, size, cells=config.pose_cells, heading_bins=config.heading_bins)
-    return QLearningAgent(
-        env.action_names, seed=seeds_for(seed, "agent"), states=states, config=config, name=agent
-    )
+    return QLearningAgent(env.action_names, seed=seed, states=states, config=config, name=agent)
 
 
 def run(agent: str, config: QLearningConfig | None, seed: int, trials: int) -> list[int | bool]:
@@ -135,7 +132,7 @@ def run(agent: str, config: QLearningConfig | None, seed: int, trials: int) -> l
         learner,
         trials=params.trials,
         max_actions=params.max_actions,
-        seed=seeds_for(seed, "env"),
+        seed=seed,
         schedule=[{"start": pose, "platform": params.platform} for pose in poses],
         oracle=arena_oracle(env_config),
     )

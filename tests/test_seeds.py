@@ -1,15 +1,23 @@
-"""The one derivation of a run's random streams, pinned to the numbers the runs were drawn with."""
+"""The one derivation of a run's random streams, pinned to the numbers the runs were drawn with.
+
+And the one rule: ``sbl run --seed N`` and seed N of an experiment reset the world with N and build
+the agent with N.
+"""
 
 from __future__ import annotations
 
 import zlib
+from typing import Any
 
 import numpy as np
 import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
+from sbl import session
 from sbl.errors import ConfigError
+from sbl.experiments import training
+from sbl.experiments.spec import Job
 from sbl.experiments.worlds import seeds_for
 from sbl.seeds import LEGACY_KEYS, derive, sequence
 
@@ -39,3 +47,21 @@ def test_purposes_give_independent_streams() -> None:
 def test_a_negative_seed_is_refused_in_one_line() -> None:
     with pytest.raises(ConfigError, match=r"^seed -1: a run's seed is 0 or more$"):
         derive(-1, "env")
+
+
+def test_sbl_run_and_an_experiment_seed_the_world_and_the_agent_alike(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    seen: list[tuple[dict[str, Any], Any]] = []
+
+    def record(env: Any, agent: Any, **kwargs: Any) -> list[Any]:
+        seen.append((agent.to_json(), kwargs["seed"]))
+        return []
+
+    monkeypatch.setattr(session, "run_trials", record)
+    monkeypatch.setattr(training, "run_trials", record)
+    session.run_session(seed=3, goal="hidden", trials=1)  # what sbl run --seed 3 runs
+    training.EXPERIMENT.run(Job("training", "platform-fixed", "sbl", 3), training.EXPERIMENT.params)
+    (run_agent, run_world), (experiment_agent, experiment_world) = seen
+    assert run_world == experiment_world == 3
+    assert run_agent == experiment_agent  # every part's random stream included

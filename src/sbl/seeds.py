@@ -1,10 +1,13 @@
-"""Random streams derived from a run's seed: one function decides them all.
+"""Random streams derived from a run's seed: one rule for ``sbl run`` and ``sbl experiment``.
 
-A run draws its environment, its agent, its starts and its scripted actions from separate
-streams, each derived from the run's seed and the name of its purpose, so that changing one part
-never shifts another's random numbers. :func:`sequence` is the derivation; :func:`derive` gives
-it as one integer seed (what an environment's ``reset``, an agent or ``numpy.random.default_rng``
-takes).
+The rule: run ``seed``'s world is reset with ``seed`` itself and its agent is built with ``seed``
+itself (``sbl run --seed 3`` and seed 3 of an experiment give the world and the agent the same
+numbers; the SBL agent's parts draw from streams spawned from it, never from the seed's own
+stream, which the world draws from). Every other stream (the start poses, a layout, scripted
+actions, the world after a fault) is derived from the run's seed and the name of its purpose, so
+that changing one part never shifts another's random numbers: :func:`sequence` is the
+derivation; :func:`derive` gives it as one integer seed (what an environment's ``reset`` or
+``numpy.random.default_rng`` takes).
 
 A purpose is keyed by the CRC-32 of its name, except the few listed in :data:`LEGACY_KEYS`,
 which keep the small numbers they were drawn with before this module existed (so their runs

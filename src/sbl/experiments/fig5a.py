@@ -130,7 +130,7 @@ def _summarize(rows: list[dict[str, str]], params: Fig5aParams) -> Summary:
 EXPERIMENT = Experiment(
     name="fig5a",
     title="Fig. 5a: scalability to the number of actions",
-    version=2,
+    version=3,
     columns=(
         "config",
         "n_actions",

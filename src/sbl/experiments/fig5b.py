@@ -123,7 +123,7 @@ def scripted_rows(
         env,
         agent,
         max_actions=steps,
-        seed=seeds_for(job.seed, "env"),
+        seed=job.seed,  # the run's seed, as sbl run resets its world
         on_step=counting(steps, record),
     )
     return rows
@@ -260,7 +260,7 @@ def _summarize(rows: list[dict[str, str]], params: Fig5bParams) -> Summary:
 EXPERIMENT = Experiment(
     name="fig5b",
     title="Fig. 5b: scalability to constant and random sensors",
-    version=2,
+    version=3,
     columns=(
         "config",
         "kind",

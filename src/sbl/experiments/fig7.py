@@ -106,7 +106,7 @@ def _summarize(rows: list[dict[str, str]], params: WaterMazeParams) -> Summary:
 EXPERIMENT = Experiment(
     name="fig7",
     title="Fig. 7: traces on the top-down view",
-    version=1,
+    version=2,
     columns=COLUMNS,
     configs=("platform-moves",),
     default_agents=("sbl",),

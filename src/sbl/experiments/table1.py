@@ -99,7 +99,7 @@ def _run(job: Job, params: Table1Params) -> list[dict[str, Any]]:
     _features, _text, base, later = CONFIGS[job.config]
     config = arena_config()
     env, agent = build(config, base, job.agent, job.seed, job.agent_settings)
-    env_seed: int | None = seeds_for(job.seed, "env")
+    env_seed: int | None = job.seed  # the run's seed, as sbl run resets its world
     rows: list[dict[str, Any]] = []
     count = counting(params.max_actions)
     for k in range(params.trials):
@@ -249,7 +249,7 @@ def _summarize(rows: list[dict[str, str]], params: Table1Params) -> Summary:
 EXPERIMENT = Experiment(
     name="table1",
     title="Table 1: fault tolerance",
-    version=4,
+    version=5,
     columns=(
         "config",
         "agent",

@@ -130,7 +130,7 @@ def _run(job: Job, params: TrainingParams) -> list[dict[str, Any]]:
         agent,
         trials=params.trials,
         max_actions=params.max_actions,
-        seed=seeds_for(job.seed, "env"),
+        seed=job.seed,  # the run's seed, as sbl run resets its world
         schedule=[{"start": pose, "platform": platform} for pose in poses],
         oracle=arena_oracle(config),
         on_step=counting(params.max_actions),
@@ -450,7 +450,7 @@ def _trials_text(value: float, trials: int) -> str:
 EXPERIMENT = Experiment(
     name="training",
     title="Training: how much each learner needs for the hidden platform (§V.C's claim)",
-    version=1,
+    version=2,
     columns=COLUMNS,
     configs=("platform-fixed",),
     default_agents=LEARNERS,

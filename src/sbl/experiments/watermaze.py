@@ -110,7 +110,7 @@ def run_maze(job: Job, params: WaterMazeParams, moving: str) -> list[TrialResult
         agent,
         trials=params.trials,
         max_actions=params.max_actions,
-        seed=seeds_for(job.seed, "env"),
+        seed=job.seed,  # the run's seed, as sbl run resets its world
         schedule=schedule(params, moving, job.seed),
         dwell=params.dwell if job.agent == "sbl" else 0,
         oracle=arena_oracle(config),
@@ -314,7 +314,7 @@ def maze_experiment(
     return Experiment(
         name=name,
         title=title,
-        version=2,
+        version=3,
         columns=COLUMNS,
         configs=(f"{moving}-moves",),
         default_agents=("sbl", "random", "qlearning", "qlearning-pose", "oracle"),

@@ -35,13 +35,15 @@ def build(
 ) -> tuple[ArenaEnv, Agent]:
     """A fresh environment with ``faults`` and a fresh ``agent`` for run ``seed``.
 
-    ``settings`` are the SBL agent's (a job's ``agent_settings``: dotted key, value).
+    The agent is built with the run's seed, as ``sbl run`` builds it (:mod:`sbl.seeds`: the world
+    is reset with it too). ``settings`` are the SBL agent's (a job's ``agent_settings``: dotted
+    key, value).
     """
     env = ArenaEnv(config, faults=parse_faults(faults))
     return env, make_agent(
         agent,
         env.action_names,
-        seed=seeds_for(seed, "agent"),
+        seed=seed,
         env_config=config,
         settings=dict(settings),
     )
