@@ -16,6 +16,7 @@ import numpy as np
 from sbl.arena.config import ArenaConfig
 from sbl.arena.oracle import next_action
 from sbl.percepts import Scene
+from sbl.seeds import sequence
 
 __all__ = ["OracleAgent", "OracleConfig"]
 
@@ -51,7 +52,8 @@ class OracleAgent:
         self.action_names = tuple(action_names)
         self.env_config = env_config
         self.config = config or OracleConfig()
-        self._rng = np.random.default_rng(seed)
+        # Its own stream: a world reset with the same seed draws from default_rng(seed).
+        self._rng = np.random.default_rng(sequence(seed, "baseline"))
 
     def begin_trial(self, scene: Scene, info: Mapping[str, Any], goal: Scene | None) -> None:
         """Nothing to prepare: the plan is made afresh at every step."""

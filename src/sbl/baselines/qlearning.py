@@ -68,6 +68,7 @@ import numpy as np
 
 from sbl.errors import ConfigError
 from sbl.percepts import Blob, Scene, Sensor
+from sbl.seeds import sequence
 
 __all__ = [
     "QLEARNING",
@@ -243,7 +244,8 @@ class QLearningAgent:
         self.states = states
         self.q: dict[State, np.ndarray] = {}
         self.steps = 0
-        self._rng = np.random.default_rng(seed)
+        # Its own stream: a world reset with the same seed draws from default_rng(seed).
+        self._rng = np.random.default_rng(sequence(seed, "baseline"))
         self._index = {a: i for i, a in enumerate(self.action_names)}
         self._state: State | None = None
         #: Q(λ)'s eligibility traces of this trial, ``(state, action index) -> trace``

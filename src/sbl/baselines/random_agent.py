@@ -12,6 +12,7 @@ from typing import Any
 import numpy as np
 
 from sbl.percepts import Scene
+from sbl.seeds import sequence
 
 __all__ = ["RandomAgent"]
 
@@ -28,7 +29,8 @@ class RandomAgent:
 
     def __init__(self, action_names: Sequence[str], *, seed: int) -> None:
         self.action_names = tuple(action_names)
-        self._rng = np.random.default_rng(seed)
+        # Its own stream: a world reset with the same seed draws from default_rng(seed).
+        self._rng = np.random.default_rng(sequence(seed, "baseline"))
 
     def begin_trial(self, scene: Scene, info: Mapping[str, Any], goal: Scene | None) -> None:
         """Nothing to prepare."""
