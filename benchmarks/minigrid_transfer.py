@@ -5,17 +5,21 @@ Usage::
     python benchmarks/minigrid_transfer.py [--seeds 10] [--trials 8] [--jobs 2] [--out FILE]
         [--envs MiniGrid-Empty-8x8-v0,...] [--set explorer.kind="sweep"]
 
-For each environment (``MiniGrid-Empty-6x6-v0``: fixed start and goal; ``MiniGrid-Empty-Random-
-6x6-v0``: a random start each episode) and each seed 0, 1, …, one agent runs ``--trials``
-episodes in a row through :class:`sbl.adapters.SceneAdapter` (the 7×7 grid codes as a palette
+For each environment (``MiniGrid-Empty-6x6-v0``, ``-8x8-v0`` and ``-16x16-v0``: a fixed start and
+goal; ``MiniGrid-FourRooms-v0``: start, goal and doors drawn anew each episode;
+``MiniGrid-Empty-Random-6x6-v0``: a random start each episode) and each seed 0, 1, …, one agent
+runs ``--trials`` episodes in a row through :class:`sbl.adapters.SceneAdapter` (the 7×7 grid codes as a palette
 found by looking, scaled ×7; ``direction`` as a sensor; the actions ``left``, ``right``,
 ``forward``), keeping what it learned. The goal is hidden: MiniGrid's reward (> 0 on the goal
 square) is the only goal signal, so trial 1 is exploration and the later trials show what was
-learned. MiniGrid ends an episode after 144 steps: an unreached trial counts the actions it spent.
+learned. MiniGrid ends an episode after its own step limit (144 on 6×6, 256 on 8×8, 100 on
+FourRooms; 16×16's 1,024 is cut at 500 here): an unreached trial counts the actions it spent.
 
 Prints per environment and agent: trials reached, the median actions of trial 1 and of trials
-2.. (all trials, unreached ones included), and the median over reached later trials. The
-shortest path of the fixed task is 7 actions. ``random`` picks uniformly among the same actions.
+2.. (all trials, unreached ones included), the median over reached later trials, how many later
+trials were reached, and their mean actions, with the ratio of their total to the random walk's.
+The shortest path of the fixed 6×6 task is 7 actions. ``random`` picks uniformly among the same
+actions.
 
 A benchmark, not a test: nothing is asserted. ``--out`` writes every trial as JSON.
 """
@@ -39,7 +43,13 @@ from sbl.contracts import Agent
 from sbl.io import atomic_write_json
 from sbl.runner import run_trial
 
-ENVS = ("MiniGrid-Empty-6x6-v0", "MiniGrid-Empty-Random-6x6-v0")
+ENVS = (
+    "MiniGrid-Empty-6x6-v0",
+    "MiniGrid-Empty-8x8-v0",
+    "MiniGrid-Empty-16x16-v0",
+    "MiniGrid-FourRooms-v0",
+    "MiniGrid-Empty-Random-6x6-v0",
+)
 AGENTS = ("sbl", "random")
 ACTIONS = ("left", "right", "forward")
 CAP = 500  # above MiniGrid's own 144-step episodes: the environment's limit rules
@@ -101,7 +111,16 @@ def main() -> None:
     print(f"{args.seeds} seeds × {args.trials} trials; actions {', '.join(ACTIONS)}")
     for env_id in envs:
         print(f"\n{env_id}")
-        print("  agent   reached   trial 1 median   trials 2.. median   reached later median")
+        print(
+            "  agent   reached   trial 1 median   trials 2.. median   reached later median"
+            "   later reached   later mean (x random's)"
+        )
+        random_later = [
+            t["actions"]
+            for r in runs
+            if r["env"] == env_id and r["agent"] == "random"
+            for t in r["trials"][1:]
+        ]
         for agent in AGENTS:
             mine = [r for r in runs if r["env"] == env_id and r["agent"] == agent]
             trials = [t for r in mine for t in r["trials"]]
@@ -112,6 +131,9 @@ def main() -> None:
                 f"  {agent:<7} {reached:>3}/{len(trials):<5} {_median(first)!s:>14}   "
                 f"{_median([t['actions'] for t in later])!s:>17}   "
                 f"{_median([t['actions'] for t in later if t['reached']])!s:>20}"
+                f"   {sum(t['reached'] for t in later):>5}/{len(later):<7}"
+                f"{statistics.mean(t['actions'] for t in later):>10.1f}"
+                f" ({sum(t['actions'] for t in later) / max(1, sum(random_later)):.2f}x)"
             )
     if args.out is not None:
         atomic_write_json(args.out, {"seeds": args.seeds, "trials": args.trials, "runs": runs})
