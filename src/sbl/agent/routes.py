@@ -68,7 +68,7 @@ class _RoutesState(_PlacesState):
     _goal_keys: set[str] = field(default_factory=set)
     """Scenes where the goal signal came and that have not been reached without it since."""
     _visits: dict[str, int] = field(default_factory=dict)
-    """Scenes seen in the trial under way, with how often."""
+    """Scenes of the graph seen in the trial under way, with how often."""
     _last: Action | None = None
     """The action of the last step."""
     _ambiguous: set[str] = field(default_factory=set)
@@ -99,11 +99,12 @@ class Routes(_RoutesState, RememberedPlaces):
         here, there = scene_key(before), scene_key(after)
         self._steps += 1
         self._repeated += int(there in self._edges)
-        self._visits[there] = self._visits.get(there, 0) + 1
         self._last = action
         for key in (here, there):
             if key not in self._edges and len(self._edges) < MAX_NODES:
                 self._edges[key] = {}
+        if there in self._edges:  # scenes past the bound are not counted either
+            self._visits[there] = self._visits.get(there, 0) + 1
         if here in self._edges:
             edges = self._edges[here]
             if edges.get(action, there) != there:
@@ -172,7 +173,9 @@ class Routes(_RoutesState, RememberedPlaces):
     def signal(self, context: AgentContext, scene: Scene) -> None:
         """The goal signal came here: a goal node, and the ``places`` memory's credit."""
         super().signal(context, scene)
-        self._goal_keys.add(scene_key(scene))
+        key = scene_key(scene)
+        if key in self._edges:  # a route can only lead to a scene of the graph
+            self._goal_keys.add(key)
 
     def check(self, context: AgentContext, after: Scene) -> PlaceMiss | None:
         """A goal node reached without the signal is dropped; then ``places``' check."""
