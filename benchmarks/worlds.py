@@ -30,6 +30,8 @@ WORLDS: dict[str, dict[str, Any]] = {
         "platform": {"x": 1.1, "y": 1.1},
     },
     "large": {"arena": {"size": 3.0}, "platform": {"x": 2.3, "y": 2.2}},
+    # No wall within the range sensor's reach from the platform: homing by line searches alone.
+    "large-middle": {"arena": {"size": 3.0}, "platform": {"x": 1.5, "y": 1.5}},
     "colours": {
         "arena": {"walls": ["orange", "cyan", "purple", "magenta"], "floor": "grey"},
     },
