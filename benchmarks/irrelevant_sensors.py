@@ -3,7 +3,7 @@
 Usage::
 
     python benchmarks/irrelevant_sensors.py [--seeds 10] [--worlds default,colours]
-        [--steps 1300] [--warmup 300] [--part speed,predict,forget]
+        [--steps 1300] [--warmup 300] [--part speed,predict,forget,accuracy]
 
 Three measurements, each on every seed of every world, printed as a table with its target:
 
@@ -21,6 +21,11 @@ Three measurements, each on every seed of every world, printed as a table with i
   the arena, extra sensors from the arena's own faults) with 1, 2, 3 random sensors after 50 and
   300 actions, and 10 random sensors after 300: mean final rules over seeds against the run
   without (targets: within 10% after 50, 5% after 300, 20% for 10 sensors after 300).
+* **accuracy**: the model learned from the walk (``--steps`` actions) with 0, 3 and 10 random
+  sensors predicts, without learning further, a held-out walk of 1,000 actions (another seed's
+  walk, its own random readings): the share of the matching rules' predictions that come true,
+  pooled over seeds, and how many predictions a step the model made (issue 31: no lower than
+  before forgetting what feature relevance rules out).
 
 Prints what it measured and PASS/FAIL beside each target; exits 0 either way.
 """
@@ -171,6 +176,55 @@ def predict_cost(
     return rows
 
 
+def prediction_share(
+    worlds: Sequence[str],
+    seeds: int,
+    steps: int,
+    held_out: int = 1000,
+    counts: Sequence[int] = (0, 3, 10),
+) -> list[dict[str, Any]]:
+    """The share of the rules' predictions that hold on a held-out walk, the model frozen."""
+    rows = []
+    for name in worlds:
+        config = world(name)
+        held = {count: [0, 0, 0] for count in counts}  # true, made, steps
+        rules: dict[int, list[int]] = {count: [] for count in counts}
+        for seed in range(seeds):
+            walk = arena_walk(config, steps, seed)
+            test = arena_walk(config, held_out, 10_000 + seed)
+            for count in counts:
+                learner, _, _ = learn_timed(with_sensors(walk, count, "random", seed), steps)
+                rules[count].append(len(learner.rules))
+                unseen = with_sensors(test, count, "random", 10_000 + seed)
+                for index in range(len(unseen) - 1):
+                    before, action = unseen[index]
+                    if action is None:
+                        continue
+                    after = unseen[index + 1][0]
+                    made = learner.matching(before, action)
+                    held[count][0] += sum(rule.predicts_ok(before, after) for rule in made)
+                    held[count][1] += len(made)
+                    held[count][2] += 1
+        row: dict[str, Any] = {"world": name}
+        for count in counts:
+            true, made, seen = held[count]
+            row[f"{count} share"] = true / made if made else float("nan")
+            row[f"{count} per step"] = made / seen
+            row[f"{count} rules"] = statistics.mean(rules[count])
+        rows.append(row)
+        shown = ", ".join(
+            f"{count} sensors {row[f'{count} share']:.1%} of {row[f'{count} per step']:.1f} a step "
+            f"({row[f'{count} rules']:.0f} rules)"
+            for count in counts
+        )
+        print(
+            f"accuracy {name}: predictions that hold on a held-out walk of {held_out} actions, "
+            f"{seeds} seeds: {shown}",
+            flush=True,
+        )
+    return rows
+
+
 def fig5b_rules(config: ArenaConfig, faults: str, seed: int, steps: int) -> list[int]:
     """Active rules after every step of the fig5b protocol (the fixed action sequence)."""
     from sbl.experiments.worlds import build
@@ -238,7 +292,7 @@ def main(argv: Sequence[str] | None = None) -> None:
     parser.add_argument("--worlds", default="default,colours")
     parser.add_argument("--steps", type=int, default=1300)
     parser.add_argument("--warmup", type=int, default=300)
-    parser.add_argument("--part", default="speed,predict,forget")
+    parser.add_argument("--part", default="speed,predict,forget,accuracy")
     args = parser.parse_args(argv)
     worlds = args.worlds.split(",")
     parts = args.part.split(",")
@@ -249,6 +303,8 @@ def main(argv: Sequence[str] | None = None) -> None:
         predict_cost(worlds, args.seeds, args.steps)
     if "forget" in parts:
         forget(worlds, args.seeds)
+    if "accuracy" in parts:
+        prediction_share(worlds, args.seeds, args.steps)
     print(f"took {time.monotonic() - started:.0f} s")
 
 

@@ -17,9 +17,11 @@ from sbl.learner.analysis import (
     feature,
     observed_changes,
 )
-from sbl.learner.expressions import Prediction
+from sbl.learner.checks import check_learner
+from sbl.learner.expressions import Prediction, condition_atoms, prediction_atoms
 from sbl.learner.operators import Op, changed, direction
-from sbl.percepts import Blob, Scene, Sensor
+from sbl.learner.rules import Rule
+from sbl.percepts import Blob, Feature, Scene, Sensor
 from sbl.runlog import LogEntry
 
 TOLERANCE = LearnerConfig().tolerance
@@ -128,3 +130,32 @@ def test_a_surprise_prints_its_rule_as_it_read_when_surprised() -> None:
             assert surprise.rule_text == texts[surprise.rule]
             seen += 1
     assert seen > 20
+
+
+RANGE = Feature("range", "value")
+
+
+def _sensor_features(rule: Rule) -> set[Feature]:
+    named = {a.feature for c in rule.conditions[1:] for a in condition_atoms(c)}
+    named |= {a.feature for a in prediction_atoms(rule.predictions)}
+    return {f for f in named if f.attr == "value"}
+
+
+def test_no_kept_rule_names_a_sensor_judged_irrelevant_for_its_action() -> None:
+    # Issue 31: when feature relevance judges a sensor irrelevant to an action, the pairs of that
+    # action that discriminate on it (C_X, a refinement's C_Y, P_X) are forgotten with it.
+    learner = Learner()
+    judged, forgotten_naming = 0, 0
+    for here, following in pairwise(synthetic_walk(seed=3, steps=600, sensors=5)):
+        if here.action is None:
+            continue
+        naming = {r.id for r in learner.rules if _sensor_features(r) - {RANGE}}
+        report = learner.observe(here.scene, here.action, following.scene)
+        judged += sum(1 for feat, _ in report.irrelevant if feat.attr == "value")
+        if report.irrelevant:
+            forgotten_naming += len(naming & set(report.rejected))
+        for rule in learner.rules:
+            for feat in _sensor_features(rule):
+                assert learner.relevance.is_relevant(feat, rule.action), (rule.text(), feat)
+    assert judged > 10 and forgotten_naming > 0  # the walk does exercise it
+    assert check_learner(learner) == []

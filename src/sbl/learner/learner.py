@@ -300,25 +300,76 @@ class Learner:
     # -- forgetting and relevance ------------------------------------------------------------
 
     def _reject(self, rule: Rule, *, contradiction: bool, done: _Adaptation) -> None:
-        """Forget ``rule`` and its sibling; update the relevance row (scenarios 2 and 3)."""
+        """Forget ``rule`` and its sibling; update the relevance rows (scenarios 2 and 3).
+
+        A contradiction counts against the pair's own row (``C0`` was irrelevant to the action)
+        and against the row of every scalar sensor its cause names (``C_X`` was incorrect).
+        """
         doomed = [rule]
         if rule.sibling is not None and rule.sibling in self._rules:
             doomed.append(self._rules[rule.sibling])
-        key = rule.key
-        row = self.relevance.row(*key)
-        row.contradictions += int(contradiction)
-        survivors = [other for other in self._by_key[key].values() if other not in doomed]
-        if row.contradictions >= self.config.contradictions_to_irrelevant:
-            doomed.extend(survivors)  # scenario 3: the whole row is forgotten
-            survivors = []
+        key, action = rule.key, rule.action
+        blamed = [key] if contradiction else []
+        if contradiction:
+            for condition in rule.conditions[1:]:
+                for atom in condition_atoms(condition):
+                    row_key = (atom.feature, action)
+                    if atom.feature.attr == "value" and row_key not in blamed:
+                        blamed.append(row_key)
         for gone in doomed:
             self._drop(gone)
             done.rejected.append(gone.id)
         self.rejected_count += len(doomed)
+        row = self.relevance.row(*key)
         row.rejected += len(doomed)
-        if not survivors and row.relevant:  # scenario 2 (or 3)
+        for row_key in blamed:
+            blamed_row = self.relevance.row(*row_key)
+            blamed_row.contradictions += 1
+            if blamed_row.contradictions >= self.config.contradictions_to_irrelevant:
+                self._make_irrelevant(row_key, done)  # scenario 3: the whole row is forgotten
+        if row.relevant and not self._by_key.get(key):  # scenario 2
+            self._make_irrelevant(key, done)
+
+    def _make_irrelevant(self, key: tuple[Feature, str], done: _Adaptation) -> None:
+        """Forget the row's rules and make it irrelevant.
+
+        For a scalar sensor's row, the pairs of its action that name it go too
+        (:meth:`_forget_naming`).
+        """
+        row = self.relevance.row(*key)
+        survivors = list(self._by_key.get(key, {}).values())
+        for gone in survivors:
+            self._drop(gone)
+            done.rejected.append(gone.id)
+        self.rejected_count += len(survivors)
+        row.rejected += len(survivors)
+        if row.relevant:
             row.relevant = False
             done.irrelevant.append(key)
+            if key[0].attr == "value":
+                self._forget_naming(key, done)
+
+    def _forget_naming(self, key: tuple[Feature, str], done: _Adaptation) -> None:
+        """Forget, with their siblings, the pairs of ``key``'s action that name its feature.
+
+        Their ``C_X`` (or a refinement's ``C_Y``) and ``P_X`` lean on a feature judged
+        irrelevant to the action. Nothing of their lineage is kept: eq. 4 makes ``C0 → A → P0``
+        again the next time ``P0`` is observed and no rule predicted it. Their own rows are not
+        blamed (scenario 2 counts rejections, not this).
+        """
+        feat, action = key
+        doomed = [
+            rule
+            for rule in self._by_action.get(action, {}).values()
+            if rule.sibling is not None and _names(rule, feat)
+        ]
+        for rule in doomed:
+            for gone in (rule, self._rules.get(rule.sibling)):  # type: ignore[arg-type]
+                if gone is None or gone.id not in self._rules:
+                    continue
+                self._drop(gone)
+                done.rejected.append(gone.id)
+                self.rejected_count += 1
 
     def _force_relevance(self, action: str, changes: tuple[Prediction, ...]) -> list[Feature]:
         """Scenario 4: count executions where no relevant feature changed; revive after N."""
@@ -624,6 +675,14 @@ def _check_scenes(before: object, after: object) -> None:
                 f"observe: {name} must be a Scene (Scene.from_json builds one from a dict), "
                 f"got {type(value).__name__}"
             )
+
+
+def _names(rule: Rule, feat: Feature) -> bool:
+    """Whether a condition after ``C0`` or a prediction of ``rule`` is about ``feat``."""
+    for condition in rule.conditions[1:]:
+        if any(atom.feature == feat for atom in condition_atoms(condition)):
+            return True
+    return any(atom.feature == feat for atom in prediction_atoms(rule.predictions))
 
 
 def _atoms_about(rule: Rule, percept: str) -> list[Prediction]:
