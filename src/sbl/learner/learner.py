@@ -92,6 +92,10 @@ class Learner:
         self._by_action: dict[str, dict[int, Rule]] = {}
         # Rules by relevance row: rejection and creation look only at a row's own rules.
         self._by_key: dict[tuple[Feature, str], dict[int, Rule]] = {}
+        # Pairs by each scalar sensor's row their conditions after C0 or predictions name, and
+        # those rows by pair: a sensor judged irrelevant takes these pairs with it.
+        self._by_sensor: dict[tuple[Feature, str], dict[int, Rule]] = {}
+        self._sensors_of: dict[int, tuple[tuple[Feature, str], ...]] = {}
         # Within one step, the differences between a base scene and the surprised scene, by the
         # base scene's identity (rules made together share one); cleared each step. Within a
         # step features only ever become irrelevant (reactivation comes last), so relevance is
@@ -214,6 +218,8 @@ class Learner:
         done = _Adaptation()
         for rule, probability in failed:
             if rule.id not in self._rules:  # forgotten with an earlier rule of this step
+                if rule.untested:  # its contradiction was observed all the same
+                    self._count_contradiction(rule, done)
                 continue
             if rule.untested:
                 self._reject(rule, contradiction=True, done=done)
@@ -287,11 +293,26 @@ class Learner:
         self._rules[rule.id] = rule
         self._by_action.setdefault(rule.action, {})[rule.id] = rule
         self._by_key.setdefault(rule.key, {})[rule.id] = rule
+        if rule.sibling is not None:
+            self._index_sensors(rule)
 
     def _drop(self, rule: Rule) -> None:
         del self._rules[rule.id]
         del self._by_action[rule.action][rule.id]
         del self._by_key[rule.key][rule.id]
+        if rule.sibling is not None:
+            self._unindex_sensors(rule)
+
+    def _index_sensors(self, rule: Rule) -> None:
+        keys = tuple((feat, rule.action) for feat in _sensors_named(rule))
+        if keys:
+            self._sensors_of[rule.id] = keys
+            for key in keys:
+                self._by_sensor.setdefault(key, {})[rule.id] = rule
+
+    def _unindex_sensors(self, rule: Rule) -> None:
+        for key in self._sensors_of.pop(rule.id, ()):
+            del self._by_sensor[key][rule.id]
 
     def _new_id(self) -> int:
         self._next_id += 1
@@ -308,27 +329,36 @@ class Learner:
         doomed = [rule]
         if rule.sibling is not None and rule.sibling in self._rules:
             doomed.append(self._rules[rule.sibling])
-        key, action = rule.key, rule.action
-        blamed = [key] if contradiction else []
-        if contradiction:
-            for condition in rule.conditions[1:]:
-                for atom in condition_atoms(condition):
-                    row_key = (atom.feature, action)
-                    if atom.feature.attr == "value" and row_key not in blamed:
-                        blamed.append(row_key)
+        key = rule.key
         for gone in doomed:
             self._drop(gone)
             done.rejected.append(gone.id)
         self.rejected_count += len(doomed)
         row = self.relevance.row(*key)
         row.rejected += len(doomed)
-        for row_key in blamed:
-            blamed_row = self.relevance.row(*row_key)
-            blamed_row.contradictions += 1
-            if blamed_row.contradictions >= self.config.contradictions_to_irrelevant:
-                self._make_irrelevant(row_key, done)  # scenario 3: the whole row is forgotten
+        if contradiction:
+            self._count_contradiction(rule, done)
         if row.relevant and not self._by_key.get(key):  # scenario 2
             self._make_irrelevant(key, done)
+
+    def _count_contradiction(self, rule: Rule, done: _Adaptation) -> None:
+        """Scenario 3: one contradiction against the pair's row and its cause's sensors' rows.
+
+        Every scalar sensor's row the pair's conditions after ``C0`` name counts it too; a row
+        that reaches ``contradictions_to_irrelevant`` is irrelevant.
+        """
+        action = rule.action
+        blamed = [rule.key]
+        for condition in rule.conditions[1:]:
+            for atom in condition_atoms(condition):
+                key = (atom.feature, action)
+                if atom.feature.attr == "value" and key not in blamed:
+                    blamed.append(key)
+        for key in blamed:
+            row = self.relevance.row(*key)
+            row.contradictions += 1
+            if row.contradictions >= self.config.contradictions_to_irrelevant:
+                self._make_irrelevant(key, done)  # the whole row is forgotten
 
     def _make_irrelevant(self, key: tuple[Feature, str], done: _Adaptation) -> None:
         """Forget the row's rules and make it irrelevant.
@@ -357,13 +387,11 @@ class Learner:
         again the next time ``P0`` is observed and no rule predicted it. Their own rows are not
         blamed (scenario 2 counts rejections, not this).
         """
-        feat, action = key
-        doomed = [
-            rule
-            for rule in self._by_action.get(action, {}).values()
-            if rule.sibling is not None and _names(rule, feat)
-        ]
-        for rule in doomed:
+        naming = self._by_sensor.get(key, {})
+        for rule_id in sorted(naming):  # id order: a refinement re-indexes a pair at the end
+            rule = naming.get(rule_id)
+            if rule is None:  # gone as the sibling of an earlier one
+                continue
             for gone in (rule, self._rules.get(rule.sibling)):  # type: ignore[arg-type]
                 if gone is None or gone.id not in self._rules:
                     continue
@@ -372,7 +400,11 @@ class Learner:
                 self.rejected_count += 1
 
     def _force_relevance(self, action: str, changes: tuple[Prediction, ...]) -> list[Feature]:
-        """Scenario 4: count executions where no relevant feature changed; revive after N."""
+        """Scenario 4: count executions where no relevant feature changed; revive after N.
+
+        A scalar sensor's row revived comes back on probation: its next contradiction makes it
+        irrelevant again (a sensor is judged on its own past, not afresh each time).
+        """
         relevance = self.relevance
         if any(relevance.is_relevant(change.feature, action) for change in changes):
             relevance.quiet[action] = 0
@@ -382,7 +414,13 @@ class Learner:
             relevance.quiet[action] = quiet
             return []
         relevance.quiet[action] = 0
-        return relevance.reactivate(action)
+        revived = relevance.reactivate(action)
+        for feat in revived:  # a sensor judged irrelevant before is on probation
+            if feat.attr == "value":
+                relevance.row(feat, action).contradictions = (
+                    self.config.contradictions_to_irrelevant - 1
+                )
+        return revived
 
     # -- surprises ---------------------------------------------------------------------------
 
@@ -506,8 +544,12 @@ class Learner:
             phi = (*phi, cause.condition)
         if 1 + sum(len(condition_atoms(c)) for c in phi) > self.config.max_condition_atoms:
             return
+        self._unindex_sensors(rule)
+        self._unindex_sensors(sibling)
         rule.conditions = (rule.c0, *phi)
         sibling.conditions = (sibling.c0, *complement(phi))
+        self._index_sensors(rule)
+        self._index_sensors(sibling)
         rule.refinements = sibling.refinements = rule.refinements + 1
         done.refined.append((rule.id, sibling.id))
 
@@ -613,6 +655,14 @@ class Learner:
             problems.append("the by-action index does not hold exactly the active rules")
         if sorted(rid for by_id in self._by_key.values() for rid in by_id) != ids:
             problems.append("the by-row index does not hold exactly the active rules")
+        named = {
+            ((feat, rule.action), rule.id)
+            for rule in self._rules.values()
+            if rule.sibling is not None
+            for feat in _sensors_named(rule)
+        }
+        if named != {(key, rid) for key, by_id in self._by_sensor.items() for rid in by_id}:
+            problems.append("the by-sensor index does not hold exactly the pairs naming sensors")
         return problems
 
     def to_json(self) -> dict[str, Any]:
@@ -677,12 +727,18 @@ def _check_scenes(before: object, after: object) -> None:
             )
 
 
-def _names(rule: Rule, feat: Feature) -> bool:
-    """Whether a condition after ``C0`` or a prediction of ``rule`` is about ``feat``."""
-    for condition in rule.conditions[1:]:
-        if any(atom.feature == feat for atom in condition_atoms(condition)):
-            return True
-    return any(atom.feature == feat for atom in prediction_atoms(rule.predictions))
+def _sensors_named(rule: Rule) -> list[Feature]:
+    """The scalar sensors' features a condition after ``C0`` or a prediction of ``rule`` names."""
+    found = [
+        atom.feature
+        for condition in rule.conditions[1:]
+        for atom in condition_atoms(condition)
+        if atom.feature.attr == "value"
+    ]
+    found += [
+        atom.feature for atom in prediction_atoms(rule.predictions) if atom.feature.attr == "value"
+    ]
+    return sorted(set(found))
 
 
 def _atoms_about(rule: Rule, percept: str) -> list[Prediction]:
