@@ -188,6 +188,7 @@ def prediction_share(
     for name in worlds:
         config = world(name)
         held = {count: [0, 0, 0] for count in counts}  # true, made, steps
+        per_seed: dict[int, list[float]] = {count: [] for count in counts}
         rules: dict[int, list[int]] = {count: [] for count in counts}
         for seed in range(seeds):
             walk = arena_walk(config, steps, seed)
@@ -196,6 +197,7 @@ def prediction_share(
                 learner, _, _ = learn_timed(with_sensors(walk, count, "random", seed), steps)
                 rules[count].append(len(learner.rules))
                 unseen = with_sensors(test, count, "random", 10_000 + seed)
+                true_before, made_before = held[count][0], held[count][1]
                 for index in range(len(unseen) - 1):
                     before, action = unseen[index]
                     if action is None:
@@ -205,16 +207,23 @@ def prediction_share(
                     held[count][0] += sum(rule.predicts_ok(before, after) for rule in made)
                     held[count][1] += len(made)
                     held[count][2] += 1
+                made_here = held[count][1] - made_before
+                if made_here:
+                    per_seed[count].append((held[count][0] - true_before) / made_here)
         row: dict[str, Any] = {"world": name}
         for count in counts:
             true, made, seen = held[count]
             row[f"{count} share"] = true / made if made else float("nan")
             row[f"{count} per step"] = made / seen
             row[f"{count} rules"] = statistics.mean(rules[count])
+            shares = per_seed[count]
+            spread = statistics.stdev(shares) / len(shares) ** 0.5 if len(shares) > 1 else 0.0
+            row[f"{count} seed se"] = spread
         rows.append(row)
         shown = ", ".join(
-            f"{count} sensors {row[f'{count} share']:.1%} of {row[f'{count} per step']:.1f} a step "
-            f"({row[f'{count} rules']:.0f} rules)"
+            f"{count} sensors {row[f'{count} share']:.1%} (+-{row[f'{count} seed se']:.1%} "
+            f"over seeds) of {row[f'{count} per step']:.1f} a step ({row[f'{count} rules']:.0f} "
+            "rules)"
             for count in counts
         )
         print(

@@ -10,7 +10,9 @@ A row that does not exist is relevant. The table applies the paper's four scenar
 4. when no relevant feature changes in ``N`` executions of an action in a row, every row of that
    action becomes relevant again ("forced relevance").
 
-The learner drives scenarios 2–4 (it knows the rules); this class keeps the state.
+The learner drives scenarios 2–4 (it knows the rules); this class keeps the state. For a scalar
+sensor's row the learner also counts the contradictions of pairs whose cause names the sensor,
+forgets those pairs when the row turns irrelevant, and revives it on probation (``Learner``).
 """
 
 from __future__ import annotations
