@@ -323,6 +323,35 @@ class Scene(Mapping[str, Percept]):
         """The JSON text of :meth:`to_json` (NaN cannot occur: values are finite)."""
         return json.dumps(self.to_json(), allow_nan=False)
 
+    def updated(self, changes: Mapping[str, Percept | None]) -> Scene:
+        """This scene with ``changes`` applied: each percept set, or removed where ``None``.
+
+        Only the names new to the scene are checked, so that a scene of many percepts with a few
+        changed (a predicted scene) costs what the changes cost.
+
+        >>> scene = Scene({"Red": Blob(10, 1, 2), "c": Sensor(0.5)})
+        >>> sorted(scene.updated({"Red": None, "Blue": Blob(5, 3, 4)}))
+        ['Blue', 'c']
+        """
+        items = dict(self._percepts)
+        added = False
+        for name, percept in changes.items():
+            if percept is None:
+                items.pop(name, None)
+                continue
+            if name not in items:
+                problem = name_problem(name)
+                if problem is not None:
+                    raise SceneError(f"scene: percept {_shown(name)}: {problem}")
+                added = True
+            if not isinstance(percept, Blob | Sensor):
+                raise SceneError(f"scene: percept {name!r} is not a Blob or Sensor: {percept!r}")
+            items[name] = percept
+        scene = object.__new__(Scene)
+        object.__setattr__(scene, "_percepts", dict(sorted(items.items())) if added else items)
+        object.__setattr__(scene, "_hash", None)
+        return scene
+
     @classmethod
     def from_json(cls, raw: Any, *, where: str = "scene") -> Scene:
         """Validate and build a scene from JSON; errors name ``where``, percept and attribute."""

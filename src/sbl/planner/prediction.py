@@ -653,14 +653,19 @@ class CompiledModel(_PresencePredictor):
                 acc[2] += weight * stats.mean_after
         if not pooled:
             return scene, {}
-        percepts: dict[str, Percept] = dict(scene.items())
+        # Only the percepts the rules speak of change: the rest of the scene is shared.
+        changes: dict[str, Percept | None] = {}
         presence: dict[str, float] = {}
+        get = scene.get
         for name in sorted(pooled):
             exists = pooled[name].get("exists")
             if exists is not None:
                 presence[name] = exists[2] / exists[0]
-            _mean_apply(percepts, name, pooled[name])
-        return Scene(percepts), presence
+            current = get(name)
+            local: dict[str, Percept] = {} if current is None else {name: current}
+            _mean_apply(local, name, pooled[name])
+            changes[name] = local.get(name)
+        return scene.updated(changes), presence
 
 
 def predict_scene(
