@@ -42,8 +42,9 @@ How we read the places where the paper leaves a choice:
   was incorrect), even when the pair was forgotten earlier in the step. When a sensor's row turns
   irrelevant, every pair of that action naming the sensor (in ``C_X``, a ``C_Y`` or ``P_X``) is
   forgotten with its sibling, so no rule names a sensor judged irrelevant to its action; a
-  sensor's row revived by forced relevance is on probation (one contradiction and it is
-  irrelevant again). Blob features keep the paper's reading: blamed as a pair's own row only.
+  sensor's row revived by forced relevance is on probation (one contradiction, or a failure of
+  one of its single rules, and it is irrelevant again). Blob features keep the paper's reading:
+  blamed as a pair's own row only.
 * **Abstracted rules** (eq. 11): ``C0 → A → P_X`` once per pair (its ``source`` is the pair's
   ``b`` rule, whose effects measure ``P_X``), and every single rule as it is.
 """

@@ -221,7 +221,7 @@ class Learner:
                 if rule.untested:  # its contradiction was observed all the same
                     self._count_contradiction(rule, done)
                 continue
-            if rule.untested:
+            if rule.untested or self._on_probation(rule):
                 self._reject(rule, contradiction=True, done=done)
             elif rule.consecutive_failures >= self.config.max_consecutive_failures:
                 self._reject(rule, contradiction=False, done=done)
@@ -341,6 +341,18 @@ class Learner:
         if row.relevant and not self._by_key.get(key):  # scenario 2
             self._make_irrelevant(key, done)
 
+    def _on_probation(self, rule: Rule) -> bool:
+        """A sensor's single rule one contradiction short of its row being irrelevant.
+
+        Its failure is a contradiction: a sensor revived by forced relevance starts there, and is
+        judged on its first failure again instead of being split into pairs afresh.
+        """
+        if rule.sibling is not None or rule.p0.feature.attr != "value":
+            return False
+        row = self.relevance.rows.get(rule.key)
+        limit = self.config.contradictions_to_irrelevant - 1
+        return row is not None and row.contradictions >= limit
+
     def _count_contradiction(self, rule: Rule, done: _Adaptation) -> None:
         """Scenario 3: one contradiction against the pair's row and its cause's sensors' rows.
 
@@ -402,8 +414,9 @@ class Learner:
     def _force_relevance(self, action: str, changes: tuple[Prediction, ...]) -> list[Feature]:
         """Scenario 4: count executions where no relevant feature changed; revive after N.
 
-        A scalar sensor's row revived comes back on probation: its next contradiction makes it
-        irrelevant again (a sensor is judged on its own past, not afresh each time).
+        A scalar sensor's row revived comes back on probation: its next contradiction, or a
+        failure of one of its single rules, makes it irrelevant again (a sensor is judged on its
+        own past, not afresh each time).
         """
         relevance = self.relevance
         if any(relevance.is_relevant(change.feature, action) for change in changes):
