@@ -1,4 +1,4 @@
-"""The layout the README describes, checked by reading the source (never by importing it).
+"""The layout docs/layout.md describes, checked by reading the source (never by importing it).
 
 Three checks, each over every module under ``src/sbl``:
 
@@ -208,6 +208,11 @@ def cycles(graph: dict[str, set[str]]) -> list[list[str]]:
 
 def test_no_import_cycle_between_modules_counting_package_inits() -> None:
     assert cycles(RUN_TIME_GRAPH) == []
+
+
+def test_no_import_cycle_even_counting_type_checking_imports() -> None:
+    # A circle that only the type checker walks is still a circle a reader has to untangle.
+    assert cycles(GRAPH) == []
 
 
 def test_the_cycle_check_counts_edges_through_package_inits() -> None:

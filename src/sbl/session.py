@@ -8,16 +8,17 @@ while the trials run (``recorder=`` a :class:`sbl.runfiles.RunFolder`), so memor
 
 from __future__ import annotations
 
+import bisect
 import contextlib
 import contextvars
 import io
+import itertools
 import math
 import os
-from array import array
 from collections.abc import Callable, Iterator, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Literal
+from typing import Any, Literal, overload
 
 import numpy as np
 
@@ -25,7 +26,8 @@ from sbl import seeds
 from sbl.agent import AgentConfig, SblAgent, build_agent, with_overrides
 from sbl.agent.build import preset
 from sbl.arena import ArenaConfig, ArenaEnv, parse_faults
-from sbl.arena.goal_view import goal_heading
+from sbl.arena.goal_view import goal_heading, goal_pose
+from sbl.arena.motion import Pose
 from sbl.arena.oracle import arena_oracle
 from sbl.arena.starts import start_pose
 from sbl.errors import ConfigError
@@ -66,6 +68,9 @@ class SessionResult:
     agent: SblAgent
     folder: RunFolder | None = None
     """Where the log, trace and counts were streamed, if they were (the trials then lack them)."""
+    goal_poses: tuple[Pose | None, ...] = ()
+    """Per trial, the pose ``(x, y, heading)`` the visible goal is seen from, None for a trial
+    without one; empty for a hidden goal and for another environment."""
 
     @property
     def rules_over_time(self) -> Sequence[int]:
@@ -199,7 +204,13 @@ def run_session(
             on_step=on_step,
             recorder=recorder,
         )
-    return SessionResult(seed, goal, tuple(results), agent, recorder)
+    # The world's own goal view (ArenaEnv.goal_scene): from each trial's platform.
+    goals = tuple(
+        None if t.platform is None else goal_pose(config, t.platform)
+        for t in results
+        if goal == "visible"
+    )
+    return SessionResult(seed, goal, tuple(results), agent, recorder, goals)
 
 
 def _agent(
@@ -243,9 +254,13 @@ def summary(result: SessionResult) -> dict[str, Any]:
     """The ``--json`` object of ``sbl run`` (a contract: extend, never reshape).
 
     ``capped`` (rules refused at the learner's ``max_rules``) is there only when the cap bit.
+    Each trial's ``platform`` (``[x, y]``, metres) and ``goal_pose`` (``[x, y, heading_deg]``:
+    where the visible goal is seen from and which way it faces) are null where there is none
+    (another environment; a hidden goal has no goal pose): ``trace.png`` marks both from here.
     """
     rules = result.rules_over_time
     learner = result.agent.learner
+    goals = result.goal_poses or (None,) * len(result.trials)
     obj: dict[str, Any] = {
         "seed": result.seed,
         "trials": [
@@ -255,8 +270,10 @@ def summary(result: SessionResult) -> dict[str, Any]:
                 "oracle_actions": t.oracle_actions,
                 "spl": None if t.spl is None else round(t.spl, 4),
                 "dwelt": t.dwelt,
+                "platform": None if t.platform is None else [float(v) for v in t.platform],
+                "goal_pose": None if pose is None else _pose_deg(pose),
             }
-            for t in result.trials
+            for t, pose in zip(result.trials, goals, strict=True)
         ],
         "rules": len(learner.rules),
         # The dwell after the last arrival learns too (it is not in the counts a step).
@@ -268,6 +285,11 @@ def summary(result: SessionResult) -> dict[str, Any]:
     if learner.capped_count:
         obj["capped"] = learner.capped_count
     return obj
+
+
+def _pose_deg(pose: Sequence[float]) -> list[float]:
+    # (x, y, heading in radians) -> [x, y, heading in degrees], as summary.json holds a pose.
+    return [float(pose[0]), float(pose[1]), round(math.degrees(pose[2]) % 360.0, 6)]
 
 
 def write_outputs(
@@ -332,16 +354,18 @@ def _write_files(
     files["log"] = folder.log_path
     # The summary is written last (it says the run is whole), but listed where it always was.
     files["summary"] = out / "summary.json"
+    obj = summary(result)
     traced = config is not None and all(t.start_pose is not None for t in result.trials)
     if traced:
         assert config is not None
-        files["trace"] = _plot_traces(result, folder.traces(), config, out / "trace.png")
+        files["trace"] = _plot_traces(obj, result.goal, folder, config, out / "trace.png")
     files["learning"] = _plot_learning(result, out / "learning.png")
+    files["learning_csv"] = out / LEARNING_CSV
     if model_out is not None:
         files["agent"] = stage.write_json(model_out, result.agent.to_json(), indent=None)
     if traced:
         files["trace_csv"] = folder.trace_path  # put in place by RunFolder.complete
-    stage.write_json(files["summary"], summary(result))
+    stage.write_json(files["summary"], obj)
     return files
 
 
@@ -356,45 +380,61 @@ def _png(figure: Any, path: Path) -> Path:
 
 
 def _plot_traces(
-    result: SessionResult,
-    traces: list[list[tuple[float, float]]],
+    obj: Mapping[str, Any],
+    goal: str,
+    folder: RunFolder,
     config: ArenaConfig,
     path: Path,
 ) -> Path:
+    """Draw ``trace.png`` from what the run folder holds: ``trace.csv`` and ``summary.json``.
+
+    ``obj`` is the summary (:func:`summary`): each trial's actions, platform and goal pose;
+    the paths, the homing steps and the dwells' poses are ``trace.csv``'s.
+    """
     from matplotlib.figure import Figure
 
     from sbl.arena.topdown import draw_arena
 
-    figure = Figure(figsize=(5, 5))
+    figure = Figure(figsize=(5, 5.4))
     ax = figure.subplots()
+    trials = obj["trials"]
     labels = [
-        f"trial {k + 1}: {t.actions} actions{'' if t.reached else ' (not reached)'}"
-        for k, t in enumerate(result.trials)
+        f"trial {k + 1}: {t['actions']} actions{'' if t['reached'] else ' (not reached)'}"
+        for k, t in enumerate(trials)
     ]
     radius = config.platform_radius
-    platforms = sorted({(*t.platform, radius) for t in result.trials if t.platform is not None})
-    folder = result.folder
-    homing = folder.steps_by("homing") if folder is not None else []
+    platforms = sorted(
+        {
+            (float(t["platform"][0]), float(t["platform"][1]), radius)
+            for t in trials
+            if t["platform"]
+        }
+    )
+    goals = sorted(
+        {(x, y, math.radians(h)) for x, y, h in (t["goal_pose"] for t in trials if t["goal_pose"])}
+    )
     # A dwell on the goal takes the panorama there, its first view the arrival heading.
-    ends = folder.last_poses() if folder is not None else []
-    panoramas = [pose for pose, t in zip(ends, result.trials, strict=False) if t.dwelt > 0]
+    ends = folder.last_poses()
+    panoramas = [pose for pose, t in zip(ends, trials, strict=False) if t["dwelt"] > 0]
     draw_arena(
         ax,
         config,
-        traces=traces,
+        traces=folder.traces(),
         platforms=platforms,
         labels=labels,
-        homing=homing,
+        homing=folder.steps_by("homing"),
         panoramas=panoramas,
+        goals=goals,
     )
-    ax.set_title(f"sbl run: {result.goal} goal, seed {result.seed}")
+    ax.set_title(f"sbl run: {goal} goal, seed {obj['seed']}")
     return _png(figure, path)
 
 
-def _thinned(values: Sequence[int], steps: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    # A curve of a million actions looks the same drawn from 20,000 of them.
+def _thinned(values: Sequence[int], steps: Sequence[int]) -> tuple[np.ndarray, np.ndarray]:
+    # A curve of a million actions looks the same drawn from 20,000 of them (sliced first: a
+    # long run's column is never copied whole).
     every = max(1, math.ceil(len(values) / 20_000))
-    return steps[::every], np.asarray(values)[::every]
+    return np.asarray(steps[::every], dtype=np.int64), np.asarray(values[::every])
 
 
 def _plot_learning(result: SessionResult, path: Path) -> Path:
@@ -415,14 +455,24 @@ def draw_learning(ax: Any, table: Mapping[str, Sequence[int]]) -> None:
     ends (the next row is another trial's), and a green line, "goal signal", at each step
     whose ``goal`` is 1: the action with which the goal signal came.
     """
-    steps, trials, goals = (np.asarray(table[k], dtype=np.int64) for k in ("step", "trial", "goal"))
+    steps, trials, goals = (table[k] for k in ("step", "trial", "goal"))
     ax.plot(*_thinned(table["rules"], steps), label="active rules")
     ax.plot(*_thinned(table["surprises"], steps), label="surprises (total)")
-    for end in steps[:-1][np.diff(trials) != 0]:
+    # One pass over the columns, keeping only the trials' ends and the goal steps.
+    ends: list[int] = []
+    goal_steps: list[int] = []
+    last: tuple[int, int] | None = None
+    for step, trial, goal in zip(steps, trials, goals, strict=True):
+        if last is not None and trial != last[1]:
+            ends.append(last[0])
+        if goal:
+            goal_steps.append(step)
+        last = (step, trial)
+    for end in ends:
         ax.axvline(end, color="grey", linewidth=0.8, linestyle=":")
-    if goals.any():
+    if goal_steps:
         ax.vlines(
-            steps[goals != 0],
+            np.asarray(goal_steps, dtype=np.int64),
             0.0,
             1.0,
             transform=ax.get_xaxis_transform(),
@@ -441,12 +491,55 @@ LEARNING_CSV = "learning.csv"
 LEARNING_COLUMNS = ("step", "trial", "rules", "surprises", "rejected", "goal")
 
 
-def _learning_table(result: SessionResult) -> dict[str, array[int]]:
+class _TrialColumn(Sequence[int]):
+    """A column of ``learning.csv`` made from the trials' lengths, a value a row, never stored.
+
+    The trial's number (``goal=False``), or 1 at a reached trial's last row (``goal=True``).
+    """
+
+    def __init__(self, lengths: Sequence[int], reached: Sequence[bool], *, goal: bool) -> None:
+        self._ends = list(itertools.accumulate(lengths))
+        self._reached = list(reached)
+        self._goal = goal
+
+    def __len__(self) -> int:
+        return self._ends[-1] if self._ends else 0
+
+    def _value(self, row: int, trial: int) -> int:
+        if not self._goal:
+            return trial + 1
+        return int(self._reached[trial] and row == self._ends[trial] - 1)
+
+    def __iter__(self) -> Iterator[int]:
+        start = 0
+        for trial, end in enumerate(self._ends):
+            for row in range(start, end):
+                yield self._value(row, trial)
+            start = end
+
+    @overload
+    def __getitem__(self, index: int) -> int: ...
+
+    @overload
+    def __getitem__(self, index: slice) -> list[int]: ...
+
+    def __getitem__(self, index: int | slice) -> int | list[int]:
+        if isinstance(index, slice):
+            return [self[k] for k in range(*index.indices(len(self)))]
+        row = index + len(self) if index < 0 else index
+        if not 0 <= row < len(self):
+            raise IndexError(index)
+        return self._value(row, bisect.bisect_right(self._ends, row))
+
+
+def _learning_table(result: SessionResult) -> dict[str, Sequence[int]]:
     """The columns of ``learning.csv`` (:data:`LEARNING_COLUMNS`): one value per counted action.
 
     Columns: step (from 1, over all trials), trial (from 1), the learner's counts after that
     action, and ``goal``: 1 where the goal signal came on with it (a trial's last action, when
-    the trial reached its goal; a trial goes on only while the signal is off).
+    the trial reached its goal; a trial goes on only while the signal is off). Nothing a step is
+    copied: the counts are the run's own arrays (4 bytes a value), the other columns are made
+    from the trials' lengths as they are read.
     """
     rules = result.rules_over_time
     surprises = result.surprises_over_time
@@ -455,19 +548,21 @@ def _learning_table(result: SessionResult) -> dict[str, array[int]]:
         if result.folder is not None
         else tuple(n for trial in result.trials for n in trial.rejected)
     )
-    # Four bytes a value (a C int), not a Python int in a list: a long run's table stays small.
-    table: dict[str, array[int]] = {name: array("i") for name in LEARNING_COLUMNS}
-    step = 0
-    for number, trial in enumerate(result.trials, start=1):
-        for k in range(trial.actions):
-            if step >= len(rules):
-                break
-            row = (step + 1, number, rules[step], surprises[step], rejected[step])
-            goal = int(trial.reached and k == trial.actions - 1)
-            for name, value in zip(LEARNING_COLUMNS, (*row, goal), strict=True):
-                table[name].append(int(value))
-            step += 1
-    return table
+    lengths: list[int] = []
+    left = len(rules)
+    for trial in result.trials:  # each trial's counted actions, as far as the counts go
+        lengths.append(min(trial.actions, left))
+        left -= lengths[-1]
+    rows = sum(lengths)
+    reached = [trial.reached for trial in result.trials]
+    return {
+        "step": range(1, rows + 1),
+        "trial": _TrialColumn(lengths, reached, goal=False),
+        "rules": rules[:rows] if len(rules) != rows else rules,
+        "surprises": surprises[:rows] if len(surprises) != rows else surprises,
+        "rejected": rejected[:rows] if len(rejected) != rows else rejected,
+        "goal": _TrialColumn(lengths, reached, goal=True),
+    }
 
 
 def _write_learning_csv(table: Mapping[str, Sequence[int]], path: Path) -> Path:

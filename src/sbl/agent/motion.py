@@ -15,16 +15,16 @@ panorama is such a run; so is the sweep's scan.
 
 from __future__ import annotations
 
+import itertools
 import math
 import statistics
-from collections.abc import Sequence
+from collections.abc import Collection, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
-from sbl.agent.state_io import count, scene_from_json, state_object
-from sbl.errors import ModelError
+from sbl.agent.state_io import Action, load_fields, save_fields
 from sbl.percepts import Blob, Scene, Sensor
-from sbl.planner import FeatureScales
+from sbl.planner import FeatureScales, scene_distance
 
 __all__ = [
     "ActionEffect",
@@ -67,6 +67,13 @@ LEAST_RUN = 7
 RETURN_SHARE = 0.34
 #: A run's views differ from its first by at least this much (median) if it turns at all.
 LEAST_CHANGE = 0.5
+#: A turn's views differ from one to the next by at least this share of that median (a turn
+#: changes the view every time; a step pressed against a wall hardly at all).
+STEP_SHARE = 0.1
+#: Views of a run in a row that hardly change before it counts as stalled...
+STALL = 3
+#: ...each changing less than this (a scene distance: a sensor's jitter, not a turn).
+STILL = 0.1
 #: Fewest turns a full turn may have (fewer would be a turn of 120° or more, not a scan).
 LEAST_PERIOD = 3
 
@@ -77,24 +84,7 @@ def view_distance(scene: Scene, goal: Scene, scales: FeatureScales) -> float:
     With the cap, every far-off blob costs 1 wherever the robot stands and a line of steps has
     no slope to follow; without it, a wall's size and place keep telling how far off it is.
     """
-    total = 0.0
-    for name in set(goal) | set(scene):
-        want, have = goal.get(name), scene.get(name)
-        if want is None:
-            total += 0.5
-        elif have is None:
-            total += 1.0
-        elif isinstance(want, Blob) and isinstance(have, Blob):
-            total += (
-                abs(have.x - want.x) / scales.x_span
-                + abs(have.y - want.y) / scales.y_span
-                + abs(math.log((have.size + 1.0) / (want.size + 1.0))) / 2.0
-            )
-        elif isinstance(want, Sensor) and isinstance(have, Sensor):
-            total += abs(have.value - want.value) / scales.value_span(name)
-        else:
-            total += 1.0
-    return total
+    return scene_distance(scene, goal, scales, cap=None)
 
 
 def clear_reading(name: str, value: float, scales: FeatureScales) -> bool:
@@ -128,6 +118,11 @@ def full_turn(views: Sequence[Scene], scales: FeatureScales) -> int | None:
     middle = statistics.median(view_distance(view, views[0], scales) for view in views[1:])
     if middle < LEAST_CHANGE:
         return None  # the views hardly change: not a turn (a step pressed against a wall)
+    steps = statistics.median(view_distance(b, a, scales) for a, b in itertools.pairwise(views))
+    if steps < STEP_SHARE * middle:
+        # Far from the first view but hardly changing from one to the next: a step that drove
+        # into a wall and stays there, every later view alike, not a turn.
+        return None
     scores = {}
     for j in range(LEAST_PERIOD, len(views) - 1):
         pairs = [view_distance(views[i + j], views[i], scales) for i in range(len(views) - j)]
@@ -142,13 +137,25 @@ def full_turn(views: Sequence[Scene], scales: FeatureScales) -> int | None:
     return min(j for j, score in passing.items() if score <= 1.5 * best + 1e-9)
 
 
+def stalled(views: Sequence[Scene], scales: FeatureScales) -> bool:
+    """Whether the last :data:`STALL` views of a run hardly changed from one to the next.
+
+    A turn changes the view every time (but facing a wall close up, once or twice); a step
+    pressed against a wall, taken for a turn, keeps showing the same wall.
+    """
+    if len(views) <= STALL:
+        return False
+    recent = views[-STALL - 1 :]
+    return all(view_distance(b, a, scales) < STILL for a, b in itertools.pairwise(recent))
+
+
 @dataclass
 class ActionEffect:
     """What one action did to the view at its latest uses (medians: odd views do not count)."""
 
-    shifts: list[float] = field(default_factory=list)
+    shifts: list[float] = field(default_factory=list, metadata={"most": LONG})
     """Sideways moves of the blobs seen before and after, in image widths (signed), latest last."""
-    growths: list[float] = field(default_factory=list)
+    growths: list[float] = field(default_factory=list, metadata={"most": RECENT})
     """Log ratios of the sizes of the blobs in the middle of the image (signed)."""
     samples: int = 0
     """Transitions that changed the scene."""
@@ -200,17 +207,23 @@ class ActionEffect:
         self.samples += 1
 
 
+_PERIODS = {"values": {"least": 1}}
+_CHANGES = {"values": {"values": {"most": RECENT}}}
+
+
 @dataclass
 class ActionRoles:
     """Which actions turn (and which way), which step forward or back, and full turns."""
 
-    effects: dict[str, ActionEffect] = field(default_factory=dict)
-    periods: dict[str, int] = field(default_factory=dict)
-    evidence: dict[str, int] = field(default_factory=dict)
+    effects: dict[Action, ActionEffect] = field(default_factory=dict)
+    periods: dict[Action, int] = field(default_factory=dict, metadata=_PERIODS)
+    evidence: dict[Action, int] = field(default_factory=dict)
     """How many pairs of views a full turn was learned from: a longer run's period wins."""
-    run_action: str | None = None
+    run_action: Action | None = None
     run_views: list[Scene] = field(default_factory=list)
-    sensor_changes: dict[str, dict[str, list[float]]] = field(default_factory=dict)
+    sensor_changes: dict[Action, dict[str, list[float]]] = field(
+        default_factory=dict, metadata=_CHANGES
+    )
     """Per action and scalar sensor, the latest changes of the reading (both readings clear)."""
 
     def observe(
@@ -218,7 +231,20 @@ class ActionRoles:
     ) -> None:
         """Learn from one transition."""
         if not changed:
-            self.run_action, self.run_views = None, []  # a blocked step ends any run
+            views = self.run_views
+            if (
+                action == self.run_action
+                and views
+                and (len(views) < 3 or not views[-1] == views[-2] == views[-3])
+                and action in self.turns()
+            ):
+                # A turn facing a wall that fills the view changes nothing, yet it turns: the
+                # run goes on through one such view, or a scan pressed against a wall never sees
+                # a full turn. Two in a row are a step blocked by a wall (a step taken for a
+                # turn), which ends the run.
+                self._follow_run(before, action, before, scales)
+            else:
+                self.run_action, self.run_views = None, []  # a blocked step ends any run
             return
         self._follow_run(before, action, after, scales)
         self._follow_sensors(before, action, after, scales)
@@ -350,11 +376,15 @@ class ActionRoles:
         effect = self.effects.get(action)
         return effect is not None and effect.samples >= LEAST_SAMPLES
 
-    def finest_turn(self, way: int | None = None) -> str | None:
-        """The turning action that turns least (of direction ``way``, if given), or None."""
+    def finest_turn(self, way: int | None = None, exclude: Sequence[str] = ()) -> str | None:
+        """The turning action that turns least (of direction ``way``, if given), or None.
+
+        Actions in ``exclude`` are passed over while another turn is known.
+        """
         turns = self.turns()
         choices = [(self.effects[a].size, a) for a, w in turns.items() if way is None or w == way]
-        return min(choices)[1] if choices else None
+        kept = [choice for choice in choices if choice[1] not in exclude]
+        return min(kept or choices)[1] if choices else None
 
     def period(self, action: str) -> int | None:
         """How many ``action`` turns make a full turn, if learned."""
@@ -387,71 +417,17 @@ class ActionRoles:
         return None if period is None else (turn, period)
 
     def to_json(self) -> dict[str, Any]:
-        """The roles as JSON (inside an agent state)."""
-        return {
-            "effects": {
-                a: {"shifts": e.shifts, "growths": e.growths, "samples": e.samples}
-                for a, e in sorted(self.effects.items())
-            },
-            "periods": {a: [p, self.evidence.get(a, 0)] for a, p in sorted(self.periods.items())},
-            "run_action": self.run_action,
-            "run_views": [view.to_json() for view in self.run_views],
-            "sensor_changes": {
-                a: dict(sorted(by_sensor.items()))
-                for a, by_sensor in sorted(self.sensor_changes.items())
-            },
-        }
+        """The roles as JSON (inside an agent state): every field."""
+        return save_fields(self)
 
     @classmethod
-    def from_json(cls, raw: Any, *, where: str) -> ActionRoles:
-        """Rebuild roles saved with :meth:`to_json`; errors name ``where``."""
-        data = state_object(raw, where)
-        effects = state_object(data.get("effects", {}), f"{where}.effects")
+    def from_json(
+        cls, raw: Any, *, where: str, actions: Collection[str] | None = None
+    ) -> ActionRoles:
+        """Rebuild roles saved with :meth:`to_json`, strictly; errors name ``where`` and the key.
+
+        Action names are checked against ``actions`` where they are given.
+        """
         roles = cls()
-        for action, value in effects.items():
-            at = f"{where}.effects.{action}"
-            entry = state_object(value, at)
-            lists = [entry.get("shifts"), entry.get("growths")]
-            if not all(
-                isinstance(xs, list)
-                and len(xs) <= LONG
-                and all(isinstance(v, int | float) and not isinstance(v, bool) for v in xs)
-                for xs in lists
-            ):
-                raise ModelError(f"{at}: expected lists of at most {LONG} numbers")
-            roles.effects[action] = ActionEffect(
-                [float(v) for v in entry["shifts"]],
-                [float(v) for v in entry["growths"]],
-                count(entry.get("samples", 0), f"{at}.samples"),
-            )
-        periods = state_object(data.get("periods", {}), f"{where}.periods")
-        for action, value in periods.items():
-            if not isinstance(value, list) or len(value) != 2:
-                raise ModelError(f"{where}.periods.{action}: expected [period, pairs]")
-            roles.periods[action] = count(value[0], f"{where}.periods.{action}", least=1)
-            roles.evidence[action] = count(value[1], f"{where}.periods.{action}")
-        run_action = data.get("run_action")
-        if run_action is not None and not isinstance(run_action, str):
-            raise ModelError(f"{where}.run_action: expected an action name or null")
-        roles.run_action = run_action
-        views = data.get("run_views", [])
-        if not isinstance(views, list):
-            raise ModelError(f"{where}.run_views: expected a list of scenes")
-        roles.run_views = [
-            scene_from_json(v, f"{where}.run_views[{i}]") for i, v in enumerate(views)
-        ]
-        changes = state_object(data.get("sensor_changes", {}), f"{where}.sensor_changes")
-        for action, by_sensor in changes.items():
-            at = f"{where}.sensor_changes.{action}"
-            for sensor, values in state_object(by_sensor, at).items():
-                if not (
-                    isinstance(values, list)
-                    and len(values) <= RECENT
-                    and all(
-                        isinstance(v, int | float) and not isinstance(v, bool) and math.isfinite(v)
-                        for v in values
-                    )
-                ):
-                    raise ModelError(f"{at}.{sensor}: expected at most {RECENT} finite numbers")
-                roles.sensor_changes.setdefault(action, {})[sensor] = [float(v) for v in values]
+        load_fields(roles, raw, where, actions=actions)
         return roles

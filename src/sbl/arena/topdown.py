@@ -29,6 +29,23 @@ _PLATFORM_RGB = (170, 170, 170)
 _ROBOT_RGB = (20, 20, 20)
 _TRACE_RGB = (90, 90, 230)
 
+LINE_LENGTH = 100.0
+"""Longest drawn line, in arena sides: a longer trace is drawn as lines of at most this length,
+each starting where the last ended. Agg keeps a cell for every pixel a line's outline crosses
+until the whole line is drawn, so a long run's trace as one line (20,000 points, thinned, each
+some steps apart) took memory growing with the run: 28 MiB more at 40,000 steps than at 10,000,
+137 MiB at 200,000. A trial of a few hundred actions is one line, as before."""
+
+
+def _pieces(points: NDArray[np.float64], longest: float) -> list[NDArray[np.float64]]:
+    # The trace cut where its length passes each multiple of ``longest``; a piece starts at the
+    # point the one before ends at, so the line has no gap.
+    lengths = np.hypot(*np.diff(points, axis=0).T)
+    piece = np.floor(np.concatenate([[0.0], np.cumsum(lengths)]) / longest)
+    cuts = (np.flatnonzero(np.diff(piece)) + 1).tolist()
+    ends = [*cuts, len(points)]
+    return [points[max(0, start - 1) : end] for start, end in zip([0, *cuts], ends, strict=True)]
+
 
 def topdown_image(
     config: ArenaConfig,
@@ -85,6 +102,24 @@ def topdown_image(
     return image
 
 
+def _to_wall(x: float, y: float, angle: float, size: float) -> tuple[float, float]:
+    """Where the ray from ``(x, y)`` along ``angle`` (radians) meets the square's walls.
+
+    >>> _to_wall(1.0, 1.0, 0.0, 2.0)
+    (2.0, 1.0)
+    """
+    dx, dy = math.cos(angle), math.sin(angle)
+    reach = [
+        (wall - start) / step
+        for start, step in ((x, dx), (y, dy))
+        if abs(step) > 1e-12
+        for wall in (0.0, size)
+        if (wall - start) / step > 0
+    ]
+    t = min(reach, default=0.0)
+    return (x + t * dx, y + t * dy)
+
+
 def draw_arena(
     ax: Any,
     config: ArenaConfig,
@@ -94,6 +129,7 @@ def draw_arena(
     labels: Sequence[str] | None = None,
     homing: Sequence[Sequence[tuple[float, float, float, float]]] = (),
     panoramas: Sequence[tuple[float, float, float]] = (),
+    goals: Sequence[tuple[float, float, float]] = (),
 ) -> None:
     """Draw the arena, its platform(s) and trace(s) on a matplotlib ``Axes``.
 
@@ -112,7 +148,11 @@ def draw_arena(
             over the trace, dotted black, so that the homing's legs and lines show.
         panoramas: ``(x, y, heading)`` poses where a panorama was taken (a dwell on the goal):
             a star, and an arrow for the heading of its first view.
+        goals: ``(x, y, heading)`` poses a visible goal is seen from: a teal diamond, and the
+            camera's field of view from there (a wedge of ``camera.fov_deg``, to the walls) with
+            an arrow along the heading, so that what the goal view shows can be read off.
     """
+    from matplotlib.collections import LineCollection
     from matplotlib.lines import Line2D
     from matplotlib.patches import Circle, Patch
 
@@ -133,12 +173,20 @@ def draw_arena(
             continue
         points = np.asarray(trace, dtype=np.float64)
         label = labels[index] if labels is not None else None
-        (line,) = ax.plot(points[:, 0], points[:, 1], linewidth=1.2, label=label)
+        pieces = _pieces(points, LINE_LENGTH * size)
+        (line,) = ax.plot(pieces[0][:, 0], pieces[0][:, 1], linewidth=1.2, label=label)
+        for piece in pieces[1:]:
+            ax.plot(piece[:, 0], piece[:, 1], linewidth=1.2, color=line.get_color())
         ax.plot(points[0, 0], points[0, 1], "o", color=line.get_color(), markersize=5)
         ax.plot(points[-1, 0], points[-1, 1], "x", color=line.get_color(), markersize=6)
     for steps in homing:
-        for x0, y0, x1, y1 in steps:
-            ax.plot([x0, x1], [y0, y1], color="black", linewidth=0.9, linestyle=":")
+        # One collection a trial, not a line a step (each line an artist of a few kilobytes:
+        # 20,000 steps took tens of megabytes); drawn the same, pixel for pixel.
+        if steps:
+            segments = [((x0, y0), (x1, y1)) for x0, y0, x1, y1 in steps]
+            ax.add_collection(
+                LineCollection(segments, colors="black", linewidths=0.9, linestyles=":")
+            )
     arrow = 0.08 * size
     for x, y, heading in panoramas:
         ax.plot(x, y, "*", color="black", markersize=9)
@@ -147,6 +195,20 @@ def draw_arena(
             xy=(x + arrow * np.cos(heading), y + arrow * np.sin(heading)),
             xytext=(x, y),
             arrowprops={"arrowstyle": "->", "color": "black", "linewidth": 1.0},
+        )
+    half = math.radians(config.camera.fov_deg) / 2
+    for x, y, heading in goals:
+        rays = np.linspace(heading - half, heading + half, 41)
+        hits = np.array([_to_wall(x, y, float(angle), size) for angle in rays])
+        ax.fill(
+            [x, *hits[:, 0]], [y, *hits[:, 1]], color="teal", alpha=0.15, linewidth=0, zorder=0.5
+        )
+        ax.plot(x, y, "D", color="teal", markersize=7, markeredgecolor="black")
+        ax.annotate(
+            "",
+            xy=(x + 1.5 * arrow * np.cos(heading), y + 1.5 * arrow * np.sin(heading)),
+            xytext=(x, y),
+            arrowprops={"arrowstyle": "-|>", "color": "teal", "linewidth": 1.6},
         )
     margin = 0.05 * size
     ax.set_xlim(-margin, size + margin)
@@ -163,12 +225,26 @@ def draw_arena(
         Line2D([], [], marker="x", color="0.3", linestyle="none", markersize=6, label="end"),
     ]
     if platforms:
-        marks.append(Patch(fill=False, linestyle="--", edgecolor="0.35", label="platform"))
+        marks.append(
+            Patch(fill=False, linestyle="--", edgecolor="0.35", label="platform (goal signal)")
+        )
     if any(homing):
         marks.append(Line2D([], [], color="black", linestyle=":", label="homing steps"))
     if panoramas:
         marks.append(
             Line2D([], [], marker="*", color="black", linestyle="none", label="panorama (heading)")
+        )
+    if goals:
+        marks.append(
+            Line2D(
+                [],
+                [],
+                marker="D",
+                color="teal",
+                markeredgecolor="black",
+                linestyle="none",
+                label="goal view: seen from, facing",
+            )
         )
     handles, texts = ax.get_legend_handles_labels()
     ax.legend(
