@@ -159,3 +159,33 @@ def test_no_kept_rule_names_a_sensor_judged_irrelevant_for_its_action() -> None:
                 assert learner.relevance.is_relevant(feat, rule.action), (rule.text(), feat)
     assert judged > 10 and forgotten_naming > 0  # the walk does exercise it
     assert check_learner(learner) == []
+
+
+def test_a_pair_split_on_a_sensor_judged_irrelevant_leaves_its_parent_rule() -> None:
+    # What forgetting keeps: a pair whose cause C_X is a sensor judged irrelevant goes, and the
+    # single rule it was split from, C0 -> A -> P0, is back (once, whatever the pairs of it).
+    learner = Learner()
+    restored = 0
+    for here, following in pairwise(synthetic_walk(seed=3, steps=600, sensors=5)):
+        if here.action is None:
+            continue
+        splits = {
+            r.id: (r.action, r.c0, r.p0)
+            for r in learner.rules
+            if r.kind == "a"
+            and _sensor_features(r) & {a.feature for a in condition_atoms(r.conditions[1])}
+        }
+        report = learner.observe(here.scene, here.action, following.scene)
+        if not report.irrelevant:
+            continue
+        gone = {splits[i] for i in report.rejected if i in splits}
+        for action, c0, p0 in gone:
+            singles = [
+                r
+                for r in learner.rules
+                if r.kind == "single" and (r.action, r.c0, r.p0) == (action, c0, p0)
+            ]
+            assert len(singles) <= 1
+            restored += len(singles)
+    assert restored > 0
+    assert check_learner(learner) == []

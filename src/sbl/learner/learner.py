@@ -400,6 +400,7 @@ class Learner:
         blamed (scenario 2 counts rejections, not this).
         """
         naming = self._by_sensor.get(key, {})
+        parents: list[Rule] = []
         for rule_id in sorted(naming):  # id order: a refinement re-indexes a pair at the end
             rule = naming.get(rule_id)
             if rule is None:  # gone as the sibling of an earlier one
@@ -410,6 +411,44 @@ class Learner:
                 self._drop(gone)
                 done.rejected.append(gone.id)
                 self.rejected_count += 1
+                if gone.kind == "a" and _split_on(gone, key[0]):
+                    parents.append(gone)
+        for split in parents:
+            self._restore_parent(split, key[0].percept, done)
+
+    def _restore_parent(self, split: Rule, sensor: str, done: _Adaptation) -> None:
+        """``C0 → A → P0`` again, from the ``a`` rule of a pair split on ``sensor``.
+
+        The split rested on a feature now judged irrelevant; what the rule knew before it (the
+        ``a`` rule kept its statistics) is kept, without the sensor's. Not for a row judged
+        irrelevant itself, never a duplicate, and not past ``max_rules``.
+        """
+        action, c0, p0 = split.action, split.c0, split.p0
+        if not self.relevance.is_relevant(*split.key):  # the row itself went (P0 names it)
+            return
+        if any(r.c0 == c0 and r.p0 == p0 for r in self._by_key.get(split.key, {}).values()):
+            return
+        if len(self._rules) >= self.config.max_rules:
+            done.capped += 1
+            self.capped_count += 1
+            return
+        rule = Rule(
+            id=self._new_id(),
+            action=action,
+            conditions=(c0,),
+            predictions=p0,
+            p0=p0,
+            px=None,
+            kind="single",
+            sibling=None,
+            base_condition_scene=split.base_condition_scene,
+            base_consequence_scene=split.base_consequence_scene,
+            tolerance=self._tolerance,
+            effects={f: stats for f, stats in split.effects.items() if f.percept != sensor},
+            outcomes=dict(split.outcomes),
+        )
+        self._add(rule)
+        done.created.append(rule.id)
 
     def _force_relevance(self, action: str, changes: tuple[Prediction, ...]) -> list[Feature]:
         """Scenario 4: count executions where no relevant feature changed; revive after N.
@@ -738,6 +777,13 @@ def _check_scenes(before: object, after: object) -> None:
                 f"observe: {name} must be a Scene (Scene.from_json builds one from a dict), "
                 f"got {type(value).__name__}"
             )
+
+
+def _split_on(rule: Rule, feat: Feature) -> bool:
+    """Whether the pair's cause ``C_X`` (its first condition after ``C0``) names ``feat``."""
+    return len(rule.conditions) > 1 and any(
+        atom.feature == feat for atom in condition_atoms(rule.conditions[1])
+    )
 
 
 def _sensors_named(rule: Rule) -> list[Feature]:
