@@ -92,6 +92,10 @@ class Learner:
         self._by_action: dict[str, dict[int, Rule]] = {}
         # Rules by relevance row: rejection and creation look only at a row's own rules.
         self._by_key: dict[tuple[Feature, str], dict[int, Rule]] = {}
+        # Pairs by each scalar sensor's row their conditions after C0 or predictions name, and
+        # those rows by pair: a sensor judged irrelevant takes these pairs with it.
+        self._by_sensor: dict[tuple[Feature, str], dict[int, Rule]] = {}
+        self._sensors_of: dict[int, tuple[tuple[Feature, str], ...]] = {}
         # Within one step, the differences between a base scene and the surprised scene, by the
         # base scene's identity (rules made together share one); cleared each step. Within a
         # step features only ever become irrelevant (reactivation comes last), so relevance is
@@ -214,8 +218,10 @@ class Learner:
         done = _Adaptation()
         for rule, probability in failed:
             if rule.id not in self._rules:  # forgotten with an earlier rule of this step
+                if rule.untested:  # its contradiction was observed all the same
+                    self._count_contradiction(rule, done)
                 continue
-            if rule.untested:
+            if rule.untested or self._on_probation(rule):
                 self._reject(rule, contradiction=True, done=done)
             elif rule.consecutive_failures >= self.config.max_consecutive_failures:
                 self._reject(rule, contradiction=False, done=done)
@@ -287,11 +293,26 @@ class Learner:
         self._rules[rule.id] = rule
         self._by_action.setdefault(rule.action, {})[rule.id] = rule
         self._by_key.setdefault(rule.key, {})[rule.id] = rule
+        if rule.sibling is not None:
+            self._index_sensors(rule)
 
     def _drop(self, rule: Rule) -> None:
         del self._rules[rule.id]
         del self._by_action[rule.action][rule.id]
         del self._by_key[rule.key][rule.id]
+        if rule.sibling is not None:
+            self._unindex_sensors(rule)
+
+    def _index_sensors(self, rule: Rule) -> None:
+        keys = tuple((feat, rule.action) for feat in _sensors_named(rule))
+        if keys:
+            self._sensors_of[rule.id] = keys
+            for key in keys:
+                self._by_sensor.setdefault(key, {})[rule.id] = rule
+
+    def _unindex_sensors(self, rule: Rule) -> None:
+        for key in self._sensors_of.pop(rule.id, ()):
+            del self._by_sensor[key][rule.id]
 
     def _new_id(self) -> int:
         self._next_id += 1
@@ -300,28 +321,142 @@ class Learner:
     # -- forgetting and relevance ------------------------------------------------------------
 
     def _reject(self, rule: Rule, *, contradiction: bool, done: _Adaptation) -> None:
-        """Forget ``rule`` and its sibling; update the relevance row (scenarios 2 and 3)."""
+        """Forget ``rule`` and its sibling; update the relevance rows (scenarios 2 and 3).
+
+        A contradiction counts against the pair's own row (``C0`` was irrelevant to the action)
+        and against the row of every scalar sensor its cause names (``C_X`` was incorrect).
+        """
         doomed = [rule]
         if rule.sibling is not None and rule.sibling in self._rules:
             doomed.append(self._rules[rule.sibling])
         key = rule.key
-        row = self.relevance.row(*key)
-        row.contradictions += int(contradiction)
-        survivors = [other for other in self._by_key[key].values() if other not in doomed]
-        if row.contradictions >= self.config.contradictions_to_irrelevant:
-            doomed.extend(survivors)  # scenario 3: the whole row is forgotten
-            survivors = []
         for gone in doomed:
             self._drop(gone)
             done.rejected.append(gone.id)
         self.rejected_count += len(doomed)
+        row = self.relevance.row(*key)
         row.rejected += len(doomed)
-        if not survivors and row.relevant:  # scenario 2 (or 3)
+        if contradiction:
+            self._count_contradiction(rule, done)
+        if row.relevant and not self._by_key.get(key):  # scenario 2
+            self._make_irrelevant(key, done)
+
+    def _on_probation(self, rule: Rule) -> bool:
+        """A sensor's single rule one contradiction short of its row being irrelevant.
+
+        Its failure is a contradiction: a sensor revived by forced relevance starts there, and is
+        judged on its first failure again instead of being split into pairs afresh.
+        """
+        if rule.sibling is not None or rule.p0.feature.attr != "value":
+            return False
+        row = self.relevance.rows.get(rule.key)
+        limit = self.config.contradictions_to_irrelevant - 1
+        return row is not None and row.contradictions >= limit
+
+    def _count_contradiction(self, rule: Rule, done: _Adaptation) -> None:
+        """Scenario 3: one contradiction against the pair's row and its cause's sensors' rows.
+
+        Every scalar sensor's row the pair's conditions after ``C0`` name counts it too; a row
+        that reaches ``contradictions_to_irrelevant`` is irrelevant.
+        """
+        action = rule.action
+        blamed = [rule.key]
+        for condition in rule.conditions[1:]:
+            for atom in condition_atoms(condition):
+                key = (atom.feature, action)
+                if atom.feature.attr == "value" and key not in blamed:
+                    blamed.append(key)
+        for key in blamed:
+            row = self.relevance.row(*key)
+            row.contradictions += 1
+            if row.contradictions >= self.config.contradictions_to_irrelevant:
+                self._make_irrelevant(key, done)  # the whole row is forgotten
+
+    def _make_irrelevant(self, key: tuple[Feature, str], done: _Adaptation) -> None:
+        """Forget the row's rules and make it irrelevant.
+
+        For a scalar sensor's row, the pairs of its action that name it go too
+        (:meth:`_forget_naming`).
+        """
+        row = self.relevance.row(*key)
+        survivors = list(self._by_key.get(key, {}).values())
+        for gone in survivors:
+            self._drop(gone)
+            done.rejected.append(gone.id)
+        self.rejected_count += len(survivors)
+        row.rejected += len(survivors)
+        if row.relevant:
             row.relevant = False
             done.irrelevant.append(key)
+            if key[0].attr == "value":
+                self._forget_naming(key, done)
+
+    def _forget_naming(self, key: tuple[Feature, str], done: _Adaptation) -> None:
+        """Forget, with their siblings, the pairs of ``key``'s action that name its feature.
+
+        Their ``C_X`` (or a refinement's ``C_Y``) and ``P_X`` lean on a feature judged
+        irrelevant to the action. Nothing of their lineage is kept: eq. 4 makes ``C0 → A → P0``
+        again the next time ``P0`` is observed and no rule predicted it. Their own rows are not
+        blamed (scenario 2 counts rejections, not this).
+        """
+        naming = self._by_sensor.get(key, {})
+        parents: list[Rule] = []
+        for rule_id in sorted(naming):  # id order: a refinement re-indexes a pair at the end
+            rule = naming.get(rule_id)
+            if rule is None:  # gone as the sibling of an earlier one
+                continue
+            for gone in (rule, self._rules.get(rule.sibling)):  # type: ignore[arg-type]
+                if gone is None or gone.id not in self._rules:
+                    continue
+                self._drop(gone)
+                done.rejected.append(gone.id)
+                self.rejected_count += 1
+                if gone.kind == "a" and _split_on(gone, key[0]):
+                    parents.append(gone)
+        for split in parents:
+            self._restore_parent(split, key[0].percept, done)
+
+    def _restore_parent(self, split: Rule, sensor: str, done: _Adaptation) -> None:
+        """``C0 → A → P0`` again, from the ``a`` rule of a pair split on ``sensor``.
+
+        The split rested on a feature now judged irrelevant; what the rule knew before it (the
+        ``a`` rule kept its statistics) is kept, without the sensor's. Not for a row judged
+        irrelevant itself, never a duplicate, and not past ``max_rules``.
+        """
+        action, c0, p0 = split.action, split.c0, split.p0
+        if not self.relevance.is_relevant(*split.key):  # the row itself went (P0 names it)
+            return
+        if any(r.c0 == c0 and r.p0 == p0 for r in self._by_key.get(split.key, {}).values()):
+            return
+        if len(self._rules) >= self.config.max_rules:
+            done.capped += 1
+            self.capped_count += 1
+            return
+        rule = Rule(
+            id=self._new_id(),
+            action=action,
+            conditions=(c0,),
+            predictions=p0,
+            p0=p0,
+            px=None,
+            kind="single",
+            sibling=None,
+            base_condition_scene=split.base_condition_scene,
+            base_consequence_scene=split.base_consequence_scene,
+            tolerance=self._tolerance,
+            effects={f: stats for f, stats in split.effects.items() if f.percept != sensor},
+            outcomes=dict(split.outcomes),
+        )
+        self._add(rule)
+        done.created.append(rule.id)
 
     def _force_relevance(self, action: str, changes: tuple[Prediction, ...]) -> list[Feature]:
-        """Scenario 4: count executions where no relevant feature changed; revive after N."""
+        """Scenario 4: count executions where no relevant feature changed; revive after N.
+
+        A scalar sensor's row revived comes back on probation: its next contradiction, or a
+        failure of one of its single rules, makes it irrelevant again (a sensor is judged on its
+        own past, not afresh each time).
+        """
         relevance = self.relevance
         if any(relevance.is_relevant(change.feature, action) for change in changes):
             relevance.quiet[action] = 0
@@ -331,7 +466,13 @@ class Learner:
             relevance.quiet[action] = quiet
             return []
         relevance.quiet[action] = 0
-        return relevance.reactivate(action)
+        revived = relevance.reactivate(action)
+        for feat in revived:  # a sensor judged irrelevant before is on probation
+            if feat.attr == "value":
+                relevance.row(feat, action).contradictions = (
+                    self.config.contradictions_to_irrelevant - 1
+                )
+        return revived
 
     # -- surprises ---------------------------------------------------------------------------
 
@@ -455,8 +596,12 @@ class Learner:
             phi = (*phi, cause.condition)
         if 1 + sum(len(condition_atoms(c)) for c in phi) > self.config.max_condition_atoms:
             return
+        self._unindex_sensors(rule)
+        self._unindex_sensors(sibling)
         rule.conditions = (rule.c0, *phi)
         sibling.conditions = (sibling.c0, *complement(phi))
+        self._index_sensors(rule)
+        self._index_sensors(sibling)
         rule.refinements = sibling.refinements = rule.refinements + 1
         done.refined.append((rule.id, sibling.id))
 
@@ -562,6 +707,14 @@ class Learner:
             problems.append("the by-action index does not hold exactly the active rules")
         if sorted(rid for by_id in self._by_key.values() for rid in by_id) != ids:
             problems.append("the by-row index does not hold exactly the active rules")
+        named = {
+            ((feat, rule.action), rule.id)
+            for rule in self._rules.values()
+            if rule.sibling is not None
+            for feat in _sensors_named(rule)
+        }
+        if named != {(key, rid) for key, by_id in self._by_sensor.items() for rid in by_id}:
+            problems.append("the by-sensor index does not hold exactly the pairs naming sensors")
         return problems
 
     def to_json(self) -> dict[str, Any]:
@@ -624,6 +777,27 @@ def _check_scenes(before: object, after: object) -> None:
                 f"observe: {name} must be a Scene (Scene.from_json builds one from a dict), "
                 f"got {type(value).__name__}"
             )
+
+
+def _split_on(rule: Rule, feat: Feature) -> bool:
+    """Whether the pair's cause ``C_X`` (its first condition after ``C0``) names ``feat``."""
+    return len(rule.conditions) > 1 and any(
+        atom.feature == feat for atom in condition_atoms(rule.conditions[1])
+    )
+
+
+def _sensors_named(rule: Rule) -> list[Feature]:
+    """The scalar sensors' features a condition after ``C0`` or a prediction of ``rule`` names."""
+    found = [
+        atom.feature
+        for condition in rule.conditions[1:]
+        for atom in condition_atoms(condition)
+        if atom.feature.attr == "value"
+    ]
+    found += [
+        atom.feature for atom in prediction_atoms(rule.predictions) if atom.feature.attr == "value"
+    ]
+    return sorted(set(found))
 
 
 def _atoms_about(rule: Rule, percept: str) -> list[Prediction]:
