@@ -28,6 +28,16 @@ Three measurements, each on every seed of every world, printed as a table with i
   before forgetting what feature relevance rules out).
 
 Prints what it measured and PASS/FAIL beside each target; exits 0 either way.
+
+Where the time goes (``cProfile`` of ``Learner.observe`` on seed 0's walk, steps 300-1,300, with
+100 random sensors; cumulative shares of the profiled time, which the profiler itself inflates):
+before issue 31 (5db5815) 4.24 s against 1.04 s without the sensors, surprise analysis
+(``Learner._surprise``) 42.6 % of it and the candidate causes it weighs
+(``analysis.difference_candidates``) 27.3 %; after it 2.99 s against 0.95 s, surprise analysis
+29.4 % and its candidates 22.1 %: a sensor judged irrelevant takes its rules with it, so fewer
+rules are surprised by it. What is left grows with the sensors because every step still reads
+them: finding what changed (``analysis.observed_changes``, 14.0 %) and each sensor's range
+(``Learner._note_ranges``, 10.1 %).
 """
 
 from __future__ import annotations
