@@ -1,32 +1,44 @@
-"""Peak memory of a long ``sbl run``, the outputs' writing included, at two lengths (issue 32).
+"""Peak memory of a long ``sbl run``, the outputs' writing included, at several lengths (issue 32).
 
-Run: ``python benchmarks/run_memory.py [--steps 20000,200000] [--goal hidden,visible]
-[--preset arena,general] [--world NAME]``. Each measurement is a fresh process doing what ``sbl run
---faults random-sensors=1 --trials 1 --max-actions STEPS`` does (:func:`sbl.session.run_session`
-streaming into a :class:`sbl.runfiles.RunFolder`, then :func:`sbl.session.write_outputs`, which
-draws ``trace.png`` and ``learning.png``), on an arena whose platform no robot can stand on (radius
-1 cm in a corner), so the one trial never ends; the agent is built from ``--preset`` (``arena``,
-``sbl run``'s, or ``general``, ``sbl run --env``'s). It prints the process's peak resident set
-size (``ru_maxrss``: the run and the writing), the resident size when the run ended, and the
-seconds. The promise: the peak at the longer length at most :data:`TARGET` times the shorter's.
+Run: ``python benchmarks/run_memory.py [--steps 20000,200000] [--goal hidden,visible] [--preset
+arena,general] [--world NAME] [--extrapolate N]``; ``--steps`` takes two or more lengths, shortest
+first (with three or more, each run is printed as it ends). Each measurement is a fresh process
+doing what ``sbl run --faults random-sensors=1 --trials 1 --max-actions STEPS`` does
+(:func:`sbl.session.run_session` streaming into a :class:`sbl.runfiles.RunFolder`, then
+:func:`sbl.session.write_outputs`, which draws ``trace.png`` and ``learning.png``), on an arena
+whose platform no robot can stand on (radius 1 cm in a corner), so the one trial never ends; the
+agent is built from ``--preset`` (``arena``, ``sbl run``'s, or ``general``, ``sbl run --env``'s). It
+prints the process's peak resident set size (``ru_maxrss``: the run and the writing), the resident
+size when the run ended, and the seconds. The promise: the peak at the longer length at most
+:data:`TARGET` times the shorter's.
 
 Long runs take a while (about 3 ms a step), so ``--extrapolate N`` also reads the growth a step
-between the two lengths and gives the ratio it implies from the shorter length to ``N`` steps
-(for 10^5 to 10^6: ``--steps 100000,300000 --extrapolate 1000000``; the growth a step is an upper
-bound where a part of it is bounded, the arena's trace ring of 100,000 poses).
+between the two longest lengths and gives the peak it implies at ``N`` steps and its ratio to the
+second longest length's peak (to the shorter's, with two lengths): for 10^5 to 10^6, ``--steps
+20000,100000,200000 --extrapolate 1000000`` (past 100,000 steps the arena's trace ring of 100,000
+poses is full, so the growth a step there is the one that goes on).
 
 What grew: ``trace.png`` drew each trial's trace (thinned to 20,000 points) as one line, and Agg
 keeps a cell for every pixel a line's outline crosses until the line is drawn; the points of a
 thinned trace lie more steps apart the longer the run, so the drawn length, and the memory, grew
-with it (~750 bytes a step: 119 MiB at 20,000 steps, 256 MiB at 200,000). The trace is now drawn
-as lines of a bounded length (:data:`sbl.arena.topdown.LINE_LENGTH`).
+with it (~750 bytes a step: 119 MiB at 20,000 steps, 256 MiB at 200,000). The trace is now drawn as
+lines of a bounded length (:data:`sbl.arena.topdown.LINE_LENGTH`).
 
-Measured on this code (2 shared cores): arena preset, hidden goal 103.9 MiB at 20,000 steps and
-108.0 MiB at 200,000 (1.04x, +24 bytes a step: the counts' 12 and the arena's trace ring, full at
-100,000 poses); visible goal 103.6 and 107.8 MiB (1.04x); general preset, hidden goal 103.3 MiB
-at 10,000 and 104.2 at 30,000 (+51 bytes a step, the trace picture still filling to its 20,000
-points: 1.09x implied at 200,000). Past 100,000 steps the growth is the counts' 12 bytes a step
-(about 1.1x from 10^5 to 10^6, extrapolated, not run).
+Measured on this code (2 shared cores, ``--steps 20000,100000,200000 --extrapolate 1000000``; peaks
+in MiB at 20,000, 100,000 and 200,000 steps, seconds of each run): arena preset, hidden goal 104.3,
+106.3, 107.9 (1.04x from 20,000 to 200,000; 99, 405, 525 s), visible goal 102.4, 106.6, 107.9
+(1.05x; 31, 103, 307 s); general preset, hidden goal 104.2, 106.4, 107.8 (1.03x; 45, 213, 667 s).
+From 20,000 to 100,000 steps the peak grows 26, 55 and 29 bytes a step: the learner's counts, 12
+(three C ints a step, kept for ``learning.csv`` and ``learning.png``), the arena's trace ring, 16 a
+pose, full at 100,000 poses, and with the visible goal presumably the homing steps ``trace.png``
+draws (at most 20,000 a trial; not traced). Past it, +17, +14 and +14 bytes a step, the counts' 12
+(12 MB at 10^6): implied at 10^6, 120.9, 118.6 and 118.8 MiB, 1.14x, 1.11x and 1.12x the peak at
+100,000. One run measured 10^5 to 5x10^5 (the arena preset, hidden goal): 111.4 MiB at 500,000 steps
+(524 s), 1.05x the peak at 100,000 and 1.07x at 20,000, +12 bytes a step from 200,000, the counts'
+12. The general preset with the visible goal (which no command runs: ``sbl run --env`` hides the
+goal) searches 150 expansions every step, about 85 ms a step here, so 200,000 steps would take
+hours: 99.3 MiB at 1,000 steps and 100.5 at 3,000 (340 s both), the same filling of the first
+thousands of steps as the hidden goal's (99.3 at 500, 100.9 at 2,000), not measured further.
 """
 
 from __future__ import annotations
@@ -86,7 +98,9 @@ def measure(steps: int, goal: str, preset: str, world: str) -> dict[str, float]:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--steps", default="20000,200000", help="two lengths, short,long")
+    parser.add_argument(
+        "--steps", default="20000,200000", help="lengths, shortest first, comma-separated"
+    )
     parser.add_argument("--goal", default="hidden,visible", help="goals, comma-separated")
     parser.add_argument("--preset", default="arena,general", help="agent presets")
     parser.add_argument("--world", default="default", help="a world of benchmarks/worlds.py")
@@ -94,13 +108,26 @@ def main() -> None:
         "--extrapolate", type=int, default=None, help="also the ratio implied at this many steps"
     )
     args = parser.parse_args()
-    short, long = (int(n) for n in args.steps.split(","))
+    lengths = [int(n) for n in args.steps.split(",")]
+    if len(lengths) < 2 or lengths != sorted(set(lengths)):
+        parser.error("--steps: two or more different lengths, shortest first")
+    short, long = lengths[0], lengths[-1]
     verdicts = []
     for preset in args.preset.split(","):
         for goal in args.goal.split(","):
             began = time.perf_counter()
-            a = measure(short, goal, preset, args.world)
-            b = measure(long, goal, preset, args.world)
+            runs = []
+            for steps in lengths:
+                run = measure(steps, goal, preset, args.world)
+                runs.append(run)
+                if len(lengths) > 2:
+                    print(
+                        f"{preset:>7} preset, {goal:>7} goal, {steps:,} steps: peak "
+                        f"{run['peak']:.1f} MiB, after the run {run['after_run']:.1f}, rules "
+                        f"{run['rules']:.0f}, {run['seconds']:.0f} s",
+                        flush=True,
+                    )
+            a, b = runs[0], runs[-1]
             ratio = b["peak"] / a["peak"]
             per_step = (b["peak"] - a["peak"]) * 2**20 / (long - short)
             line = (
@@ -111,8 +138,18 @@ def main() -> None:
             )
             ok = ratio <= TARGET
             if args.extrapolate is not None:
-                implied = (a["peak"] + per_step * (args.extrapolate - short) / 2**20) / a["peak"]
-                line += f"; implied at {args.extrapolate:,}: {implied:.2f}x"
+                # The growth a step between the two longest lengths: the bounded parts (the
+                # arena's trace ring, the trace picture's points) are full there, at most.
+                c = runs[-2]
+                slope = (b["peak"] - c["peak"]) * 2**20 / (long - lengths[-2])
+                base = c if len(lengths) > 2 else a
+                start = lengths[-2] if len(lengths) > 2 else short
+                at_n = b["peak"] + slope * (args.extrapolate - long) / 2**20
+                implied = at_n / base["peak"]
+                line += (
+                    f"; {slope:+.0f} B a step from {lengths[-2]:,} to {long:,}, implied at "
+                    f"{args.extrapolate:,}: {at_n:.1f} MiB, {implied:.2f}x {start:,}'s"
+                )
                 ok = ok and implied <= TARGET
             verdicts.append(ok)
             print(line, flush=True)
