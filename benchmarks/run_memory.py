@@ -33,12 +33,13 @@ From 20,000 to 100,000 steps the peak grows 26, 55 and 29 bytes a step: the lear
 pose, full at 100,000 poses, and with the visible goal presumably the homing steps ``trace.png``
 draws (at most 20,000 a trial; not traced). Past it, +17, +14 and +14 bytes a step, the counts' 12
 (12 MB at 10^6): implied at 10^6, 120.9, 118.6 and 118.8 MiB, 1.14x, 1.11x and 1.12x the peak at
-100,000. One run measured 10^5 to 5x10^5 (the arena preset, hidden goal): 111.4 MiB at 500,000 steps
-(524 s), 1.05x the peak at 100,000 and 1.07x at 20,000, +12 bytes a step from 200,000, the counts'
-12. The general preset with the visible goal (which no command runs: ``sbl run --env`` hides the
-goal) searches 150 expansions every step, about 85 ms a step here, so 200,000 steps would take
-hours: 99.3 MiB at 1,000 steps and 100.5 at 3,000 (340 s both), the same filling of the first
-thousands of steps as the hidden goal's (99.3 at 500, 100.9 at 2,000), not measured further.
+100,000. Measured long (the arena preset, hidden goal, one run each): 111.4 MiB at 500,000 steps
+(524 s) and 115.9 at 1,000,000 (968 s): from 10^5 to 10^6, 1.09x (1.11x from 20,000), +12 and +9
+bytes a step past 200,000 and 500,000, the counts' 12. The general preset with the visible goal (no
+command's preset: ``sbl run --env`` hides the goal) searches 150 expansions every step, about 85 ms
+a step here, so 200,000 steps would take hours: 99.3 MiB at 1,000 steps and 100.5 at 3,000 (340 s
+both), the same filling of the first thousands of steps as the hidden goal's (99.3 at 500, 100.9 at
+2,000), not measured further.
 """
 
 from __future__ import annotations
