@@ -39,7 +39,9 @@ bytes a step past 200,000 and 500,000, the counts' 12. The general preset with t
 command's preset: ``sbl run --env`` hides the goal) searches 150 expansions every step, about 85 ms
 a step here, so 200,000 steps would take hours: 99.3 MiB at 1,000 steps and 100.5 at 3,000 (340 s
 both), the same filling of the first thousands of steps as the hidden goal's (99.3 at 500, 100.9 at
-2,000), not measured further.
+2,000), not measured further. On main at 354ad94 (the general preset's hidden goal is then the
+routes goal source, its graph bounded by MAX_NODES), general preset, hidden goal: 109.9, 112.1 and
+112.6 MiB at 20,000, 100,000 and 200,000 steps (1.03x; 109 s the first two, 171 s the third).
 """
 
 from __future__ import annotations
