@@ -5,15 +5,15 @@ Usage::
     python benchmarks/minigrid_transfer.py [--seeds 10] [--trials 8] [--jobs 2] [--out FILE]
         [--envs MiniGrid-Empty-8x8-v0,...] [--set explorer.kind="sweep"]
 
-For each environment (``MiniGrid-Empty-6x6-v0``, ``-8x8-v0`` and ``-16x16-v0``: a fixed start and
-goal; ``MiniGrid-FourRooms-v0``: start, goal and doors drawn anew each episode;
+For each environment (``MiniGrid-Empty-6x6-v0``, ``-8x8-v0`` and ``-16x16-v0``: a fixed start
+and goal; ``MiniGrid-FourRooms-v0``: start, goal and doors drawn anew each episode;
 ``MiniGrid-Empty-Random-6x6-v0``: a random start each episode) and each seed 0, 1, …, one agent
-runs ``--trials`` episodes in a row through :class:`sbl.adapters.SceneAdapter` (the 7×7 grid codes as a palette
-found by looking, scaled ×7; ``direction`` as a sensor; the actions ``left``, ``right``,
-``forward``), keeping what it learned. The goal is hidden: MiniGrid's reward (> 0 on the goal
-square) is the only goal signal, so trial 1 is exploration and the later trials show what was
-learned. MiniGrid ends an episode after its own step limit (144 on 6×6, 256 on 8×8, 100 on
-FourRooms; 16×16's 1,024 is cut at 500 here): an unreached trial counts the actions it spent.
+runs ``--trials`` episodes in a row through :class:`sbl.adapters.SceneAdapter` (the 7×7 grid
+codes as a palette found by looking, scaled ×7; ``direction`` as a sensor; the actions ``left``,
+``right``, ``forward``), keeping what it learned. The goal is hidden: MiniGrid's reward (> 0 on
+the goal square) is the only goal signal, so trial 1 is exploration and the later trials show
+what was learned. MiniGrid ends an episode after its own step limit (144 on 6×6, 256 on 8×8, 100
+on FourRooms; 16×16's 1,024 is cut at 500 here): an unreached trial counts the actions it spent.
 
 Prints per environment and agent: trials reached, the median actions of trial 1 and of trials
 2.. (all trials, unreached ones included), the median over reached later trials, how many later
