@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
 import pytest
@@ -130,7 +131,12 @@ def _chain(config: QLearningConfig, taken: list[str]) -> QLearningAgent:
 
 
 def test_eligibility_traces_carry_the_reward_back_along_the_trial() -> None:
-    greedy = {"epsilon_start": 0.0, "epsilon_end": 0.0, "step_cost": 0.0, "gamma": 0.9}
+    greedy: dict[str, Any] = {
+        "epsilon_start": 0.0,
+        "epsilon_end": 0.0,
+        "step_cost": 0.0,
+        "gamma": 0.9,
+    }
     one_step = _chain(QLearningConfig(alpha=1.0, **greedy), [])
     assert one_step.q[0].max() == 0.0 and one_step.q[2].max() == 1.0  # one step back only
     taken: list[str] = []
@@ -145,7 +151,12 @@ def test_eligibility_traces_carry_the_reward_back_along_the_trial() -> None:
 def test_watkins_traces_end_at_an_exploratory_action() -> None:
     # ε 1: every action is random; where it is not a greedy one, Watkins's Q(λ) drops the traces
     # and the earlier pairs learn nothing from the reward, while naive Q(λ) keeps them.
-    explore = {"epsilon_start": 1.0, "epsilon_end": 1.0, "step_cost": 0.0, "alpha": 1.0}
+    explore: dict[str, Any] = {
+        "epsilon_start": 1.0,
+        "epsilon_end": 1.0,
+        "step_cost": 0.0,
+        "alpha": 1.0,
+    }
     for seed in range(20):
         config = QLearningConfig(trace_decay=0.9, **explore)
         watkins = QLearningAgent(

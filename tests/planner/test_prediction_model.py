@@ -39,9 +39,10 @@ def strip_walk(steps: int, seed: int = 0) -> Learner:
 def test_the_learner_and_the_planner_share_one_change_rule() -> None:
     # One definition, in sbl.percepts: the learner measures a change with it, the planner's
     # predictors apply it, so the two cannot drift apart.
-    assert learner_rules.own_inputs is own_inputs is outcomes.own_inputs
-    assert learner_rules.outcome_change is outcome_change
-    assert outcomes.apply_change is apply_change
+    # (Read from the modules' namespaces: they import the functions, they do not export them.)
+    assert vars(learner_rules)["own_inputs"] is own_inputs is vars(outcomes)["own_inputs"]
+    assert vars(learner_rules)["outcome_change"] is outcome_change
+    assert vars(outcomes)["apply_change"] is apply_change
     assert own_inputs(Blob(120.0, 17.0, 9.0)) == (17.0, 289.0, 120.0)
     assert own_inputs(Sensor(0.25)) == (0.25,)
     for attr, before, after in (("size", 300.0, 450.0), ("x", 10.0, 18.5), ("value", 0.2, 0.1)):

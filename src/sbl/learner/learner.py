@@ -428,27 +428,18 @@ class Learner:
             return
         if any(r.c0 == c0 and r.p0 == p0 for r in self._by_key.get(split.key, {}).values()):
             return
-        if len(self._rules) >= self.config.max_rules:
-            done.capped += 1
-            self.capped_count += 1
-            return
-        rule = Rule(
-            id=self._new_id(),
-            action=action,
-            conditions=(c0,),
-            predictions=p0,
-            p0=p0,
-            px=None,
-            kind="single",
-            sibling=None,
-            base_condition_scene=split.base_condition_scene,
-            base_consequence_scene=split.base_consequence_scene,
-            tolerance=self._tolerance,
+        rule = self._single(
+            action,
+            c0,
+            p0,
+            (split.base_condition_scene, split.base_consequence_scene),
+            done,
             effects={f: stats for f, stats in split.effects.items() if f.percept != sensor},
             outcomes=dict(split.outcomes),
         )
-        self._add(rule)
-        done.created.append(rule.id)
+        if rule is not None:
+            self._add(rule)
+            done.created.append(rule.id)
 
     def _force_relevance(self, action: str, changes: tuple[Prediction, ...]) -> list[Feature]:
         """Scenario 4: count executions where no relevant feature changed; revive after N.
@@ -607,6 +598,35 @@ class Learner:
 
     # -- creation ----------------------------------------------------------------------------
 
+    def _single(
+        self,
+        action: str,
+        c0: Condition,
+        p0: Prediction,
+        base: tuple[Scene, Scene],
+        done: _Adaptation,
+        **stats: Any,
+    ) -> Rule | None:
+        """A new single rule ``C0 -> action -> P0`` (not yet added); None at ``max_rules``."""
+        if len(self._rules) >= self.config.max_rules:
+            done.capped += 1
+            self.capped_count += 1
+            return None
+        return Rule(
+            id=self._new_id(),
+            action=action,
+            conditions=(c0,),
+            predictions=p0,
+            p0=p0,
+            px=None,
+            kind="single",
+            sibling=None,
+            base_condition_scene=base[0],
+            base_consequence_scene=base[1],
+            tolerance=self._tolerance,
+            **stats,
+        )
+
     def _create(
         self,
         matching: list[Rule],
@@ -637,23 +657,9 @@ class Learner:
                 r.c0 == c0 and r.p0 == change for r in self._by_key.get((feat, action), {}).values()
             ):
                 continue  # never a duplicate, even of a rule that did not match
-            if len(self._rules) >= self.config.max_rules:
-                done.capped += 1
-                self.capped_count += 1
+            rule = self._single(action, c0, change, (before, after), done)
+            if rule is None:
                 continue
-            rule = Rule(
-                id=self._new_id(),
-                action=action,
-                conditions=(c0,),
-                predictions=change,
-                p0=change,
-                px=None,
-                kind="single",
-                sibling=None,
-                base_condition_scene=before,
-                base_consequence_scene=after,
-                tolerance=self._tolerance,
-            )
             fold_effects(rule.effects, rule.predicted_percepts, before, after)
             if self.config.record_outcomes:
                 fold_outcomes(rule.outcomes, before, after)
