@@ -9,8 +9,10 @@ from collections.abc import Mapping
 
 from sbl.contracts import ChangeLike, PredictiveModel, RuleLike
 from sbl.counting import success_ratio
-from sbl.percepts import BLOB_ATTRIBUTES, Blob, Percept, Scene, Sensor
+from sbl.percepts import Percept, Scene
 from sbl.planner.prediction import (
+    _appearing,
+    _moved_percept,
     _PresencePredictor,
 )
 
@@ -114,7 +116,7 @@ def _mean_apply(percepts: dict[str, Percept], name: str, attrs: Mapping[str, _Me
     if current is not None:
         percepts[name] = _mean_shifted(current, attrs)
         return
-    appeared = _mean_appearing(attrs)
+    appeared = _appearing(attrs, 2)
     if appeared is not None:
         percepts[name] = appeared
 
@@ -124,21 +126,4 @@ def _mean_shifted(current: Percept, attrs: Mapping[str, _MeanPool]) -> Percept:
         acc = attrs.get(attr)
         return value if acc is None else value + acc[1] / acc[0]
 
-    if isinstance(current, Sensor):
-        return Sensor(moved("value", current.value))
-    return Blob.trusted(
-        max(0.0, moved("size", current.size)),
-        moved("x", current.x),
-        moved("y", current.y),
-    )
-
-
-def _mean_appearing(attrs: Mapping[str, _MeanPool]) -> Percept | None:
-    # A percept that comes into view takes the mean values it had when it appeared before.
-    if "value" in attrs:
-        acc = attrs["value"]
-        return Sensor(acc[2] / acc[0])
-    if all(attr in attrs for attr in BLOB_ATTRIBUTES):
-        size, x, y = (attrs[a][2] / attrs[a][0] for a in BLOB_ATTRIBUTES)
-        return Blob.trusted(max(0.0, size), x, y)
-    return None
+    return _moved_percept(current, moved)

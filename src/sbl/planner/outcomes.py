@@ -17,7 +17,6 @@ from numpy.typing import NDArray
 
 from sbl.contracts import ChangeLike, PredictiveModel, RuleLike
 from sbl.percepts import (
-    BLOB_ATTRIBUTES,
     Blob,
     Percept,
     Scene,
@@ -28,10 +27,12 @@ from sbl.percepts import (
 from sbl.planner.prediction import (
     SHRINK,
     _Appear,
+    _appearing,
     _Effect,
     _Fit,
     _fitted,
     _Legacy,
+    _moved_percept,
     _PresencePredictor,
     _reliability,
 )
@@ -236,7 +237,7 @@ class OutcomeModel(_PresencePredictor):
             # may try an action that sometimes brings a wanted percept into view.
             chance = float(come_sum[base] / (come[base] + keep))
             rate = float(come_sum[base] / come[base])
-            arrival.append((chance, rate, _appearing(attrs) if attrs else None))
+            arrival.append((chance, rate, _appearing(attrs, 1) if attrs else None))
         k = _INPUTS
         return _Plan(
             names=names,
@@ -343,7 +344,7 @@ class OutcomeModel(_PresencePredictor):
             if current is not None:
                 percepts[name] = _shifted(current, attrs)
             else:
-                appeared = _appearing(attrs)
+                appeared = _appearing(attrs, 1)
                 if appeared is not None:
                     percepts[name] = appeared
         return Scene(percepts), presence
@@ -354,24 +355,7 @@ def _shifted(current: Percept, attrs: dict[str, list[float]]) -> Percept:
         acc = attrs.get(attr)
         return value if acc is None or acc[0] <= 0.0 else apply_change(attr, value, acc[1] / acc[0])
 
-    if isinstance(current, Sensor):
-        return Sensor(moved("value", current.value))
-    return Blob.trusted(
-        max(0.0, moved("size", current.size)),
-        moved("x", current.x),
-        moved("y", current.y),
-    )
-
-
-def _appearing(attrs: dict[str, list[float]]) -> Percept | None:
-    # A percept that comes into view takes the mean values it had when it came into view before.
-    if "value" in attrs:
-        acc = attrs["value"]
-        return Sensor(acc[1] / acc[0])
-    if all(attr in attrs for attr in BLOB_ATTRIBUTES):
-        size, x, y = (attrs[a][1] / attrs[a][0] for a in BLOB_ATTRIBUTES)
-        return Blob.trusted(max(0.0, size), x, y)
-    return None
+    return _moved_percept(current, moved)
 
 
 _ATTR_ORDER = ("exists", "size", "x", "y", "value")

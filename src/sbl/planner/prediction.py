@@ -34,9 +34,11 @@ they were: each rule weighted by its smoothed success rate times its evidence.
 
 from __future__ import annotations
 
+from collections.abc import Callable, Mapping, Sequence
+
 from sbl.contracts import ChangeLike, RuleLike
 from sbl.counting import success_ratio
-from sbl.percepts import Scene
+from sbl.percepts import BLOB_ATTRIBUTES, Blob, Percept, Scene, Sensor
 
 __all__ = ["SHRINK"]
 
@@ -80,3 +82,26 @@ class _PresencePredictor:
     ) -> tuple[Scene, dict[str, float]] | None:
         """The expected scene, and for each percept the rules speak of, how likely it is there."""
         raise NotImplementedError
+
+
+def _moved_percept(current: Percept, moved: Callable[[str, float], float]) -> Percept:
+    # The percept with each attribute moved as ``moved(attr, value)`` says (a size stays >= 0).
+    if isinstance(current, Sensor):
+        return Sensor(moved("value", current.value))
+    return Blob.trusted(
+        max(0.0, moved("size", current.size)),
+        moved("x", current.x),
+        moved("y", current.y),
+    )
+
+
+def _appearing(attrs: Mapping[str, Sequence[float]], total: int) -> Percept | None:
+    # A percept that comes into view takes the mean values it had when it appeared before:
+    # each attribute's pooled ``[weight, ..., weighted value at index total]``.
+    if "value" in attrs:
+        acc = attrs["value"]
+        return Sensor(acc[total] / acc[0])
+    if all(attr in attrs for attr in BLOB_ATTRIBUTES):
+        size, x, y = (attrs[a][total] / attrs[a][0] for a in BLOB_ATTRIBUTES)
+        return Blob.trusted(max(0.0, size), x, y)
+    return None
