@@ -53,15 +53,8 @@ from typing import Any
 from joblib import Parallel, delayed
 
 from sbl.arena.oracle import arena_oracle
-from sbl.baselines import make_agent
-from sbl.baselines.qlearning import (
-    QLEARNING,
-    QLEARNING_POSE,
-    PerceptStates,
-    PoseStates,
-    QLearningAgent,
-    QLearningConfig,
-)
+from sbl.baselines import make_agent, percept_states, pose_states
+from sbl.baselines.qlearning import QLEARNING, QLEARNING_POSE, QLearningAgent, QLearningConfig
 from sbl.contracts import Agent
 from sbl.experiments.training import TrainingParams, starts
 from sbl.experiments.worlds import arena_config, build
@@ -141,18 +134,7 @@ def _agent(agent: str, config: QLearningConfig | None, seed: int, env: Any) -> A
     env_config = env.config
     if config is None:  # the random walk, as the experiment builds it
         return make_agent(agent, env.action_names, seed=seed, env_config=env_config)
-    if agent == "qlearning":
-        states: Any = PerceptStates(
-            image_width=float(env_config.camera.width),
-            image_height=float(env_config.camera.height),
-            sensor_ranges={"range": (0.0, float(env_config.range_sensor.max_range))},
-            x_bins=config.x_bins,
-            size_split=config.size_split,
-            sensor_bins=config.sensor_bins,
-        )
-    else:
-        size = float(env_config.arena.size)
-        states = PoseStates(size, size, cells=config.pose_cells, heading_bins=config.heading_bins)
+    states = (percept_states if agent == "qlearning" else pose_states)(config, env_config)
     return QLearningAgent(env.action_names, seed=seed, states=states, config=config, name=agent)
 
 

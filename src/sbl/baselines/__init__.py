@@ -28,7 +28,7 @@ from typing import Any, Final
 from sbl.contracts import Agent
 from sbl.errors import ConfigError
 
-__all__ = ["AGENTS", "agent_values", "make_agent", "parse_agents"]
+__all__ = ["AGENTS", "agent_values", "make_agent", "parse_agents", "percept_states", "pose_states"]
 
 Factory = Callable[[Sequence[str], int, Any], Agent]
 
@@ -54,8 +54,8 @@ def _random(action_names: Sequence[str], seed: int, env_config: Any) -> Agent:
     return RandomAgent(action_names, seed=seed)
 
 
-def _percept_states(config: Any, env_config: Any) -> Any:
-    # What qlearning and dynaq see: the percepts, binned by the config's settings.
+def percept_states(config: Any, env_config: Any) -> Any:
+    """What ``qlearning`` and ``dynaq`` see: the percepts, binned by ``config``'s settings."""
     from sbl.baselines.qlearning import PerceptStates
 
     return PerceptStates(
@@ -68,8 +68,8 @@ def _percept_states(config: Any, env_config: Any) -> Any:
     )
 
 
-def _pose_states(config: Any, env_config: Any) -> Any:
-    # What qlearning-pose and dynaq-pose see: the true pose on the config's grid.
+def pose_states(config: Any, env_config: Any) -> Any:
+    """What ``qlearning-pose`` and ``dynaq-pose`` see: the true pose on ``config``'s grid."""
     from sbl.baselines.qlearning import PoseStates
 
     size = float(env_config.arena.size)
@@ -79,7 +79,7 @@ def _pose_states(config: Any, env_config: Any) -> Any:
 def _qlearning(action_names: Sequence[str], seed: int, env_config: Any) -> Agent:
     from sbl.baselines.qlearning import QLEARNING, QLearningAgent
 
-    states = _percept_states(QLEARNING, env_config)
+    states = percept_states(QLEARNING, env_config)
     return QLearningAgent(
         action_names, seed=seed, states=states, config=QLEARNING, name="qlearning"
     )
@@ -88,7 +88,7 @@ def _qlearning(action_names: Sequence[str], seed: int, env_config: Any) -> Agent
 def _qlearning_pose(action_names: Sequence[str], seed: int, env_config: Any) -> Agent:
     from sbl.baselines.qlearning import QLEARNING_POSE, QLearningAgent
 
-    states = _pose_states(QLEARNING_POSE, env_config)
+    states = pose_states(QLEARNING_POSE, env_config)
     return QLearningAgent(
         action_names, seed=seed, states=states, config=QLEARNING_POSE, name="qlearning-pose"
     )
@@ -97,14 +97,14 @@ def _qlearning_pose(action_names: Sequence[str], seed: int, env_config: Any) -> 
 def _dynaq(action_names: Sequence[str], seed: int, env_config: Any) -> Agent:
     from sbl.baselines.dynaq import DYNAQ, DynaQAgent
 
-    states = _percept_states(DYNAQ, env_config)
+    states = percept_states(DYNAQ, env_config)
     return DynaQAgent(action_names, seed=seed, states=states, config=DYNAQ, name="dynaq")
 
 
 def _dynaq_pose(action_names: Sequence[str], seed: int, env_config: Any) -> Agent:
     from sbl.baselines.dynaq import DYNAQ_POSE, DynaQAgent
 
-    states = _pose_states(DYNAQ_POSE, env_config)
+    states = pose_states(DYNAQ_POSE, env_config)
     return DynaQAgent(action_names, seed=seed, states=states, config=DYNAQ_POSE, name="dynaq-pose")
 
 
