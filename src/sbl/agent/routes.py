@@ -84,10 +84,19 @@ class Routes(_RoutesState, RememberedPlaces):
     """The hidden goal's places, reached by the shortest route through the scenes seen."""
 
     Settings = RouteSettings
+    EXCLUDED = RememberedPlaces.EXCLUDED | {"_last_key": "the last scene's key: derived again"}
 
     def __init__(self, settings: RouteSettings, rng: np.random.Generator) -> None:
         super().__init__(settings, rng)
         self._settings: RouteSettings = settings
+        self._last_key: tuple[Scene, str] | None = None
+
+    def _key(self, scene: Scene) -> str:
+        # A step's scene is keyed up to four times (its transition in, the signal or check, the
+        # next steer and transition out): the last key is kept for the same scene object.
+        if self._last_key is None or self._last_key[0] is not scene:
+            self._last_key = (scene, scene_key(scene))
+        return self._last_key[1]
 
     def begin_trial(self, goal: Scene | None) -> None:
         """No scene seen yet in this trial."""
@@ -96,7 +105,7 @@ class Routes(_RoutesState, RememberedPlaces):
 
     def transition(self, context: AgentContext, before: Scene, action: str, after: Scene) -> None:
         """Add the step to the graph: ``action`` in ``before`` led to ``after``."""
-        here, there = scene_key(before), scene_key(after)
+        here, there = self._key(before), self._key(after)
         self._steps += 1
         self._repeated += int(there in self._edges)
         self._last = action
@@ -115,7 +124,7 @@ class Routes(_RoutesState, RememberedPlaces):
         """The next action of the route to a goal node, or of the search; None: no route."""
         if self._steps < _SETTLING or self._repeated < self._settings.repeats * self._steps:
             return None
-        here = scene_key(scene)
+        here = self._key(scene)
         if here not in self._edges or here in self._ambiguous:
             return None
         if self._goal_keys:
@@ -173,11 +182,11 @@ class Routes(_RoutesState, RememberedPlaces):
     def signal(self, context: AgentContext, scene: Scene) -> None:
         """The goal signal came here: a goal node, and the ``places`` memory's credit."""
         super().signal(context, scene)
-        key = scene_key(scene)
+        key = self._key(scene)
         if key in self._edges:  # a route can only lead to a scene of the graph
             self._goal_keys.add(key)
 
     def check(self, context: AgentContext, after: Scene) -> PlaceMiss | None:
         """A goal node reached without the signal is dropped; then ``places``' check."""
-        self._goal_keys.discard(scene_key(after))
+        self._goal_keys.discard(self._key(after))
         return super().check(context, after)
