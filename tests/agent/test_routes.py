@@ -84,7 +84,7 @@ def test_the_graph_stops_growing_at_its_bound(monkeypatch: pytest.MonkeyPatch) -
     source = Routes(RouteSettings(), np.random.default_rng(0))
     _walk(source, [(cell(k), "on", cell(k + 1)) for k in range(50)])
     assert len(source.state()["edges"]) == 10
-    assert len(source.state()["visits"]) <= 10
+    assert len(source.state()["seen"]) <= 10
     assert MAX_NODES >= 10_000
 
 

@@ -67,8 +67,8 @@ class _RoutesState(_PlacesState):
     """By scene key: each action tried there, and the key of the scene it last led to."""
     _goal_keys: set[str] = field(default_factory=set)
     """Scenes where the goal signal came and that have not been reached without it since."""
-    _visits: dict[str, int] = field(default_factory=dict)
-    """Scenes of the graph seen in the trial under way, with how often."""
+    _seen: set[str] = field(default_factory=set)
+    """Scenes of the graph seen in the trial under way."""
     _last: Action | None = None
     """The action of the last step."""
     _ambiguous: set[str] = field(default_factory=set)
@@ -101,7 +101,7 @@ class Routes(_RoutesState, RememberedPlaces):
     def begin_trial(self, goal: Scene | None) -> None:
         """No scene seen yet in this trial."""
         super().begin_trial(goal)
-        self._visits = {}
+        self._seen = set()
 
     def transition(self, context: AgentContext, before: Scene, action: str, after: Scene) -> None:
         """Add the step to the graph: ``action`` in ``before`` led to ``after``."""
@@ -113,7 +113,7 @@ class Routes(_RoutesState, RememberedPlaces):
             if key not in self._edges and len(self._edges) < MAX_NODES:
                 self._edges[key] = {}
         if there in self._edges:  # scenes past the bound are not counted either
-            self._visits[there] = self._visits.get(there, 0) + 1
+            self._seen.add(there)
         if here in self._edges:
             edges = self._edges[here]
             if edges.get(action, there) != there:
@@ -145,7 +145,7 @@ class Routes(_RoutesState, RememberedPlaces):
         fresh = [
             action
             for action in context.actions
-            if action not in edges or (edges[action] != here and edges[action] not in self._visits)
+            if action not in edges or (edges[action] != here and edges[action] not in self._seen)
         ]
         if self._last in fresh:
             return self._last
@@ -155,7 +155,7 @@ class Routes(_RoutesState, RememberedPlaces):
 
     def _unexplored(self, context: AgentContext) -> Callable[[str], bool]:
         def unexplored(key: str) -> bool:
-            return key not in self._visits or len(self._edges.get(key, ())) < len(context.actions)
+            return key not in self._seen or len(self._edges.get(key, ())) < len(context.actions)
 
         return unexplored
 
