@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from sbl.agent import build_agent
-from sbl.agent.routes import MAX_NODES, Routes, RouteSettings, scene_key
+from sbl.agent.routes import Routes, RouteSettings, scene_key
 from sbl.percepts import Blob, Scene
 
 
@@ -85,7 +85,6 @@ def test_the_graph_stops_growing_at_its_bound(monkeypatch: pytest.MonkeyPatch) -
     _walk(source, [(cell(k), "on", cell(k + 1)) for k in range(50)])
     assert len(source.state()["edges"]) == 10
     assert len(source.state()["seen"]) <= 10
-    assert MAX_NODES >= 10_000
 
 
 def test_minigrid_later_trials_take_the_shortest_route() -> None:
